@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(gait VERSION 0.1.0 LANGUAGES C)
+
+# Build settings shared by every target -------------------------------------
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GAIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GAIT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(GAIT_BENCH_PEERS "Build the MuJoCo/Simbody/SUNDIALS comparison when present" ON)
+
+add_compile_options(-Wall -Wextra -Werror)
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+if(GAIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies ----------------------------------------------------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(KLU_LIBRARY klu REQUIRED)
+find_library(AMD_LIBRARY amd REQUIRED)
+find_library(COLAMD_LIBRARY colamd REQUIRED)
+find_library(BTF_LIBRARY btf REQUIRED)
+find_library(SSCONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(gait_klu INTERFACE)
+target_include_directories(gait_klu INTERFACE ${KLU_INCLUDE_DIR})
+target_link_libraries(gait_klu INTERFACE ${KLU_LIBRARY} ${AMD_LIBRARY}
+  ${COLAMD_LIBRARY} ${BTF_LIBRARY} ${SSCONFIG_LIBRARY})
+find_library(M_LIBRARY m REQUIRED)
+find_package(Threads REQUIRED)
+
+enable_testing()
+
+# The pipeline: generator -> generated -> runtime -> optimise ---------------
+add_subdirectory(generator)
+add_subdirectory(generated)
+add_subdirectory(runtime)
+add_subdirectory(optimise)
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,1 @@
+# generated/: emitted equations of motion (filled in by the generator work).

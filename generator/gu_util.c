@@ -1,0 +1,138 @@
+#include "gu_util.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+uint64_t gu_fnv1a(uint64_t h, const void *data, size_t len)
+{
+  const unsigned char *p = data;
+  for (size_t i = 0; i < len; i++) {
+    h ^= p[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+int gu_out_open(gu_out *o, const char *path)
+{
+  memset(o, 0, sizeof *o);
+  if (strlen(path) >= sizeof o->path) {
+    errno = ENAMETOOLONG;
+    return -1;
+  }
+  strcpy(o->path, path);
+  snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", path, (long)getpid());
+  o->f = fopen(o->tmp, "wb");
+  return o->f ? 0 : -1;
+}
+
+int gu_out_commit(gu_out *o)
+{
+  if (!o->f)
+    return -1;
+  int bad = ferror(o->f);
+  if (fflush(o->f) != 0)
+    bad = 1;
+  if (!bad && fsync(fileno(o->f)) != 0 && errno != EINVAL)
+    bad = 1;
+  if (fclose(o->f) != 0)
+    bad = 1;
+  o->f = NULL;
+  if (!bad && rename(o->tmp, o->path) != 0)
+    bad = 1;
+  if (bad) {
+    int e = errno;
+    remove(o->tmp);
+    errno = e;
+    return -1;
+  }
+  return 0;
+}
+
+void gu_out_abort(gu_out *o)
+{
+  if (o->f) {
+    fclose(o->f);
+    o->f = NULL;
+  }
+  if (o->tmp[0])
+    remove(o->tmp);
+}
+
+char *gu_read_file(const char *path, size_t *len)
+{
+  FILE *f = fopen(path, "rb");
+  if (!f)
+    return NULL;
+  size_t cap = 4096, n = 0;
+  char *buf = malloc(cap);
+  if (!buf) {
+    fclose(f);
+    return NULL;
+  }
+  for (;;) {
+    if (n + 1 >= cap) {
+      char *nb = realloc(buf, cap * 2);
+      if (!nb) {
+        free(buf);
+        fclose(f);
+        return NULL;
+      }
+      buf = nb;
+      cap *= 2;
+    }
+    size_t got = fread(buf + n, 1, cap - 1 - n, f);
+    n += got;
+    if (got == 0)
+      break;
+  }
+  int err = ferror(f);
+  fclose(f);
+  if (err) {
+    free(buf);
+    return NULL;
+  }
+  buf[n] = '\0';
+  if (len)
+    *len = n;
+  return buf;
+}
+
+double gu_now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int gu_stderr_is_tty(void) { return isatty(2); }
+
+int gu_parse_double(const char *s, double *out)
+{
+  if (!s || !*s)
+    return -1;
+  char *end;
+  errno = 0;
+  double v = strtod(s, &end);
+  if (errno || *end || !isfinite(v))
+    return -1;
+  *out = v;
+  return 0;
+}
+
+int gu_parse_int(const char *s, long lo, long hi, long *out)
+{
+  if (!s || !*s)
+    return -1;
+  char *end;
+  errno = 0;
+  long v = strtol(s, &end, 10);
+  if (errno || *end || v < lo || v > hi)
+    return -1;
+  *out = v;
+  return 0;
+}

@@ -1,0 +1,39 @@
+/* gu_util.h — small helpers shared by every part of the toolchain.
+ * Lowest layer: depends on libc only. */
+#ifndef GU_UTIL_H
+#define GU_UTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+/* FNV-1a 64-bit hash of a byte buffer; chain with the previous value. */
+#define GU_FNV_INIT 0xcbf29ce484222325ull
+uint64_t gu_fnv1a(uint64_t h, const void *data, size_t len);
+
+/* Whole-or-nothing output files: gu_out_open writes into "<path>.tmp.<pid>",
+ * gu_out_commit flushes, fsyncs and renames it over <path>; gu_out_abort
+ * removes the temporary.  A reader never sees a half-written file. */
+typedef struct gu_out {
+  FILE *f;
+  char path[1024];
+  char tmp[1100];
+} gu_out;
+int gu_out_open(gu_out *o, const char *path);   /* 0 or -1 (errno set) */
+int gu_out_commit(gu_out *o);                   /* 0 or -1; temp removed on error */
+void gu_out_abort(gu_out *o);
+
+/* Read a whole file into a NUL-terminated malloc'd buffer (caller frees). */
+char *gu_read_file(const char *path, size_t *len);
+
+/* Monotonic wall clock in seconds. */
+double gu_now(void);
+
+/* 1 when stderr is a terminal (progress lines are shown only then). */
+int gu_stderr_is_tty(void);
+
+/* Parse a finite double / positive integer option value; 0 on success. */
+int gu_parse_double(const char *s, double *out);
+int gu_parse_int(const char *s, long lo, long hi, long *out);
+
+#endif

@@ -1,0 +1,44 @@
+/* gait — predictive gait simulation toolchain: one tool, many subcommands. */
+#include <stdio.h>
+#include <string.h>
+
+#include "gait_cli.h"
+
+/* Subcommands, in the order `gait --help` lists them. */
+static const gait_command *const commands[] = {
+  NULL
+};
+
+static void usage(FILE *f)
+{
+  fprintf(f,
+          "usage: gait <command> [options]\n"
+          "       gait <command> --help\n\n"
+          "Predictive gait simulation: model file -> equations of motion -> walking\n"
+          "simulation -> muscle fatigue -> gait optimisation.\n\n"
+          "commands:\n");
+  for (int i = 0; commands[i]; i++)
+    fprintf(f, "  %-12s %s\n", commands[i]->name, commands[i]->summary);
+  fprintf(f, "\n  --version    print the version and exit\n");
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 2) {
+    usage(stderr);
+    return GAIT_EXIT_USAGE;
+  }
+  if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+    usage(stdout);
+    return GAIT_EXIT_OK;
+  }
+  if (!strcmp(argv[1], "--version")) {
+    printf("gait 0.1.0\n");
+    return GAIT_EXIT_OK;
+  }
+  for (int i = 0; commands[i]; i++)
+    if (!strcmp(argv[1], commands[i]->name))
+      return commands[i]->run(argc - 1, argv + 1);
+  fprintf(stderr, "gait: unknown command '%s' (see 'gait --help')\n", argv[1]);
+  return GAIT_EXIT_USAGE;
+}
