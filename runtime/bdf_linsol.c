@@ -1,0 +1,252 @@
+/* bdf_linsol.c - linear solvers for the BDF Newton matrix: a hand-written
+ * dense LU with partial pivoting, and SuiteSparse KLU on a fixed CSC pattern
+ * (klu_analyze once, klu_factor the first time, klu_refactor afterwards with
+ * a fall back to klu_factor when the refactorisation reports a bad pivot). */
+#include "bdf.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <klu.h>
+
+static void *ls_alloc(const bdf_allocator *a, size_t bytes)
+{
+    if (bytes == 0) bytes = 1;
+    return (a && a->alloc) ? a->alloc(bytes, a->ctx) : malloc(bytes);
+}
+
+static void ls_free(const bdf_allocator *a, void *p)
+{
+    if (!p) return;
+    if (a && a->free) a->free(p, a->ctx);
+    else free(p);
+}
+
+/* ---- dense LU ------------------------------------------------------------ */
+
+typedef struct dense_impl {
+    bdf_allocator a;
+    int n;
+    int nnz;          /* 0 for dense input                                 */
+    int *col_ptr;     /* [n+1] CSC input pattern or NULL                   */
+    int *row_idx;     /* [nnz]                                             */
+    double *lu;       /* [n*n] column-major factors, L unit lower, U upper */
+    int *piv;         /* [n] row swapped with row k at step k              */
+} dense_impl;
+
+/* In-place LU with partial pivoting of the column-major n x n matrix A.
+ * Returns 0, or k+1 if column k has no nonzero pivot. */
+static int dense_lu(double *A, int n, int *piv)
+{
+    for (int k = 0; k < n; k++) {
+        double *ck = A + (size_t)k * n;
+        int p = k;
+        double amax = fabs(ck[k]);
+        for (int i = k + 1; i < n; i++) {
+            double v = fabs(ck[i]);
+            if (v > amax) { amax = v; p = i; }
+        }
+        piv[k] = p;
+        if (amax == 0.0 || !isfinite(amax)) return k + 1;
+        if (p != k) {
+            for (int j = 0; j < n; j++) {
+                double *cj = A + (size_t)j * n;
+                double t = cj[k]; cj[k] = cj[p]; cj[p] = t;
+            }
+        }
+        double inv = 1.0 / ck[k];
+        for (int i = k + 1; i < n; i++) ck[i] *= inv;
+        for (int j = k + 1; j < n; j++) {
+            double *cj = A + (size_t)j * n;
+            double akj = cj[k];
+            if (akj == 0.0) continue;
+            for (int i = k + 1; i < n; i++) cj[i] -= ck[i] * akj;
+        }
+    }
+    return 0;
+}
+
+static void dense_lu_solve(const double *A, int n, const int *piv, double *b)
+{
+    for (int k = 0; k < n; k++) {
+        int p = piv[k];
+        if (p != k) { double t = b[k]; b[k] = b[p]; b[p] = t; }
+    }
+    for (int j = 0; j < n; j++) {            /* L y = b, unit diagonal */
+        const double *cj = A + (size_t)j * n;
+        double bj = b[j];
+        if (bj == 0.0) continue;
+        for (int i = j + 1; i < n; i++) b[i] -= cj[i] * bj;
+    }
+    for (int j = n - 1; j >= 0; j--) {       /* U x = y */
+        const double *cj = A + (size_t)j * n;
+        b[j] /= cj[j];
+        double bj = b[j];
+        if (bj == 0.0) continue;
+        for (int i = 0; i < j; i++) b[i] -= cj[i] * bj;
+    }
+}
+
+static int dense_setup(bdf_linsol *ls, const double *J)
+{
+    dense_impl *d = ls->impl;
+    size_t nn = (size_t)d->n * d->n;
+    if (d->col_ptr) {
+        memset(d->lu, 0, nn * sizeof(double));
+        for (int c = 0; c < d->n; c++)
+            for (int p = d->col_ptr[c]; p < d->col_ptr[c + 1]; p++)
+                d->lu[(size_t)c * d->n + d->row_idx[p]] = J[p];
+    } else {
+        memcpy(d->lu, J, nn * sizeof(double));
+    }
+    ls->n_setups++;
+    ls->n_full++;
+    return dense_lu(d->lu, d->n, d->piv) ? 1 : 0;
+}
+
+static int dense_solve(bdf_linsol *ls, double *b)
+{
+    dense_impl *d = ls->impl;
+    dense_lu_solve(d->lu, d->n, d->piv, b);
+    return 0;
+}
+
+static void dense_destroy(bdf_linsol *ls)
+{
+    dense_impl *d = ls->impl;
+    if (!d) return;
+    bdf_allocator a = d->a;
+    ls_free(&a, d->col_ptr);
+    ls_free(&a, d->row_idx);
+    ls_free(&a, d->lu);
+    ls_free(&a, d->piv);
+    ls_free(&a, d);
+    ls->impl = NULL;
+}
+
+int bdf_linsol_dense_init(bdf_linsol *ls, int n, const int *col_ptr,
+                          const int *row_idx, const bdf_allocator *a)
+{
+    memset(ls, 0, sizeof *ls);
+    if (n <= 0) return -1;
+    dense_impl *d = ls_alloc(a, sizeof *d);
+    if (!d) return -1;
+    memset(d, 0, sizeof *d);
+    if (a) d->a = *a;
+    d->n = n;
+    ls->impl = d;
+    ls->name = "dense";
+    ls->setup = dense_setup;
+    ls->solve = dense_solve;
+    ls->destroy = dense_destroy;
+    d->lu = ls_alloc(a, (size_t)n * n * sizeof(double));
+    d->piv = ls_alloc(a, (size_t)n * sizeof(int));
+    if (!d->lu || !d->piv) goto fail;
+    if (col_ptr) {
+        if (!row_idx) goto fail;
+        d->nnz = col_ptr[n];
+        d->col_ptr = ls_alloc(a, (size_t)(n + 1) * sizeof(int));
+        d->row_idx = ls_alloc(a, (size_t)d->nnz * sizeof(int));
+        if (!d->col_ptr || !d->row_idx) goto fail;
+        memcpy(d->col_ptr, col_ptr, (size_t)(n + 1) * sizeof(int));
+        memcpy(d->row_idx, row_idx, (size_t)d->nnz * sizeof(int));
+    }
+    return 0;
+fail:
+    dense_destroy(ls);
+    memset(ls, 0, sizeof *ls);
+    return -1;
+}
+
+/* ---- KLU ----------------------------------------------------------------- */
+
+typedef struct klu_impl {
+    bdf_allocator a;
+    int n;
+    int *col_ptr;            /* [n+1] */
+    int *row_idx;            /* [nnz] */
+    double *vals;            /* [nnz] copy (KLU takes non-const arrays) */
+    klu_common common;
+    klu_symbolic *sym;
+    klu_numeric *num;
+} klu_impl;
+
+static int klu_setup_fn(bdf_linsol *ls, const double *J)
+{
+    klu_impl *k = ls->impl;
+    memcpy(k->vals, J, (size_t)k->col_ptr[k->n] * sizeof(double));
+    ls->n_setups++;
+    if (k->num) {
+        int ok = klu_refactor(k->col_ptr, k->row_idx, k->vals, k->sym, k->num,
+                              &k->common);
+        if (ok) ok = klu_rcond(k->sym, k->num, &k->common);
+        /* a pivot that was fine for the original ordering has become tiny */
+        if (ok && k->common.rcond > pow(DBL_EPSILON, 2.0 / 3.0)) return 0;
+        klu_free_numeric(&k->num, &k->common);
+    }
+    ls->n_full++;
+    k->num = klu_factor(k->col_ptr, k->row_idx, k->vals, k->sym, &k->common);
+    if (!k->num) return k->common.status == KLU_SINGULAR ? 1 : -1;
+    return 0;
+}
+
+static int klu_solve_fn(bdf_linsol *ls, double *b)
+{
+    klu_impl *k = ls->impl;
+    if (!k->num) return -1;
+    return klu_solve(k->sym, k->num, k->n, 1, b, &k->common) ? 0 : -1;
+}
+
+static void klu_destroy_fn(bdf_linsol *ls)
+{
+    klu_impl *k = ls->impl;
+    if (!k) return;
+    bdf_allocator a = k->a;
+    if (k->num) klu_free_numeric(&k->num, &k->common);
+    if (k->sym) klu_free_symbolic(&k->sym, &k->common);
+    ls_free(&a, k->col_ptr);
+    ls_free(&a, k->row_idx);
+    ls_free(&a, k->vals);
+    ls_free(&a, k);
+    ls->impl = NULL;
+}
+
+int bdf_linsol_klu_init(bdf_linsol *ls, int n, const int *col_ptr,
+                        const int *row_idx, const bdf_allocator *a)
+{
+    memset(ls, 0, sizeof *ls);
+    if (n <= 0 || !col_ptr || !row_idx) return -1;
+    klu_impl *k = ls_alloc(a, sizeof *k);
+    if (!k) return -1;
+    memset(k, 0, sizeof *k);
+    if (a) k->a = *a;
+    k->n = n;
+    ls->impl = k;
+    ls->name = "klu";
+    ls->setup = klu_setup_fn;
+    ls->solve = klu_solve_fn;
+    ls->destroy = klu_destroy_fn;
+    int nnz = col_ptr[n];
+    k->col_ptr = ls_alloc(a, (size_t)(n + 1) * sizeof(int));
+    k->row_idx = ls_alloc(a, (size_t)nnz * sizeof(int));
+    k->vals = ls_alloc(a, (size_t)nnz * sizeof(double));
+    if (!k->col_ptr || !k->row_idx || !k->vals) goto fail;
+    memcpy(k->col_ptr, col_ptr, (size_t)(n + 1) * sizeof(int));
+    memcpy(k->row_idx, row_idx, (size_t)nnz * sizeof(int));
+    if (!klu_defaults(&k->common)) goto fail;
+    k->sym = klu_analyze(n, k->col_ptr, k->row_idx, &k->common);
+    if (!k->sym) goto fail;
+    return 0;
+fail:
+    klu_destroy_fn(ls);
+    memset(ls, 0, sizeof *ls);
+    return -1;
+}
+
+void bdf_linsol_destroy(bdf_linsol *ls)
+{
+    if (ls && ls->destroy) ls->destroy(ls);
+    if (ls) memset(ls, 0, sizeof *ls);
+}

@@ -1,0 +1,12 @@
+# BDF stepper tests: one executable per tests/test_bdf_*.c, each a CTest test.
+if(TARGET gait_rt)
+  file(GLOB BDF_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/test_bdf_*.c)
+  list(SORT BDF_TESTS)
+  foreach(src ${BDF_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE gait_rt)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "bdf" TIMEOUT 60)
+  endforeach()
+endif()
