@@ -1,6 +1,6 @@
 /* gm_model.h — the in-memory form of one walker model file.
  *
- * One model file (models/*.yaml) describes a planar walker completely: its
+ * One model file (models/<name>.yaml) describes a planar walker completely: its
  * bodies and joints (structure, which the generator turns into code), and all
  * numbers (masses, lengths, contact, controller, trajectory, muscle and
  * simulation parameters), which stay run-time parameters.
@@ -15,8 +15,11 @@
  *   - Lengths in metres, masses in kg, inertias in kg m^2, angles in radians,
  *     unless a field comment says otherwise.
  *
- * This struct is plain data: produced by gm_model_load(), read (never written)
- * by the generator, the runtime and the optimiser; freed by gm_model_free().
+ * This struct is plain data with no heap pointers: produced by gm_model_load(),
+ * read (never written) by the generator, the runtime and the optimiser; copy it
+ * with memcpy.  gm_model_free() exists for symmetry and does nothing.
+ *
+ * The file format, every key and its unit: docs/model-format.md.
  */
 #ifndef GM_MODEL_H
 #define GM_MODEL_H
@@ -36,7 +39,12 @@ typedef enum gm_joint_type {
   GM_JOINT_ROOT = 0,  /* free planar root: coordinates x, y, pitch */
   GM_JOINT_DRIVEN,    /* revolute, actuated by a controller torque */
   GM_JOINT_PASSIVE,   /* revolute, torsional spring-damper, no actuator */
-  GM_JOINT_WELD       /* fixed at weld_angle; no coordinate */
+  GM_JOINT_WELD,      /* fixed at weld_angle; no coordinate */
+  GM_JOINT_PIN,       /* root only: revolute joint to the world at joint_pos
+                         (world frame); one coordinate, the body's absolute
+                         angle.  Actuated when `actuated` is 1. */
+  GM_JOINT_FIXED      /* root only: welded to the world at joint_pos (world
+                         frame), absolute angle weld_angle; no coordinate */
 } gm_joint_type;
 
 typedef struct gm_body {
@@ -58,7 +66,13 @@ typedef struct gm_body {
   double spring_rest;           /* rad, GM_JOINT_PASSIVE rest angle */
   int side;                     /* 0 none, +1 right leg, -1 left leg */
   int line;                     /* model-file line where the body is defined */
+  int actuated;                 /* 1: a controller torque acts on this joint's
+                                   coordinate (every GM_JOINT_DRIVEN, and a
+                                   GM_JOINT_PIN declared `driven: true`) */
 } gm_body;
+/* For the root (parent -1): GM_JOINT_ROOT has joint_pos = {0, 0} (the root
+ * coordinates x, y locate the body-frame origin); GM_JOINT_PIN and
+ * GM_JOINT_FIXED give the pivot in the WORLD frame. */
 
 typedef struct gm_contact {
   char name[GM_NAME_MAX];       /* e.g. "r_heel" */
@@ -75,7 +89,7 @@ typedef struct gm_muscle {
   int joint_body[GM_MAX_JOINTS];/* child body index of each joint crossed */
   double arm[GM_MAX_JOINTS];    /* moment arm, m, signed: + force gives + torque
                                    on that joint's coordinate (model convention) */
-  int side;                     /* +1 right, -1 left */
+  int side;                     /* +1 right, -1 left, 0 not a leg muscle */
   int line;
 } gm_muscle;
 
@@ -91,42 +105,49 @@ typedef struct gm_contact_law {
 } gm_contact_law;
 
 /* One joint trajectory, thesis Eq. 3.5: theta(t) = c0 + sum_k a_k sin(2 pi k t/T)
- * + b_k cos(2 pi k t/T), mapped to the model coordinate by q = sign*theta + offset. */
+ * + b_k cos(2 pi k t/T), mapped to the model coordinate by q = sign*theta + offset.
+ * T = gm_sim.period.  A leg joint's trajectory drives both legs: the right leg
+ * at t, the left leg at t + left_phase*T (left_phase = 0.5 is thesis Eq. 3.6). */
 typedef struct gm_trajectory {
-  char joint[GM_NAME_MAX];      /* generic joint name: "hip", "knee", "ankle" */
+  char joint[GM_NAME_MAX];      /* generic joint name: "hip", "knee", "ankle";
+                                   or the exact name of a non-leg joint */
   int nharm;                    /* harmonics, <= GM_MAX_FOURIER */
-  double c0;
-  double a[GM_MAX_FOURIER];
-  double b[GM_MAX_FOURIER];
+  double c0;                    /* rad (thesis angle convention) */
+  double a[GM_MAX_FOURIER];     /* rad, [nharm] */
+  double b[GM_MAX_FOURIER];     /* rad, [nharm] */
   double sign;                  /* +1 or -1: thesis angle -> model coordinate */
   double offset;                /* rad, added after the sign */
+  int nbody;                    /* 2 for a leg joint, 1 otherwise */
+  int body[2];                  /* child body index of each joint driven:
+                                   [0] right (or the only one), [1] left */
   int line;
 } gm_trajectory;
 
-/* Balance and joint controller, thesis Chapter 6 (units as stated per field). */
+/* Balance and joint controller, thesis Chapter 6 (units as stated per field).
+ * Adding a scalar key: add a double (or int flag) field here and one row to the
+ * `balance` field table in gm_model.c (key, offset, required, range); the
+ * reader, the unknown-key suggestions and the range check follow from it. */
 typedef struct gm_controller {
+  int enabled;         /* 1: balance loops (thesis 6.3.1) on; 0: joint PD only
+                          (also 0 when the file has no controller.balance) */
   double v_des;        /* m/s, desired trunk speed */
-  double kp_vel;       /* rad per (m/s) */
-  double ki_vel;       /* rad per m */
-  double kp_pitch;     /* s per rad */
-  double ki_pitch;     /* 1 per rad (s/(s rad)) */
-  double theta1_nom;   /* rad, nominal pitch measure */
-  double kp[GM_MAX_TRAJ];  /* N m/rad per generic joint, same order as trajectories */
-  double kd[GM_MAX_TRAJ];  /* N m s/rad */
-  int enabled;         /* 0: joint PD only, balance loops off */
-  /* Room for the extensions the runtime issue introduces; unknown keys in the
-     model file are still an error. */
-  double extra[16];
-  char extra_name[16][GM_NAME_MAX];
-  int nextra;
+  double kp_vel;       /* rad per (m/s), Eq. 6.2 */
+  double ki_vel;       /* rad per m, Eq. 6.2 */
+  double kp_pitch;     /* s per rad, Eq. 6.3 */
+  double ki_pitch;     /* 1 per rad (s/(s rad)), Eq. 6.3 */
+  double theta1_nom;   /* rad, nominal pitch measure, Eq. 6.2 */
+  double kp[GM_MAX_TRAJ];  /* N m/rad, [ntraj], same order as gm_model.traj */
+  double kd[GM_MAX_TRAJ];  /* N m s/rad, [ntraj] */
 } gm_controller;
 
 typedef struct gm_sim {
   double t_end;        /* s */
   double rtol, atol;   /* stepper tolerances */
   double out_rate;     /* Hz, output samples */
-  double period;       /* s, gait period */
+  double period;       /* s, gait period (0 when the model has no trajectories) */
   double gravity;      /* m/s^2, > 0, acting along -y */
+  double left_phase;   /* fraction of the period by which the left leg's
+                          trajectories are shifted, [0, 1) */
 } gm_sim;
 
 typedef struct gm_model {
@@ -141,7 +162,7 @@ typedef struct gm_model {
   gm_muscle muscles[GM_MAX_MUSCLES];
   int ntraj;
   gm_trajectory traj[GM_MAX_TRAJ];
-  gm_contact_law contact;
+  gm_contact_law contact;       /* all zero when the model has no contacts */
   gm_controller ctrl;
   gm_sim sim;
 } gm_model;
@@ -155,7 +176,23 @@ int gm_model_load(const char *path, gm_model *m, char *err, size_t errlen);
 int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m,
                       char *err, size_t errlen);
 
-/* Index of the body / contact / muscle with that name, or -1. */
+/* Does nothing (the struct owns no heap memory); kept for symmetry. */
+void gm_model_free(gm_model *m);
+
+/* Index of the body / contact / muscle / trajectory with that name, or -1.
+ * gm_model_joint looks up a body by its joint name ("r_knee"); gm_model_traj by
+ * the trajectory's joint name ("knee"). */
 int gm_model_body(const gm_model *m, const char *name);
+int gm_model_joint(const gm_model *m, const char *joint_name);
+int gm_model_contact(const gm_model *m, const char *name);
+int gm_model_muscle(const gm_model *m, const char *name);
+int gm_model_traj(const gm_model *m, const char *joint);
+
+/* Number of generalised coordinates: 3 for a free root, 1 for a pin root,
+ * 0 for a fixed root, plus 1 per driven or passive joint. */
+int gm_model_ncoord(const gm_model *m);
+
+/* "root", "driven", "passive", "weld", "pin", "fixed" (the file's spelling). */
+const char *gm_joint_type_name(gm_joint_type t);
 
 #endif

@@ -1,0 +1,1056 @@
+/* gm_model.c — reads and validates one model file (YAML, libyaml document API).
+ *
+ * Flow: libyaml builds the node tree; parse_model() walks it against the
+ * schema (docs/model-format.md), stages the bodies (expanding the `legs`
+ * section into r_ and l_ copies), resolves parents, sorts parents before
+ * children, then reads contacts, muscles, contact law, trajectories and
+ * controller, resolving names against the finished body list.
+ *
+ * Every problem stops the load with one message "FILE:LINE: FIELD: what"
+ * (the first one found); nothing here aborts or exits.
+ */
+#include "gm_model.h"
+#include "gu_util.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+#define GM_PI 3.14159265358979323846
+#define PATHN 192 /* field paths in messages, e.g. "legs.bodies[2].joint.pos" */
+
+/* ---- reader state ------------------------------------------------------- */
+
+typedef struct stage {  /* a body before parents are resolved and sorted */
+  gm_body b;
+  char parent[GM_NAME_MAX];
+  int parent_line;
+  int name_line, joint_line;
+  char path[PATHN];
+  int pidx, done;
+} stage;
+
+typedef struct rd {
+  yaml_document_t doc;
+  const char *file;
+  char *err;
+  size_t errlen;
+  int failed;
+  gm_model *m;
+  int nleg;                              /* bodies in the `legs` section */
+  char legbody[GM_MAX_BODIES][GM_NAME_MAX];
+  int nlegjoint;
+  char legjoint[GM_MAX_BODIES][GM_NAME_MAX];
+  int nst;
+  stage st[GM_MAX_BODIES];
+} rd;
+
+#if defined(__GNUC__)
+#define PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define PRINTF(a, b)
+#endif
+
+static int fail(rd *r, int line, const char *field, const char *fmt, ...) PRINTF(4, 5);
+static int fail(rd *r, int line, const char *field, const char *fmt, ...) {
+  if (r->failed) return -1;
+  r->failed = 1;
+  if (!r->err || r->errlen == 0) return -1;
+  int n = snprintf(r->err, r->errlen, "%s:%d: %s: ", r->file, line, field);
+  if (n >= 0 && (size_t)n < r->errlen) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(r->err + n, r->errlen - (size_t)n, fmt, ap);
+    va_end(ap);
+  }
+  return -1;
+}
+
+static void pathf(char *out, const char *fmt, ...) PRINTF(2, 3);
+static void pathf(char *out, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(out, PATHN, fmt, ap);
+  va_end(ap);
+}
+
+/* ---- node helpers ------------------------------------------------------- */
+
+static yaml_node_t *node(rd *r, int id) { return yaml_document_get_node(&r->doc, id); }
+static int line_of(const yaml_node_t *n) { return (int)n->start_mark.line + 1; }
+static int is_map(const yaml_node_t *n) { return n && n->type == YAML_MAPPING_NODE; }
+static int is_seq(const yaml_node_t *n) { return n && n->type == YAML_SEQUENCE_NODE; }
+static int is_scalar(const yaml_node_t *n) { return n && n->type == YAML_SCALAR_NODE; }
+static const char *sval(const yaml_node_t *n) { return (const char *)n->data.scalar.value; }
+static int seq_len(const yaml_node_t *n) {
+  return (int)(n->data.sequence.items.top - n->data.sequence.items.start);
+}
+static yaml_node_t *seq_at(rd *r, const yaml_node_t *n, int i) {
+  return node(r, n->data.sequence.items.start[i]);
+}
+static int map_len(const yaml_node_t *n) {
+  return (int)(n->data.mapping.pairs.top - n->data.mapping.pairs.start);
+}
+static int is_null(const yaml_node_t *n) {
+  if (!is_scalar(n) || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) return 0;
+  const char *s = sval(n);
+  return s[0] == 0 || strcmp(s, "~") == 0 || strcmp(s, "null") == 0;
+}
+
+static const char *kind(const yaml_node_t *n) {
+  if (is_map(n)) return "mapping";
+  if (is_seq(n)) return "list";
+  if (is_null(n)) return "empty value";
+  return "scalar";
+}
+
+/* A scalar made printable and short for a message. */
+static const char *clip(const yaml_node_t *n, char out[48]) {
+  size_t len = n->data.scalar.length, j = 0;
+  const unsigned char *s = n->data.scalar.value;
+  for (size_t i = 0; i < len && j < 40; i++)
+    out[j++] = (s[i] >= 0x20 && s[i] < 0x7f) ? (char)s[i] : '?';
+  if (len > 40) { out[j++] = '.'; out[j++] = '.'; out[j++] = '.'; }
+  out[j] = 0;
+  return out;
+}
+
+/* Edit distance (for "did you mean"), on short strings only. */
+static int edit_distance(const char *a, const char *b) {
+  size_t la = strlen(a), lb = strlen(b);
+  if (la > 40 || lb > 40) return 99;
+  int row[41];
+  for (size_t j = 0; j <= lb; j++) row[j] = (int)j;
+  for (size_t i = 1; i <= la; i++) {
+    int diag = row[0];
+    row[0] = (int)i;
+    for (size_t j = 1; j <= lb; j++) {
+      int up = row[j];
+      int best = diag + (a[i - 1] != b[j - 1]);
+      if (row[j] + 1 < best) best = row[j] + 1;
+      if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+      row[j] = best;
+      diag = up;
+    }
+  }
+  return row[lb];
+}
+
+/* " (did you mean 'x'?)" for the closest candidate, or "". */
+static void suggest(const char *got, const char *const *cand, int n, char out[96]) {
+  int best = 99, bi = -1;
+  for (int i = 0; i < n; i++) {
+    int d = edit_distance(got, cand[i]);
+    if (d < best) { best = d; bi = i; }
+  }
+  size_t lg = strlen(got);
+  int limit = lg <= 3 ? 1 : lg <= 6 ? 2 : 3;
+  out[0] = 0;
+  if (bi >= 0 && best <= limit) snprintf(out, 96, " (did you mean '%s'?)", cand[bi]);
+}
+
+/* Value of `key` in a mapping, or NULL. */
+static yaml_node_t *get(rd *r, const yaml_node_t *map, const char *key) {
+  for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top; p++) {
+    yaml_node_t *k = node(r, p->key);
+    if (is_scalar(k) && strlen(sval(k)) == k->data.scalar.length && strcmp(sval(k), key) == 0)
+      return node(r, p->value);
+  }
+  return NULL;
+}
+
+/* Every key of `map` must be a plain name, appear once, and be in `keys`.
+ * A key that is in `other` (known elsewhere) gets "not used by `what`". */
+static int check_keys(rd *r, const yaml_node_t *map, const char *path, const char *const *keys,
+                      int nkeys, const char *const *other, int nother, const char *what) {
+  for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top; p++) {
+    yaml_node_t *k = node(r, p->key);
+    char f[PATHN], c[48], sug[96];
+    if (!is_scalar(k)) return fail(r, line_of(k), path, "a key must be a name, not a %s", kind(k));
+    pathf(f, "%s%s%s", path, path[0] ? "." : "", clip(k, c));
+    int known = 0;
+    if (strlen(sval(k)) == k->data.scalar.length)
+      for (int i = 0; i < nkeys && !known; i++) known = strcmp(sval(k), keys[i]) == 0;
+    if (!known) {
+      for (int i = 0; i < nother; i++)
+        if (strcmp(sval(k), other[i]) == 0) return fail(r, line_of(k), f, "not used by %s", what);
+      suggest(c, keys, nkeys, sug);
+      return fail(r, line_of(k), f, "unknown key%s", sug);
+    }
+    for (yaml_node_pair_t *q = map->data.mapping.pairs.start; q < p; q++) {
+      yaml_node_t *kq = node(r, q->key);
+      if (is_scalar(kq) && strcmp(sval(kq), sval(k)) == 0)
+        return fail(r, line_of(k), f, "duplicate key (first on line %d)", line_of(kq));
+    }
+  }
+  return 0;
+}
+
+static yaml_node_t *need(rd *r, const yaml_node_t *map, const char *path, const char *key) {
+  yaml_node_t *v = get(r, map, key);
+  char f[PATHN];
+  pathf(f, "%s%s%s", path, path[0] ? "." : "", key);
+  if (!v || is_null(v)) {
+    fail(r, v ? line_of(v) : line_of(map), f, "missing required value");
+    return NULL;
+  }
+  return v;
+}
+
+static yaml_node_t *need_map(rd *r, const yaml_node_t *map, const char *path, const char *key) {
+  yaml_node_t *v = need(r, map, path, key);
+  if (v && !is_map(v)) {
+    char f[PATHN];
+    pathf(f, "%s%s%s", path, path[0] ? "." : "", key);
+    fail(r, line_of(v), f, "expected a mapping (key: value lines), got a %s", kind(v));
+    return NULL;
+  }
+  return v;
+}
+
+static yaml_node_t *need_seq(rd *r, const yaml_node_t *map, const char *path, const char *key) {
+  yaml_node_t *v = need(r, map, path, key);
+  if (v && !is_seq(v)) {
+    char f[PATHN];
+    pathf(f, "%s%s%s", path, path[0] ? "." : "", key);
+    fail(r, line_of(v), f, "expected a list, got a %s", kind(v));
+    return NULL;
+  }
+  return v;
+}
+
+/* ---- values ------------------------------------------------------------- */
+
+typedef struct gm_range { double lo, hi; char lo_open, hi_open; } gm_range;
+#define R_ANY {-INFINITY, INFINITY, 0, 0}
+#define R_POS {0.0, INFINITY, 1, 0}
+#define R_NONNEG {0.0, INFINITY, 0, 0}
+
+static int check_range(rd *r, int line, const char *f, double v, gm_range g) {
+  int ok = (g.lo_open ? v > g.lo : v >= g.lo) && (g.hi_open ? v < g.hi : v <= g.hi);
+  if (ok) return 0;
+  if (isinf(g.hi))
+    return fail(r, line, f, "must be %s %g (got %g)", g.lo_open ? ">" : ">=", g.lo, v);
+  if (isinf(g.lo))
+    return fail(r, line, f, "must be %s %g (got %g)", g.hi_open ? "<" : "<=", g.hi, v);
+  return fail(r, line, f, "must be in %c%g, %g%c (got %g)", g.lo_open ? '(' : '[', g.lo, g.hi,
+              g.hi_open ? ')' : ']', v);
+}
+
+static int as_num(rd *r, const yaml_node_t *n, const char *f, double *out) {
+  char c[48];
+  if (is_null(n)) return fail(r, line_of(n), f, "missing required value");
+  if (!is_scalar(n)) return fail(r, line_of(n), f, "expected a number, got a %s", kind(n));
+  if (n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
+    return fail(r, line_of(n), f, "expected a number, got a quoted string");
+  const char *s = sval(n);
+  size_t len = n->data.scalar.length;
+  int ok = len > 0 && len < 64 && strlen(s) == len;
+  for (size_t i = 0; ok && i < len; i++) ok = strchr("0123456789+-.eE", s[i]) != NULL;
+  char *end = NULL;
+  double v = ok ? strtod(s, &end) : 0.0;
+  if (!ok || end != s + len) return fail(r, line_of(n), f, "'%s' is not a number", clip(n, c));
+  if (!isfinite(v)) return fail(r, line_of(n), f, "'%s' is not a finite number", clip(n, c));
+  *out = v;
+  return 0;
+}
+
+static int as_bool(rd *r, const yaml_node_t *n, const char *f, int *out) {
+  char c[48];
+  if (is_scalar(n) && n->data.scalar.style == YAML_PLAIN_SCALAR_STYLE) {
+    if (strcmp(sval(n), "true") == 0) { *out = 1; return 0; }
+    if (strcmp(sval(n), "false") == 0) { *out = 0; return 0; }
+  }
+  if (!is_scalar(n)) return fail(r, line_of(n), f, "expected true or false, got a %s", kind(n));
+  return fail(r, line_of(n), f, "expected true or false, got '%s'", clip(n, c));
+}
+
+/* A C identifier of at most `maxlen` characters. */
+static int as_name(rd *r, const yaml_node_t *n, const char *f, size_t maxlen, char *out) {
+  char c[48];
+  if (is_null(n)) return fail(r, line_of(n), f, "missing required value");
+  if (!is_scalar(n)) return fail(r, line_of(n), f, "expected a name, got a %s", kind(n));
+  const char *s = sval(n);
+  size_t len = n->data.scalar.length;
+  int ok = len > 0 && strlen(s) == len && !(s[0] >= '0' && s[0] <= '9');
+  for (size_t i = 0; ok && i < len; i++)
+    ok = (s[i] >= 'a' && s[i] <= 'z') || (s[i] >= 'A' && s[i] <= 'Z') ||
+         (s[i] >= '0' && s[i] <= '9') || s[i] == '_';
+  if (!ok)
+    return fail(r, line_of(n), f, "'%s' is not a name (letters, digits, _; not starting with a digit)",
+                clip(n, c));
+  if (len > maxlen) return fail(r, line_of(n), f, "'%s' is longer than %zu characters", clip(n, c), maxlen);
+  memcpy(out, s, len + 1);
+  return 0;
+}
+
+static int key_num(rd *r, const yaml_node_t *map, const char *path, const char *key, double *out,
+                   gm_range g) {
+  yaml_node_t *v = need(r, map, path, key);
+  char f[PATHN];
+  pathf(f, "%s.%s", path, key);
+  if (!v || as_num(r, v, f, out)) return -1;
+  return check_range(r, line_of(v), f, *out, g);
+}
+
+static int key_vec2(rd *r, const yaml_node_t *map, const char *path, const char *key, double out[2]) {
+  yaml_node_t *v = need(r, map, path, key);
+  char f[PATHN], fi[PATHN];
+  pathf(f, "%s.%s", path, key);
+  if (!v) return -1;
+  if (!is_seq(v) || seq_len(v) != 2)
+    return fail(r, line_of(v), f, "expected a list of two numbers [x, y] in metres");
+  for (int i = 0; i < 2; i++) {
+    pathf(fi, "%s[%d]", f, i);
+    if (as_num(r, seq_at(r, v, i), fi, &out[i])) return -1;
+  }
+  return 0;
+}
+
+/* ---- table-driven scalar sections --------------------------------------- */
+
+typedef struct gm_field {
+  const char *key;
+  size_t off;       /* offsetof(gm_model, ...) of a double, or of an int flag */
+  int is_bool;
+  int required;     /* 0: optional, takes `def` when absent */
+  double def;
+  gm_range range;
+} gm_field;
+
+#define NF(a) ((int)(sizeof(a) / sizeof((a)[0])))
+
+static const gm_field SIM_FIELDS[] = {
+  {"t_end", offsetof(gm_model, sim.t_end), 0, 1, 0, R_POS},
+  {"rtol", offsetof(gm_model, sim.rtol), 0, 1, 0, {0.0, 1.0, 1, 1}},
+  {"atol", offsetof(gm_model, sim.atol), 0, 1, 0, R_POS},
+  {"out_rate", offsetof(gm_model, sim.out_rate), 0, 1, 0, R_POS},
+  {"gravity", offsetof(gm_model, sim.gravity), 0, 1, 0, R_POS},
+};
+
+static const gm_field LAW_FIELDS[] = {
+  {"k", offsetof(gm_model, contact.k), 0, 1, 0, R_POS},
+  {"e", offsetof(gm_model, contact.e), 0, 1, 0, R_POS},
+  {"cmax", offsetof(gm_model, contact.cmax), 0, 1, 0, R_NONNEG},
+  {"dmax", offsetof(gm_model, contact.dmax), 0, 1, 0, R_POS},
+  {"mu", offsetof(gm_model, contact.mu), 0, 1, 0, R_NONNEG},
+  {"v_slip", offsetof(gm_model, contact.v_slip), 0, 1, 0, R_POS},
+  {"floor_y", offsetof(gm_model, contact.floor_y), 0, 1, 0, R_ANY},
+};
+
+static const gm_field TRAJ_FIELDS[] = {
+  {"period", offsetof(gm_model, sim.period), 0, 1, 0, R_POS},
+  {"left_phase", offsetof(gm_model, sim.left_phase), 0, 0, 0.5, {0.0, 1.0, 0, 1}},
+};
+
+/* controller.balance; the runtime adds its keys here (and in gm_controller). */
+static const gm_field BAL_FIELDS[] = {
+  {"enabled", offsetof(gm_model, ctrl.enabled), 1, 1, 0, R_ANY},
+  {"v_des", offsetof(gm_model, ctrl.v_des), 0, 1, 0, R_ANY},
+  {"kp_pitch", offsetof(gm_model, ctrl.kp_pitch), 0, 1, 0, R_ANY},
+  {"ki_pitch", offsetof(gm_model, ctrl.ki_pitch), 0, 1, 0, R_ANY},
+  {"kp_vel", offsetof(gm_model, ctrl.kp_vel), 0, 1, 0, R_ANY},
+  {"ki_vel", offsetof(gm_model, ctrl.ki_vel), 0, 1, 0, R_ANY},
+  {"theta1_nom", offsetof(gm_model, ctrl.theta1_nom), 0, 1, 0, {-GM_PI, GM_PI, 0, 0}},
+};
+
+static int read_fields(rd *r, const yaml_node_t *map, const char *path, const gm_field *fl, int nf,
+                       const char *const *extra, int nextra) {
+  const char *keys[40];
+  int nk = 0;
+  for (int i = 0; i < nf && nk < 40; i++) keys[nk++] = fl[i].key;
+  for (int i = 0; i < nextra && nk < 40; i++) keys[nk++] = extra[i];
+  if (check_keys(r, map, path, keys, nk, NULL, 0, NULL)) return -1;
+  for (int i = 0; i < nf; i++) {
+    char f[PATHN];
+    pathf(f, "%s.%s", path, fl[i].key);
+    yaml_node_t *v = get(r, map, fl[i].key);
+    char *dst = (char *)r->m + fl[i].off;
+    if (!v && !fl[i].required) {
+      if (fl[i].is_bool) *(int *)(void *)dst = (int)fl[i].def;
+      else *(double *)(void *)dst = fl[i].def;
+      continue;
+    }
+    if (!v || is_null(v)) return fail(r, v ? line_of(v) : line_of(map), f, "missing required value");
+    if (fl[i].is_bool) {
+      int b;
+      if (as_bool(r, v, f, &b)) return -1;
+      *(int *)(void *)dst = b;
+    } else {
+      double x;
+      if (as_num(r, v, f, &x) || check_range(r, line_of(v), f, x, fl[i].range)) return -1;
+      *(double *)(void *)dst = x;
+    }
+  }
+  return 0;
+}
+
+/* ---- bodies and joints -------------------------------------------------- */
+
+static const char *const JOINT_TYPES[] = {"root", "driven", "passive", "weld", "pin", "fixed"};
+static const char *const JOINT_ALL_KEYS[] = {"name", "type", "pos", "k", "c", "rest",
+                                             "angle", "reaction", "driven"};
+
+static int is_leg_body(const rd *r, const char *name) {
+  for (int i = 0; i < r->nleg; i++)
+    if (strcmp(r->legbody[i], name) == 0) return 1;
+  return 0;
+}
+static int is_leg_joint(const rd *r, const char *name) {
+  for (int i = 0; i < r->nlegjoint; i++)
+    if (strcmp(r->legjoint[i], name) == 0) return 1;
+  return 0;
+}
+
+/* Name `s` as written inside the legs section (prefix != "") resolved to the
+ * expanded name: a leg body/joint gets the side's prefix. */
+static void resolve(const char *prefix, int leg_name, const char *s, char out[GM_NAME_MAX]) {
+  if (prefix[0] && leg_name) snprintf(out, GM_NAME_MAX, "%s%.44s", prefix, s);
+  else snprintf(out, GM_NAME_MAX, "%s", s);
+}
+
+static size_t name_limit(const char *prefix) { return GM_NAME_MAX - 1 - strlen(prefix); }
+
+static int parse_joint(rd *r, const yaml_node_t *jn, const char *path, const char *prefix, stage *s) {
+  gm_body *b = &s->b;
+  char f[PATHN], c[48], sug[96], nm[GM_NAME_MAX];
+  if (!is_map(jn)) return fail(r, line_of(jn), path, "expected a mapping (name, type, pos ...), got a %s", kind(jn));
+  yaml_node_t *tn = need(r, jn, path, "type");
+  if (!tn) return -1;
+  pathf(f, "%s.type", path);
+  int t = -1;
+  if (is_scalar(tn))
+    for (int i = 0; i < NF(JOINT_TYPES); i++)
+      if (strcmp(sval(tn), JOINT_TYPES[i]) == 0) t = i;
+  if (t < 0) {
+    if (!is_scalar(tn)) return fail(r, line_of(tn), f, "expected a joint type, got a %s", kind(tn));
+    suggest(clip(tn, c), JOINT_TYPES, NF(JOINT_TYPES), sug);
+    return fail(r, line_of(tn), f, "unknown joint type '%s' (root, driven, passive, weld, pin or fixed)%s",
+                c, sug);
+  }
+  b->joint = (gm_joint_type)(t == 0 ? GM_JOINT_ROOT : t == 1 ? GM_JOINT_DRIVEN : t == 2 ? GM_JOINT_PASSIVE
+                             : t == 3 ? GM_JOINT_WELD : t == 4 ? GM_JOINT_PIN : GM_JOINT_FIXED);
+  static const char *const K_ROOT[] = {"name", "type"};
+  static const char *const K_DRIVEN[] = {"name", "type", "pos"};
+  static const char *const K_PASSIVE[] = {"name", "type", "pos", "k", "c", "rest"};
+  static const char *const K_WELD[] = {"name", "type", "pos", "angle", "reaction"};
+  static const char *const K_PIN[] = {"name", "type", "pos", "driven"};
+  static const char *const K_FIXED[] = {"name", "type", "pos", "angle"};
+  const char *const *keys[] = {K_ROOT, K_DRIVEN, K_PASSIVE, K_WELD, K_PIN, K_FIXED};
+  const int nkeys[] = {NF(K_ROOT), NF(K_DRIVEN), NF(K_PASSIVE), NF(K_WELD), NF(K_PIN), NF(K_FIXED)};
+  char what[48];
+  snprintf(what, sizeof what, "a %s joint", JOINT_TYPES[t]);
+  if (check_keys(r, jn, path, keys[t], nkeys[t], JOINT_ALL_KEYS, NF(JOINT_ALL_KEYS), what)) return -1;
+
+  yaml_node_t *nn = need(r, jn, path, "name");
+  pathf(f, "%s.name", path);
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  resolve(prefix, 1, nm, b->joint_name);
+  s->joint_line = line_of(nn);
+
+  if (b->joint != GM_JOINT_ROOT && key_vec2(r, jn, path, "pos", b->joint_pos)) return -1;
+  switch (b->joint) {
+  case GM_JOINT_DRIVEN: b->actuated = 1; break;
+  case GM_JOINT_PASSIVE:
+    if (key_num(r, jn, path, "k", &b->spring_k, (gm_range)R_NONNEG) ||
+        key_num(r, jn, path, "c", &b->spring_c, (gm_range)R_NONNEG) ||
+        key_num(r, jn, path, "rest", &b->spring_rest, (gm_range){-GM_PI, GM_PI, 0, 0}))
+      return -1;
+    break;
+  case GM_JOINT_WELD: {
+    if (key_num(r, jn, path, "angle", &b->weld_angle, (gm_range){-GM_PI, GM_PI, 0, 0})) return -1;
+    yaml_node_t *rv = get(r, jn, "reaction");
+    pathf(f, "%s.reaction", path);
+    if (rv && as_bool(r, rv, f, &b->weld_reaction)) return -1;
+    break;
+  }
+  case GM_JOINT_FIXED:
+    if (key_num(r, jn, path, "angle", &b->weld_angle, (gm_range){-GM_PI, GM_PI, 0, 0})) return -1;
+    break;
+  case GM_JOINT_PIN: {
+    yaml_node_t *dv = get(r, jn, "driven");
+    pathf(f, "%s.driven", path);
+    if (dv && as_bool(r, dv, f, &b->actuated)) return -1;
+    break;
+  }
+  case GM_JOINT_ROOT: break;
+  }
+  return 0;
+}
+
+static int is_root_type(gm_joint_type t) {
+  return t == GM_JOINT_ROOT || t == GM_JOINT_PIN || t == GM_JOINT_FIXED;
+}
+
+static int parse_body(rd *r, const yaml_node_t *n, const char *path, const char *prefix, int side) {
+  static const char *const KEYS[] = {"name", "parent", "mass", "izz", "length", "com", "joint"};
+  char f[PATHN], nm[GM_NAME_MAX];
+  if (r->nst >= GM_MAX_BODIES)
+    return fail(r, line_of(n), path, "too many bodies: at most %d (GM_MAX_BODIES), counting both legs",
+                GM_MAX_BODIES);
+  stage *s = &r->st[r->nst];
+  memset(s, 0, sizeof *s);
+  gm_body *b = &s->b;
+  if (!is_map(n)) return fail(r, line_of(n), path, "expected a mapping (name, mass, ...), got a %s", kind(n));
+  if (check_keys(r, n, path, KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
+  yaml_node_t *nn = need(r, n, path, "name");
+  pathf(f, "%s.name", path);
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  resolve(prefix, 1, nm, b->name);
+  s->name_line = line_of(nn);
+  b->line = line_of(n);
+  b->side = side;
+  pathf(s->path, "%s", path);
+  if (key_num(r, n, path, "mass", &b->mass, (gm_range)R_POS) ||
+      key_num(r, n, path, "izz", &b->izz, (gm_range)R_POS) ||
+      key_num(r, n, path, "length", &b->length, (gm_range)R_POS) ||
+      key_vec2(r, n, path, "com", b->com))
+    return -1;
+  yaml_node_t *jn = need(r, n, path, "joint");
+  pathf(f, "%s.joint", path);
+  if (!jn || parse_joint(r, jn, f, prefix, s)) return -1;
+  yaml_node_t *pn = get(r, n, "parent");
+  pathf(f, "%s.parent", path);
+  if (is_root_type(b->joint)) {
+    if (prefix[0])
+      return fail(r, line_of(jn), f, "a leg body cannot be the root (joint type %s)",
+                  gm_joint_type_name(b->joint));
+    if (pn) return fail(r, line_of(pn), f, "a body with a %s joint has no parent", gm_joint_type_name(b->joint));
+    b->parent = -1;
+    s->pidx = -1;
+  } else {
+    if (!pn || is_null(pn)) return fail(r, pn ? line_of(pn) : line_of(n), f, "missing required value");
+    if (as_name(r, pn, f, GM_NAME_MAX - 1, nm)) return -1;
+    resolve(prefix, is_leg_body(r, nm), nm, s->parent);
+    s->parent_line = line_of(pn);
+  }
+  r->nst++;
+  return 0;
+}
+
+/* Names of the leg's bodies and joints, needed to resolve names in `legs`. */
+static int prescan_legs(rd *r, const yaml_node_t *legs) {
+  yaml_node_t *lb = get(r, legs, "bodies");
+  if (!is_seq(lb)) return 0; /* reported when the section is parsed */
+  for (int i = 0; i < seq_len(lb) && i < GM_MAX_BODIES; i++) {
+    yaml_node_t *b = seq_at(r, lb, i);
+    if (!is_map(b)) continue;
+    yaml_node_t *nn = get(r, b, "name");
+    if (is_scalar(nn) && nn->data.scalar.length < GM_NAME_MAX && strlen(sval(nn)) == nn->data.scalar.length)
+      memcpy(r->legbody[r->nleg++], sval(nn), nn->data.scalar.length + 1);
+    yaml_node_t *jn = get(r, b, "joint");
+    yaml_node_t *jnn = is_map(jn) ? get(r, jn, "name") : NULL;
+    if (is_scalar(jnn) && jnn->data.scalar.length < GM_NAME_MAX &&
+        strlen(sval(jnn)) == jnn->data.scalar.length)
+      memcpy(r->legjoint[r->nlegjoint++], sval(jnn), jnn->data.scalar.length + 1);
+  }
+  return 0;
+}
+
+static int parse_body_list(rd *r, const yaml_node_t *seq, const char *path, const char *prefix, int side) {
+  char f[PATHN];
+  for (int i = 0; i < seq_len(seq); i++) {
+    pathf(f, "%s[%d]", path, i);
+    if (parse_body(r, seq_at(r, seq, i), f, prefix, side)) return -1;
+  }
+  return 0;
+}
+
+static int find_stage(const rd *r, const char *name) {
+  for (int i = 0; i < r->nst; i++)
+    if (strcmp(r->st[i].b.name, name) == 0) return i;
+  return -1;
+}
+
+/* Duplicate names, parents, one root, topological order into m->bodies. */
+static int finish_bodies(rd *r, const yaml_node_t *bodies_node) {
+  char f[PATHN], sug[96];
+  for (int i = 0; i < r->nst; i++)
+    for (int j = 0; j < i; j++) {
+      if (strcmp(r->st[i].b.name, r->st[j].b.name) == 0) {
+        pathf(f, "%s.name", r->st[i].path);
+        return fail(r, r->st[i].name_line, f, "duplicate body name '%s' (first on line %d)",
+                    r->st[i].b.name, r->st[j].name_line);
+      }
+      if (strcmp(r->st[i].b.joint_name, r->st[j].b.joint_name) == 0) {
+        pathf(f, "%s.joint.name", r->st[i].path);
+        return fail(r, r->st[i].joint_line, f, "duplicate joint name '%s' (first on line %d)",
+                    r->st[i].b.joint_name, r->st[j].joint_line);
+      }
+    }
+  int root = -1;
+  for (int i = 0; i < r->nst; i++) {
+    stage *s = &r->st[i];
+    if (is_root_type(s->b.joint)) {
+      if (root >= 0) {
+        pathf(f, "%s.joint.type", s->path);
+        return fail(r, s->joint_line, f, "a second root ('%s' is the root already); exactly one body has "
+                    "joint type root, pin or fixed", r->st[root].b.name);
+      }
+      root = i;
+      continue;
+    }
+    s->pidx = find_stage(r, s->parent);
+    if (s->pidx < 0) {
+      const char *cand[GM_MAX_BODIES];
+      for (int k = 0; k < r->nst; k++) cand[k] = r->st[k].b.name;
+      suggest(s->parent, cand, r->nst, sug);
+      pathf(f, "%s.parent", s->path);
+      return fail(r, s->parent_line, f, "unknown parent '%s'%s", s->parent, sug);
+    }
+  }
+  if (root < 0)
+    return fail(r, line_of(bodies_node), "bodies",
+                "no root: exactly one body needs joint type root, pin or fixed");
+  gm_model *m = r->m;
+  int newidx[GM_MAX_BODIES];
+  m->nbody = 0;
+  newidx[root] = m->nbody;
+  m->bodies[m->nbody++] = r->st[root].b;
+  r->st[root].done = 1;
+  for (int progress = 1; progress;) {
+    progress = 0;
+    for (int i = 0; i < r->nst; i++) {
+      stage *s = &r->st[i];
+      if (s->done || !r->st[s->pidx].done) continue;
+      s->done = 1;
+      newidx[i] = m->nbody;
+      m->bodies[m->nbody] = s->b;
+      m->bodies[m->nbody].parent = newidx[s->pidx];
+      m->nbody++;
+      progress = 1;
+      break;
+    }
+  }
+  for (int i = 0; i < r->nst; i++) {
+    if (r->st[i].done) continue;
+    int k = i; /* walk up into the cycle itself */
+    for (int step = 0; step < r->nst; step++) k = r->st[k].pidx;
+    pathf(f, "%s.parent", r->st[k].path);
+    return fail(r, r->st[k].parent_line, f, "cyclic parent: body '%s' is its own ancestor",
+                r->st[k].b.name);
+  }
+  return 0;
+}
+
+/* ---- contacts and muscles ----------------------------------------------- */
+
+static void body_cands(const gm_model *m, const char **cand) {
+  for (int k = 0; k < m->nbody; k++) cand[k] = m->bodies[k].name;
+}
+
+static int parse_contact(rd *r, const yaml_node_t *n, const char *path, const char *prefix) {
+  static const char *const KEYS[] = {"name", "body", "pos"};
+  gm_model *m = r->m;
+  char f[PATHN], nm[GM_NAME_MAX], bn[GM_NAME_MAX], sug[96];
+  if (m->ncontact >= GM_MAX_CONTACTS)
+    return fail(r, line_of(n), path, "too many contact points: at most %d (GM_MAX_CONTACTS), counting both legs",
+                GM_MAX_CONTACTS);
+  gm_contact *c = &m->contacts[m->ncontact];
+  if (!is_map(n)) return fail(r, line_of(n), path, "expected a mapping (name, body, pos), got a %s", kind(n));
+  if (check_keys(r, n, path, KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
+  yaml_node_t *nn = need(r, n, path, "name");
+  pathf(f, "%s.name", path);
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  resolve(prefix, 1, nm, c->name);
+  for (int i = 0; i < m->ncontact; i++)
+    if (strcmp(m->contacts[i].name, c->name) == 0)
+      return fail(r, line_of(nn), f, "duplicate contact name '%s' (first on line %d)", c->name,
+                  m->contacts[i].line);
+  yaml_node_t *bnode = need(r, n, path, "body");
+  pathf(f, "%s.body", path);
+  if (!bnode || as_name(r, bnode, f, GM_NAME_MAX - 1, nm)) return -1;
+  resolve(prefix, is_leg_body(r, nm), nm, bn);
+  c->body = gm_model_body(m, bn);
+  if (c->body < 0) {
+    const char *cand[GM_MAX_BODIES];
+    body_cands(m, cand);
+    suggest(bn, cand, m->nbody, sug);
+    return fail(r, line_of(bnode), f, "unknown body '%s'%s", bn, sug);
+  }
+  if (key_vec2(r, n, path, "pos", c->pos)) return -1;
+  c->line = line_of(n);
+  m->ncontact++;
+  return 0;
+}
+
+static int parse_muscle(rd *r, const yaml_node_t *n, const char *path, const char *prefix, int side) {
+  static const char *const KEYS[] = {"name", "pcsa_cm2", "fmax", "arms_cm"};
+  gm_model *m = r->m;
+  char f[PATHN], fj[PATHN], nm[GM_NAME_MAX], jn[GM_NAME_MAX], sug[96], c[48];
+  if (m->nmuscle >= GM_MAX_MUSCLES)
+    return fail(r, line_of(n), path, "too many muscles: at most %d (GM_MAX_MUSCLES), counting both legs",
+                GM_MAX_MUSCLES);
+  gm_muscle *mu = &m->muscles[m->nmuscle];
+  if (!is_map(n)) return fail(r, line_of(n), path, "expected a mapping (name, pcsa_cm2, arms_cm), got a %s", kind(n));
+  if (check_keys(r, n, path, KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
+  yaml_node_t *nn = need(r, n, path, "name");
+  pathf(f, "%s.name", path);
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  resolve(prefix, 1, nm, mu->name);
+  for (int i = 0; i < m->nmuscle; i++)
+    if (strcmp(m->muscles[i].name, mu->name) == 0)
+      return fail(r, line_of(nn), f, "duplicate muscle name '%s' (first on line %d)", mu->name,
+                  m->muscles[i].line);
+  mu->line = line_of(n);
+  mu->side = side;
+  double pcsa_cm2;
+  if (key_num(r, n, path, "pcsa_cm2", &pcsa_cm2, (gm_range)R_POS)) return -1;
+  mu->pcsa = pcsa_cm2 * 1e-4; /* cm^2 -> m^2 */
+  if (get(r, n, "fmax") && key_num(r, n, path, "fmax", &mu->fmax, (gm_range)R_POS)) return -1;
+  yaml_node_t *arms = need_map(r, n, path, "arms_cm");
+  pathf(f, "%s.arms_cm", path);
+  if (!arms) return -1;
+  if (map_len(arms) == 0) return fail(r, line_of(arms), f, "a muscle must cross at least one joint");
+  if (map_len(arms) > GM_MAX_JOINTS)
+    return fail(r, line_of(arms), f, "crosses more than %d joints (GM_MAX_JOINTS)", GM_MAX_JOINTS);
+  for (yaml_node_pair_t *p = arms->data.mapping.pairs.start; p < arms->data.mapping.pairs.top; p++) {
+    yaml_node_t *k = node(r, p->key);
+    if (!is_scalar(k)) return fail(r, line_of(k), f, "a key must be a joint name, not a %s", kind(k));
+    pathf(fj, "%s.%s", f, clip(k, c));
+    if (as_name(r, k, fj, GM_NAME_MAX - 1, nm)) return -1;
+    resolve(prefix, is_leg_joint(r, nm), nm, jn);
+    int b = gm_model_joint(m, jn);
+    if (b < 0) {
+      const char *cand[2 * GM_MAX_BODIES];
+      int nc = 0;
+      for (int i = 0; i < m->nbody; i++)
+        if (!prefix[0] || m->bodies[i].side == 0) cand[nc++] = m->bodies[i].joint_name;
+      for (int i = 0; prefix[0] && i < r->nlegjoint; i++) cand[nc++] = r->legjoint[i];
+      suggest(nm, cand, nc, sug);
+      return fail(r, line_of(k), fj, "unknown joint '%s'%s", nm, sug);
+    }
+    gm_joint_type t = m->bodies[b].joint;
+    if (t != GM_JOINT_DRIVEN && t != GM_JOINT_PASSIVE && t != GM_JOINT_PIN)
+      return fail(r, line_of(k), fj, "joint '%s' is a %s joint with no rotation coordinate; a muscle "
+                  "crosses only driven, passive or pin joints", jn, gm_joint_type_name(t));
+    for (int i = 0; i < mu->njoint; i++)
+      if (mu->joint_body[i] == b) return fail(r, line_of(k), fj, "joint '%s' is listed twice", jn);
+    double cm;
+    if (as_num(r, node(r, p->value), fj, &cm)) return -1;
+    mu->joint_body[mu->njoint] = b;
+    mu->arm[mu->njoint] = cm * 0.01; /* cm -> m */
+    mu->njoint++;
+  }
+  m->nmuscle++;
+  return 0;
+}
+
+typedef int (*item_fn)(rd *, const yaml_node_t *, const char *, const char *, int);
+
+static int contact_item(rd *r, const yaml_node_t *n, const char *path, const char *prefix, int side) {
+  (void)side;
+  return parse_contact(r, n, path, prefix);
+}
+
+/* A list section, once outside `legs` (no prefix) or twice inside (r_, l_). */
+static int parse_list(rd *r, const yaml_node_t *parent, const char *ppath, const char *key, int legs,
+                      item_fn fn) {
+  yaml_node_t *v = get(r, parent, key);
+  char path[PATHN], f[PATHN];
+  pathf(path, "%s%s%s", ppath, ppath[0] ? "." : "", key);
+  if (!v || is_null(v)) return 0;
+  if (!is_seq(v)) return fail(r, line_of(v), path, "expected a list, got a %s", kind(v));
+  for (int side = legs ? 1 : 0; side >= (legs ? -1 : 0); side -= 2) {
+    const char *prefix = !legs ? "" : side > 0 ? "r_" : "l_";
+    for (int i = 0; i < seq_len(v); i++) {
+      pathf(f, "%s[%d]", path, i);
+      if (fn(r, seq_at(r, v, i), f, prefix, side)) return -1;
+    }
+    if (!legs) break;
+  }
+  return 0;
+}
+
+/* ---- trajectories and controller ---------------------------------------- */
+
+static int parse_coeffs(rd *r, const yaml_node_t *tn, const char *path, const char *key, double *out,
+                        int *n) {
+  yaml_node_t *v = need_seq(r, tn, path, key);
+  char f[PATHN], fi[PATHN];
+  pathf(f, "%s.%s", path, key);
+  if (!v) return -1;
+  if (seq_len(v) < 1 || seq_len(v) > GM_MAX_FOURIER)
+    return fail(r, line_of(v), f, "expected 1 to %d coefficients (GM_MAX_FOURIER), got %d", GM_MAX_FOURIER,
+                seq_len(v));
+  for (int i = 0; i < seq_len(v); i++) {
+    pathf(fi, "%s[%d]", f, i);
+    if (as_num(r, seq_at(r, v, i), fi, &out[i])) return -1;
+  }
+  *n = seq_len(v);
+  return 0;
+}
+
+static int parse_traj(rd *r, const yaml_node_t *kn, const yaml_node_t *tn, const char *path) {
+  static const char *const KEYS[] = {"sign", "offset", "c0", "a", "b"};
+  gm_model *m = r->m;
+  char f[PATHN], sug[96];
+  if (m->ntraj >= GM_MAX_TRAJ)
+    return fail(r, line_of(kn), path, "too many trajectories: at most %d (GM_MAX_TRAJ)", GM_MAX_TRAJ);
+  gm_trajectory *t = &m->traj[m->ntraj];
+  if (as_name(r, kn, path, GM_NAME_MAX - 1, t->joint)) return -1;
+  t->line = line_of(kn);
+  if (is_leg_joint(r, t->joint)) {
+    char jn[GM_NAME_MAX];
+    resolve("r_", 1, t->joint, jn);
+    t->body[0] = gm_model_joint(m, jn);
+    resolve("l_", 1, t->joint, jn);
+    t->body[1] = gm_model_joint(m, jn);
+    t->nbody = 2;
+  } else {
+    t->body[0] = gm_model_joint(m, t->joint);
+    t->nbody = 1;
+  }
+  if (t->body[0] < 0 || (t->nbody == 2 && t->body[1] < 0)) {
+    const char *cand[2 * GM_MAX_BODIES];
+    int nc = 0;
+    for (int i = 0; i < m->nbody; i++)
+      if (m->bodies[i].side == 0) cand[nc++] = m->bodies[i].joint_name;
+    for (int i = 0; i < r->nlegjoint; i++) cand[nc++] = r->legjoint[i];
+    suggest(t->joint, cand, nc, sug);
+    return fail(r, line_of(kn), path, "unknown joint '%s'%s", t->joint, sug);
+  }
+  for (int k = 0; k < t->nbody; k++) {
+    const gm_body *b = &m->bodies[t->body[k]];
+    if (!b->actuated)
+      return fail(r, line_of(kn), path, "joint '%s' is a %s%s joint; only driven joints follow a trajectory",
+                  b->joint_name, b->joint == GM_JOINT_PIN ? "non-driven " : "", gm_joint_type_name(b->joint));
+    for (int i = 0; i < m->ntraj; i++)
+      for (int q = 0; q < m->traj[i].nbody; q++)
+        if (m->traj[i].body[q] == t->body[k])
+          return fail(r, line_of(kn), path, "joint '%s' already has a trajectory (line %d)", b->joint_name,
+                      m->traj[i].line);
+  }
+  if (!is_map(tn)) return fail(r, line_of(tn), path, "expected a mapping (sign, offset, c0, a, b), got a %s", kind(tn));
+  if (check_keys(r, tn, path, KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
+  if (key_num(r, tn, path, "sign", &t->sign, (gm_range)R_ANY)) return -1;
+  if (t->sign != 1.0 && t->sign != -1.0) {
+    pathf(f, "%s.sign", path);
+    return fail(r, line_of(get(r, tn, "sign")), f, "must be 1 or -1 (got %g)", t->sign);
+  }
+  int na = 0, nb = 0;
+  if (key_num(r, tn, path, "offset", &t->offset, (gm_range){-GM_PI, GM_PI, 0, 0}) ||
+      key_num(r, tn, path, "c0", &t->c0, (gm_range)R_ANY) || parse_coeffs(r, tn, path, "a", t->a, &na) ||
+      parse_coeffs(r, tn, path, "b", t->b, &nb))
+    return -1;
+  if (na != nb) {
+    pathf(f, "%s.b", path);
+    return fail(r, line_of(get(r, tn, "b")), f, "has %d coefficients but a has %d; give both for every harmonic",
+                nb, na);
+  }
+  t->nharm = na;
+  m->ntraj++;
+  return 0;
+}
+
+static int parse_trajectories(rd *r, const yaml_node_t *sec) {
+  static const char *const EXTRA[] = {"joints"};
+  char path[PATHN];
+  if (!is_map(sec)) return fail(r, line_of(sec), "trajectories", "expected a mapping, got a %s", kind(sec));
+  if (read_fields(r, sec, "trajectories", TRAJ_FIELDS, NF(TRAJ_FIELDS), EXTRA, 1)) return -1;
+  yaml_node_t *j = need_map(r, sec, "trajectories", "joints");
+  if (!j) return -1;
+  if (map_len(j) == 0) return fail(r, line_of(j), "trajectories.joints", "no trajectories listed");
+  for (yaml_node_pair_t *p = j->data.mapping.pairs.start; p < j->data.mapping.pairs.top; p++) {
+    yaml_node_t *k = node(r, p->key);
+    char c[48];
+    if (!is_scalar(k)) return fail(r, line_of(k), "trajectories.joints", "a key must be a joint name, not a %s", kind(k));
+    pathf(path, "trajectories.joints.%s", clip(k, c));
+    if (parse_traj(r, k, node(r, p->value), path)) return -1;
+  }
+  return 0;
+}
+
+static int parse_controller(rd *r, const yaml_node_t *sec) {
+  static const char *const KEYS[] = {"joints", "balance"};
+  static const char *const GKEYS[] = {"kp", "kd"};
+  gm_model *m = r->m;
+  char path[PATHN], c[48], sug[96];
+  if (!is_map(sec)) return fail(r, line_of(sec), "controller", "expected a mapping, got a %s", kind(sec));
+  if (check_keys(r, sec, "controller", KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
+  yaml_node_t *j = need_map(r, sec, "controller", "joints");
+  if (!j) return -1;
+  int have[GM_MAX_TRAJ] = {0};
+  for (yaml_node_pair_t *p = j->data.mapping.pairs.start; p < j->data.mapping.pairs.top; p++) {
+    yaml_node_t *k = node(r, p->key), *v = node(r, p->value);
+    if (!is_scalar(k)) return fail(r, line_of(k), "controller.joints", "a key must be a joint name, not a %s", kind(k));
+    pathf(path, "controller.joints.%s", clip(k, c));
+    int t = strlen(sval(k)) == k->data.scalar.length ? gm_model_traj(m, sval(k)) : -1;
+    if (t < 0) {
+      const char *cand[GM_MAX_TRAJ];
+      for (int i = 0; i < m->ntraj; i++) cand[i] = m->traj[i].joint;
+      suggest(c, cand, m->ntraj, sug);
+      return fail(r, line_of(k), path, "no trajectory for joint '%s' (gains go with trajectories.joints)%s", c, sug);
+    }
+    if (have[t]) return fail(r, line_of(k), path, "duplicate key");
+    have[t] = 1;
+    if (!is_map(v)) return fail(r, line_of(v), path, "expected a mapping {kp, kd}, got a %s", kind(v));
+    if (check_keys(r, v, path, GKEYS, 2, NULL, 0, NULL) ||
+        key_num(r, v, path, "kp", &m->ctrl.kp[t], (gm_range)R_NONNEG) ||
+        key_num(r, v, path, "kd", &m->ctrl.kd[t], (gm_range)R_NONNEG))
+      return -1;
+  }
+  for (int t = 0; t < m->ntraj; t++)
+    if (!have[t]) {
+      pathf(path, "controller.joints.%s", m->traj[t].joint);
+      return fail(r, line_of(j), path, "missing required value (gains for the trajectory on line %d)",
+                  m->traj[t].line);
+    }
+  yaml_node_t *bal = get(r, sec, "balance");
+  if (!bal || is_null(bal)) return 0;
+  if (!is_map(bal)) return fail(r, line_of(bal), "controller.balance", "expected a mapping, got a %s", kind(bal));
+  return read_fields(r, bal, "controller.balance", BAL_FIELDS, NF(BAL_FIELDS), NULL, 0);
+}
+
+/* ---- the whole file ----------------------------------------------------- */
+
+static int parse_model(rd *r) {
+  static const char *const TOP[] = {"name", "simulation", "bodies", "legs", "contacts", "muscles",
+                                    "contact_law", "trajectories", "controller"};
+  static const char *const LEGKEYS[] = {"bodies", "contacts", "muscles"};
+  gm_model *m = r->m;
+  yaml_node_t *root = yaml_document_get_root_node(&r->doc);
+  if (!root) return fail(r, 1, "(file)", "empty: expected a mapping with name, simulation and bodies");
+  if (!is_map(root)) return fail(r, line_of(root), "(file)", "expected a mapping at the top level, got a %s", kind(root));
+  if (check_keys(r, root, "", TOP, NF(TOP), NULL, 0, NULL)) return -1;
+
+  yaml_node_t *nn = need(r, root, "", "name");
+  if (!nn || as_name(r, nn, "name", GM_NAME_MAX - 1, m->name)) return -1;
+
+  yaml_node_t *sim = need_map(r, root, "", "simulation");
+  if (!sim || read_fields(r, sim, "simulation", SIM_FIELDS, NF(SIM_FIELDS), NULL, 0)) return -1;
+
+  yaml_node_t *legs = get(r, root, "legs");
+  if (legs && !is_map(legs)) return fail(r, line_of(legs), "legs", "expected a mapping, got a %s", kind(legs));
+  if (legs) {
+    if (check_keys(r, legs, "legs", LEGKEYS, NF(LEGKEYS), NULL, 0, NULL)) return -1;
+    prescan_legs(r, legs);
+  }
+
+  yaml_node_t *bodies = need_seq(r, root, "", "bodies");
+  if (!bodies || parse_body_list(r, bodies, "bodies", "", 0)) return -1;
+  if (legs) {
+    yaml_node_t *lb = need_seq(r, legs, "legs", "bodies");
+    if (!lb || parse_body_list(r, lb, "legs.bodies", "r_", 1) ||
+        parse_body_list(r, lb, "legs.bodies", "l_", -1))
+      return -1;
+  }
+  if (finish_bodies(r, bodies)) return -1;
+
+  if (parse_list(r, root, "", "contacts", 0, contact_item) ||
+      (legs && parse_list(r, legs, "legs", "contacts", 1, contact_item)) ||
+      parse_list(r, root, "", "muscles", 0, parse_muscle) ||
+      (legs && parse_list(r, legs, "legs", "muscles", 1, parse_muscle)))
+    return -1;
+
+  yaml_node_t *law = get(r, root, "contact_law");
+  if (law && !is_map(law)) return fail(r, line_of(law), "contact_law", "expected a mapping, got a %s", kind(law));
+  if (law && read_fields(r, law, "contact_law", LAW_FIELDS, NF(LAW_FIELDS), NULL, 0)) return -1;
+  if (!law && m->ncontact > 0)
+    return fail(r, m->contacts[0].line, "contact_law",
+                "missing required value (the model has contact points, e.g. '%s')", m->contacts[0].name);
+
+  yaml_node_t *traj = get(r, root, "trajectories");
+  if (traj && parse_trajectories(r, traj)) return -1;
+  for (int i = 0; i < m->nbody; i++) {
+    if (!m->bodies[i].actuated) continue;
+    int covered = 0;
+    for (int t = 0; t < m->ntraj && !covered; t++)
+      for (int q = 0; q < m->traj[t].nbody; q++) covered |= m->traj[t].body[q] == i;
+    if (!covered)
+      return fail(r, m->bodies[i].line, traj ? "trajectories.joints" : "trajectories",
+                  "missing required value (driven joint '%s' needs a trajectory)", m->bodies[i].joint_name);
+  }
+  yaml_node_t *ctrl = get(r, root, "controller");
+  if (ctrl) return parse_controller(r, ctrl);
+  if (m->ntraj > 0)
+    return fail(r, m->traj[0].line, "controller",
+                "missing required value (joint gains for the trajectories, e.g. '%s')", m->traj[0].joint);
+  return 0;
+}
+
+static void yaml_problem(rd *r, const yaml_parser_t *p, const char *buf, size_t len) {
+  const char *prob = p->problem ? p->problem : "syntax error";
+  int line = 1;
+  if (p->error == YAML_MEMORY_ERROR) {
+    fail(r, 0, "yaml", "out of memory");
+    return;
+  }
+  if (p->error == YAML_READER_ERROR) {
+    for (size_t i = 0; i < p->problem_offset && i < len; i++) line += buf[i] == '\n';
+    fail(r, line, "yaml", "%s", prob);
+    return;
+  }
+  line = (int)p->problem_mark.line + 1;
+  if (p->context)
+    fail(r, line, "yaml", "%s %s (line %d)", prob, p->context, (int)p->context_mark.line + 1);
+  else
+    fail(r, line, "yaml", "%s", prob);
+}
+
+int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m, char *err,
+                      size_t errlen) {
+  if (err && errlen) err[0] = 0;
+  if (!m) return -1;
+  memset(m, 0, sizeof *m);
+  if (!path) path = "(memory)";
+  if (!buf) { buf = ""; len = 0; }
+  rd *r = calloc(1, sizeof *r);
+  if (!r) {
+    if (err && errlen) snprintf(err, errlen, "%s:0: (file): out of memory", path);
+    return -1;
+  }
+  r->file = path;
+  r->err = err;
+  r->errlen = errlen;
+  r->m = m;
+  yaml_parser_t p;
+  int rc = -1;
+  if (!yaml_parser_initialize(&p)) {
+    fail(r, 0, "yaml", "out of memory");
+    free(r);
+    return -1;
+  }
+  yaml_parser_set_input_string(&p, (const unsigned char *)buf, len);
+  if (!yaml_parser_load(&p, &r->doc)) {
+    yaml_problem(r, &p, buf, len);
+  } else {
+    yaml_document_t second;
+    if (!yaml_parser_load(&p, &second)) {
+      yaml_problem(r, &p, buf, len);
+    } else {
+      yaml_node_t *n2 = yaml_document_get_root_node(&second);
+      if (n2) fail(r, line_of(n2), "(file)", "a second YAML document ('---'); a model file holds one");
+      yaml_document_delete(&second);
+    }
+    if (!r->failed) rc = parse_model(r);
+    if (r->failed) rc = -1;
+    yaml_document_delete(&r->doc);
+  }
+  yaml_parser_delete(&p);
+  free(r);
+  if (rc != 0) {
+    memset(m, 0, sizeof *m);
+    return -1;
+  }
+  snprintf(m->path, sizeof m->path, "%.511s", path);
+  m->file_hash = gu_fnv1a(GU_FNV_INIT, buf, len);
+  return 0;
+}
+
+int gm_model_load(const char *path, gm_model *m, char *err, size_t errlen) {
+  size_t len = 0;
+  char *buf = gu_read_file(path, &len);
+  if (!buf) {
+    if (err && errlen) snprintf(err, errlen, "%s:0: (file): cannot read: %s", path, strerror(errno));
+    if (m) memset(m, 0, sizeof *m);
+    return -1;
+  }
+  int rc = gm_model_load_mem(path, buf, len, m, err, errlen);
+  free(buf);
+  return rc;
+}

@@ -1,0 +1,235 @@
+# sach.yaml — the thesis's second below-knee prosthesis model (thesis
+# 4.1.5.2): a solid-ankle cushioned-heel foot.  Both ankles are welded at a
+# fixed angle; `reaction: true` keeps each foot a separate body so that the
+# torque the weld carries is emitted (the thesis measured it with a fixed
+# motion driver).  The muscles crossing the ankle (gastroc, soleus, tibialis
+# anterior) are removed.  7 coordinates: free trunk + hips and knees.
+#
+# Format and every key: docs/model-format.md.  Units are SI (m, kg, kg m^2, rad,
+# s, N) unless the key name says otherwise (pcsa_cm2, arms_cm).
+#
+# Coordinates (generator/gm_model.h): x forward, y up, angles counter-clockwise
+# positive seen from the walker's right.  hip + = flexion, knee + = EXTENSION,
+# ankle + = dorsiflexion.
+#
+# Sources: see models/normal.yaml, whose comments explain every shared number.
+# This file repeats every number of normal.yaml except the ankle;
+# tests/test_model_shipped.c checks that they agree.
+
+name: sach
+
+simulation:
+  t_end: 10.0        # s; thesis 7.4: simulations of "approximately 10 seconds"
+  rtol: 1.0e-5       # thesis Table A.1 integrator tolerance 1.0E-5
+  atol: 1.0e-6       # assumption: absolute floor one decade under rtol (angles ~1 rad, lengths ~1 m)
+  out_rate: 100.0    # Hz; thesis Table A.1 time step 0.01 s
+  gravity: 9.81      # m/s^2; thesis 3.1.2
+
+# ---------------------------------------------------------------------------
+# Bodies that are not part of a leg.  The five upper-body segments of thesis
+# Table 4.2 are stacked upward from the hip joint centre and welded together
+# (thesis 4.3.1: "connected with rigid joints"); the generator lumps them into
+# one trunk body.  The thesis does not place them: the stacking order (lower
+# torso at the hips, then central torso, torso, neck, head, each segment's
+# proximal end at the previous one's distal end) is an assumption, and so is
+# each COM at mid-length (Winter Table 4.1 has no rows for these pieces).
+# Check: the lumped COM lies 0.307 m above the hips; Winter's HAT COM is
+# 0.626 x GTR-to-shoulder (data/anthropometry_winter_table4_1.csv) =
+# 0.626 x 0.517 m = 0.324 m with these lengths — 3 % of the HAT length apart.
+# Masses, Izz (about the COM) and lengths: thesis Table 4.2 (mm -> m).
+bodies:
+  - name: lower_torso             # root: its frame origin is the hip joint centre
+    mass: 8.63
+    izz: 6.77e-2
+    length: 0.092
+    com: [0.0, 0.046]             # assumption: mid-length
+    joint: {name: root, type: root}
+
+  - name: central_torso
+    parent: lower_torso
+    mass: 7.47
+    izz: 4.94e-2
+    length: 0.077
+    com: [0.0, 0.0385]            # assumption: mid-length
+    joint: {name: lumbar, type: weld, pos: [0.0, 0.092], angle: 0.0}
+
+  - name: torso                   # thesis: "Torso (including arms)"
+    parent: central_torso
+    mass: 21.63
+    izz: 1.74e-1
+    length: 0.348
+    com: [0.0, 0.174]             # assumption: mid-length
+    joint: {name: thoracic, type: weld, pos: [0.0, 0.077], angle: 0.0}
+
+  - name: neck
+    parent: torso
+    mass: 1.30
+    izz: 2.61e-3
+    length: 0.145
+    com: [0.0, 0.0725]            # assumption: mid-length
+    joint: {name: cervical, type: weld, pos: [0.0, 0.348], angle: 0.0}
+
+  - name: head
+    parent: neck
+    mass: 5.03
+    izz: 2.70e-2
+    length: 0.256
+    com: [0.0, 0.128]             # assumption: mid-length
+    joint: {name: atlas, type: weld, pos: [0.0, 0.145], angle: 0.0}
+
+# ---------------------------------------------------------------------------
+# One leg, written once.  The reader makes a right leg (prefix r_, side +1) and
+# a left leg (prefix l_, side -1) from it: bodies r_thigh ..., joints r_hip ...,
+# contacts r_heel ..., muscles r_soleus ...  Names inside this section (parent,
+# contact body, muscle joints) refer to the same side's copy.
+legs:
+  bodies:
+    - name: thigh                 # thesis "Upper Leg"
+      parent: lower_torso
+      mass: 7.88
+      izz: 1.49e-1
+      length: 0.440
+      com: [0.0, -0.19052]        # 0.433 x 0.440 below the hip: Winter Table 4.1 thigh COM_from_proximal (data/anthropometry_winter_table4_1.csv)
+      joint: {name: hip, type: driven, pos: [0.0, 0.0]}   # both hips at the root origin
+
+    - name: shank                 # thesis "Lower Leg"
+      parent: thigh
+      mass: 3.54
+      izz: 3.96e-2
+      length: 0.376
+      com: [0.0, -0.162808]       # 0.433 x 0.376 below the knee: Winter Table 4.1 "Leg" COM_from_proximal
+      joint: {name: knee, type: driven, pos: [0.0, -0.440]}   # thigh length below the hip
+
+    - name: foot
+      parent: shank
+      mass: 2.05
+      izz: 8.53e-3
+      length: 0.220               # heel to toe (thesis Table 4.2)
+      # Winter's foot COM is 0.5 of ankle -> 2nd metatarsal head; assumption:
+      # the A-scaled toe point stands in for the metatarsal head, so the COM is
+      # the midpoint of ankle and toe point: 0.5 x (0.1571, -0.0733).
+      com: [0.07855, -0.03665]
+      # SACH ankle, thesis 4.1.5.2: a fixed rotation; the thesis gives no angle.
+      joint:
+        name: ankle
+        type: weld
+        pos: [0.0, -0.376]        # shank length below the knee
+        angle: 0.0                # rad; assumption: neutral foot, at right angles to the shank
+        reaction: true            # keep the foot separate and emit the weld torque
+
+  contacts:                       # data/foot_contact_points.csv, row A_gait2d_scaled_to_0.22m
+    - {name: heel, body: foot, pos: [-0.0629, -0.0733]}
+    - {name: toe,  body: foot, pos: [ 0.1571, -0.0733]}
+
+  # Muscle groups of thesis Table 5.1.
+  #   pcsa_cm2: data/muscle_strength_9groups.csv PCSAequiv_cm2 (= Fmax / 25 N/cm^2)
+  #   fmax:     the same file, Fmax_gait10dof18musc_N (N)
+  #   arms_cm:  moment arm in cm about each joint crossed, MODEL convention:
+  #             + force gives + torque on that joint's coordinate.
+  # Table 5.1 prints its signs in the thesis's joint convention, which is
+  # clockwise-positive seen from the right at every joint: hip + = extension,
+  # knee + = flexion, ankle + = plantarflexion.  (Its signs say so: gluteus
+  # +10 hip is an extensor, vasti -4.5 knee an extensor, soleus +6.0 ankle a
+  # plantarflexor, tibialis anterior -4.5 ankle a dorsiflexor.)  The model
+  # convention is counter-clockwise-positive at every joint, so each value
+  # below is the printed value negated; the printed value is in the comment.
+  # Joints with a printed 0.0 are not crossed and are left out.
+  muscles:
+    - name: rectus_femoris
+      pcsa_cm2: 46.76
+      fmax: 1169
+      arms_cm: {hip: 4.0, knee: 4.5}      # Table 5.1: hip -4.0, knee -4.5
+    - name: biceps_femoris_long           # the two-joint hamstrings group (data README)
+      pcsa_cm2: 108.00
+      fmax: 2700
+      arms_cm: {hip: -9.0, knee: -4.5}    # Table 5.1: hip 9.0, knee 4.5
+    - name: vasti
+      pcsa_cm2: 200.00
+      fmax: 5000
+      arms_cm: {knee: 4.5}                # Table 5.1: knee -4.5
+    - name: biceps_femoris_short          # thesis "Biceps femoris"
+      pcsa_cm2: 32.16
+      fmax: 804
+      arms_cm: {knee: -4.5}               # Table 5.1: knee 4.5
+    - name: iliacus                       # iliopsoas group
+      pcsa_cm2: 93.68
+      fmax: 2342
+      arms_cm: {hip: 2.5}                 # Table 5.1: hip -2.5
+    - name: gluteus                       # gluteus maximus
+      pcsa_cm2: 77.76
+      fmax: 1944
+      arms_cm: {hip: -10.0}               # Table 5.1: hip 10.0
+
+# ---------------------------------------------------------------------------
+# Foot-floor contact, thesis Eq. 4.1-4.2 and Table 4.1.  F = k y^e + STEP(y, 0,
+# 0, dmax, cmax) ydot, friction mu N smoothed over v_slip.
+contact_law:
+  # k: Table 4.1 prints "2.0^6 N/m" (read as 2.0e6).  Two readings:
+  #  (a) SI as printed: k = 2.0e6 N/m^e.  Body weight (71.0 kg, 697 N) on two
+  #      points of one foot sinks each point (348/2.0e6)^(1/2.2) = 0.020 m —
+  #      20 times dmax, implausible for a shoe on a hard floor.
+  #  (b) ADAMS's default millimetre units, k = 2000 N/mm^e converted to SI as if
+  #      e were 1 (x1000): the SI value is 2000 x 1000^2.2 = 7.96e9 N/m^e,
+  #      which sinks 0.45 mm, of the order of dmax = 1 mm.
+  # The file carries the printed value (a); the runtime work settles it.
+  k: 2.0e6           # N/m^e
+  e: 2.2             # Table 4.1 spring exponent
+  cmax: 1500.0       # N s/m; Table 4.1 max damping coefficient
+  dmax: 0.001        # m; Table 4.1 "1mm" penetration at full damping
+  mu: 0.4            # Table 4.1 friction coefficient
+  v_slip: 0.1        # m/s; assumption: the thesis uses sgn(xdot); smoothing over 0.1 m/s (ADAMS-style transition velocity) keeps the stiff stepper's Jacobian bounded, small against the swing foot's speed
+  floor_y: 0.0       # m; assumption: floor at world y = 0
+
+# ---------------------------------------------------------------------------
+# Joint trajectories, thesis Eq. 3.5, coefficients of thesis Table A.2 (rad, in
+# the thesis's angle convention), fitted to Winter's stride with t = 0 at
+# right heel contact.  The left leg runs half a period later (Eq. 3.6).
+# Thesis angles: hip + = extension (Winter's flexion-positive hip negated, data
+# README), knee + = flexion, ankle + = dorsiflexion (Winter).  Model coordinate
+# q = sign*theta + offset: hip sign -1 (extension-positive -> flexion-positive),
+# knee sign -1 (flexion-positive -> extension-positive), ankle sign +1.
+# Offsets 0: Winter's zero angles (upright, foot at right angles to the shank)
+# are the model's zero pose.
+# Two printed coefficients do not fit the data: a least-squares fit of Eq. A.1 to
+# data/winter2009_appendixA_joint_angles_grf.csv frames 28-97 reproduces every
+# other coefficient of Table A.2 to 1e-4 rad but gives hip A2 = 0.0351 (printed
+# 0.0035, a dropped digit) and knee C0 = 0.3927 (printed 0.4177; Winter's mean
+# knee flexion over the stride is 22.5 deg = 0.393 rad).  The fitted values are used.
+trajectories:
+  period: 0.987      # s; Winter's stride, data/winter2009_appendixA_stride_summary.csv
+  left_phase: 0.5    # fraction of the period, thesis Eq. 3.6 (k pi shift)
+  joints:
+    hip:
+      sign: -1
+      offset: 0.0
+      c0: -0.1256
+      a: [0.1175, 0.0351, -0.0356, 0.0017, 0.0045]      # A1..A5 (A2 fitted, printed 0.0035)
+      b: [-0.1851, 0.0679, 0.0153, 0.0027, 0.0114]      # B1..B5
+    knee:
+      sign: -1
+      offset: 0.0
+      c0: 0.3927                                        # fitted, printed 0.4177
+      a: [-0.3847, 0.1891, 0.0729, 0.0134, 0.0079]
+      b: [-0.1410, -0.2619, 0.0056, -0.0174, -0.0039]
+
+# ---------------------------------------------------------------------------
+# Controller, thesis 6.3.
+controller:
+  # Joint PD gains, Eq. 6.8, thesis Table 6.2.  The table prints N m/degree and
+  # N m/(degree s); read per RADIAN: the LQR design of 6.3.3 (the optimiser's
+  # starting point) gives Kp = 1000, Kd = 10 in SI, and these values are that
+  # design tuned, with plausible torques (2625 N m/rad x 0.05 rad = 131 N m).
+  # Read per degree they would be 57.3 times larger.
+  joints:
+    hip:   {kp: 2625.0, kd: 19.4}   # printed 2625 N m/deg, 19.4 N m/(deg s)
+    knee:  {kp: 1984.0, kd: 12.5}   # printed 1984, 12.5
+  # Balance loops, Eq. 6.2-6.3, thesis Table 6.1, converted from the printed
+  # per-degree units to radians (1 deg = pi/180 rad); the runtime work revisits them.
+  balance:
+    enabled: true
+    v_des: 1.2            # m/s; thesis 6.3.2.2 "V_des = 1.2 m/s"
+    kp_pitch: 0.5729578   # s/rad;  printed 0.01 s/degree  x 180/pi
+    ki_pitch: 151.83380   # 1/rad;  printed 2.65 s/(s degree) x 180/pi
+    kp_vel: 0.06544985    # rad s/m; printed 3.75 degree s/m x pi/180
+    ki_vel: 0.004712389   # rad/m;  printed 0.27 degree/m  x pi/180
+    theta1_nom: 0.0       # rad; assumption: the thesis gives no value; 0 = legs at their kinematic orientation under a vertical trunk
