@@ -1,0 +1,327 @@
+/* rt_sim.c — the walking simulation's equations (see rt_sim.h). */
+#include "rt_sim.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* Generic joint name of a leg joint: "r_hip" -> "hip". */
+static const char *generic_name(const char *joint)
+{
+  if ((joint[0] == 'r' || joint[0] == 'l') && joint[1] == '_')
+    return joint + 2;
+  return joint;
+}
+
+int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kind,
+                      char *err, size_t errlen)
+{
+  memset(sm, 0, sizeof *sm);
+  int rc = 1;
+  if (!plant_kind || !strcmp(plant_kind, "generated")) {
+    rc = rt_plant_generated(&sm->plant, m, err, errlen);
+    if (rc < 0)
+      return -1;
+    if (rc > 0 && plant_kind) {
+      snprintf(err, errlen, "%s: no generated code for model '%s' (use --plant numeric)",
+               m->path, m->name);
+      return -1;
+    }
+  }
+  if (rc != 0) {
+    if (plant_kind && strcmp(plant_kind, "numeric") && strcmp(plant_kind, "generated")) {
+      snprintf(err, errlen, "unknown plant '%s' (generated or numeric)", plant_kind);
+      return -1;
+    }
+    if (rt_plant_numeric(&sm->plant, m, err, errlen))
+      return -1;
+  }
+  const rt_plant *p = &sm->plant;
+  sm->nq = p->nq;
+  sm->ny = 2 * p->nq + RT_CTRL_NZ;
+  sm->body_weight = p->total_mass * m->sim.gravity;
+
+  /* contact */
+  sm->contact = rt_contact_params_default();
+  sm->contact.k = m->contact.k;
+  sm->contact.e = m->contact.e;
+  sm->contact.cmax = m->contact.cmax;
+  sm->contact.dmax = m->contact.dmax;
+  sm->contact.mu = m->contact.mu;
+  sm->contact.v_slip = m->contact.v_slip;
+  sm->contact.floor_y = m->contact.floor_y;
+  sm->contact_on = m->ncontact > 0;
+  sm->ctrl_on = 1;
+
+  /* passive joints and bookkeeping */
+  sm->knee_coord[0] = sm->knee_coord[1] = -1;
+  sm->thigh_body[0] = sm->thigh_body[1] = -1;
+  sm->ankle_body[0] = sm->ankle_body[1] = -1;
+  for (int i = 0; i < p->nq; i++) {
+    if (p->ckind[i] == RT_COORD_PASSIVE) {
+      const gm_body *B = &m->bodies[p->cgm[i]];
+      sm->spring_k[i] = B->spring_k;
+      sm->spring_c[i] = B->spring_c;
+      sm->spring_rest[i] = B->spring_rest;
+    }
+  }
+  for (int e = 1; e < p->nbody; e++) {
+    const gm_body *B = &m->bodies[p->body_gm[e]];
+    if (B->side == 0)
+      continue;
+    int s = B->side > 0 ? RT_RIGHT : RT_LEFT;
+    const char *g = generic_name(B->joint_name);
+    if (!strcmp(g, "hip"))
+      sm->thigh_body[s] = e;
+    else if (!strcmp(g, "ankle"))
+      sm->ankle_body[s] = e;
+  }
+
+  /* controller */
+  rt_ctrl *c = &sm->ctrl;
+  c->period = m->sim.period > 0 ? m->sim.period : 1.0;
+  c->left_phase = m->sim.left_phase;
+  for (int s = 0; s < 2; s++)
+    for (int j = 0; j < 3; j++)
+      c->coord[s][j] = -1;
+  static const char *const names[3] = {"hip", "knee", "ankle"};
+  rt_ctrl_params *cp = &c->p;
+  for (int t = 0; t < m->ntraj; t++) {
+    const gm_trajectory *T = &m->traj[t];
+    for (int j = 0; j < 3; j++) {
+      if (strcmp(T->joint, names[j]))
+        continue;
+      rt_traj_init(&c->traj[j], T->nharm, c->period, T->c0, T->a, T->b);
+      c->traj[j].sign = T->sign;
+      c->traj[j].offset = T->offset;
+      c->have[j] = 1;
+      cp->kp[j] = m->ctrl.kp[t];
+      cp->kd[j] = m->ctrl.kd[t];
+    }
+  }
+  for (int i = 3; i < p->nq; i++) {
+    const gm_body *B = &m->bodies[p->cgm[i]];
+    if (B->side == 0 || p->ckind[i] != RT_COORD_DRIVEN)
+      continue;
+    int s = B->side > 0 ? RT_RIGHT : RT_LEFT;
+    const char *g = generic_name(B->joint_name);
+    for (int j = 0; j < 3; j++)
+      if (!strcmp(g, names[j]) && c->have[j])
+        c->coord[s][j] = i;
+    if (!strcmp(g, "knee"))
+      sm->knee_coord[s] = i;
+  }
+  cp->balance = m->ctrl.enabled;
+  cp->v_des = m->ctrl.v_des;
+  cp->kp_vel = m->ctrl.kp_vel;
+  cp->ki_vel = m->ctrl.ki_vel;
+  cp->kp_pitch = m->ctrl.kp_pitch;
+  cp->ki_pitch = m->ctrl.ki_pitch;
+  cp->theta1_nom = m->ctrl.theta1_nom;
+  cp->pitch_sign = 1.0;
+  cp->tofs_tau = 0.05;
+  cp->tofs_max = 0.5;
+  cp->hip_absolute = 0;
+  cp->trunk_servo = 0;
+  return 0;
+}
+
+/* Small dense LU with partial pivoting, in place (row-major n x n). */
+static int lu_solve(double *A, int n, double *b)
+{
+  for (int k = 0; k < n; k++) {
+    int piv = k;
+    double best = fabs(A[k * n + k]);
+    for (int i = k + 1; i < n; i++)
+      if (fabs(A[i * n + k]) > best) {
+        best = fabs(A[i * n + k]);
+        piv = i;
+      }
+    if (!(best > 0.0) || !isfinite(best))
+      return 1;
+    if (piv != k) {
+      for (int j = 0; j < n; j++) {
+        double t = A[k * n + j];
+        A[k * n + j] = A[piv * n + j];
+        A[piv * n + j] = t;
+      }
+      double t = b[k];
+      b[k] = b[piv];
+      b[piv] = t;
+    }
+    const double inv = 1.0 / A[k * n + k];
+    for (int i = k + 1; i < n; i++) {
+      const double l = A[i * n + k] * inv;
+      if (l == 0.0)
+        continue;
+      for (int j = k + 1; j < n; j++)
+        A[i * n + j] -= l * A[k * n + j];
+      b[i] -= l * b[k];
+    }
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double s = b[i];
+    for (int j = i + 1; j < n; j++)
+      s -= A[i * n + j] * b[j];
+    b[i] = s / A[i * n + i];
+  }
+  return 0;
+}
+
+int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y)
+{
+  const rt_plant *p = &sm->plant;
+  const int n = sm->nq;
+  const double *q = y, *qd = y + n, *z = y + 2 * n;
+  d->nrhs++;
+  if (p->eval(p, q, qd, &d->po))
+    return 1;
+  rt_plant_out *o = &d->po;
+  /* contact forces */
+  for (int c = 0; c < p->ncontact; c++) {
+    if (sm->contact_on) {
+      rt_contact_point(&sm->contact, o->cpos[c][0], o->cpos[c][1], o->cvel[c][0],
+                       o->cvel[c][1], &d->cf[c]);
+      d->f[c][0] = d->cf[c].fx;
+      d->f[c][1] = d->cf[c].fy;
+    } else {
+      memset(&d->cf[c], 0, sizeof d->cf[c]);
+      d->f[c][0] = d->f[c][1] = 0.0;
+    }
+  }
+  /* controller */
+  memset(d->tau, 0, sizeof(double) * (size_t)n);
+  if (sm->ctrl_on) {
+    rt_ctrl_in in;
+    in.t = t;
+    in.q = q;
+    in.qd = qd;
+    in.pitch = q[2];
+    in.pitch_rate = qd[2];
+    for (int s = 0; s < 2; s++) {
+      int e = sm->thigh_body[s];
+      in.thigh[s] = e >= 0 ? o->phi[e] : 0.0;
+      in.thigh_rate[s] = e >= 0 ? o->omega[e] : 0.0;
+      int a = sm->ankle_body[s];
+      /* the ankle joint is the foot body's frame origin */
+      d->ankle_x[s] = 0.0;
+      if (a >= 0) {
+        const double *cm = p->num.com[a];
+        const double ph = o->phi[a];
+        d->ankle_x[s] = o->body_com[a][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
+      }
+      in.ankle_x[s] = d->ankle_x[s];
+    }
+    in.v_trunk = o->trunk_comv[0];
+    in.v_com = o->comv[0];
+    in.com_x = o->com[0];
+    rt_ctrl_eval(&sm->ctrl, n, &in, z, &d->co);
+    memcpy(d->tau, d->co.tau, sizeof(double) * (size_t)n);
+  } else {
+    memset(&d->co, 0, sizeof d->co);
+  }
+  for (int i = 0; i < n; i++)
+    if (sm->spring_k[i] != 0.0 || sm->spring_c[i] != 0.0)
+      d->tau[i] += sm->spring_k[i] * (sm->spring_rest[i] - q[i]) - sm->spring_c[i] * qd[i];
+  /* rhs = tau + J^T f - bias */
+  for (int i = 0; i < n; i++) {
+    double r = d->tau[i] - o->bias[i];
+    for (int c = 0; c < p->ncontact; c++)
+      r += o->cJ[c][0][i] * d->f[c][0] + o->cJ[c][1][i] * d->f[c][1];
+    d->rhs[i] = r;
+    if (!isfinite(r))
+      return 1;
+  }
+  return 0;
+}
+
+int rt_sim_deriv(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
+                 double *yd)
+{
+  const int n = sm->nq;
+  if (rt_sim_eval(sm, d, t, y))
+    return 1;
+  memcpy(d->lu, d->po.M, sizeof(double) * (size_t)(n * n));
+  memcpy(d->qdd, d->rhs, sizeof(double) * (size_t)n);
+  if (lu_solve(d->lu, n, d->qdd))
+    return 1;
+  memcpy(yd, y + n, sizeof(double) * (size_t)n);
+  memcpy(yd + n, d->qdd, sizeof(double) * (size_t)n);
+  for (int k = 0; k < RT_CTRL_NZ; k++)
+    yd[2 * n + k] = d->co.zdot[k];
+  return 0;
+}
+
+int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
+                    const double *yd, double *F)
+{
+  const int n = sm->nq;
+  if (rt_sim_eval(sm, d, t, y))
+    return 1;
+  const double *M = d->po.M;
+  for (int i = 0; i < n; i++) {
+    F[i] = yd[i] - y[n + i];
+    double r = -d->rhs[i];
+    for (int j = 0; j < n; j++)
+      r += M[i * n + j] * yd[n + j];
+    F[n + i] = r;
+  }
+  for (int k = 0; k < RT_CTRL_NZ; k++)
+    F[2 * n + k] = yd[2 * n + k] - d->co.zdot[k];
+  for (int i = 0; i < sm->ny; i++)
+    if (!isfinite(F[i]))
+      return 1;
+  return 0;
+}
+
+void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, double *y)
+{
+  const rt_plant *p = &sm->plant;
+  const rt_ctrl *c = &sm->ctrl;
+  const int n = sm->nq;
+  memset(y, 0, sizeof(double) * (size_t)sm->ny);
+  double *q = y, *qd = y + n;
+  const double t_ofs = phase * c->period;
+  y[2 * n + 2] = t_ofs;
+  q[2] = c->p.pitch_des;
+  for (int s = 0; s < 2; s++) {
+    const double ts = t_ofs + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
+    for (int j = 0; j < 3; j++) {
+      int k = c->coord[s][j];
+      if (k < 0 || !c->have[j])
+        continue;
+      double qq[3];
+      rt_traj_q(&c->traj[j], ts, 0, qq);
+      q[k] = qq[0];
+      qd[k] = qq[1];
+      if (j == RT_HIP && c->p.hip_absolute)
+        q[k] -= c->p.pitch_des;
+    }
+  }
+  for (int i = 3; i < n; i++)
+    if (p->ckind[i] == RT_COORD_PASSIVE)
+      q[i] = sm->spring_rest[i];
+  /* stance foot: right in the first half of the right leg's stride */
+  const int side = phase - floor(phase) < 0.5 ? 1 : -1;
+  p->eval(p, q, qd, &d->po);
+  double ymin = 1e9, vx = 0, vy = 0;
+  int cnt = 0;
+  for (int k = 0; k < p->ncontact; k++) {
+    if (d->po.cpos[k][1] < ymin)
+      ymin = d->po.cpos[k][1];
+    if (p->foot_of_contact[k] == side) {
+      vx += d->po.cvel[k][0];
+      vy += d->po.cvel[k][1];
+      cnt++;
+    }
+  }
+  /* rest the lowest point at the static penetration of half body weight */
+  double pen = 0.0;
+  if (sm->contact_on && sm->contact.k > 0)
+    pen = pow(0.5 * sm->body_weight / sm->contact.k, 1.0 / sm->contact.e);
+  q[1] += sm->contact.floor_y - pen - ymin;
+  if (cnt) {
+    qd[0] -= vx / cnt;
+    qd[1] -= vy / cnt;
+  }
+}

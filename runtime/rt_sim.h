@@ -1,0 +1,80 @@
+/* rt_sim.h — forward-dynamics walking simulation.
+ *
+ * State y (ny = 2 nq + RT_CTRL_NZ): q [nq], qd [nq], controller states z.
+ * Explicit form:  yd = (qd, M^-1 (tau + Jc^T f - bias), zdot).
+ * Implicit form for the BDF stepper:
+ *     F(t, y, yd) = [ yd_q - qd ;  M yd_v + bias - tau - Jc^T f ;  yd_z - zdot ] = 0.
+ * tau = controller torques (driven joints) + spring-damper torques
+ * (passive joints, k (rest - q) - c qd); f from the contact law (rt_contact).
+ *
+ * rt_sim_model is read-only after rt_sim_model_init; rt_sim_data holds all
+ * scratch (no allocation in evaluation).
+ */
+#ifndef RT_SIM_H
+#define RT_SIM_H
+
+#include <stddef.h>
+
+#include "gm_model.h"
+#include "rt_contact.h"
+#include "rt_ctrl.h"
+#include "rt_plant.h"
+
+#define RT_SIM_MAXY (2 * RT_PLANT_MAXQ + RT_CTRL_NZ)
+
+typedef struct rt_sim_model {
+  rt_plant plant;
+  rt_contact_params contact;
+  int contact_on;                  /* 0: no floor (energy tests) */
+  rt_ctrl ctrl;
+  int ctrl_on;                     /* 0: no joint torques at all */
+  int nq, ny;
+  double spring_k[RT_PLANT_MAXQ];  /* N m/rad, passive coordinates (else 0) */
+  double spring_c[RT_PLANT_MAXQ];  /* N m s/rad */
+  double spring_rest[RT_PLANT_MAXQ]; /* rad */
+  int knee_coord[2];               /* for fall detection: free coords, -1 */
+  int thigh_body[2];               /* effective body of each thigh, -1 */
+  int ankle_body[2];               /* effective body of each foot (ankle origin), -1 */
+  double body_weight;              /* N */
+} rt_sim_model;
+
+typedef struct rt_sim_data {
+  rt_plant_out po;
+  rt_ctrl_out co;
+  rt_contact_force cf[RT_PLANT_MAXC];
+  double f[RT_PLANT_MAXC][2];      /* contact force on each point, N */
+  double tau[RT_PLANT_MAXQ];       /* generalised applied torques, N m */
+  double rhs[RT_PLANT_MAXQ];       /* tau + Jc^T f - bias */
+  double qdd[RT_PLANT_MAXQ];
+  double lu[RT_PLANT_MAXQ * RT_PLANT_MAXQ];
+  double ankle_x[2];
+  long nrhs;                       /* evaluations */
+} rt_sim_data;
+
+/* Build the simulation model from a loaded model file on the given plant
+ * kind ("numeric" or "generated"; NULL: generated when available).
+ * Returns 0 or -1 with a message. */
+int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kind,
+                      char *err, size_t errlen);
+
+/* Evaluate everything at (t, y): plant, contact forces, controller, qdd.
+ * Fills d.  Returns 0, or 1 when M is singular / a value is not finite. */
+int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y);
+
+/* Explicit derivative yd (after rt_sim_eval's work).  Returns as rt_sim_eval. */
+int rt_sim_deriv(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
+                 double *yd);
+
+/* Implicit residual F(t, y, yd).  Returns 0, or 1 on non-finite values. */
+int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
+                    const double *yd, double *F);
+
+/* A consistent initial state: the pattern at phase `phase` of the right leg
+ * (0 = right heel strike), trunk at the pitch target, the stance foot
+ * (right when phase < 0.5) resting on the floor with its contact points'
+ * mean velocity zero; controller states zero (t_ofs = phase * period).
+ * v_scale multiplies the joint velocities (1: the pattern's). */
+void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase,
+                          double *y);
+
+#endif
