@@ -12,7 +12,7 @@ rt_contact_params rt_contact_params_default(void)
   p.cmax = 1500.0;
   p.dmax = 1.0e-3;
   p.mu = 0.4;
-  p.v_slip = 0.01;
+  p.v_slip = 0.1;
   p.floor_y = 0.0;
   p.n_smooth = 1.0;
   return p;

@@ -42,7 +42,8 @@ typedef struct rt_contact_force {
   double n_raw;         /* N, spring + damper before the no-pull limit */
 } rt_contact_force;
 
-/* Thesis Table 4.1 values (SI), v_slip = 0.01 m/s, n_smooth = 1 N, floor 0. */
+/* Thesis Table 4.1 values (SI); v_slip = 0.1 m/s (as models/normal.yaml),
+ * n_smooth = 1 N and floor_y = 0 are this module's choices. */
 rt_contact_params rt_contact_params_default(void);
 
 /* ADAMS STEP(x, x0, h0, x1, h1) and, when dh is not NULL, its derivative in x.
