@@ -1,0 +1,386 @@
+/* rt_fit.c — least-squares Fourier fit and Winter-table reader (see rt_fit.h). */
+#include "rt_fit.h"
+
+#include "gu_util.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RT_FIT_PI 3.14159265358979323846
+
+const double rt_fit_table_a2[3][11] = {
+  /* C0       A1       B1       A2       B2       A3       B3       A4       B4       A5       B5 */
+  {-0.1256, 0.1175, -0.1851, 0.0035, 0.0679, -0.0356, 0.0153, 0.0017, 0.0027, 0.0045, 0.0114},
+  {0.4177, -0.3847, -0.1410, 0.1891, -0.2619, 0.0729, 0.0056, 0.0134, -0.0174, 0.0079, -0.0039},
+  {-0.0400, 0.1095, 0.0093, -0.1320, 0.0025, 0.0164, -0.0360, -0.0252, 0.0387, -0.0173, -0.0070},
+};
+
+/* ---- least squares ------------------------------------------------------ */
+
+int rt_fit_fourier(int n, const double *t, const double *y, double period, int nh,
+                   rt_traj *out, double *rms)
+{
+  if (nh < 0 || nh > RT_TRAJ_MAX_HARMONICS || !(period > 0.0) || !isfinite(period))
+    return RT_FIT_EARG;
+  const int m = 2 * nh + 1;
+  if (n < m)
+    return RT_FIT_EARG;
+  /* Column-major design matrix A (n x m) and right-hand side r. */
+  double *A = malloc(sizeof(double) * (size_t)n * (size_t)m);
+  double *r = malloc(sizeof(double) * (size_t)n);
+  if (!A || !r) {
+    free(A);
+    free(r);
+    return RT_FIT_ENOMEM;
+  }
+  const double w = 2.0 * RT_FIT_PI / period;
+  for (int i = 0; i < n; i++) {
+    A[i] = 1.0;
+    for (int k = 1; k <= nh; k++) {
+      A[(size_t)(2 * k - 1) * n + i] = sin(k * w * t[i]);
+      A[(size_t)(2 * k) * n + i] = cos(k * w * t[i]);
+    }
+    r[i] = y[i];
+  }
+  /* Householder QR in place; r becomes Q^T y. */
+  double rmax = 0.0;
+  int status = RT_FIT_OK;
+  for (int j = 0; j < m; j++) {
+    double *aj = A + (size_t)j * n;
+    double nrm = 0.0;
+    for (int i = j; i < n; i++)
+      nrm = hypot(nrm, aj[i]);
+    if (nrm == 0.0) {
+      status = RT_FIT_ERANK;
+      break;
+    }
+    const double alpha = aj[j] > 0.0 ? -nrm : nrm;
+    /* v = a_j(j:) - alpha e_1, stored in aj[j:]; H = I - 2 v v^T / (v^T v). */
+    aj[j] -= alpha;
+    double vv = 0.0;
+    for (int i = j; i < n; i++)
+      vv += aj[i] * aj[i];
+    for (int c = j + 1; c < m; c++) {
+      double *ac = A + (size_t)c * n;
+      double s = 0.0;
+      for (int i = j; i < n; i++)
+        s += aj[i] * ac[i];
+      s = 2.0 * s / vv;
+      for (int i = j; i < n; i++)
+        ac[i] -= s * aj[i];
+    }
+    double s = 0.0;
+    for (int i = j; i < n; i++)
+      s += aj[i] * r[i];
+    s = 2.0 * s / vv;
+    for (int i = j; i < n; i++)
+      r[i] -= s * aj[i];
+    aj[j] = alpha; /* R(j,j); the rest of the column is no longer needed */
+    if (fabs(alpha) > rmax)
+      rmax = fabs(alpha);
+  }
+  double x[2 * RT_TRAJ_MAX_HARMONICS + 1];
+  if (status == RT_FIT_OK) {
+    for (int j = 0; j < m; j++)
+      if (fabs(A[(size_t)j * n + j]) <= 1e-12 * rmax)
+        status = RT_FIT_ERANK;
+  }
+  if (status == RT_FIT_OK) {
+    for (int j = m - 1; j >= 0; j--) {
+      double s = r[j];
+      for (int c = j + 1; c < m; c++)
+        s -= A[(size_t)c * n + j] * x[c];
+      x[j] = s / A[(size_t)j * n + j];
+    }
+    rt_traj_init(out, nh, period, x[0], NULL, NULL);
+    for (int k = 1; k <= nh; k++) {
+      out->a[k - 1] = x[2 * k - 1];
+      out->b[k - 1] = x[2 * k];
+    }
+    if (rms) {
+      /* Residuals straight from the fitted series, not from Q^T y. */
+      double ss = 0.0;
+      for (int i = 0; i < n; i++) {
+        double th[3];
+        rt_traj_eval(out, t[i], th);
+        ss += (y[i] - th[0]) * (y[i] - th[0]);
+      }
+      *rms = sqrt(ss / n);
+    }
+  }
+  free(A);
+  free(r);
+  return status;
+}
+
+/* ---- CSV reader --------------------------------------------------------- */
+
+enum { COL_FRAME, COL_TIME, COL_HIP, COL_KNEE, COL_ANKLE, COL_THIGH, COL_HAT, NCOL };
+static const char *const col_name[NCOL] = {"frame",    "time_s",        "hip_deg",    "knee_deg",
+                                           "ankle_deg", "thigh_seg_deg", "hat_seg_deg"};
+static const int col_required[NCOL] = {1, 1, 1, 1, 1, 0, 0};
+
+void rt_fit_data_free(rt_fit_data *d)
+{
+  free(d->frame);
+  free(d->time_s);
+  free(d->hip_deg);
+  free(d->knee_deg);
+  free(d->ankle_deg);
+  free(d->thigh_seg_deg);
+  free(d->hat_seg_deg);
+  d->frame = d->time_s = d->hip_deg = d->knee_deg = d->ankle_deg = NULL;
+  d->thigh_seg_deg = d->hat_seg_deg = NULL;
+  d->n = 0;
+}
+
+static double **col_ptr(rt_fit_data *d, int c)
+{
+  switch (c) {
+  case COL_FRAME: return &d->frame;
+  case COL_TIME: return &d->time_s;
+  case COL_HIP: return &d->hip_deg;
+  case COL_KNEE: return &d->knee_deg;
+  case COL_ANKLE: return &d->ankle_deg;
+  case COL_THIGH: return &d->thigh_seg_deg;
+  default: return &d->hat_seg_deg;
+  }
+}
+
+/* Split one line (NUL-terminated, no newline) at commas in place; fields
+ * trimmed of blanks and a trailing '\r'.  Returns the field count (<= max);
+ * start[i] is each field's 1-based character column. */
+static int split(char *line, char **f, int *start, int max)
+{
+  int n = 0;
+  char *p = line;
+  for (;;) {
+    char *q = p;
+    while (*q && *q != ',')
+      q++;
+    int last = (*q == '\0');
+    *q = '\0';
+    char *b = p, *e = q;
+    while (*b == ' ' || *b == '\t')
+      b++;
+    while (e > b && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r'))
+      e--;
+    *e = '\0';
+    if (n < max) {
+      f[n] = b;
+      start[n] = (int)(b - line) + 1;
+    }
+    n++;
+    if (last)
+      break;
+    p = q + 1;
+  }
+  return n;
+}
+
+#define MAXF 64
+
+int rt_fit_read_csv(const char *path, rt_fit_data *d, char *err, size_t errlen)
+{
+  memset(d, 0, sizeof *d);
+  snprintf(d->path, sizeof d->path, "%s", path);
+  size_t len = 0;
+  char *buf = gu_read_file(path, &len);
+  (void)len;
+  if (!buf) {
+    snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
+    return RT_FIT_EINPUT;
+  }
+  int status = RT_FIT_OK;
+  int idx[NCOL];
+  for (int c = 0; c < NCOL; c++)
+    idx[c] = -1;
+  int nfield = 0, cap = 0, lineno = 0;
+  char *p = buf;
+  while (*p && status == RT_FIT_OK) {
+    char *line = p;
+    char *nl = strchr(p, '\n');
+    if (nl) {
+      *nl = '\0';
+      p = nl + 1;
+    } else {
+      p += strlen(p);
+    }
+    lineno++;
+    const char *s = line;
+    while (*s == ' ' || *s == '\t' || *s == '\r')
+      s++;
+    if (*s == '#' || *s == '\0')
+      continue;
+    char *f[MAXF];
+    int start[MAXF];
+    int nf = split(line, f, start, MAXF);
+    if (nf > MAXF) {
+      snprintf(err, errlen, "%s:%d:1: more than %d columns", path, lineno, MAXF);
+      status = RT_FIT_EINPUT;
+      break;
+    }
+    if (!d->header_line) {
+      d->header_line = lineno;
+      nfield = nf;
+      for (int i = 0; i < nf; i++)
+        for (int c = 0; c < NCOL; c++)
+          if (!strcmp(f[i], col_name[c])) {
+            if (idx[c] >= 0) {
+              snprintf(err, errlen, "%s:%d:%d: column '%s' appears twice", path, lineno,
+                       start[i], col_name[c]);
+              status = RT_FIT_EINPUT;
+            }
+            idx[c] = i;
+          }
+      for (int c = 0; c < NCOL && status == RT_FIT_OK; c++)
+        if (col_required[c] && idx[c] < 0) {
+          snprintf(err, errlen, "%s:%d:1: missing column '%s' in the header", path, lineno,
+                   col_name[c]);
+          status = RT_FIT_EINPUT;
+        }
+      continue;
+    }
+    if (nf != nfield) {
+      snprintf(err, errlen, "%s:%d:1: %d fields, the header has %d", path, lineno, nf, nfield);
+      status = RT_FIT_EINPUT;
+      break;
+    }
+    if (d->n == cap) {
+      int ncap = cap ? 2 * cap : 128;
+      for (int c = 0; c < NCOL; c++) {
+        if (idx[c] < 0)
+          continue;
+        double **pp = col_ptr(d, c);
+        double *nb = realloc(*pp, sizeof(double) * (size_t)ncap);
+        if (!nb) {
+          snprintf(err, errlen, "%s:%d:1: out of memory", path, lineno);
+          status = RT_FIT_ENOMEM;
+          break;
+        }
+        *pp = nb;
+      }
+      if (status != RT_FIT_OK)
+        break;
+      cap = ncap;
+    }
+    for (int c = 0; c < NCOL; c++) {
+      if (idx[c] < 0)
+        continue;
+      const char *cell = f[idx[c]];
+      char *end = NULL;
+      errno = 0;
+      double v = strtod(cell, &end);
+      if (cell[0] == '\0' || *end != '\0' || errno == ERANGE || !isfinite(v)) {
+        snprintf(err, errlen, "%s:%d:%d: %s: '%s' is not a finite number", path, lineno,
+                 start[idx[c]], col_name[c], cell);
+        status = RT_FIT_EINPUT;
+        break;
+      }
+      if (c == COL_FRAME && v != floor(v)) {
+        snprintf(err, errlen, "%s:%d:%d: frame: '%s' is not an integer", path, lineno,
+                 start[idx[c]], cell);
+        status = RT_FIT_EINPUT;
+        break;
+      }
+      (*col_ptr(d, c))[d->n] = v;
+    }
+    if (status == RT_FIT_OK)
+      d->n++;
+  }
+  if (status == RT_FIT_OK && !d->header_line) {
+    snprintf(err, errlen, "%s:%d:1: no header line", path, lineno);
+    status = RT_FIT_EINPUT;
+  }
+  if (status == RT_FIT_OK && d->n == 0) {
+    snprintf(err, errlen, "%s:%d:1: no data rows", path, lineno);
+    status = RT_FIT_EINPUT;
+  }
+  free(buf);
+  if (status != RT_FIT_OK)
+    rt_fit_data_free(d);
+  return status;
+}
+
+/* ---- stride extraction and the three-joint fit --------------------------- */
+
+rt_fit_stride rt_fit_stride_default(void)
+{
+  rt_fit_stride s;
+  s.frame_first = 28;
+  s.frame_last = 97;
+  s.frames_per_stride = 69;
+  s.period = 0.987;
+  s.rate_hz = 69.9;
+  s.timebase = RT_FIT_TIME_COLUMN;
+  return s;
+}
+
+int rt_fit_table(const rt_fit_data *d, const rt_fit_stride *s, rt_fit_jointdef def,
+                 int nh, rt_traj out[3], double rms[3], int *nsamples, char *err,
+                 size_t errlen)
+{
+  if (def == RT_FIT_THIGH_ABS && !d->thigh_seg_deg) {
+    snprintf(err, errlen, "%s:%d:1: missing column 'thigh_seg_deg' (needed by thigh-absolute)",
+             d->path, d->header_line);
+    return RT_FIT_EINPUT;
+  }
+  int i0 = -1, i1 = -1;
+  for (int i = 0; i < d->n; i++) {
+    if (i0 < 0 && d->frame[i] == s->frame_first)
+      i0 = i;
+    if (i1 < 0 && d->frame[i] == s->frame_last)
+      i1 = i;
+  }
+  if (i0 < 0 || i1 < 0) {
+    snprintf(err, errlen, "%s:%d:1: frame %d (stride %s) not in the table", d->path,
+             d->header_line, i0 < 0 ? s->frame_first : s->frame_last, i0 < 0 ? "start" : "end");
+    return RT_FIT_EINPUT;
+  }
+  double *t = malloc(sizeof(double) * (size_t)d->n * 4);
+  if (!t) {
+    snprintf(err, errlen, "%s: out of memory", d->path);
+    return RT_FIT_ENOMEM;
+  }
+  double *y[3] = {t + d->n, t + 2 * (size_t)d->n, t + 3 * (size_t)d->n};
+  const double deg = RT_FIT_PI / 180.0;
+  int n = 0;
+  for (int i = 0; i < d->n; i++) {
+    const double fr = d->frame[i];
+    if (fr < s->frame_first || fr > s->frame_last)
+      continue;
+    switch (s->timebase) {
+    case RT_FIT_TIME_COLUMN: t[n] = d->time_s[i] - d->time_s[i0]; break;
+    case RT_FIT_TIME_RATE: t[n] = (fr - s->frame_first) / s->rate_hz; break;
+    default: t[n] = (fr - s->frame_first) * s->period / s->frames_per_stride; break;
+    }
+    double hip = d->hip_deg[i];
+    if (def == RT_FIT_THESIS)
+      hip = -hip;
+    else if (def == RT_FIT_THIGH_ABS)
+      hip = -(d->thigh_seg_deg[i] - 90.0);
+    y[0][n] = hip * deg;
+    y[1][n] = d->knee_deg[i] * deg;
+    y[2][n] = d->ankle_deg[i] * deg;
+    n++;
+  }
+  int st = RT_FIT_OK;
+  for (int j = 0; j < 3 && st == RT_FIT_OK; j++) {
+    st = rt_fit_fourier(n, t, y[j], s->period, nh, &out[j], &rms[j]);
+    if (st == RT_FIT_EARG)
+      snprintf(err, errlen, "%s: %d samples in frames %d..%d, a %d-harmonic fit needs %d",
+               d->path, n, s->frame_first, s->frame_last, nh, 2 * nh + 1);
+    else if (st == RT_FIT_ERANK)
+      snprintf(err, errlen, "%s: the %d samples do not determine %d harmonics (rank-deficient)",
+               d->path, n, nh);
+    else if (st != RT_FIT_OK)
+      snprintf(err, errlen, "%s: fit failed (status %d)", d->path, st);
+  }
+  if (nsamples)
+    *nsamples = n;
+  free(t);
+  return st;
+}

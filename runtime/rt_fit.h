@@ -1,0 +1,95 @@
+/* rt_fit.h — least-squares fit of Fourier joint trajectories (thesis Eq. A.1)
+ * to measured joint angles, and the reader for Winter's (2009) Appendix A
+ * stride table (data/winter2009_appendixA_joint_angles_grf.csv).
+ *
+ * The fit is linear in the coefficients, so it is solved directly by a
+ * Householder QR of the n x (2 nh + 1) design matrix (columns: 1, sin(k w t),
+ * cos(k w t) for k = 1..nh) — the same minimiser lsqcurvefit converges to.
+ * See docs/trajectories.md for the conventions and the findings.
+ */
+#ifndef RT_FIT_H
+#define RT_FIT_H
+
+#include <stddef.h>
+
+#include "rt_traj.h"
+
+/* Status codes. */
+#define RT_FIT_OK 0
+#define RT_FIT_EARG -1   /* bad arguments (n too small for the unknowns, nh range) */
+#define RT_FIT_ERANK -2  /* design matrix numerically rank-deficient */
+#define RT_FIT_ENOMEM -3
+#define RT_FIT_EINPUT -4 /* bad input file (message in err) */
+
+/* Fit theta(t) = c0 + sum_k a_k sin(2 pi k t/period) + b_k cos(2 pi k t/period),
+ * k = 1..nh, to samples (t[i] s, y[i] rad), i < n, in the least-squares sense.
+ * Needs n >= 2 nh + 1.  On success fills *out (sign +1, offset 0) and, when
+ * rms is not NULL, *rms = sqrt(mean residual^2) in the units of y.  Allocates
+ * its workspace per call (a fit is not a step-loop operation). */
+int rt_fit_fourier(int n, const double *t, const double *y, double period, int nh,
+                   rt_traj *out, double *rms);
+
+/* Winter's Appendix A table as read from the CSV file: '#' lines are
+ * comments, the first other line is the header, columns are found by name.
+ * Required: frame, time_s, hip_deg, knee_deg, ankle_deg.  Optional (NULL when
+ * the column is absent): thigh_seg_deg, hat_seg_deg. */
+typedef struct rt_fit_data {
+  char path[512];
+  int header_line;        /* 1-based line of the header */
+  int n;                  /* data rows */
+  double *frame;          /* frame number (integral) */
+  double *time_s;         /* s */
+  double *hip_deg;        /* deg, Winter: + = flexion (thigh relative to HAT) */
+  double *knee_deg;       /* deg, + = flexion */
+  double *ankle_deg;      /* deg, + = dorsiflexion */
+  double *thigh_seg_deg;  /* deg, thigh segment absolute angle CCW from +x */
+  double *hat_seg_deg;    /* deg, HAT segment absolute angle CCW from +x */
+} rt_fit_data;
+
+/* Read the table.  Returns RT_FIT_OK, or RT_FIT_EINPUT / RT_FIT_ENOMEM with
+ * one message "FILE:LINE:COLUMN: what is wrong" in err (size errlen).
+ * On error *d holds nothing to free (rt_fit_data_free is still safe). */
+int rt_fit_read_csv(const char *path, rt_fit_data *d, char *err, size_t errlen);
+void rt_fit_data_free(rt_fit_data *d);
+
+/* Which joint angles the fit targets. */
+typedef enum rt_fit_jointdef {
+  RT_FIT_THESIS = 0,   /* thesis Table A.2: Winter's angles, hip negated
+                          (thesis hip + = extension), knee, ankle as Winter */
+  RT_FIT_WINTER,       /* Winter's signs unchanged (hip + = flexion) */
+  RT_FIT_THIGH_ABS     /* hip := -(thigh_seg_deg - 90): the thigh's absolute
+                          angle from the downward vertical for an upright
+                          trunk, thesis sign (+ = extension); knee, ankle as
+                          RT_FIT_THESIS */
+} rt_fit_jointdef;
+
+/* Which samples form the stride and what time each one gets. */
+typedef enum rt_fit_timebase {
+  RT_FIT_TIME_COLUMN = 0, /* t = time_s - time_s(frame_first) */
+  RT_FIT_TIME_RATE,       /* t = (frame - frame_first) / rate_hz */
+  RT_FIT_TIME_PERIOD      /* t = (frame - frame_first) * period / (frames per stride) */
+} rt_fit_timebase;
+
+typedef struct rt_fit_stride {
+  int frame_first;        /* first frame of the stride (right heel contact): 28 */
+  int frame_last;         /* last frame used, inclusive: 97 (the next heel contact) */
+  int frames_per_stride;  /* frame intervals per period, 69 (RT_FIT_TIME_PERIOD) */
+  double period;          /* s, 0.987 */
+  double rate_hz;         /* 69.9 (RT_FIT_TIME_RATE) */
+  rt_fit_timebase timebase;
+} rt_fit_stride;
+
+/* The defaults that reproduce Table A.2 (see docs/trajectories.md). */
+rt_fit_stride rt_fit_stride_default(void);
+
+/* Fit hip, knee, ankle (out[0..2], rms[0..2] in rad) for one stride.
+ * Returns RT_FIT_OK or an error status with a message in err. */
+int rt_fit_table(const rt_fit_data *d, const rt_fit_stride *s, rt_fit_jointdef def,
+                 int nh, rt_traj out[3], double rms[3], int *nsamples, char *err,
+                 size_t errlen);
+
+/* Table A.2 as printed in the thesis (5 harmonics), for comparison:
+ * [joint][coef], joint 0 hip, 1 knee, 2 ankle; coef 0 = C0, then A1, B1, ..., A5, B5. */
+extern const double rt_fit_table_a2[3][11];
+
+#endif
