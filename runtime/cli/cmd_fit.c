@@ -1,0 +1,332 @@
+/* cmd_fit.c — `gait fit`: fit the Fourier joint trajectories (thesis Eq. A.1)
+ * to Winter's (2009) Appendix A stride and compare with thesis Table A.2. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gait_cli.h"
+#include "gu_util.h"
+#include "rt_fit.h"
+
+#define DATA_FILE "winter2009_appendixA_joint_angles_grf.csv"
+#define FLAG_TOL 5e-4 /* rad: differences from Table A.2 above this are flagged */
+
+static const char *const joint_name[3] = {"hip", "knee", "ankle"};
+/* thesis angle -> model coordinate (docs/trajectories.md) */
+static const double model_sign[3] = {-1.0, -1.0, 1.0};
+
+static void usage(FILE *f)
+{
+  fprintf(f,
+          "usage: gait fit [--data FILE] [--joint-def thesis|winter|thigh-absolute]\n"
+          "                [--harmonics N] [--frames FIRST:LAST] [--period T]\n"
+          "                [--time column|rate|grid] [--rate HZ] [--out FILE.csv|FILE.yaml]\n"
+          "\n"
+          "Least-squares fit of the Fourier series of thesis Eq. A.1,\n"
+          "  theta(t) = C0 + sum_k Ak sin(2 pi k t/T) + Bk cos(2 pi k t/T),\n"
+          "to the hip, knee and ankle angles of Winter's (2009, Appendix A) stride, with\n"
+          "t = 0 at right heel contact.  Prints the coefficients (rad) beside the printed\n"
+          "thesis Table A.2 and the difference, flagging differences > %.0e rad with '*',\n"
+          "and the residual RMS of each joint.  Two printed coefficients disagree with\n"
+          "the data (hip A2, knee C0); see docs/trajectories.md.\n"
+          "\n"
+          "options:\n"
+          "  --data FILE        Winter table CSV (columns frame, time_s, hip_deg, knee_deg,\n"
+          "                     ankle_deg; thigh_seg_deg for thigh-absolute).  Default:\n"
+          "                     $GAIT_DATA_DIR/" DATA_FILE ",\n"
+          "                     GAIT_DATA_DIR defaulting to ./data\n"
+          "  --joint-def D      which angles are fitted (default thesis):\n"
+          "                       thesis          Table A.2: hip negated (hip + = extension),\n"
+          "                                       knee + = flexion, ankle + = dorsiflexion\n"
+          "                       winter          Winter's signs (hip + = flexion)\n"
+          "                       thigh-absolute  hip := -(thigh_seg_deg - 90): the thigh's\n"
+          "                                       absolute angle from vertical, i.e. the hip\n"
+          "                                       angle for an upright trunk (thesis sign);\n"
+          "                                       knee, ankle as thesis\n"
+          "  --harmonics N      harmonics per joint, 1..%d (default 5; model files hold\n"
+          "                     at most 8)\n"
+          "  --frames A:B       frames of the stride, inclusive (default 28:97: heel\n"
+          "                     contact to the next heel contact, 70 samples)\n"
+          "  --period T         stride period in s (default 0.987)\n"
+          "  --time MODE        sample times (default column):\n"
+          "                       column  time_s - time_s(first frame)\n"
+          "                       rate    (frame - first) / rate\n"
+          "                       grid    (frame - first) * T / round(T * rate)\n"
+          "  --rate HZ          frame rate for --time rate and grid (default 69.9)\n"
+          "  --out FILE         also write the coefficients: *.csv (coefficient,hip,knee,\n"
+          "                     ankle) or *.yaml / *.yml (the trajectories: section of a\n"
+          "                     model file: period, left_phase, joints with the model-\n"
+          "                     coordinate signs); written whole or not at all\n"
+          "  --help             this text\n"
+          "\n"
+          "exit status: 0 fitted; 2 bad usage or bad input (the message names the file,\n"
+          "line and column).\n",
+          FLAG_TOL, RT_TRAJ_MAX_HARMONICS);
+}
+
+static double coef(const rt_traj *tr, int c)
+{
+  if (c == 0)
+    return tr->c0;
+  return (c % 2) ? tr->a[(c - 1) / 2] : tr->b[(c - 1) / 2];
+}
+
+static void coef_name(int c, char *buf, size_t n)
+{
+  if (c == 0)
+    snprintf(buf, n, "C0");
+  else
+    snprintf(buf, n, "%c%d", (c % 2) ? 'A' : 'B', (c + 1) / 2);
+}
+
+static const char *ext_of(const char *path)
+{
+  const char *slash = strrchr(path, '/');
+  const char *dot = strrchr(path, '.');
+  return (dot && (!slash || dot > slash)) ? dot + 1 : "";
+}
+
+static int write_out(const char *path, int yaml, const rt_traj tr[3], const double rms[3],
+                     const char *data, const rt_fit_stride *s, const char *def_name, int nh,
+                     int nsamples)
+{
+  gu_out o;
+  if (gu_out_open(&o, path) != 0) {
+    fprintf(stderr, "gait fit: %s: cannot write: %s\n", path, strerror(errno));
+    return GAIT_EXIT_USAGE;
+  }
+  FILE *f = o.f;
+  const int ncoef = 2 * nh + 1;
+  if (yaml) {
+    /* The trajectories: section of a model file (models/normal.yaml). */
+    fprintf(f,
+            "# gait fit: thesis Eq. A.1 fitted to %s\n"
+            "# frames %d..%d (%d samples), joint-def %s, %d harmonics; theta in the thesis\n"
+            "# convention (hip + extension, knee + flexion, ankle + dorsiflexion), rad;\n"
+            "# model coordinate q = sign * theta + offset (docs/trajectories.md).\n"
+            "# residual RMS (rad): hip %.5f, knee %.5f, ankle %.5f\n"
+            "trajectories:\n"
+            "  period: %.6g      # s\n"
+            "  left_phase: 0.5    # thesis Eq. 3.6\n"
+            "  joints:\n",
+            data, s->frame_first, s->frame_last, nsamples, def_name, nh, rms[0], rms[1], rms[2],
+            s->period);
+    for (int j = 0; j < 3; j++) {
+      fprintf(f, "    %s:\n      sign: %.0f\n      offset: 0.0\n      c0: %.6f\n",
+              joint_name[j], model_sign[j], tr[j].c0);
+      fprintf(f, "      a: [");
+      for (int k = 0; k < nh; k++)
+        fprintf(f, "%s%.6f", k ? ", " : "", tr[j].a[k]);
+      fprintf(f, "]\n      b: [");
+      for (int k = 0; k < nh; k++)
+        fprintf(f, "%s%.6f", k ? ", " : "", tr[j].b[k]);
+      fprintf(f, "]\n");
+    }
+  } else {
+    fprintf(f, "coefficient,hip,knee,ankle\n");
+    for (int c = 0; c < ncoef; c++) {
+      char nm[16];
+      coef_name(c, nm, sizeof nm);
+      fprintf(f, "%s,%.9g,%.9g,%.9g\n", nm, coef(&tr[0], c), coef(&tr[1], c), coef(&tr[2], c));
+    }
+  }
+  if (gu_out_commit(&o) != 0) {
+    fprintf(stderr, "gait fit: %s: write failed: %s\n", path, strerror(errno));
+    return GAIT_EXIT_USAGE;
+  }
+  return GAIT_EXIT_OK;
+}
+
+static int parse_frames(const char *s, int *a, int *b)
+{
+  char *end;
+  errno = 0;
+  long x = strtol(s, &end, 10);
+  if (end == s || *end != ':' || errno)
+    return -1;
+  const char *s2 = end + 1;
+  long y = strtol(s2, &end, 10);
+  if (end == s2 || *end != '\0' || errno || x < 0 || y <= x || y > 1000000)
+    return -1;
+  *a = (int)x;
+  *b = (int)y;
+  return 0;
+}
+
+static int run(int argc, char **argv)
+{
+  const char *data = NULL, *out = NULL, *def_name = "thesis";
+  rt_fit_jointdef def = RT_FIT_THESIS;
+  long nh = 5;
+  rt_fit_stride s = rt_fit_stride_default();
+  char defpath[1024];
+
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      usage(stdout);
+      return GAIT_EXIT_OK;
+    }
+    const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
+    int takes = !strcmp(a, "--data") || !strcmp(a, "--joint-def") || !strcmp(a, "--harmonics") ||
+                !strcmp(a, "--out") || !strcmp(a, "--frames") || !strcmp(a, "--period") ||
+                !strcmp(a, "--time") || !strcmp(a, "--rate");
+    if (!takes) {
+      fprintf(stderr, "gait fit: unknown option '%s' (see 'gait fit --help')\n", a);
+      return GAIT_EXIT_USAGE;
+    }
+    if (!v) {
+      fprintf(stderr, "gait fit: %s needs a value (see 'gait fit --help')\n", a);
+      return GAIT_EXIT_USAGE;
+    }
+    i++;
+    if (!strcmp(a, "--data")) {
+      data = v;
+    } else if (!strcmp(a, "--out")) {
+      out = v;
+    } else if (!strcmp(a, "--joint-def")) {
+      if (!strcmp(v, "thesis"))
+        def = RT_FIT_THESIS;
+      else if (!strcmp(v, "winter"))
+        def = RT_FIT_WINTER;
+      else if (!strcmp(v, "thigh-absolute"))
+        def = RT_FIT_THIGH_ABS;
+      else {
+        fprintf(stderr, "gait fit: --joint-def: '%s' is not thesis, winter or thigh-absolute\n",
+                v);
+        return GAIT_EXIT_USAGE;
+      }
+      def_name = v;
+    } else if (!strcmp(a, "--harmonics")) {
+      if (gu_parse_int(v, 1, RT_TRAJ_MAX_HARMONICS, &nh) != 0) {
+        fprintf(stderr, "gait fit: --harmonics: '%s' is not an integer in 1..%d\n", v,
+                RT_TRAJ_MAX_HARMONICS);
+        return GAIT_EXIT_USAGE;
+      }
+    } else if (!strcmp(a, "--frames")) {
+      if (parse_frames(v, &s.frame_first, &s.frame_last) != 0) {
+        fprintf(stderr, "gait fit: --frames: '%s' is not FIRST:LAST with FIRST < LAST\n", v);
+        return GAIT_EXIT_USAGE;
+      }
+    } else if (!strcmp(a, "--period") || !strcmp(a, "--rate")) {
+      double x;
+      if (gu_parse_double(v, &x) != 0 || !(x > 0.0)) {
+        fprintf(stderr, "gait fit: %s: '%s' is not a positive number\n", a, v);
+        return GAIT_EXIT_USAGE;
+      }
+      if (!strcmp(a, "--period"))
+        s.period = x;
+      else
+        s.rate_hz = x;
+    } else { /* --time */
+      if (!strcmp(v, "column"))
+        s.timebase = RT_FIT_TIME_COLUMN;
+      else if (!strcmp(v, "rate"))
+        s.timebase = RT_FIT_TIME_RATE;
+      else if (!strcmp(v, "grid"))
+        s.timebase = RT_FIT_TIME_PERIOD;
+      else {
+        fprintf(stderr, "gait fit: --time: '%s' is not column, rate or grid\n", v);
+        return GAIT_EXIT_USAGE;
+      }
+    }
+  }
+  s.frames_per_stride = (int)lround(s.period * s.rate_hz);
+  if (s.frames_per_stride < 1)
+    s.frames_per_stride = 1;
+  int yaml = 0;
+  if (out) {
+    const char *e = ext_of(out);
+    if (!strcmp(e, "yaml") || !strcmp(e, "yml"))
+      yaml = 1;
+    else if (strcmp(e, "csv") != 0) {
+      fprintf(stderr, "gait fit: --out: '%s' must end in .csv, .yaml or .yml\n", out);
+      return GAIT_EXIT_USAGE;
+    }
+  }
+  if (!data) {
+    const char *dir = getenv("GAIT_DATA_DIR");
+    snprintf(defpath, sizeof defpath, "%s/%s", dir && *dir ? dir : "data", DATA_FILE);
+    data = defpath;
+  }
+
+  rt_fit_data d;
+  char err[1024];
+  if (rt_fit_read_csv(data, &d, err, sizeof err) != RT_FIT_OK) {
+    fprintf(stderr, "gait fit: %s\n", err);
+    if (data == defpath)
+      fprintf(stderr, "gait fit: (default data file; give --data FILE or set GAIT_DATA_DIR)\n");
+    return GAIT_EXIT_USAGE;
+  }
+  rt_traj tr[3];
+  double rms[3];
+  int nsamples = 0;
+  int st = rt_fit_table(&d, &s, def, (int)nh, tr, rms, &nsamples, err, sizeof err);
+  rt_fit_data_free(&d);
+  if (st != RT_FIT_OK) {
+    fprintf(stderr, "gait fit: %s\n", err);
+    return GAIT_EXIT_USAGE;
+  }
+
+  printf("gait fit: thesis Eq. A.1, %ld harmonics, joint-def %s\n", nh, def_name);
+  printf("data: %s, frames %d..%d (%d samples), period %.6g s, times from %s\n", data,
+         s.frame_first, s.frame_last, nsamples, s.period,
+         s.timebase == RT_FIT_TIME_COLUMN ? "the time_s column"
+         : s.timebase == RT_FIT_TIME_RATE ? "frame / rate"
+                                          : "an even grid over the period");
+  printf("angles in rad; Table A.2 = thesis as printed; diff = fit - Table A.2, "
+         "'*' = |diff| > %.0e\n",
+         FLAG_TOL);
+  if (def != RT_FIT_THESIS)
+    printf("note: Table A.2 is the thesis joint definition; with --joint-def %s the\n"
+           "      comparison columns are for reference only.\n",
+           def_name);
+  printf("\n%-5s %9s %9s %9s | %9s %9s %9s | %10s %10s %10s\n", "coef", "hip", "knee", "ankle",
+         "A.2 hip", "A.2 knee", "A.2 ankle", "d hip", "d knee", "d ankle");
+  int nflag = 0;
+  for (int c = 0; c < 2 * nh + 1; c++) {
+    char nm[16];
+    coef_name(c, nm, sizeof nm);
+    printf("%-5s %9.4f %9.4f %9.4f |", nm, coef(&tr[0], c), coef(&tr[1], c), coef(&tr[2], c));
+    if (c < 11) {
+      for (int j = 0; j < 3; j++)
+        printf(" %9.4f", rt_fit_table_a2[j][c]);
+      printf(" |");
+      for (int j = 0; j < 3; j++) {
+        double df = coef(&tr[j], c) - rt_fit_table_a2[j][c];
+        int flag = fabs(df) > FLAG_TOL;
+        if (fabs(df) < 5e-5)
+          df = 0.0; /* print +0.0000, not -0.0000 */
+        nflag += flag;
+        printf(" %+9.4f%c", df, flag ? '*' : ' ');
+      }
+    } else {
+      printf(" %9s %9s %9s | %10s %10s %10s", "-", "-", "-", "", "", "");
+    }
+    printf("\n");
+  }
+  printf("\nresidual RMS: hip %.5f rad (%.3f deg), knee %.5f rad (%.3f deg), "
+         "ankle %.5f rad (%.3f deg)\n",
+         rms[0], rms[0] * 180.0 / 3.14159265358979323846, rms[1],
+         rms[1] * 180.0 / 3.14159265358979323846, rms[2],
+         rms[2] * 180.0 / 3.14159265358979323846);
+  printf("%d coefficient(s) differ from Table A.2 by more than %.0e rad%s\n", nflag, FLAG_TOL,
+         (def == RT_FIT_THESIS && nh >= 5 && nflag)
+             ? " (hip A2 and knee C0 are known misprints: docs/trajectories.md)"
+             : "");
+  if (out) {
+    int rc = write_out(out, yaml, tr, rms, data, &s, def_name, (int)nh, nsamples);
+    if (rc != GAIT_EXIT_OK)
+      return rc;
+    printf("wrote %s\n", out);
+  }
+  return GAIT_EXIT_OK;
+}
+
+const gait_command gait_cmd_fit = {
+  "fit",
+  "fit Fourier joint trajectories to Winter's stride (thesis Table A.2)",
+  run,
+};
