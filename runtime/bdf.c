@@ -755,15 +755,12 @@ static int test_error(bdf *s)
         }
     }
     s->err_knew = s->knew == kk - 1 ? s->err_km1 : s->err_k;
+    s->worst = worst_component(s, s->ee);     /* reported on failures */
     if (s->cfg.fixed_step > 0.0) {
         s->knew = kk;
         return 0;
     }
-    if (s->ck * enorm_k > 1.0) {
-        s->worst = worst_component(s, s->ee);
-        return 1;
-    }
-    return 0;
+    return s->ck * enorm_k > 1.0;
 }
 
 static double limit_hmax(const bdf *s, double h)
@@ -927,11 +924,17 @@ static double tfuzz(const bdf *s)
 static bdf_status guarded_step(bdf *s)
 {
     int to_stop = 0;
-    if (s->h_max > 0.0 && s->hh > s->h_max && s->cfg.fixed_step <= 0.0) set_h(s, s->h_max);
+    if (s->cfg.fixed_step <= 0.0) {
+        if (s->h_max > 0.0 && s->hh > s->h_max) set_h(s, s->h_max);
+        if (s->hh < s->cfg.h_min) set_h(s, s->cfg.h_min);
+    }
     if (isfinite(s->t_stop) && s->tn + s->hh >= s->t_stop - tfuzz(s)) {
         if (s->tn + s->hh != s->t_stop) set_h(s, s->t_stop - s->tn);
         to_stop = 1;
     }
+    if (!(s->hh > 4.0 * UROUND * fabs(s->tn)))   /* t + h would not move t */
+        return fail_with(s, BDF_ERR_H_MIN, s->tn, s->worst,
+                         "step size below the roundoff level of t");
     bdf_status st = one_step(s);
     if (st == BDF_OK && to_stop && fabs(s->tn - s->t_stop) <= tfuzz(s)) {
         s->tn = s->t_stop;
@@ -970,8 +973,9 @@ bdf_status bdf_step_to(bdf *s, double tout, double *t_reached)
             return BDF_TSTOP_RETURN;
         }
         if (nsteps >= s->cfg.max_steps)
-            return fail_with(s, BDF_ERR_TOO_MUCH_WORK, s->tn, -1,
-                             "max_steps internal steps without reaching tout");
+            return fail_with(s, BDF_ERR_TOO_MUCH_WORK, s->tn, s->worst,
+                             "max_steps internal steps without reaching tout "
+                             "(component: largest local error of the last step)");
         st = guarded_step(s);
         if (t_reached) *t_reached = s->tn;
         if (st != BDF_OK) return st;
