@@ -325,3 +325,53 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, 
     qd[1] -= vy / cnt;
   }
 }
+
+void rt_sim_walking_profile(rt_sim_model *sm, char *log, size_t loglen)
+{
+  /* rt_fit_table(RT_FIT_THIGH_ABS, nh = 5) of
+     data/winter2009_appendixA_joint_angles_grf.csv, frames 28-96
+     (rms 0.0036 rad); thesis sign (+ = extension), model sign -1. */
+  static const double c0 = -0.1139;
+  static const double a[5] = {0.1196, 0.0167, -0.0299, -0.0005, 0.0022};
+  static const double b[5] = {-0.3294, 0.0854, 0.0050, 0.0045, 0.0046};
+  rt_ctrl *c = &sm->ctrl;
+  size_t len = 0;
+#define LOG(...)                                                                         \
+  do {                                                                                   \
+    if (log && len < loglen) {                                                           \
+      int w_ = snprintf(log + len, loglen - len, __VA_ARGS__);                           \
+      if (w_ > 0)                                                                        \
+        len += (size_t)w_;                                                               \
+    }                                                                                    \
+  } while (0)
+  if (log && loglen)
+    log[0] = 0;
+  if (c->have[RT_HIP]) {
+    double sign = c->traj[RT_HIP].sign, off = c->traj[RT_HIP].offset;
+    rt_traj_init(&c->traj[RT_HIP], 5, c->period, c0, a, b);
+    c->traj[RT_HIP].sign = sign;
+    c->traj[RT_HIP].offset = off;
+    LOG("hip trajectory: thigh absolute angle fit (c0 %.4f)\n", c0);
+  }
+  c->p.hip_absolute = 1;
+  if (c->have[RT_ANKLE]) {
+    c->traj[RT_ANKLE].offset = 0.075;
+    LOG("ankle offset: 0.075 rad\n");
+  }
+  sm->contact.k = 4.0e7;
+  sm->contact.v_slip = 0.01;
+  LOG("contact k: 4.0e7 N/m^e, v_slip: 0.01 m/s\n");
+  for (int j = 0; j < 3; j++) {
+    c->p.kp[j] *= 0.3;
+    c->p.kd[j] *= 0.3;
+  }
+  LOG("joint gains: 0.3 x file (kp %.0f %.0f %.0f)\n", c->p.kp[0], c->p.kp[1], c->p.kp[2]);
+  c->p.balance = 0;
+  c->p.trunk_servo = 1;
+  c->p.kp_trunk = 1500.0;
+  c->p.kd_trunk = 100.0;
+  c->p.c_v = 0.15;
+  c->p.c_d = 0.0;
+  LOG("balance loops off; trunk servo Kp 1500, Kd 100; c_v 0.15\n");
+#undef LOG
+}

@@ -77,4 +77,19 @@ int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
 void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase,
                           double *y);
 
+
+/* The walking profile (docs/model-notes.md): the values this project found
+ * to make the walkers walk where the thesis's printed values do not.  It
+ * replaces, in sm (never in the model file):
+ *   hip trajectory  -> Fourier fit of the thigh's absolute angle (rt_fit
+ *                      RT_FIT_THIGH_ABS, Winter frames 28-96, 5 harmonics),
+ *                      hip_absolute = 1;
+ *   ankle offset    -> +0.075 rad (foot flat at mid-stance);
+ *   contact k       -> 4.0e7 N/m^e (5 mm static sinking, Winter-like GRF),
+ *   v_slip          -> 0.01 m/s (no creeping stance foot);
+ *   joint PD gains  -> 0.3 x the file's; balance loops off; trunk servo on
+ *                      (Kp 1500 N m/rad, Kd 100 N m s/rad); c_v 0.15 rad/(m/s).
+ * Writes one line per replaced value into log (may be NULL). */
+void rt_sim_walking_profile(rt_sim_model *sm, char *log, size_t loglen);
+
 #endif

@@ -1,0 +1,244 @@
+/* cmd_simulate.c — `gait simulate`: run one walker and judge whether it walks. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "gait_cli.h"
+#include "gm_model.h"
+#include "gu_util.h"
+#include "rt_sim_run.h"
+#include "rt_verdict.h"
+
+static void usage(FILE *f)
+{
+  fprintf(f,
+          "usage: gait simulate --model FILE [options]\n\n"
+          "Forward-dynamics walking simulation (BDF stepper) and the walking verdict.\n\n"
+          "  --model FILE        model file (models/normal.yaml, ...)\n"
+          "  --time T            simulated time, s (default: the file's t_end)\n"
+          "  --out DIR           write samples.csv, events.csv, summary.json into DIR\n"
+          "  --rtol R            relative tolerance (default: the file's)\n"
+          "  --atol A            absolute tolerance (default: the file's)\n"
+          "  --plant KIND        generated | numeric (default: generated when built in)\n"
+          "  --profile P         walking (default; see docs/model-notes.md) | file\n"
+          "                      (the model file's values exactly)\n"
+          "  --phase P           initial pattern phase of the right leg (default 0.25)\n"
+          "  --quiet             print only the verdict line\n"
+          "exit status: 0 walks, 1 ran but does not walk (fell / failed a check),\n"
+          "             2 bad usage or input\n");
+}
+
+static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model *sm,
+                         const rt_sim_result *r, const rt_verdict *v)
+{
+  if (mkdir(dir, 0777) && errno != EEXIST) {
+    fprintf(stderr, "gait simulate: %s: %s\n", dir, strerror(errno));
+    return -1;
+  }
+  char path[1024];
+  gu_out o;
+  const int n = sm->nq;
+  snprintf(path, sizeof path, "%s/samples.csv", dir);
+  if (gu_out_open(&o, path)) {
+    fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
+    return -1;
+  }
+  fprintf(o.f, "t");
+  for (int i = 0; i < n; i++)
+    fprintf(o.f, ",q%d", i);
+  for (int i = 0; i < n; i++)
+    fprintf(o.f, ",qd%d", i);
+  static const char *const jn[3] = {"hip", "knee", "ankle"};
+  for (int s = 0; s < 2; s++)
+    for (int j = 0; j < 3; j++)
+      fprintf(o.f, ",%s_%s_des", s ? "l" : "r", jn[j]);
+  fprintf(o.f, ",t_ofs,theta1,theta1_des");
+  for (int i = 0; i < n; i++)
+    fprintf(o.f, ",tau%d", i);
+  for (int h = 0; h < sm->plant.nheld; h++)
+    fprintf(o.f, ",weld_%s", m->bodies[sm->plant.held_gm[h]].joint_name);
+  fprintf(o.f, ",grf_r_x,grf_r_y,grf_l_x,grf_l_y");
+  for (int c = 0; c < sm->plant.ncontact; c++)
+    fprintf(o.f, ",%s_fx,%s_fy", m->contacts[c].name, m->contacts[c].name);
+  fprintf(o.f, ",trunk_x,trunk_v,pitch\n");
+  for (int k = 0; k < r->nsamp; k++) {
+    const rt_sim_sample *s = &r->s[k];
+    fprintf(o.f, "%.6f", s->t);
+    for (int i = 0; i < n; i++)
+      fprintf(o.f, ",%.9g", s->q[i]);
+    for (int i = 0; i < n; i++)
+      fprintf(o.f, ",%.9g", s->qd[i]);
+    for (int sd = 0; sd < 2; sd++)
+      for (int j = 0; j < 3; j++)
+        fprintf(o.f, ",%.9g", s->q_des[sd][j]);
+    fprintf(o.f, ",%.9g,%.9g,%.9g", s->t_ofs, s->theta1, s->theta1_des);
+    for (int i = 0; i < n; i++)
+      fprintf(o.f, ",%.9g", s->tau[i]);
+    for (int h = 0; h < sm->plant.nheld; h++)
+      fprintf(o.f, ",%.9g", s->weld[h]);
+    fprintf(o.f, ",%.9g,%.9g,%.9g,%.9g", s->foot_f[0][0], s->foot_f[0][1], s->foot_f[1][0],
+            s->foot_f[1][1]);
+    for (int c = 0; c < sm->plant.ncontact; c++)
+      fprintf(o.f, ",%.9g,%.9g", s->f[c][0], s->f[c][1]);
+    fprintf(o.f, ",%.9g,%.9g,%.9g\n", s->trunk_x, s->trunk_v, s->pitch);
+  }
+  if (gu_out_commit(&o)) {
+    fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
+    return -1;
+  }
+  snprintf(path, sizeof path, "%s/summary.json", dir);
+  if (gu_out_open(&o, path)) {
+    fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
+    return -1;
+  }
+  fprintf(o.f, "{\n  \"model\": \"%s\",\n  \"plant\": \"%s\",\n", m->name, sm->plant.kind);
+  fprintf(o.f, "  \"status\": \"%s\",\n  \"message\": \"%s\",\n  \"t_final\": %.6f,\n",
+          rt_sim_status_str(r->status), r->message, r->t_final);
+  fprintf(o.f, "  \"walks\": %s,\n  \"distance_m\": %.6f,\n  \"mean_speed_mps\": %.6f,\n",
+          v->walks ? "true" : "false", v->distance, v->mean_speed);
+  fprintf(o.f, "  \"stance_fraction\": {\"right\": %.4f, \"left\": %.4f},\n",
+          v->stance_frac[0], v->stance_frac[1]);
+  for (int f = 0; f < 2; f++) {
+    fprintf(o.f, "  \"%s_heel_strikes\": [", f ? "left" : "right");
+    for (int k = 0; k < r->nhs[f]; k++)
+      fprintf(o.f, "%s%.4f", k ? ", " : "", r->hs[f][k]);
+    fprintf(o.f, "],\n  \"%s_toe_offs\": [", f ? "left" : "right");
+    for (int k = 0; k < r->nto[f]; k++)
+      fprintf(o.f, "%s%.4f", k ? ", " : "", r->to[f][k]);
+    fprintf(o.f, "],\n");
+  }
+  fprintf(o.f, "  \"checks\": [\n");
+  for (int i = 0; i < v->ncheck; i++)
+    fprintf(o.f,
+            "    {\"name\": \"%s\", \"pass\": %s, \"value\": %.6g, \"lo\": %.6g, \"hi\": %.6g, "
+            "\"detail\": \"%s\"}%s\n",
+            v->c[i].name, v->c[i].pass ? "true" : "false",
+            isfinite(v->c[i].value) ? v->c[i].value : -1.0, v->c[i].lo, v->c[i].hi,
+            v->c[i].detail, i + 1 < v->ncheck ? "," : "");
+  fprintf(o.f, "  ],\n  \"stepper\": {\"steps\": %ld, \"residuals\": %ld, \"jacobians\": %ld, "
+               "\"factorizations\": %ld, \"wall_s\": %.4f}\n}\n",
+          r->steps, r->res_evals, r->jac_evals, r->factorizations, r->wall);
+  if (gu_out_commit(&o)) {
+    fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
+    return -1;
+  }
+  return 0;
+}
+
+static int run(int argc, char **argv)
+{
+  const char *model = NULL, *out = NULL, *plant = NULL, *profile = "walking";
+  double t_end = -1, rtol = -1, atol = -1, phase = 0.25;
+  int quiet = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      usage(stdout);
+      return GAIT_EXIT_OK;
+    } else if (!strcmp(a, "--quiet")) {
+      quiet = 1;
+      continue;
+    }
+    if (!val) {
+      fprintf(stderr, "gait simulate: %s needs a value (see --help)\n", a);
+      return GAIT_EXIT_USAGE;
+    }
+    i++;
+    double *dst = NULL;
+    if (!strcmp(a, "--model"))
+      model = val;
+    else if (!strcmp(a, "--out"))
+      out = val;
+    else if (!strcmp(a, "--plant"))
+      plant = val;
+    else if (!strcmp(a, "--profile"))
+      profile = val;
+    else if (!strcmp(a, "--time"))
+      dst = &t_end;
+    else if (!strcmp(a, "--rtol"))
+      dst = &rtol;
+    else if (!strcmp(a, "--atol"))
+      dst = &atol;
+    else if (!strcmp(a, "--phase"))
+      dst = &phase;
+    else {
+      fprintf(stderr, "gait simulate: unknown option '%s' (see --help)\n", a);
+      return GAIT_EXIT_USAGE;
+    }
+    if (dst && (gu_parse_double(val, dst) || !(*dst > 0 || dst == &phase) ||
+                (dst == &phase && !(*dst >= 0 && *dst < 1)))) {
+      fprintf(stderr, "gait simulate: %s: '%s' is not a valid value (%s)\n", a, val,
+              dst == &phase ? "0 <= phase < 1" : "a finite number > 0");
+      return GAIT_EXIT_USAGE;
+    }
+  }
+  if (!model) {
+    fprintf(stderr, "gait simulate: --model FILE is required (see --help)\n");
+    return GAIT_EXIT_USAGE;
+  }
+  if (strcmp(profile, "walking") && strcmp(profile, "file")) {
+    fprintf(stderr, "gait simulate: --profile: '%s' is not walking or file\n", profile);
+    return GAIT_EXIT_USAGE;
+  }
+  static gm_model m;
+  static rt_sim_model sm;
+  char err[512];
+  if (gm_model_load(model, &m, err, sizeof err)) {
+    fprintf(stderr, "%s\n", err);
+    return GAIT_EXIT_USAGE;
+  }
+  if (rt_sim_model_init(&sm, &m, plant, err, sizeof err)) {
+    fprintf(stderr, "gait simulate: %s\n", err);
+    return GAIT_EXIT_USAGE;
+  }
+  char plog[1024] = "";
+  if (!strcmp(profile, "walking"))
+    rt_sim_walking_profile(&sm, plog, sizeof plog);
+  rt_sim_opts o = rt_sim_opts_default(&m);
+  if (t_end > 0)
+    o.t_end = t_end;
+  if (rtol > 0)
+    o.rtol = rtol;
+  if (atol > 0)
+    o.atol = atol;
+  o.phase0 = phase;
+  o.progress = !quiet && gu_stderr_is_tty();
+  if (!quiet && plog[0])
+    fprintf(stderr, "walking profile (docs/model-notes.md):\n%s", plog);
+  static rt_sim_result r;
+  rt_sim_run(&sm, &o, &r);
+  if (r.status == RT_SIM_BAD_INPUT) {
+    fprintf(stderr, "gait simulate: %s\n", r.message);
+    rt_sim_result_free(&r);
+    return GAIT_EXIT_USAGE;
+  }
+  /* both prosthetic walkers use the relaxed speed range */
+  int prosthetic = 0;
+  for (int b = 0; b < m.nbody; b++)
+    if (m.bodies[b].side && (m.bodies[b].joint == GM_JOINT_PASSIVE ||
+                             m.bodies[b].joint == GM_JOINT_WELD))
+      prosthetic = 1;
+  rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
+  rt_verdict v;
+  rt_verdict_eval(&r, &L, &v);
+  if (!quiet) {
+    printf("%s (%s plant): %s at t = %.3f s, distance %.2f m\n", m.name, sm.plant.kind,
+           rt_sim_status_str(r.status), r.t_final, v.distance);
+    for (int i = 0; i < v.ncheck; i++)
+      printf("  [%s] %-20s %s\n", v.c[i].pass ? "pass" : "FAIL", v.c[i].name, v.c[i].detail);
+    printf("  stepper: %ld steps, %ld residuals, %ld Jacobians, %ld factorisations, %.2f s wall\n",
+           r.steps, r.res_evals, r.jac_evals, r.factorizations, r.wall);
+  }
+  printf("verdict: %s\n", v.walks ? "WALKS" : "does not walk");
+  int rc = v.walks ? GAIT_EXIT_OK : GAIT_EXIT_FAIL;
+  if (out && write_outputs(out, &m, &sm, &r, &v))
+    rc = GAIT_EXIT_USAGE;
+  rt_sim_result_free(&r);
+  return rc;
+}
+
+const gait_command gait_cmd_simulate = {"simulate", "walking simulation and the walking verdict",
+                                        run};

@@ -1,0 +1,345 @@
+/* rt_sim_run.c — BDF-driven walking run with sampling, events and fall
+ * detection (see rt_sim_run.h). */
+#include "rt_sim_run.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bdf.h"
+#include "gu_util.h"
+
+const char *rt_sim_status_str(rt_sim_status s)
+{
+  switch (s) {
+  case RT_SIM_DONE: return "completed";
+  case RT_SIM_FELL_LOW: return "fell: trunk too low";
+  case RT_SIM_FELL_PITCH: return "fell: trunk pitch beyond the limit";
+  case RT_SIM_FELL_TOUCH: return "fell: a knee or the hip touched the floor";
+  case RT_SIM_STEP_FAIL: return "stepper failure";
+  case RT_SIM_BAD_INPUT: return "bad input";
+  }
+  return "?";
+}
+
+rt_sim_opts rt_sim_opts_default(const gm_model *m)
+{
+  rt_sim_opts o;
+  memset(&o, 0, sizeof o);
+  o.t_end = m && m->sim.t_end > 0 ? m->sim.t_end : 10.0;
+  o.rtol = m && m->sim.rtol > 0 ? m->sim.rtol : 1e-6;
+  o.atol = m && m->sim.atol > 0 ? m->sim.atol : 1e-7;
+  o.out_rate = m && m->sim.out_rate > 0 ? m->sim.out_rate : 100.0;
+  o.phase0 = 0.25;
+  o.h_max = 0.01;
+  o.fall_height = 0.7;
+  o.fall_pitch = 0.8;
+  return o;
+}
+
+/* The run's ODE: the simulation's y plus two quadratures of the total
+ * contact force (for the impulse-momentum check). */
+typedef struct run_ctx {
+  const rt_sim_model *sm;
+  rt_sim_data d;
+} run_ctx;
+
+static int run_res(double t, const double *y, const double *yd, double *F, void *user)
+{
+  run_ctx *c = user;
+  const int ny = c->sm->ny;
+  if (rt_sim_residual(c->sm, &c->d, t, y, yd, F))
+    return 1;
+  double fx = 0, fy = 0;
+  for (int k = 0; k < c->sm->plant.ncontact; k++) {
+    fx += c->d.f[k][0];
+    fy += c->d.f[k][1];
+  }
+  F[ny] = yd[ny] - fx;
+  F[ny + 1] = yd[ny + 1] - fy;
+  return 0;
+}
+
+static void body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
+{
+  const double *cm = sm->plant.num.com[e];
+  const double ph = o->phi[e];
+  out[0] = o->body_com[e][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
+  out[1] = o->body_com[e][1] - (sin(ph) * cm[0] + cos(ph) * cm[1]);
+}
+
+static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
+                        rt_sim_sample *s)
+{
+  const int n = sm->nq;
+  rt_sim_deriv(sm, d, t, y, (double[RT_SIM_MAXY]){0});
+  memset(s, 0, sizeof *s);
+  s->t = t;
+  memcpy(s->q, y, sizeof(double) * (size_t)n);
+  memcpy(s->qd, y + n, sizeof(double) * (size_t)n);
+  memcpy(s->q_des, d->co.q_des, sizeof s->q_des);
+  s->t_ofs = y[2 * n + 2];
+  s->theta1 = d->co.theta1;
+  s->theta1_des = d->co.theta1_des;
+  memcpy(s->tau, d->tau, sizeof(double) * (size_t)n);
+  for (int h = 0; h < sm->plant.nheld; h++)
+    s->weld[h] = rt_plant_weld_torque(&sm->plant, &d->po, h, d->qdd,
+                                      (const double (*)[2])d->f);
+  for (int c = 0; c < sm->plant.ncontact; c++) {
+    s->f[c][0] = d->f[c][0];
+    s->f[c][1] = d->f[c][1];
+    int ft = sm->plant.foot_of_contact[c];
+    if (ft) {
+      s->foot_f[ft > 0 ? 0 : 1][0] += d->f[c][0];
+      s->foot_f[ft > 0 ? 0 : 1][1] += d->f[c][1];
+    }
+  }
+  s->trunk_x = d->po.trunk_com[0];
+  s->trunk_v = d->po.trunk_comv[0];
+  s->pitch = y[2];
+}
+
+static void track_peaks(const rt_sim_model *sm, const rt_sim_sample *s, rt_sim_result *r)
+{
+  for (int f = 0; f < 2; f++)
+    if (s->foot_f[f][1] > r->peak_fy[f])
+      r->peak_fy[f] = s->foot_f[f][1];
+  for (int sd = 0; sd < 2; sd++)
+    for (int j = 0; j < 3; j++) {
+      int k = sm->ctrl.coord[sd][j];
+      double v = 0.0;
+      if (k >= 0)
+        v = fabs(s->tau[k]);
+      if (v > r->peak_tau[sd][j])
+        r->peak_tau[sd][j] = v;
+    }
+  for (int h = 0; h < sm->plant.nheld; h++) {
+    const gm_body *B = &sm->plant.model->bodies[sm->plant.held_gm[h]];
+    int sd = B->side > 0 ? 0 : 1;
+    if (B->side != 0 && fabs(s->weld[h]) > r->peak_tau[sd][RT_ANKLE])
+      r->peak_tau[sd][RT_ANKLE] = fabs(s->weld[h]);
+  }
+}
+
+rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_result *r)
+{
+  double y0[RT_SIM_MAXY];
+  rt_sim_data *d = calloc(1, sizeof *d);
+  if (!d) {
+    memset(r, 0, sizeof *r);
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "out of memory");
+    return r->status;
+  }
+  rt_sim_initial_state(sm, d, o->phase0, y0);
+  free(d);
+  return rt_sim_run_from(sm, o, y0, r);
+}
+
+rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
+                              const double *y0, rt_sim_result *r)
+{
+  memset(r, 0, sizeof *r);
+  const double wall0 = gu_now();
+  const int n = sm->nq, ny = sm->ny, nrun = ny + 2;
+  r->ny = ny;
+  r->body_weight = sm->body_weight;
+  r->mass = sm->plant.total_mass;
+  if (!(o->t_end > 0) || !isfinite(o->t_end) || !(o->rtol > 0) || !(o->atol > 0) ||
+      !isfinite(o->rtol) || !isfinite(o->atol) || !(o->out_rate > 0) ||
+      !isfinite(o->out_rate) || o->t_end * o->out_rate > 1e7) {
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message,
+             "bad run options: t_end, rtol, atol and out_rate must be finite and > 0");
+    return r->status;
+  }
+  for (int i = 0; i < ny; i++)
+    if (!isfinite(y0[i])) {
+      r->status = RT_SIM_BAD_INPUT;
+      snprintf(r->message, sizeof r->message, "initial state component %d is not finite", i);
+      return r->status;
+    }
+  run_ctx *ctx = calloc(1, sizeof *ctx);
+  r->cap = (int)(o->t_end * o->out_rate) + 2;
+  r->s = calloc((size_t)r->cap, sizeof *r->s);
+  if (!ctx || !r->s) {
+    free(ctx);
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "out of memory");
+    return r->status;
+  }
+  ctx->sm = sm;
+  double y[RT_SIM_MAXY + 2], yd[RT_SIM_MAXY + 2];
+  memcpy(y, y0, sizeof(double) * (size_t)ny);
+  y[ny] = y[ny + 1] = 0.0;
+  if (rt_sim_deriv(sm, &ctx->d, 0.0, y, yd)) {
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "the initial state cannot be evaluated");
+    free(ctx);
+    return r->status;
+  }
+  {
+    double fx = 0, fy = 0;
+    for (int k = 0; k < sm->plant.ncontact; k++) {
+      fx += ctx->d.f[k][0];
+      fy += ctx->d.f[k][1];
+    }
+    yd[ny] = fx;
+    yd[ny + 1] = fy;
+  }
+  r->p0[0] = r->mass * ctx->d.po.comv[0];
+  r->p0[1] = r->mass * ctx->d.po.comv[1];
+  r->e0 = ctx->d.po.ke + ctx->d.po.pe;
+
+  double atolv[RT_SIM_MAXY + 2];
+  for (int i = 0; i < nrun; i++)
+    atolv[i] = o->atol;
+  atolv[ny] = atolv[ny + 1] = 1e3 * o->atol; /* impulses, N s */
+  bdf_config cfg = bdf_config_default();
+  cfg.n = nrun;
+  cfg.residual = run_res;
+  cfg.jacobian = NULL;
+  cfg.user = ctx;
+  cfg.rtol = o->rtol;
+  cfg.atol = o->atol;
+  cfg.atol_vec = atolv;
+  cfg.h_max = o->h_max;
+  cfg.h_min = o->h_min;
+  cfg.max_steps = 1000000;
+  char msg[256];
+  bdf_status st;
+  bdf *b = bdf_new(&cfg, &st, msg, sizeof msg);
+  if (!b) {
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "stepper: %.200s", msg);
+    free(ctx);
+    return r->status;
+  }
+  st = bdf_init(b, 0.0, y, yd);
+  if (st < 0) {
+    r->status = RT_SIM_STEP_FAIL;
+    snprintf(r->message, sizeof r->message, "stepper init: %.200s", bdf_last_message(b));
+    bdf_free(b);
+    free(ctx);
+    return r->status;
+  }
+  bdf_set_stop_time(b, o->t_end);
+
+  rt_sim_data *ev = &ctx->d; /* reused after each step (the stepper is idle) */
+  rt_sim_sample smp;
+  fill_sample(sm, ev, 0.0, y, &smp);
+  r->s[r->nsamp++] = smp;
+  track_peaks(sm, &smp, r);
+  int on[2] = {smp.foot_f[0][1] > RT_SIM_CONTACT_N, smp.foot_f[1][1] > RT_SIM_CONTACT_N};
+  const double dt_out = 1.0 / o->out_rate;
+  int iout = 1;
+  double t = 0.0, next_prog = 0.5;
+  int shank[2] = {-1, -1};
+  for (int e = 1; e < sm->plant.nbody; e++)
+    for (int s = 0; s < 2; s++)
+      if (sm->thigh_body[s] >= 0 && sm->plant.num.parent[e] == sm->thigh_body[s])
+        shank[s] = e;
+  r->status = RT_SIM_DONE;
+  while (t < o->t_end) {
+    st = bdf_step(b, &t);
+    if (st < 0) {
+      const bdf_failure *bf = bdf_last_failure(b);
+      r->status = RT_SIM_STEP_FAIL;
+      snprintf(r->message, sizeof r->message, "stepper failed at t = %.6g s (h = %.3g): %.150s",
+               bf->t, bf->h, bf->message);
+      t = bf->t;
+      break;
+    }
+    const double *yn = bdf_y(b);
+    /* samples inside the step */
+    while (iout * dt_out <= t + 1e-12 && r->nsamp < r->cap) {
+      double ys[RT_SIM_MAXY + 2];
+      double ts = iout * dt_out;
+      if (ts > t)
+        ts = t;
+      bdf_interp(b, ts, ys, NULL);
+      fill_sample(sm, ev, ts, ys, &r->s[r->nsamp]);
+      track_peaks(sm, &r->s[r->nsamp], r);
+      r->nsamp++;
+      iout++;
+    }
+    /* events and falls at the step end */
+    fill_sample(sm, ev, t, yn, &smp);
+    track_peaks(sm, &smp, r);
+    for (int f = 0; f < 2; f++) {
+      int now = smp.foot_f[f][1] > RT_SIM_CONTACT_N;
+      if (now && !on[f] && r->nhs[f] < RT_SIM_MAXEV) {
+        r->hs_tofs[f][r->nhs[f]] = smp.t_ofs;
+        r->hs[f][r->nhs[f]++] = t;
+      }
+      if (!now && on[f] && r->nto[f] < RT_SIM_MAXEV)
+        r->to[f][r->nto[f]++] = t;
+      on[f] = now;
+    }
+    const double th = ev->po.trunk_com[1] - sm->contact.floor_y;
+    if (th < o->fall_height) {
+      r->status = RT_SIM_FELL_LOW;
+      snprintf(r->message, sizeof r->message,
+               "trunk COM %.3f m above the floor (limit %.3f) at t = %.3f s", th,
+               o->fall_height, t);
+    } else if (fabs(yn[2]) > o->fall_pitch) {
+      r->status = RT_SIM_FELL_PITCH;
+      snprintf(r->message, sizeof r->message,
+               "trunk pitch %.1f deg (limit %.1f) at t = %.3f s, %s", yn[2] * 57.29578,
+               o->fall_pitch * 57.29578, t, yn[2] < 0 ? "forward" : "backward");
+    } else {
+      for (int s = 0; s < 2; s++) {
+        if (shank[s] < 0)
+          continue;
+        double k[2];
+        body_origin(sm, &ev->po, shank[s], k);
+        if (k[1] < sm->contact.floor_y + 0.03) {
+          r->status = RT_SIM_FELL_TOUCH;
+          snprintf(r->message, sizeof r->message, "%s knee at the floor at t = %.3f s",
+                   s == 0 ? "right" : "left", t);
+        }
+      }
+      if (yn[1] < sm->contact.floor_y + 0.15) {
+        r->status = RT_SIM_FELL_TOUCH;
+        snprintf(r->message, sizeof r->message, "hip at the floor at t = %.3f s", t);
+      }
+    }
+    if (r->status != RT_SIM_DONE)
+      break;
+    if (o->progress && t >= next_prog) {
+      fprintf(stderr, "\r  t = %5.2f s  x = %6.2f m  v = %5.2f m/s", t, smp.trunk_x,
+              smp.trunk_v);
+      next_prog += 0.5;
+    }
+  }
+  if (o->progress)
+    fprintf(stderr, "\r%60s\r", "");
+  const double *yn = bdf_y(b);
+  memcpy(r->y_final, yn, sizeof(double) * (size_t)ny);
+  r->t_final = bdf_time(b);
+  r->impulse[0] = yn[ny];
+  r->impulse[1] = yn[ny + 1];
+  rt_sim_eval(sm, ev, r->t_final, yn);
+  r->p1[0] = r->mass * ev->po.comv[0];
+  r->p1[1] = r->mass * ev->po.comv[1];
+  r->e1 = ev->po.ke + ev->po.pe;
+  bdf_stats bs;
+  bdf_stats_get(b, &bs);
+  r->steps = bs.steps;
+  r->res_evals = bs.res_evals;
+  r->jac_evals = bs.jac_evals;
+  r->factorizations = bs.factorizations;
+  bdf_free(b);
+  free(ctx);
+  (void)n;
+  r->wall = gu_now() - wall0;
+  return r->status;
+}
+
+void rt_sim_result_free(rt_sim_result *r)
+{
+  free(r->s);
+  r->s = NULL;
+  r->nsamp = r->cap = 0;
+}

@@ -1,0 +1,89 @@
+/* rt_sim_run.h — run a walking simulation with the BDF stepper and record it.
+ *
+ * The run steps the implicit form F(t, y, yd) = 0 (rt_sim.h) with bdf.h,
+ * samples the dense output at the output rate, detects foot events (heel
+ * strike / toe-off: a foot's vertical force crossing RT_SIM_CONTACT_N at an
+ * accepted step) and falls, and never aborts: every ending is a status.
+ */
+#ifndef RT_SIM_RUN_H
+#define RT_SIM_RUN_H
+
+#include "rt_sim.h"
+
+#define RT_SIM_CONTACT_N 20.0  /* N, foot force that counts as contact */
+#define RT_SIM_MAXEV 512       /* events per foot */
+
+typedef enum rt_sim_status {
+  RT_SIM_DONE = 0,        /* reached t_end upright */
+  RT_SIM_FELL_LOW = 1,    /* trunk COM below the height limit */
+  RT_SIM_FELL_PITCH = 2,  /* trunk pitch beyond the limit */
+  RT_SIM_FELL_TOUCH = 3,  /* a non-foot point (knee, hip) at the floor */
+  RT_SIM_STEP_FAIL = 4,   /* the stepper could not continue */
+  RT_SIM_BAD_INPUT = 5    /* options or state not usable */
+} rt_sim_status;
+
+const char *rt_sim_status_str(rt_sim_status s);
+
+typedef struct rt_sim_opts {
+  double t_end;          /* s, > 0 */
+  double rtol, atol;     /* > 0 */
+  double out_rate;       /* Hz, > 0 */
+  double phase0;         /* initial pattern phase of the right leg */
+  int klu;               /* 1: KLU linear solver (needs the pattern), 0: dense */
+  double h_max;          /* s, 0 = none */
+  double h_min;          /* s, minimum step (0 = roundoff) */
+  double fall_height;    /* m, trunk COM height limit */
+  double fall_pitch;     /* rad, |pitch| limit */
+  int progress;          /* print a progress line to stderr */
+} rt_sim_opts;
+
+rt_sim_opts rt_sim_opts_default(const gm_model *m);
+
+/* One output sample. */
+typedef struct rt_sim_sample {
+  double t;
+  double q[RT_PLANT_MAXQ], qd[RT_PLANT_MAXQ];
+  double q_des[2][3];                /* rad, targets [side][hip knee ankle] */
+  double t_ofs, theta1, theta1_des;  /* s, rad, rad */
+  double tau[RT_PLANT_MAXQ];         /* N m per coordinate */
+  double weld[4];                    /* N m, reaction of held coordinates */
+  double f[RT_PLANT_MAXC][2];        /* N, per contact point */
+  double foot_f[2][2];               /* N, per foot (right, left), x and y */
+  double trunk_x, trunk_v;           /* m, m/s (trunk COM) */
+  double pitch;                      /* rad */
+} rt_sim_sample;
+
+typedef struct rt_sim_result {
+  rt_sim_status status;
+  double t_final;            /* s, last time reached */
+  char message[256];         /* what happened (fall / failure details) */
+  double y_final[RT_SIM_MAXY];
+  int ny;
+  /* samples (allocated by rt_sim_run, freed by rt_sim_result_free) */
+  int nsamp, cap;
+  rt_sim_sample *s;
+  /* foot events */
+  int nhs[2], nto[2];
+  double hs[2][RT_SIM_MAXEV];    /* heel-strike times, s */
+  double hs_tofs[2][RT_SIM_MAXEV]; /* t_ofs at each heel strike */
+  double to[2][RT_SIM_MAXEV];    /* toe-off times, s */
+  double peak_fy[2];             /* N, per foot */
+  double peak_tau[2][3];         /* N m, |tau| per side and joint (incl. welds) */
+  double body_weight, mass;
+  /* momentum bookkeeping: integral of total contact force dt, N s */
+  double impulse[2];
+  double p0[2], p1[2];           /* initial / final linear momentum, kg m/s */
+  double e0, e1;                 /* initial / final total energy, J */
+  /* stepper counters */
+  long steps, res_evals, jac_evals, factorizations;
+  double wall;                   /* s */
+} rt_sim_result;
+
+/* Run.  Returns the status (also in r->status); never aborts. */
+rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_result *r);
+/* Start from a given state y0 (ny) instead of rt_sim_initial_state. */
+rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
+                              const double *y0, rt_sim_result *r);
+void rt_sim_result_free(rt_sim_result *r);
+
+#endif
