@@ -1,0 +1,15 @@
+# Walking simulation: numeric plant, physics checks, bad input, the walker.
+if(TARGET gait_rt AND TARGET gait_model)
+  add_executable(test_sim_physics ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_physics.c)
+  target_link_libraries(test_sim_physics PRIVATE gait_rt gait_model)
+  target_compile_definitions(test_sim_physics PRIVATE
+    GAIT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  add_test(NAME sim_physics COMMAND test_sim_physics)
+
+  add_executable(test_sim_walk ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_walk.c)
+  target_link_libraries(test_sim_walk PRIVATE gait_rt gait_model)
+  target_compile_definitions(test_sim_walk PRIVATE
+    GAIT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  add_test(NAME sim_walk COMMAND test_sim_walk)
+  set_tests_properties(sim_walk PROPERTIES LABELS slow)
+endif()
