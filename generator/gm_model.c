@@ -119,25 +119,24 @@ static const char *clip(const yaml_node_t *n, char out[48]) {
   return out;
 }
 
-/* Edit distance (for "did you mean"), on short strings only. */
+/* Edit distance with adjacent transpositions (optimal string alignment), for
+ * "did you mean"; short strings only. */
 static int edit_distance(const char *a, const char *b) {
   size_t la = strlen(a), lb = strlen(b);
   if (la > 40 || lb > 40) return 99;
-  int row[41];
-  for (size_t j = 0; j <= lb; j++) row[j] = (int)j;
-  for (size_t i = 1; i <= la; i++) {
-    int diag = row[0];
-    row[0] = (int)i;
+  int d[41][41];
+  for (size_t i = 0; i <= la; i++) d[i][0] = (int)i;
+  for (size_t j = 0; j <= lb; j++) d[0][j] = (int)j;
+  for (size_t i = 1; i <= la; i++)
     for (size_t j = 1; j <= lb; j++) {
-      int up = row[j];
-      int best = diag + (a[i - 1] != b[j - 1]);
-      if (row[j] + 1 < best) best = row[j] + 1;
-      if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
-      row[j] = best;
-      diag = up;
+      int best = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+      if (d[i - 1][j] + 1 < best) best = d[i - 1][j] + 1;
+      if (d[i][j - 1] + 1 < best) best = d[i][j - 1] + 1;
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < best)
+        best = d[i - 2][j - 2] + 1;
+      d[i][j] = best;
     }
-  }
-  return row[lb];
+  return d[la][lb];
 }
 
 /* " (did you mean 'x'?)" for the closest candidate, or "". */
@@ -514,11 +513,13 @@ static int parse_body(rd *r, const yaml_node_t *n, const char *path, const char 
   pathf(f, "%s.joint", path);
   if (!jn || parse_joint(r, jn, f, prefix, s)) return -1;
   yaml_node_t *pn = get(r, n, "parent");
+  if (is_root_type(b->joint) && prefix[0]) {
+    pathf(f, "%s.joint.type", path);
+    return fail(r, line_of(jn), f, "a leg body cannot be the root (joint type %s)",
+                gm_joint_type_name(b->joint));
+  }
   pathf(f, "%s.parent", path);
   if (is_root_type(b->joint)) {
-    if (prefix[0])
-      return fail(r, line_of(jn), f, "a leg body cannot be the root (joint type %s)",
-                  gm_joint_type_name(b->joint));
     if (pn) return fail(r, line_of(pn), f, "a body with a %s joint has no parent", gm_joint_type_name(b->joint));
     b->parent = -1;
     s->pidx = -1;
@@ -628,8 +629,10 @@ static int finish_bodies(rd *r, const yaml_node_t *bodies_node) {
   }
   for (int i = 0; i < r->nst; i++) {
     if (r->st[i].done) continue;
-    int k = i; /* walk up into the cycle itself */
+    int k = i; /* walk up into the cycle, then name its first-listed member */
     for (int step = 0; step < r->nst; step++) k = r->st[k].pidx;
+    for (int j = r->st[k].pidx, first = k; j != first; j = r->st[j].pidx)
+      if (j < k) k = j;
     pathf(f, "%s.parent", r->st[k].path);
     return fail(r, r->st[k].parent_line, f, "cyclic parent: body '%s' is its own ancestor",
                 r->st[k].b.name);
