@@ -5,9 +5,11 @@
 #include "gait_cli.h"
 
 extern const gait_command gait_cmd_fit;
+extern const gait_command gait_cmd_simulate;
 
 /* Subcommands, in the order `gait --help` lists them. */
 static const gait_command *const commands[] = {
+  &gait_cmd_simulate,
   &gait_cmd_fit,
   NULL
 };
