@@ -1,0 +1,31 @@
+# Muscle force distribution, fatigue and cost (runtime/ms_*.c).
+# Data (PCSA, Winter's moments) is read from GAIT_MUSCLE_DATA_DIR; the tests
+# that need it report "skipped" (exit 77) when it is absent.
+if(TARGET gait_rt)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/data/winter2009_appendixA_joint_moments_every3rd.csv)
+    set(_ms_data ${PROJECT_SOURCE_DIR}/data)
+  else()
+    get_filename_component(_ms_data ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+  endif()
+  set(GAIT_MUSCLE_DATA_DIR ${_ms_data} CACHE PATH
+      "Directory with muscle_strength_9groups.csv and Winter's joint moments")
+
+  add_executable(test_muscle ${CMAKE_CURRENT_LIST_DIR}/test_muscle.c)
+  target_link_libraries(test_muscle PRIVATE gait_rt)
+
+  # Ipopt/MUMPS keep a few allocations of their own alive at exit; the
+  # suppressions name only the libraries' frames.
+  set(_ms_env "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/lsan.supp")
+
+  add_test(NAME muscle_cases COMMAND test_muscle cases)
+  add_test(NAME muscle_fatigue COMMAND test_muscle fatigue)
+  add_test(NAME muscle_agree_500 COMMAND test_muscle agree ${GAIT_MUSCLE_DATA_DIR} 500)
+  add_test(NAME muscle_batch COMMAND test_muscle batch ${GAIT_MUSCLE_DATA_DIR} 200)
+  # The full comparison: 10 000 torque vectors at p = 3 (plus 2 000 each at
+  # p = 2, 2.5, 4 and on the prosthetic leg), one Ipopt solve each.
+  add_test(NAME muscle_agree_10000 COMMAND test_muscle agree ${GAIT_MUSCLE_DATA_DIR} 10000)
+  set_tests_properties(muscle_cases muscle_fatigue muscle_agree_500 muscle_batch
+                       muscle_agree_10000 PROPERTIES
+                       ENVIRONMENT "${_ms_env}" SKIP_RETURN_CODE 77 LABELS muscle)
+  set_tests_properties(muscle_agree_10000 PROPERTIES LABELS "muscle;slow" TIMEOUT 1800)
+endif()
