@@ -8,8 +8,9 @@
  *
  * Coordinates q (n = nq): the root's coordinates first (free planar root:
  * x, y of the root frame origin in world axes and the root's pitch angle;
- * pin root: its one angle), then one relative angle per driven or passive
- * joint in model body order.  Welded joints have no coordinate.
+ * pin root: its one angle; root fixed to the world: none), then one
+ * relative angle per driven or passive joint in model body order.  Welded
+ * joints have no coordinate.
  * Conventions are those of gm_model.h (x forward, y up, angles CCW, body
  * frame origin at its joint, phi_b = phi_parent + q_b).
  *
@@ -30,7 +31,13 @@
  *     R(q, qd, qdd, tau, f) = M qdd + bias - Q,   dR/dqdd = M.
  *
  * Array shapes (all double, row-major):
- *   q, qd, qdd, tau [nq];  p [np] (see gen_params_fill);  f [2 ncontact].
+ *   q, qd, qdd, tau [nq];  p [np], filled by gen_params_fill;  f [2 ncontact].
+ *   p holds the np_model named model parameters ("r_thigh.mass", ...)
+ *   followed by np - np_model derived ones: every subexpression that depends
+ *   on parameters only (lumped masses and COMs, sines of weld angles, ...) is
+ *   computed once per parameter set by params() instead of in every call.
+ *   After changing a named parameter, call params(p, p + np_model) again
+ *   (gen_params_fill does).
  *   Dense Jacobians of contact points have 2 ncontact rows (x then y of
  *   point 0, x then y of point 1, ...) and nq columns.
  *   Sparse matrices (dRdq, dRdqd, and the pattern of M) are stored in
@@ -67,8 +74,9 @@ typedef struct gen_desc {
   int baked;                     /* 1: numbers folded in, p ignored */
 
   int nq;                        /* generalised coordinates */
-  int nroot;                     /* leading root coordinates: 3 (free) or 1 (pin) */
-  int np;                        /* parameters */
+  int nroot;                     /* leading root coordinates: 3 free, 1 pin, 0 fixed */
+  int np;                        /* parameters: length of p */
+  int np_model;                  /* named model parameters, p[0 .. np_model-1] */
   int ncontact;                  /* contact points */
   int nbody;                     /* bodies after lumping (welded bodies without
                                     weld_reaction are part of their parent) */
@@ -77,7 +85,8 @@ typedef struct gen_desc {
 
   const char *const *q_names;    /* [nq] "x", "y", "pitch" (free root), then joint names */
   const int *q_body;             /* [nq] model body index whose joint it is (root: 0) */
-  const char *const *p_names;    /* [np] "<body>.mass", "gravity", ... */
+  const char *const *p_names;    /* [np] "<body>.mass", "gravity", ...; the derived
+                                    ones are "derived.0", "derived.1", ... */
   const char *const *contact_names; /* [ncontact] model contact names */
   const int *contact_body;       /* [ncontact] body index (0..nbody-1) it moves with */
   const char *const *body_names; /* [nbody] name of the (lump's) top model body */
@@ -97,6 +106,9 @@ typedef struct gen_desc {
   const int *dRdqd_colptr;       /* [nq + 1] */
   const int *dRdqd_rowind;       /* [dRdqd_nnz] */
 
+  /* Derived parameters: pd [np - np_model] from p [np_model]; call with
+   * pd = p + np_model. */
+  void (*params)(const double *p, double *pd);
   /* M [nq*nq], full (both triangles), kg / kg m / kg m^2. */
   void (*mass)(const double *q, const double *p, double *M);
   /* bias [nq]: velocity-product and gravity terms, N or N m. */
@@ -168,9 +180,9 @@ uint64_t gen_structure_hash(const struct gm_model *m);
  * Returns 0, or -1 when the model has no such parameter. */
 int gen_param_value(const struct gm_model *m, const char *name, double *out);
 
-/* Fill p [d->np] from model m by parameter name.  Returns 0, or -1 with a
- * message in err when m's structure does not match d (structure hash) or a
- * name is missing. */
+/* Fill p [d->np] from model m: the named parameters by name, then the
+ * derived ones (d->params).  Returns 0, or -1 with a message in err when m's
+ * structure does not match d (structure hash) or a name is missing. */
 int gen_params_fill(const gen_desc *d, const struct gm_model *m, double *p, char *err,
                     size_t errlen);
 
