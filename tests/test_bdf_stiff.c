@@ -122,6 +122,10 @@ static void print_stats(const char *name, const bdf *s)
            st.newton_iters, st.newton_conv_fails, st.err_test_fails, st.order_changes,
            st.steps_at_order[1], st.steps_at_order[2], st.steps_at_order[3],
            st.steps_at_order[4], st.steps_at_order[5]);
+    /* Jacobian reuse: rebuilt on a schedule (at least every 20 steps) and on
+     * alpha changes, so between steps/20 and a fraction of the steps */
+    CHECK(st.jac_evals >= st.steps / 20 && st.jac_evals < st.steps / 3,
+          "%s: %ld Newton matrices for %ld steps", name, st.jac_evals, st.steps);
 }
 
 static void test_robertson(void)
