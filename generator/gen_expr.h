@@ -5,6 +5,11 @@
  * operands in a fixed order, constants folded, identities such as x+0, x*1,
  * x*0, --x applied) and then returns the existing node if an identical one is
  * already in the graph, so common subexpressions are shared by construction.
+ * Negations float up so they cancel: (-a)*b = -(a*b), c*x = -((-c)*x) for a
+ * constant c < 0, (-a)+(-b) = -(a+b); a + (-b) stays ADD(a, NEG b).  Every
+ * rewrite is exact in IEEE arithmetic for finite values; x*0 = 0 and 0/x = 0
+ * assume x finite (the walker's parameters and states are).  gen_expr.c
+ * lists the rules.
  *
  * A graph can also be built in "naive" mode (gen_graph_new(1)): no folding,
  * no identities, no sharing — every constructor appends a fresh node.  The
@@ -73,11 +78,18 @@ gen_id gen_sin(gen_graph *g, gen_id a);
 gen_id gen_cos(gen_graph *g, gen_id a);
 gen_id gen_sqrt(gen_graph *g, gen_id a);
 
+/* Generic constructor: op is one of GEN_ADD..GEN_SQRT (b ignored for unary
+ * ops).  Same canonicalisation as the named constructors. */
+gen_id gen_build(gen_graph *g, gen_op op, gen_id a, gen_id b);
+
 /* 1 if the node is the constant v. */
 int gen_is_const(const gen_graph *g, gen_id a, double v);
 
 /* Symbolic derivative d(expr)/d(symbol family,index), memoised per call
- * context.  The result lives in the same graph. */
+ * context (also across nodes created after gen_diff_begin, so a derivative
+ * can be differentiated again in the same context).  The result lives in the
+ * same graph, built with its constructors.  d sqrt u = u' / (2 sqrt u),
+ * d(a/b) = (a' - (a/b) b') / b. */
 typedef struct gen_diff_ctx gen_diff_ctx;
 gen_diff_ctx *gen_diff_begin(gen_graph *g, int family, uint32_t index);
 gen_id gen_diff(gen_diff_ctx *c, gen_id expr);
@@ -94,16 +106,29 @@ void gen_subst_end(gen_subst_ctx *c);
 /* Copy an expression from one graph into another (e.g. naive -> canonical). */
 gen_id gen_copy(gen_graph *dst, const gen_graph *src, gen_id expr);
 
+/* The same, memoised across many roots (gen_copy allocates a memo per call). */
+typedef struct gen_copy_ctx gen_copy_ctx;
+gen_copy_ctx *gen_copy_begin(gen_graph *dst, const gen_graph *src);
+gen_id gen_copy_expr(gen_copy_ctx *c, gen_id expr);
+void gen_copy_end(gen_copy_ctx *c);
+
 /* Numerical evaluation of a list of roots.  sym(family, index) supplies
- * symbol values.  Evaluates each reachable node once (linear in graph size). */
+ * symbol values.  Evaluates each reachable node once (linear in graph size),
+ * iteratively.  Returns 0, or -1 (out untouched) if a root is not a node. */
 typedef double (*gen_symval_fn)(void *user, int family, uint32_t index);
 int gen_eval(const gen_graph *g, const gen_id *roots, int nroots, gen_symval_fn sym,
              void *user, double *out);
 
 /* Invariant checker: operands precede their users, arities match the op
- * table, no NaN constants, and (canonical graphs) no duplicate nodes and
- * canonical operand order.  Returns 0 or writes a message and returns -1. */
+ * table, unused fields zero, constants finite, and (canonical graphs) no
+ * duplicate nodes, canonical operand order, every node at its hash slot, no
+ * foldable constant operation and no constructor identity left undone.
+ * Returns 0 or writes a message and returns -1. */
 int gen_graph_check(const gen_graph *g, char *err, size_t errlen);
+
+/* Test hook for the checker's own tests: overwrite node id in place, without
+ * canonicalising or rehashing.  Never used by the generator itself. */
+void gen_graph_poke(gen_graph *g, gen_id id, const gen_node *x);
 
 /* Dump the graph (or the part reachable from roots when roots != NULL). */
 void gen_graph_dump(const gen_graph *g, const gen_id *roots, int nroots, FILE *f);
