@@ -65,8 +65,8 @@ foreach(name ${GAIT_GEN_NAMES})
   string(APPEND _inc "#include \"${name}.h\"\n")
   string(APPEND _list "  &${name}_desc,\n")
 endforeach()
-file(CONFIGURE OUTPUT ${GAIT_GEN_DIR}/gen_builtin.c CONTENT
-"/* gen_builtin.c — written by generated/CMakeLists.txt: the built-in models. */
+file(CONFIGURE OUTPUT ${GAIT_GEN_DIR}/gen_builtin.c CONTENT [=[
+/* gen_builtin.c — written by generated/CMakeLists.txt: the built-in models. */
 #include <string.h>
 
 #include "gen_desc.h"
@@ -90,7 +90,7 @@ const gen_desc *gen_builtin_find_name(const char *name)
       return gen_builtin_models[i];
   return NULL;
 }
-" @ONLY)
+]=] @ONLY)
 
 add_library(gait_generated STATIC ${GAIT_GEN_SOURCES} ${GAIT_GEN_DIR}/gen_builtin.c)
 target_include_directories(gait_generated PUBLIC ${GAIT_GEN_DIR})
