@@ -19,8 +19,9 @@
  * quotient), and sin/cos of a negated argument assume the math library is
  * odd/even-symmetric (glibc's is).
  *
- * Naive graphs (gen_graph_new(1)) apply none of this: every constructor call
- * appends a fresh node.  They are the oracle for the canonical graph.
+ * Naive graphs (gen_graph_new(1)) apply none of this, not even the operand
+ * order: every constructor call appends a fresh node with the operands as
+ * given.  They are the oracle for the canonical graph.
  *
  * Determinism: the hash depends only on node contents (ids and value bits),
  * never on addresses, so the same sequence of calls gives the same graph.
@@ -187,8 +188,8 @@ static gen_id append(gen_graph *g, const gen_node *x)
     abort();
   }
   if (g->n == g->cap) {
-    g->cap = g->cap ? g->cap * 2 : 256;
-    if (g->cap >= GEN_NONE) g->cap = GEN_NONE - 1;
+    uint64_t cap = g->cap ? (uint64_t)g->cap * 2 : 256;
+    g->cap = cap >= GEN_NONE ? GEN_NONE - 1 : (uint32_t)cap;
     g->nodes = gen__xrealloc(g->nodes, g->cap, sizeof *g->nodes);
   }
   gen_id id = g->n++;
@@ -305,7 +306,7 @@ static gen_id strip_neg(gen_graph *g, gen_id a)
 
 static gen_id binary(gen_graph *g, gen_op op, gen_id a, gen_id b)
 {
-  if (gen_ops[op].commutative && !gen__commute_ok(g->nodes, a, b)) {
+  if (!g->naive && gen_ops[op].commutative && !gen__commute_ok(g->nodes, a, b)) {
     gen_id t = a;
     a = b;
     b = t;
