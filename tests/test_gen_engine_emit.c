@@ -19,15 +19,18 @@
 #define TGE_EMIT_NB 24
 #define TGE_EMIT_NC 10
 #define TGE_EMIT_NZ 3
+#define TGE_EMIT_NN 16
 uint64_t tge_next(uint64_t *s);
 double tge_unif(uint64_t *s, double lo, double hi);
 double tge_symval(void *user, int family, uint32_t index);
 void tge_emit_build(gen_graph *g, gen_id *A, gen_id *B, gen_id *C, gen_id *Z);
+void tge_emit_build_naive(gen_graph *gn, gen_id *N);
 
 /* defined in engine_emitted.c */
 void engine_f1(const double *q, const double *qd, const double *p, double *A, double *B);
 void engine_f2(const double *q, const double *qd, double *C);
 void engine_f3(const double *q, double *Z);
+void engine_f4(const double *q, const double *qd, const double *p, double *N);
 
 #define SENTINEL 12345.0
 
@@ -52,6 +55,9 @@ int main(void)
   gen_graph *g = gen_graph_new(0);
   gen_id A[TGE_EMIT_NA], B[TGE_EMIT_NB], C[TGE_EMIT_NC], Z[TGE_EMIT_NZ];
   tge_emit_build(g, A, B, C, Z);
+  gen_graph *gn = gen_graph_new(1); /* engine_f4 was emitted from a naive graph */
+  gen_id N[TGE_EMIT_NN];
+  tge_emit_build_naive(gn, N);
   uint64_t s = 2718;
   int bad = 0, nskipped = 0;
   for (int i = 0; i < TGE_EMIT_NB; i++) nskipped += gen_is_const(g, B[i], 0.0);
@@ -64,12 +70,15 @@ int main(void)
     for (int k = 0; k < TGE_NFAM * TGE_NIDX; k++) vals[k] = tge_unif(&s, -1.0, 1.0);
     double eA[TGE_EMIT_NA], eB[TGE_EMIT_NB], eC[TGE_EMIT_NC], eZ[TGE_EMIT_NZ];
     double wA[TGE_EMIT_NA], wB[TGE_EMIT_NB], wC[TGE_EMIT_NC], wZ[TGE_EMIT_NZ];
+    double eN[TGE_EMIT_NN], wN[TGE_EMIT_NN];
     for (int i = 0; i < TGE_EMIT_NB; i++) eB[i] = SENTINEL;
     for (int i = 0; i < TGE_EMIT_NZ; i++) eZ[i] = SENTINEL;
     for (int i = 0; i < TGE_EMIT_NC; i++) eC[i] = SENTINEL;
     engine_f1(&vals[0], &vals[TGE_NIDX], &vals[2 * TGE_NIDX], eA, eB);
     engine_f2(&vals[0], &vals[TGE_NIDX], eC);
     engine_f3(&vals[0], eZ);
+    engine_f4(&vals[0], &vals[TGE_NIDX], &vals[2 * TGE_NIDX], eN);
+    gen_eval(gn, N, TGE_EMIT_NN, tge_symval, vals, wN);
     gen_eval(g, A, TGE_EMIT_NA, tge_symval, vals, wA);
     gen_eval(g, B, TGE_EMIT_NB, tge_symval, vals, wB);
     gen_eval(g, C, TGE_EMIT_NC, tge_symval, vals, wC);
@@ -78,7 +87,9 @@ int main(void)
     bad |= compare("B", eB, wB, TGE_EMIT_NB, g, B, 1);
     bad |= compare("C", eC, wC, TGE_EMIT_NC, g, C, 0);
     bad |= compare("Z", eZ, wZ, TGE_EMIT_NZ, g, Z, 1);
+    bad |= compare("N", eN, wN, TGE_EMIT_NN, gn, N, 0);
   }
   gen_graph_free(g);
+  gen_graph_free(gn);
   return bad;
 }

@@ -19,17 +19,27 @@
 #define TGE_EMIT_NB 24
 #define TGE_EMIT_NC 10
 #define TGE_EMIT_NZ 3
+#define TGE_EMIT_NN 16
 void tge_emit_build(gen_graph *g, gen_id *A, gen_id *B, gen_id *C, gen_id *Z);
+void tge_emit_build_naive(gen_graph *gn, gen_id *N);
 
 typedef struct emit_set {
-  gen_graph *g;
-  gen_id A[TGE_EMIT_NA], B[TGE_EMIT_NB], C[TGE_EMIT_NC], Z[TGE_EMIT_NZ];
+  gen_graph *g, *gn;
+  gen_id A[TGE_EMIT_NA], B[TGE_EMIT_NB], C[TGE_EMIT_NC], Z[TGE_EMIT_NZ], N[TGE_EMIT_NN];
 } emit_set;
 
 static void build(emit_set *s)
 {
   s->g = gen_graph_new(0);
   tge_emit_build(s->g, s->A, s->B, s->C, s->Z);
+  s->gn = gen_graph_new(1);
+  tge_emit_build_naive(s->gn, s->N);
+}
+
+static void release(emit_set *s)
+{
+  gen_graph_free(s->g);
+  gen_graph_free(s->gn);
 }
 
 static int write_all(FILE *f, const emit_set *s)
@@ -41,6 +51,7 @@ static int write_all(FILE *f, const emit_set *s)
                         {.array = "B", .roots = s->B, .n = TGE_EMIT_NB, .skip_zero = 1}};
   gen_emit_out o2 = {.array = "C", .roots = s->C, .n = TGE_EMIT_NC, .skip_zero = 0};
   gen_emit_out o3 = {.array = "Z", .roots = s->Z, .n = TGE_EMIT_NZ, .skip_zero = 1};
+  gen_emit_out o4 = {.array = "N", .roots = s->N, .n = TGE_EMIT_NN, .skip_zero = 0};
   fprintf(f, "/* emitted by test_gen_engine_emit_gen; do not edit */\n#include <math.h>\n\n");
   if (gen_emit_function(f, s->g,
                         "void engine_f1(const double *q, const double *qd, const double *p, "
@@ -52,7 +63,13 @@ static int write_all(FILE *f, const emit_set *s)
                         fam2, 3, &o2, 1) != 0)
     return -1;
   fputc('\n', f);
-  return gen_emit_function(f, s->g, "void engine_f3(const double *q, double *Z)", fam3, 1, &o3, 1);
+  if (gen_emit_function(f, s->g, "void engine_f3(const double *q, double *Z)", fam3, 1, &o3, 1) != 0)
+    return -1;
+  fputc('\n', f);
+  return gen_emit_function(f, s->gn,
+                           "void engine_f4(const double *q, const double *qd, const double *p, "
+                           "double *N)",
+                           fam1, 3, &o4, 1);
 }
 
 static char *emit_text(const emit_set *s, size_t *len)
@@ -109,8 +126,8 @@ static int determinism(void)
   free(t1);
   free(t2);
   free(t3);
-  gen_graph_free(s1.g);
-  gen_graph_free(s2.g);
+  release(&s1);
+  release(&s2);
   return bad;
 }
 
@@ -146,6 +163,6 @@ int main(int argc, char **argv)
     free(text);
     free(file);
   }
-  gen_graph_free(s.g);
+  release(&s);
   return rc;
 }

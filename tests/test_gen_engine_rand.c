@@ -14,6 +14,7 @@
  */
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 #include "gen_expr.h"
 
@@ -172,8 +173,9 @@ int tge_build(gen_graph *g, uint64_t seed, int nfam, int nsteps, gen_id *pool, d
 #define TGE_EMIT_NZ 3
 void tge_emit_build(gen_graph *g, gen_id *A, gen_id *B, gen_id *C, gen_id *Z)
 {
-  static gen_id pool[3200];
-  static double bound[3200];
+  gen_id *pool = malloc(3200 * sizeof *pool);
+  double *bound = malloc(3200 * sizeof *bound);
+  if (!pool || !bound) abort();
   uint64_t s = 77;
   int n = tge_build(g, 2024, TGE_NFAM, 3000, pool, bound);
   for (int i = 0; i < TGE_EMIT_NA; i++) A[i] = pool[n - 1 - (int)(tge_next(&s) % 1500)];
@@ -197,4 +199,28 @@ void tge_emit_build(gen_graph *g, gen_id *A, gen_id *B, gen_id *C, gen_id *Z)
   C[3] = gen_const(g, 0.0);
   C[5] = gen_sym(g, 0, 2);
   for (int i = 0; i < TGE_EMIT_NZ; i++) Z[i] = gen_const(g, 0.0);
+  free(pool);
+  free(bound);
+}
+
+/* engine_f4(q, qd, p, N): the newest TGE_EMIT_NN entries of a random naive
+ * graph (double negations, x + (-c), -0.0, unshared repeats: the printer's
+ * precedence and sign cases). */
+#define TGE_EMIT_NN 16
+void tge_emit_build_naive(gen_graph *gn, gen_id *N)
+{
+  gen_id pool[460];
+  double bound[460];
+  int n = tge_build(gn, 555, TGE_NFAM, 400, pool, bound);
+  for (int i = 0; i < TGE_EMIT_NN; i++) N[i] = pool[n - 1 - i];
+  N[0] = gen_neg(gn, gen_neg(gn, pool[n - 1]));
+  N[1] = gen_add(gn, pool[n - 2], gen_const(gn, -0.0));
+  N[2] = gen_add(gn, gen_const(gn, -3.0), gen_neg(gn, pool[n - 3]));
+  N[3] = gen_add(gn, gen_neg(gn, pool[n - 4]), gen_neg(gn, pool[n - 5]));
+  N[4] = gen_neg(gn, gen_const(gn, -2.0));
+  gen_id t = gen_mul(gn, pool[n - 6], pool[n - 7]);
+  N[5] = gen_div(gn, t, gen_mul(gn, pool[n - 8], pool[n - 9]));
+  t = gen_add(gn, pool[n - 6], pool[n - 7]);
+  N[6] = gen_add(gn, pool[n - 8], gen_neg(gn, t)); /* a - (b + c) */
+  N[7] = gen_mul(gn, gen_neg(gn, pool[n - 9]), gen_neg(gn, t));
 }
