@@ -135,8 +135,8 @@ void ms_stats_print(const ms_stats *st, FILE *f, const char *label);
 
 /* Stress unit used by the fatigue numbers, in Pa per unit. */
 #define MS_STRESS_PA 1.0
-#define MS_STRESS_NCM2 1.0e4 /* N/cm^2 (default; Crowninshield's unit) */
-#define MS_STRESS_MPA 1.0e6
+#define MS_STRESS_NCM2 1.0e4 /* N/cm^2 */
+#define MS_STRESS_MPA 1.0e6  /* MPa = N/mm^2: `gait muscles` default (docs/muscles.md) */
 
 /* Fatigue rate of one sample, Eq. 5.6 generalised to p:
  * (sum_i sigma_i^p)^(1/p), sigma_i = F_i / PCSA_i / stress_unit.

@@ -29,3 +29,14 @@ if(TARGET gait_rt)
                        ENVIRONMENT "${_ms_env}" SKIP_RETURN_CODE 77 LABELS muscle)
   set_tests_properties(muscle_agree_10000 PROPERTIES LABELS "muscle;slow" TIMEOUT 1800)
 endif()
+
+# `gait muscles` end to end (skipped while the command is not registered).
+if(TARGET gait_rt AND TARGET gait AND EXISTS ${PROJECT_SOURCE_DIR}/models/normal.yaml)
+  add_executable(test_muscle_cli ${CMAKE_CURRENT_LIST_DIR}/test_muscle_cli.c)
+  target_link_libraries(test_muscle_cli PRIVATE gait_rt)
+  add_test(NAME muscle_cli COMMAND test_muscle_cli $<TARGET_FILE:gait>
+           ${PROJECT_SOURCE_DIR}/models/normal.yaml ${GAIT_MUSCLE_DATA_DIR}
+           ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(muscle_cli PROPERTIES ENVIRONMENT "${_ms_env}"
+                       SKIP_RETURN_CODE 77 LABELS muscle)
+endif()

@@ -1,0 +1,227 @@
+/* test_muscle_cli.c — `gait muscles` end to end.
+ *
+ * usage: test_muscle_cli GAIT_BINARY MODEL.yaml DATA_DIR WORK_DIR
+ *
+ * Oracle: the forces the command writes for Winter's moments are compared with
+ * a direct library solve on thesis Table 5.1's moment arms (thesis convention,
+ * built here from the printed numbers, not read from the model file), so the
+ * model file's arms and signs, the column mapping and the sign conversion are
+ * all checked.  Also: model-sign and extensor-sign inputs give the same forces;
+ * bad input gives exit 2 and a FILE:LINE message naming the column, and no
+ * output file.  Skipped (77) while the command is not registered in `gait`.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ms.h"
+
+static int nfail;
+#define CHECK(cond, ...)                                                           \
+  do {                                                                             \
+    if (!(cond)) {                                                                 \
+      nfail++;                                                                     \
+      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);     \
+      fprintf(stderr, __VA_ARGS__);                                                \
+      fputc('\n', stderr);                                                         \
+    }                                                                              \
+  } while (0)
+
+static const double table51_cm[3][9] = {
+  {-4.0, 9.0, 0.0, 0.0, -2.5, 10.0, 0.0, 0.0, 0.0},
+  {-4.5, 4.5, -4.5, 4.5, 0.0, 0.0, 6.5, 0.0, 0.0},
+  {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 6.0, -4.5, 6.0},
+};
+static const double pcsa_cm2[9] = {46.76, 108.0, 200.0, 32.16, 93.68,
+                                   77.76, 100.0, 120.0, 205.48};
+
+static int run(const char *cmd)
+{
+  int s = system(cmd);
+  return s == -1 ? -1 : WEXITSTATUS(s);
+}
+
+static char *slurp(const char *path)
+{
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return NULL;
+  static char buf[1 << 20];
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  buf[n] = '\0';
+  fclose(f);
+  return buf;
+}
+
+/* Read the output CSV: rows of 18 forces (right then left leg). */
+static int read_out(const char *path, double (*F)[18], int max)
+{
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return -1;
+  char line[8192];
+  int n = 0, header = 1;
+  while (fgets(line, sizeof line, f) && n < max) {
+    if (line[0] == '#')
+      continue;
+    if (header) {
+      header = 0;
+      continue;
+    }
+    char *s = line;
+    strtod(s, &s); /* time */
+    for (int i = 0; i < 18; i++) {
+      s++;
+      F[n][i] = strtod(s, &s);
+    }
+    n++;
+  }
+  fclose(f);
+  return n;
+}
+
+int main(int argc, char **argv)
+{
+  if (argc != 5) {
+    fprintf(stderr, "usage: test_muscle_cli GAIT MODEL DATA_DIR WORK_DIR\n");
+    return 2;
+  }
+  const char *gait = argv[1], *model = argv[2], *data = argv[3], *work = argv[4];
+  char cmd[8192], path[2048], mpath[2048], epath[2048], opath[2048], o2path[2048],
+      errpath[2048];
+  snprintf(cmd, sizeof cmd, "'%s' muscles --help >/dev/null 2>&1", gait);
+  if (run(cmd) != 0) {
+    fprintf(stderr, "`gait muscles` is not registered yet: skipped\n");
+    return 77;
+  }
+  /* Winter's moments -> two torque files (both legs, left half a stride later). */
+  snprintf(path, sizeof path, "%s/winter2009_appendixA_joint_moments_every3rd.csv", data);
+  FILE *f = fopen(path, "r");
+  if (!f) {
+    fprintf(stderr, "%s not found: skipped\n", path);
+    return 77;
+  }
+  double t[64], ext[64][3]; /* hip ext, knee ext, ankle plantarflexor */
+  int nw = 0, header = 1;
+  char line[4096];
+  while (fgets(line, sizeof line, f) && nw < 64) {
+    if (line[0] == '#')
+      continue;
+    if (header) {
+      header = 0;
+      continue;
+    }
+    double v[14];
+    char *s = line;
+    for (int k = 0; k < 14; k++) {
+      v[k] = strtod(s, &s);
+      if (*s == ',')
+        s++;
+    }
+    t[nw] = v[1];
+    ext[nw][0] = v[13];
+    ext[nw][1] = v[12];
+    ext[nw][2] = v[11];
+    nw++;
+  }
+  fclose(f);
+  int n = nw - 1, half = n / 2;
+  snprintf(mpath, sizeof mpath, "%s/muscle_cli_model_sign.csv", work);
+  snprintf(epath, sizeof epath, "%s/muscle_cli_extensor.csv", work);
+  FILE *fm = fopen(mpath, "w"), *fe = fopen(epath, "w");
+  if (!fm || !fe)
+    return 2;
+  fprintf(fm, "# model convention\ntime,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle,extra\n");
+  fprintf(fe, "time, l_ankle, l_knee, l_hip, r_ankle, r_knee, r_hip\n"); /* other order */
+  for (int k = 0; k < n; k++) {
+    const double *a = ext[k], *b = ext[(k + half) % n];
+    double tt = t[k] - t[0];
+    fprintf(fm, "%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,7\n", tt, -a[0], a[1], -a[2], -b[0],
+            b[1], -b[2]);
+    fprintf(fe, "%.4f, %.6g, %.6g, %.6g, %.6g, %.6g, %.6g\n", tt, b[2], b[1], b[0], a[2],
+            a[1], a[0]);
+  }
+  fclose(fm);
+  fclose(fe);
+  snprintf(opath, sizeof opath, "%s/muscle_cli_out1.csv", work);
+  snprintf(o2path, sizeof o2path, "%s/muscle_cli_out2.csv", work);
+  snprintf(errpath, sizeof errpath, "%s/muscle_cli_err.txt", work);
+  snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --out '%s' >/dev/null",
+           gait, mpath, model, opath);
+  CHECK(run(cmd) == 0, "model-sign run");
+  snprintf(cmd, sizeof cmd,
+           "'%s' muscles --torques '%s' --model '%s' --out '%s' --torque-sign extensor "
+           "--muscle-solver ipopt >/dev/null",
+           gait, epath, model, o2path);
+  CHECK(run(cmd) == 0, "extensor-sign run");
+  static double F1[64][18], F2[64][18];
+  int n1 = read_out(opath, F1, 64), n2 = read_out(o2path, F2, 64);
+  CHECK(n1 == n && n2 == n, "rows %d %d (want %d)", n1, n2, n);
+  /* Library oracle on Table 5.1 (thesis convention: hip ext +, knee flex +,
+   * ankle plantarflexion +). */
+  double A[27], pc[9];
+  for (int j = 0; j < 3; j++)
+    for (int i = 0; i < 9; i++)
+      A[j * 9 + i] = table51_cm[j][i] * 0.01;
+  for (int i = 0; i < 9; i++)
+    pc[i] = pcsa_cm2[i] * 1e-4;
+  ms_def d = ms_default_def();
+  d.njoint = 3;
+  d.nmuscle = 9;
+  d.arm = A;
+  d.pcsa = pc;
+  char err[256];
+  ms_problem *pb = ms_new(&d, err, sizeof err);
+  double dmax = 0.0, d12 = 0.0;
+  for (int k = 0; k < n && k < n1 && k < n2; k++) {
+    for (int leg = 0; leg < 2; leg++) {
+      const double *a = ext[leg == 0 ? k : (k + half) % n];
+      double tau[3] = {a[0], -a[1], a[2]}, F[9];
+      ms_solve(pb, tau, F, NULL);
+      for (int i = 0; i < 9; i++) {
+        /* the torque files carry 6 significant digits */
+        double tolF = 1e-5 * (F[i] + 10.0);
+        double e1 = fabs(F1[k][leg * 9 + i] - F[i]);
+        double e2 = fabs(F2[k][leg * 9 + i] - F1[k][leg * 9 + i]);
+        dmax = fmax(dmax, e1);
+        d12 = fmax(d12, e2);
+        CHECK(e1 <= tolF, "row %d leg %d muscle %d: %.9g vs library %.9g", k, leg, i,
+              F1[k][leg * 9 + i], F[i]);
+        CHECK(e2 <= 1e-5 * (F[i] + 1.0), "row %d leg %d muscle %d: extensor/ipopt %.9g vs %.9g",
+              k, leg, i, F2[k][leg * 9 + i], F1[k][leg * 9 + i]);
+      }
+    }
+  }
+  ms_free(pb);
+  printf("gait muscles: %d rows; max |F - library on Table 5.1| %.3g N; model-sign/exact vs "
+         "extensor-sign/ipopt %.3g N\n", n, dmax, d12);
+
+  /* Bad input: a non-numeric cell, a missing column; exit 2, FILE:LINE, no output. */
+  snprintf(path, sizeof path, "%s/muscle_cli_bad.csv", work);
+  f = fopen(path, "w");
+  fprintf(f, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,1,2,3,4,5,6\n0.01,1,x2,3,4,5,6\n");
+  fclose(f);
+  char bad_out[2048];
+  snprintf(bad_out, sizeof bad_out, "%s/muscle_cli_bad_out.csv", work);
+  remove(bad_out);
+  snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --out '%s' 2>'%s'",
+           gait, path, model, bad_out, errpath);
+  CHECK(run(cmd) == 2, "non-numeric cell exit");
+  char *msg = slurp(errpath);
+  char want[2100];
+  snprintf(want, sizeof want, "%s:3: column 'r_knee': 'x2' is not a number", path);
+  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
+  f = fopen(bad_out, "r");
+  CHECK(!f, "output file written on bad input");
+  if (f)
+    fclose(f);
+  f = fopen(path, "w");
+  fprintf(f, "# comment\ntime,r_hip,r_knee,l_hip,l_knee,l_ankle\n0,1,2,4,5,6\n");
+  fclose(f);
+  CHECK(run(cmd) == 2, "missing column exit");
+  msg = slurp(errpath);
+  snprintf(want, sizeof want, "%s:2: column 'r_ankle' missing", path);
+  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
+  return nfail ? 1 : 0;
+}
