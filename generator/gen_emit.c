@@ -13,10 +13,13 @@
  * output's expression is finished its assignment is written, so temporaries
  * are defined close to their uses (short live ranges for the C compiler).
  * Every symbol used is first read into a local `const double sN = q[i];`
- * (N in node-id order): all loads come before the first store, so gcc need
- * not prove that output stores leave the inputs alone (on a 36k-operation
- * function this "alias stmt walking" was a quarter of gcc -O2's time), and
- * outputs may even alias inputs.
+ * (N in node-id order): all loads come before the first store, so outputs
+ * may alias inputs and the compiler has no store/load aliasing to resolve.
+ *
+ * Measured on a 62k-operation function with 375 outputs (gcc 12, -O2): emit
+ * 0.04 s, compile about 17-20 s user time whatever INLINE_MAX (1, 12 or 30),
+ * dominated by register allocation of the one huge basic block; -O1 took
+ * 11 s.  Hoisting the loads made no measurable difference to compile time.
  *
  * Printing keeps the graph's exact order of operations: parentheses follow C
  * precedence and left associativity, so `a + (b + c)` keeps its parentheses.
@@ -34,8 +37,8 @@
 #include <string.h>
 
 /* Largest expression (in nodes, leaves and temporaries counting 1) printed
- * inline.  Measured on a 50k-node graph (see the engine's report): inlining
- * small single-use subexpressions cuts the line count and gcc -O2 time. */
+ * inline.  Inlining small single-use subexpressions cuts the emitted text to
+ * about a third (fewer lines to read and parse); gcc's time barely changes. */
 #ifndef INLINE_MAX
 #define INLINE_MAX 12
 #endif
