@@ -2,7 +2,7 @@
 # and data/ numbers, and one check per class of bad input.
 if(TARGET gait_model)
   if(NOT DEFINED GAIT_DATA_DIR)
-    set(GAIT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    set(GAIT_DATA_DIR "${PROJECT_SOURCE_DIR}/data" CACHE PATH
         "Reference data (CSV files with cited sources) used as test oracles")
   endif()
   foreach(t shipped errors)
