@@ -1,0 +1,184 @@
+/* test_gen_cli.c — the generator's command lines: gaitgen, `gait generate`
+ * and `gait inspect` (through test_gen_clidrv, which runs the same command
+ * objects as the gait tool).
+ *   - a bad model: exit 2 and the reader's FILE:LINE message, for both;
+ *   - --help: exit 0, every option explained; unknown options and passes: 2;
+ *   - two generations of the same model are byte-identical, gaitgen and
+ *     `gait generate` agree, --check passes, --dump-after works per pass;
+ *   - inspect: the wrong number of values gives exit 2 and the coordinate
+ *     names; its kinetic energy at a state equals the emitted energy().
+ * usage: test_gen_cli SOURCE_DIR GAITGEN CLIDRV TMPDIR */
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "gen_driver.h"
+#include "gu_util.h"
+#include "test_gen_common.h"
+
+static const char *tmp;
+
+/* Run a shell command with stdout and stderr captured; returns the exit code
+ * and leaves the output in tmp/out and tmp/err. */
+static int sh(char **out, char **err, const char *fmt, ...)
+{
+  char cmd[4096], full[8192];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(cmd, sizeof cmd, fmt, ap);
+  va_end(ap);
+  snprintf(full, sizeof full, "%s >'%s/out' 2>'%s/err'", cmd, tmp, tmp);
+  int st = system(full);
+  char path[1024];
+  snprintf(path, sizeof path, "%s/out", tmp);
+  if (out) {
+    free(*out);
+    *out = gu_read_file(path, NULL);
+  }
+  snprintf(path, sizeof path, "%s/err", tmp);
+  if (err) {
+    free(*err);
+    *err = gu_read_file(path, NULL);
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int same_file(const char *a, const char *b)
+{
+  size_t na, nb;
+  char *x = gu_read_file(a, &na), *y = gu_read_file(b, &nb);
+  int same = x && y && na == nb && memcmp(x, y, na) == 0;
+  free(x);
+  free(y);
+  return same;
+}
+
+static void expect(int cond, const char *what, const char *err)
+{
+  if (!cond)
+    tg_fail("%s%s%s", what, err ? "; stderr: " : "", err ? err : "");
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 5) {
+    fprintf(stderr, "usage: test_gen_cli SOURCE_DIR GAITGEN CLIDRV TMPDIR\n");
+    return 2;
+  }
+  const char *src = argv[1], *gaitgen = argv[2], *drv = argv[3];
+  tmp = argv[4];
+  mkdir(tmp, 0777);
+  char *out = NULL, *err = NULL, path[1024], a[2200], b[2200];
+  int rc;
+
+  /* A model with a bad value on line 7. */
+  snprintf(path, sizeof path, "%s/bad_model.yaml", tmp);
+  FILE *f = fopen(path, "w");
+  if (!f)
+    return 2;
+  fputs("name: bad\nsimulation: {t_end: 1, rtol: 1e-6, atol: 1e-8, out_rate: 100, gravity: 9.81}\n"
+        "bodies:\n  - name: rod\n    mass: 1.0\n    izz: 0.1\n    length: -2.0\n"
+        "    com: [0, -1]\n    joint: {name: pin, type: pin, pos: [0, 0]}\n", f);
+  fclose(f);
+  rc = sh(&out, &err, "'%s' '%s' -o '%s'", gaitgen, path, tmp);
+  expect(rc == 2, "gaitgen on a bad model: exit 2", err);
+  expect(err && strstr(err, "bad_model.yaml:") && strstr(err, "length"),
+         "gaitgen on a bad model: the reader's FILE:LINE: FIELD message", err);
+  printf("gaitgen bad model -> exit %d: %s", rc, err ? err : "\n");
+  rc = sh(&out, &err, "'%s' generate '%s' -o '%s'", drv, path, tmp);
+  expect(rc == 2 && err && strstr(err, "bad_model.yaml:"), "gait generate on a bad model", err);
+  rc = sh(&out, &err, "'%s' '%s/no/such/model.yaml' -o '%s'", gaitgen, tmp, tmp);
+  expect(rc == 2 && err && strstr(err, "model.yaml"), "gaitgen on a missing file: exit 2", err);
+  rc = sh(&out, &err, "'%s' inspect '%s'", drv, path);
+  expect(rc == 2 && err && strstr(err, "bad_model.yaml:"), "gait inspect on a bad model", err);
+
+  /* usage */
+  rc = sh(&out, &err, "'%s' --help", gaitgen);
+  expect(rc == 0 && out && strstr(out, "--bake") && strstr(out, "--dump-after") &&
+             strstr(out, "--check") && strstr(out, "--name") && strstr(out, "-o, --output") &&
+             strstr(out, "differentiate"),
+         "gaitgen --help lists every option and pass", err);
+  rc = sh(&out, &err, "'%s' generate --help", drv);
+  expect(rc == 0 && out && strstr(out, "gait generate"), "gait generate --help", err);
+  rc = sh(&out, &err, "'%s' inspect --help", drv);
+  expect(rc == 0 && out && strstr(out, "--q") && strstr(out, "--qd"), "gait inspect --help", err);
+  rc = sh(&out, &err, "'%s' %s/models/normal.yaml -o '%s' --frobnicate", gaitgen, src, tmp);
+  expect(rc == 2, "unknown option: exit 2", err);
+  rc = sh(&out, &err, "'%s' %s/models/normal.yaml --dump-after nosuch", gaitgen, src);
+  expect(rc == 2 && err && strstr(err, "differentiate"), "unknown pass: exit 2, passes listed", err);
+  rc = sh(&out, &err, "'%s' %s/models/normal.yaml", gaitgen, src);
+  expect(rc == 2, "no -o: exit 2", err);
+
+  /* determinism: twice, and gaitgen vs gait generate; --check passes */
+  char d1[1024], d2[1024];
+  snprintf(d1, sizeof d1, "%s/gen1", tmp);
+  snprintf(d2, sizeof d2, "%s/gen2", tmp);
+  mkdir(d1, 0777);
+  mkdir(d2, 0777);
+  static const char *const models[] = {"models/normal.yaml", "models/sach.yaml",
+                                       "models/flexible-ankle.yaml"};
+  static const char *const names[] = {"normal", "sach", "flexible_ankle"};
+  for (int k = 0; k < 3; k++) {
+    rc = sh(&out, &err, "'%s' '%s/%s' -o '%s' --check", gaitgen, src, models[k], d1);
+    expect(rc == 0, "gaitgen --check", err);
+    rc = sh(&out, &err, "'%s' generate '%s/%s' -o '%s' --check", drv, src, models[k], d2);
+    expect(rc == 0, "gait generate --check", err);
+    for (int e = 0; e < 2; e++) {
+      snprintf(a, sizeof a, "%s/%s.%s", d1, names[k], e ? "h" : "c");
+      snprintf(b, sizeof b, "%s/%s.%s", d2, names[k], e ? "h" : "c");
+      if (!same_file(a, b))
+        tg_fail("%s and %s differ: generation is not deterministic", a, b);
+    }
+  }
+  rc = sh(&out, &err, "'%s' '%s/models/normal.yaml' -o '%s' --bake", gaitgen, src, d1);
+  snprintf(a, sizeof a, "%s/normal_baked.c", d1);
+  struct stat sb;
+  expect(rc == 0 && stat(a, &sb) == 0, "--bake writes <name>_baked.c", err);
+
+  /* --dump-after, every pass */
+  const char *const *passes = gen_driver_passes;
+  for (int k = 0; passes[k]; k++) {
+    rc = sh(&out, &err, "'%s' '%s/models/sach.yaml' --dump-after %s", gaitgen, src, passes[k]);
+    int ok = rc == 0 && out && (k == 0 ? strstr(out, "q[0] x") != NULL : strstr(out, "; graph:") != NULL);
+    if (!ok)
+      tg_fail("--dump-after %s: exit %d, output %.80s", passes[k], rc, out ? out : "(none)");
+  }
+
+  /* inspect */
+  rc = sh(&out, &err, "'%s' inspect '%s/models/normal.yaml' --q 1,2,3", drv, src);
+  expect(rc == 2 && err && strstr(err, "has 3 values") && strstr(err, "r_hip") &&
+             strstr(err, "l_ankle"),
+         "inspect with 3 of 9 values: exit 2 and the coordinate names", err);
+  rc = sh(&out, &err, "'%s' inspect '%s/models/normal.yaml' --qd 1,x,0,0,0,0,0,0,0", drv, src);
+  expect(rc == 2 && err && strstr(err, "not a number"), "inspect with a non-number", err);
+  static tg_model t;
+  if (tg_load(&t, src, "normal") == 0) {
+    double q[9] = {0.1, 1.0, 0.2, 0.3, -0.4, 0.1, -0.2, -0.1, 0.05};
+    double qd[9] = {1.0, -0.2, 0.3, 1.5, -2.0, 0.5, -1.0, 0.7, 2.0};
+    rc = sh(&out, &err,
+            "'%s' inspect '%s/models/normal.yaml' --q %.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+            "%.17g,%.17g --qd=%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
+            drv, src, q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], qd[0], qd[1], qd[2],
+            qd[3], qd[4], qd[5], qd[6], qd[7], qd[8]);
+    const char *k = out ? strstr(out, "energy: kinetic ") : NULL;
+    double E[2], ke = NAN, pe = NAN;
+    t.d->energy(q, qd, t.p, E);
+    if (k)
+      sscanf(k, "energy: kinetic %lf J, potential %lf J", &ke, &pe);
+    expect(rc == 0 && tg_close(ke, E[0], 1e-8, 0) && tg_close(pe, E[1], 1e-8, 0),
+           "inspect energies equal the emitted energy()", err);
+    expect(out && strstr(out, "r_heel") && strstr(out, "whole body") && strstr(out, "mass matrix"),
+           "inspect prints contacts, COM and M", err);
+    printf("inspect: kinetic %.9g J (emitted %.9g), potential %.9g J (emitted %.9g)\n", ke, E[0],
+           pe, E[1]);
+  } else {
+    tg_fail("cannot load normal");
+  }
+  free(out);
+  free(err);
+  if (tg_failures) {
+    fprintf(stderr, "%d failure(s)\n", tg_failures);
+    return 1;
+  }
+  printf("command lines: ok\n");
+  return 0;
+}
