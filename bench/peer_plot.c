@@ -1,0 +1,105 @@
+/* peer_plot.c — work-precision PNG (see peer_plot.h). */
+#include "peer_plot.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef GAIT_HAVE_PLPLOT
+#include <plplot.h>
+
+int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
+                     const char *ylabel, const peer_plot_series *s, int ns, char *err,
+                     size_t errlen)
+{
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (int i = 0; i < ns; i++)
+    for (int k = 0; k < s[i].n; k++) {
+      x0 = fmin(x0, log10(s[i].x[k]));
+      x1 = fmax(x1, log10(s[i].x[k]));
+      y0 = fmin(y0, log10(s[i].y[k]));
+      y1 = fmax(y1, log10(s[i].y[k]));
+    }
+  if (!(x1 >= x0) || !(y1 >= y0)) {
+    snprintf(err, errlen, "nothing to plot");
+    return -1;
+  }
+  x0 = floor(x0), x1 = ceil(x1) + (x1 == ceil(x1));
+  y0 = floor(y0), y1 = ceil(y1) + (y1 == ceil(y1));
+  plsdev("pngcairo");
+  plsfnam(png);
+  plspage(0, 0, 1000, 700, 0, 0);
+  plscolbg(255, 255, 255);
+  plinit();
+  plscol0(15, 0, 0, 0);
+  plcol0(15);
+  plenv(x0, x1, y0, y1, 0, 30);
+  pllab(xlabel, ylabel, title);
+  static const int colors[] = {1, 3, 9, 2, 4, 8, 10, 11, 12, 13};
+  PLFLT lx[2], ly[2];
+  for (int i = 0; i < ns; i++) {
+    PLFLT xs[PEER_PLOT_MAXP], ys[PEER_PLOT_MAXP];
+    for (int k = 0; k < s[i].n; k++) {
+      xs[k] = log10(s[i].x[k]);
+      ys[k] = log10(s[i].y[k]);
+    }
+    plcol0(colors[i % 10]);
+    plwidth(2.0);
+    if (s[i].n > 1)
+      plline(s[i].n, xs, ys);
+    plpoin(s[i].n, xs, ys, 9);
+    /* legend entry, top right */
+    lx[0] = x1 - 0.32 * (x1 - x0);
+    lx[1] = lx[0] + 0.04 * (x1 - x0);
+    ly[0] = ly[1] = y1 - (0.05 + 0.05 * i) * (y1 - y0);
+    plline(2, lx, ly);
+    plcol0(15);
+    plptex(lx[1] + 0.01 * (x1 - x0), ly[0], 1, 0, 0, s[i].name);
+  }
+  plend();
+  (void)err, (void)errlen;
+  return 0;
+}
+
+#else
+
+int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
+                     const char *ylabel, const peer_plot_series *s, int ns, char *err,
+                     size_t errlen)
+{
+  char dat[1100], gp[1100];
+  snprintf(dat, sizeof dat, "%s.dat", png);
+  snprintf(gp, sizeof gp, "%s.gp", png);
+  FILE *f = fopen(dat, "w"), *g = fopen(gp, "w");
+  if (!f || !g) {
+    if (f)
+      fclose(f);
+    if (g)
+      fclose(g);
+    snprintf(err, errlen, "cannot write %s", dat);
+    return -1;
+  }
+  for (int i = 0; i < ns; i++) {
+    for (int k = 0; k < s[i].n; k++)
+      fprintf(f, "%.6g %.6g\n", s[i].x[k], s[i].y[k]);
+    fprintf(f, "\n\n");
+  }
+  fclose(f);
+  fprintf(g, "set terminal png size 1000,700\nset output '%s'\nset logscale xy\n"
+             "set title '%s'\nset xlabel '%s'\nset ylabel '%s'\nset key outside\nplot ",
+          png, title, xlabel, ylabel);
+  for (int i = 0; i < ns; i++)
+    fprintf(g, "%s'%s' index %d with linespoints title '%s'", i ? ", " : "", dat, i, s[i].name);
+  fprintf(g, "\n");
+  fclose(g);
+  char cmd[2400];
+  snprintf(cmd, sizeof cmd, "gnuplot '%s' 2>/dev/null", gp);
+  if (system(cmd) != 0) {
+    snprintf(err, errlen, "no PLplot at build time and gnuplot failed or is missing "
+                          "(data in %s)", dat);
+    return -1;
+  }
+  return 0;
+}
+#endif
