@@ -305,6 +305,7 @@ int rt_crba_eval(const rt_plant *p, const double *q, const double *qd, rt_plant_
   o->comv[1] = comv[1] / mtot;
   o->ke = ke;
   o->pe = pe;
+  o->has_dvel = 0;
   /* contact points */
   for (int c = 0; c < p->ncontact; c++) {
     int e = p->contact_body[c];
@@ -347,9 +348,14 @@ int rt_plant_coord(const rt_plant *p, const char *joint_name)
   return -1;
 }
 
+double rt_plant_gen_weld_torque(const rt_plant *p, const rt_plant_out *o, int h,
+                                const double *qdd, const double (*f)[2]);
+
 double rt_plant_weld_torque(const rt_plant *p, const rt_plant_out *o, int h,
                             const double *qdd, const double (*f)[2])
 {
+  if (p->gen.desc)
+    return rt_plant_gen_weld_torque(p, o, h, qdd, f);
   double t = o->held_bias[h];
   for (int j = 0; j < p->nq; j++)
     t += o->held_M[h][j] * qdd[j];

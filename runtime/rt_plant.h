@@ -59,7 +59,25 @@ typedef struct rt_plant_out {
   double held_M[4][RT_PLANT_MAXQ];         /* row of the full M for held coord h, n */
   double held_bias[4];
   double held_cJ[RT_PLANT_MAXC][2][4];     /* contact Jacobian columns of held coords */
+  /* Generated plant only (has_dvel = 1): d(cvel)/dq per point, 2 x n, and the
+     state the evaluation was made at (for the weld torque). */
+  int has_dvel;
+  double cD[RT_PLANT_MAXC][2][RT_PLANT_MAXQ];
+  double q[RT_PLANT_MAXQ], qd[RT_PLANT_MAXQ];
 } rt_plant_out;
+
+#define RT_PLANT_MAXP 256  /* generated plant: parameter vector length */
+
+/* Generated plant: the descriptor and its index maps onto this plant's
+   numbering (coordinates agree; contacts, bodies and welds are mapped). */
+typedef struct rt_plant_genmap {
+  const void *desc;                /* const gen_desc * */
+  int np;
+  double p[RT_PLANT_MAXP];         /* parameters filled from the model */
+  int contact[RT_PLANT_MAXC];      /* plant contact c -> generated contact */
+  int body[RT_PLANT_MAXB];         /* effective body e -> generated body */
+  int weld[4];                     /* held coordinate h -> generated weld */
+} rt_plant_genmap;
 
 /* Numeric model: effective bodies after lumping welds without reaction. */
 typedef struct rt_crba_model {
@@ -100,6 +118,7 @@ typedef struct rt_plant {
   const void *impl;        /* generated: descriptor */
   rt_crba_model num;       /* numeric model (filled for both kinds: the
                               simulation uses its tables for bookkeeping) */
+  rt_plant_genmap gen;     /* generated kind only */
 } rt_plant;
 
 /* Build the numeric plant for model m (m must outlive the plant). Returns 0,

@@ -89,6 +89,8 @@ static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const 
   for (int c = 0; c < sm->plant.ncontact; c++) {
     s->f[c][0] = d->f[c][0];
     s->f[c][1] = d->f[c][1];
+    s->cpos[c][0] = d->po.cpos[c][0];
+    s->cpos[c][1] = d->po.cpos[c][1];
     int ft = sm->plant.foot_of_contact[c];
     if (ft) {
       s->foot_f[ft > 0 ? 0 : 1][0] += d->f[c][0];

@@ -48,6 +48,7 @@ typedef struct rt_sim_sample {
   double tau[RT_PLANT_MAXQ];         /* N m per coordinate */
   double weld[4];                    /* N m, reaction of held coordinates */
   double f[RT_PLANT_MAXC][2];        /* N, per contact point */
+  double cpos[RT_PLANT_MAXC][2];     /* m, contact point positions */
   double foot_f[2][2];               /* N, per foot (right, left), x and y */
   double trunk_x, trunk_v;           /* m, m/s (trunk COM) */
   double pitch;                      /* rad */

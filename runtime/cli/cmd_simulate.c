@@ -61,7 +61,8 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
     fprintf(o.f, ",weld_%s", m->bodies[sm->plant.held_gm[h]].joint_name);
   fprintf(o.f, ",grf_r_x,grf_r_y,grf_l_x,grf_l_y");
   for (int c = 0; c < sm->plant.ncontact; c++)
-    fprintf(o.f, ",%s_fx,%s_fy", m->contacts[c].name, m->contacts[c].name);
+    fprintf(o.f, ",%s_fx,%s_fy,%s_x,%s_y", m->contacts[c].name, m->contacts[c].name,
+            m->contacts[c].name, m->contacts[c].name);
   fprintf(o.f, ",trunk_x,trunk_v,pitch\n");
   for (int k = 0; k < r->nsamp; k++) {
     const rt_sim_sample *s = &r->s[k];
@@ -81,7 +82,8 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
     fprintf(o.f, ",%.9g,%.9g,%.9g,%.9g", s->foot_f[0][0], s->foot_f[0][1], s->foot_f[1][0],
             s->foot_f[1][1]);
     for (int c = 0; c < sm->plant.ncontact; c++)
-      fprintf(o.f, ",%.9g,%.9g", s->f[c][0], s->f[c][1]);
+      fprintf(o.f, ",%.9g,%.9g,%.9g,%.9g", s->f[c][0], s->f[c][1], s->cpos[c][0],
+              s->cpos[c][1]);
     fprintf(o.f, ",%.9g,%.9g,%.9g\n", s->trunk_x, s->trunk_v, s->pitch);
   }
   if (gu_out_commit(&o)) {
