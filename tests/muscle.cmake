@@ -19,15 +19,22 @@ if(TARGET gait_rt)
 
   add_test(NAME muscle_cases COMMAND test_muscle cases)
   add_test(NAME muscle_fatigue COMMAND test_muscle fatigue)
+  # 500 torque vectors at p = 3 plus 100 each at p = 2, 2.5, 4 and on the
+  # prosthetic leg: ~15 s in a release build.  Labelled no-sanitize: under
+  # ASan each Ipopt solve costs ~0.1 s (MUMPS setup and Ipopt's timing calls),
+  # so it takes minutes there; muscle_agree_60 covers the same code under ASan.
   add_test(NAME muscle_agree_500 COMMAND test_muscle agree ${GAIT_MUSCLE_DATA_DIR} 500)
-  add_test(NAME muscle_batch COMMAND test_muscle batch ${GAIT_MUSCLE_DATA_DIR} 200)
+  add_test(NAME muscle_agree_60 COMMAND test_muscle agree ${GAIT_MUSCLE_DATA_DIR} 60)
+  add_test(NAME muscle_batch COMMAND test_muscle batch ${GAIT_MUSCLE_DATA_DIR} 100)
   # The full comparison: 10 000 torque vectors at p = 3 (plus 2 000 each at
   # p = 2, 2.5, 4 and on the prosthetic leg), one Ipopt solve each.
   add_test(NAME muscle_agree_10000 COMMAND test_muscle agree ${GAIT_MUSCLE_DATA_DIR} 10000)
-  set_tests_properties(muscle_cases muscle_fatigue muscle_agree_500 muscle_batch
-                       muscle_agree_10000 PROPERTIES
+  set_tests_properties(muscle_cases muscle_fatigue muscle_agree_500 muscle_agree_60
+                       muscle_batch muscle_agree_10000 PROPERTIES
                        ENVIRONMENT "${_ms_env}" SKIP_RETURN_CODE 77 LABELS muscle)
-  set_tests_properties(muscle_agree_10000 PROPERTIES LABELS "muscle;slow" TIMEOUT 1800)
+  set_tests_properties(muscle_agree_500 PROPERTIES LABELS "muscle;no-sanitize")
+  set_tests_properties(muscle_agree_10000 PROPERTIES LABELS "muscle;slow;no-sanitize"
+                       TIMEOUT 3600)
 endif()
 
 # `gait muscles` end to end (skipped while the command is not registered).

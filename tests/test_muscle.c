@@ -337,7 +337,7 @@ static int mode_agree(const char *dir, long N)
     return 77;
   }
   agree_run("normal leg 3x9, p=3", NJ, NM, A9, pcsa9, 3.0, N);
-  long Nsmall = N / 5 > 100 ? N / 5 : 100;
+  long Nsmall = N / 5 > 20 ? N / 5 : 20;
   agree_run("normal leg 3x9, p=2", NJ, NM, A9, pcsa9, 2.0, Nsmall);
   agree_run("normal leg 3x9, p=4", NJ, NM, A9, pcsa9, 4.0, Nsmall);
   agree_run("normal leg 3x9, p=2.5", NJ, NM, A9, pcsa9, 2.5, Nsmall);
