@@ -4,13 +4,21 @@
 
 #include "gait_cli.h"
 
-extern const gait_command gait_cmd_fit;
+extern const gait_command gait_cmd_generate;
+extern const gait_command gait_cmd_inspect;
 extern const gait_command gait_cmd_simulate;
+extern const gait_command gait_cmd_muscles;
+extern const gait_command gait_cmd_fit;
+extern const gait_command gait_cmd_bench;
 
 /* Subcommands, in the order `gait --help` lists them. */
 static const gait_command *const commands[] = {
+  &gait_cmd_generate,
+  &gait_cmd_inspect,
   &gait_cmd_simulate,
+  &gait_cmd_muscles,
   &gait_cmd_fit,
+  &gait_cmd_bench,
   NULL
 };
 
