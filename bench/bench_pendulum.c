@@ -28,6 +28,9 @@
 #ifdef GAIT_HAVE_GENERATED
 #include "gen_desc.h"
 #endif
+#ifdef GAIT_HAVE_OPT
+#include "opt_search.h"
+#endif
 
 #define PEND_PI 3.14159265358979323846
 
@@ -179,6 +182,39 @@ static double minimise(const pend *P, double (*f)(const pend *, double), double 
   return w;
 }
 
+#ifdef GAIT_HAVE_OPT
+static double opt_obj(const double *x, void *user, opt_eval_info *info)
+{
+  (void)info;
+  return kin_abs((const pend *)user, x[0]);
+}
+
+/* our optimiser (thesis 3.2.2 pattern search), started at 2.711 as the
+ * thesis's Working Model script was; returns the optimum or NAN */
+static double pattern_search(const pend *P, double *fout, long *nev)
+{
+  const double x0 = 2.711, lo = 1.5, hi = 4.0;
+  opt_problem p = opt_default_problem();
+  p.n = 1;
+  p.x0 = &x0;
+  p.lower = &lo;
+  p.upper = &hi;
+  p.f = opt_obj;
+  p.user = (void *)P;
+  opt_settings st = opt_default_settings();
+  st.delta0 = 0.1;
+  st.delta_min = 1e-7;
+  st.progress = 0;
+  double x = x0;
+  opt_result r;
+  if (opt_search(&p, &st, &x, &r) != OPT_CONVERGED)
+    return NAN;
+  *fout = r.f;
+  *nev = r.evals;
+  return x;
+}
+#endif
+
 static double ellipk(double k)
 {
   double a = 1, b = sqrt(1 - k * k);
@@ -251,6 +287,20 @@ int bench_pendulum_run(FILE *f, FILE *csv, int quick)
   const double wnet = minimise(&P, kin_net, 1.5, 4.0, quick ? 0.02 : 0.005, &fn);
   double on_n, on_a;
   kin_work(&P, wopt, &on_n, &on_a);
+  double wps = NAN, fps = NAN;
+  long nps = 0;
+#ifdef GAIT_HAVE_OPT
+  wps = pattern_search(&P, &fps, &nps);
+#endif
+  /* the same rod pinned at its radius of gyration (closed form) */
+  pend R = P;
+  R.use_gen = 0;
+  R.cx = 0;
+  R.cy = -B->length / sqrt(12.0);
+  R.I = R.izz + R.m * R.cy * R.cy;
+  double rg_n, rg_a, rg_fa;
+  kin_work(&R, 2.711, &rg_n, &rg_a);
+  const double rg_opt = minimise(&R, kin_abs, 1.5, 4.0, quick ? 0.02 : 0.005, &rg_fa);
 
   fprintf(f, "\n4. Driven pendulum (thesis 3.1.2): rod m = %.3g kg, l = %.3g m, pin at its end,\n"
              "   I_pin = %.6f kg m^2, d = %.3f m, A = %.2f deg, %.1f s; dynamics: %s.\n",
@@ -264,6 +314,9 @@ int bench_pendulum_run(FILE *f, FILE *csv, int quick)
   fprintf(f, "   %-44s %10.4f %12.3e %12.3e\n", "ours at omega0 = sqrt(m g d / I_pin)", w0, wn2,
           wa2);
   fprintf(f, "   %-44s %10.4f %12.3e %12.3e\n", "ours: minimum of W abs", wopt, on_n, on_a);
+  if (isfinite(wps))
+    fprintf(f, "   %-44s %10.4f %12s %12.3e  (%ld evaluations)\n",
+            "ours: optimiser (opt_search from 2.711)", wps, "", fps, nps);
   fprintf(f, "   %-44s %10.4f %12.3e %12s\n", "ours: minimum of W net (not a cost)", wnet, fn,
           "");
   fprintf(f, "   %-44s %10.4f %12.3e %12.3e\n", "ours at 2.915", 2.915, wn1, wa1);
@@ -311,6 +364,15 @@ int bench_pendulum_run(FILE *f, FILE *csv, int quick)
              "   l/sqrt(12) = %.3f m from the COM (the highest omega any pivot gives) %.4f.\n",
           P.g / (2.915 * 2.915), sqrt(3 * P.g / (2 * l)), wpm_l, wpm_d,
           sqrt(P.m * P.g * d / P.izz), kg, wmax);
+  fprintf(f, "   That rod (pin %.3f m from the COM): W abs minimum at %.4f rad/s (%.3e J);\n"
+             "   W abs at 2.711 = %.3e J, net %.3e J (thesis: 0.961 J).\n",
+          kg, rg_opt, rg_fa, rg_a, rg_n);
+  if (csv) {
+    fprintf(csv, "pendulum,rod pinned at radius of gyration,argmin W_abs,omega,%.9g,rad/s\n", rg_opt);
+    fprintf(csv, "pendulum,rod pinned at radius of gyration,2.711,W_abs,%.9g,J\n", rg_a);
+    if (isfinite(wps))
+      fprintf(csv, "pendulum,ours,opt_search,omega,%.9g,rad/s\n", wps);
+  }
   /* self-checks (quick and full): the minimum of W abs sits at the nonlinear
      frequency (within 1 %), below omega0; the net work is near zero there */
   if (!(fabs(wopt - wA) / wA < 0.01 && wopt < w0)) {

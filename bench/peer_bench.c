@@ -131,6 +131,7 @@ typedef struct bench {
   int nq;
 #ifdef GAIT_HAVE_GENERATED
   const gen_desc *gd;
+  const gen_desc *gdb;     /* baked variant (numbers folded in), or NULL */
   double p[512];
 #endif
   int have_gen;
@@ -312,6 +313,15 @@ static double time_batch(bench *b, int what, const double *qs, const double *qds
     }
     break;
   }
+  case 4: { /* baked generated fwd */
+    double f[2 * GM_MAX_CONTACTS] = {0};
+    for (long k = 0; k < ncall; k++) {
+      int s = (int)(k % NTSTATE);
+      b->gdb->fwd(qs + s * n, qds + s * n, NULL, Qs + s * n, f, qdd);
+      acc += qdd[0];
+    }
+    break;
+  }
   case 3: /* generated M alone */
     for (long k = 0; k < ncall; k++) {
       int s = (int)(k % NTSTATE);
@@ -368,6 +378,7 @@ static void run_timing(bench *b)
     {1, "ours: generated fwd (qdd)", b->have_gen},
     {2, "ours: generated residual+Jacobians+M", b->have_gen},
     {3, "ours: generated M(q)", b->have_gen},
+    {4, "ours: baked generated fwd (qdd)", b->have_gen > 1},
     {0, "ours: numeric plant + LU (qdd)", 1},
     {10, "MuJoCo mj_forward", b->mj != NULL},
     {11, "MuJoCo mj_fwdPosition+mj_fullM", b->mj != NULL},
@@ -395,22 +406,24 @@ static void run_timing(bench *b)
     csv_row(b, "dynamics", kinds[k].name, "per call", "max", t[k].max * 1e9, "ns");
   }
   /* ratios against the targets: ours = generated fwd, else numeric */
-  const double ours = t[0].med > 0 ? t[0].med : t[3].med;
+  const double ours = t[0].med > 0 ? t[0].med : t[4].med;
   const char *ours_name = t[0].med > 0 ? "generated fwd" : "numeric plant (no generated code)";
   printf("\n   Ratios (same run), ours = %s:\n", ours_name);
-  if (t[4].med > 0) {
+  if (t[5].med > 0) {
     printf("   mj_forward / ours                  %7.1fx   (target >= 10x)  %s\n",
-           t[4].med / ours, t[4].med / ours >= 10 ? "met" : "NOT met");
-    csv_row(b, "ratio", "MuJoCo", "mj_forward/ours", "ratio", t[4].med / ours, "x");
+           t[5].med / ours, t[5].med / ours >= 10 ? "met" : "NOT met");
+    csv_row(b, "ratio", "MuJoCo", "mj_forward/ours", "ratio", t[5].med / ours, "x");
   }
-  if (t[8].med > 0) {
+  if (t[9].med > 0) {
     printf("   Simbody realize(Acc) / ours        %7.1fx   (target >= 50x)  %s\n",
-           t[8].med / ours, t[8].med / ours >= 50 ? "met" : "NOT met");
-    csv_row(b, "ratio", "Simbody", "realize(Acceleration)/ours", "ratio", t[8].med / ours,
+           t[9].med / ours, t[9].med / ours >= 50 ? "met" : "NOT met");
+    csv_row(b, "ratio", "Simbody", "realize(Acceleration)/ours", "ratio", t[9].med / ours,
             "x");
   }
-  if (t[5].med > 0 && t[2].med > 0)
-    printf("   MuJoCo M (fwdPosition+fullM) / ours M  %7.1fx\n", t[5].med / t[2].med);
+  if (t[6].med > 0 && t[2].med > 0)
+    printf("   MuJoCo M (fwdPosition+fullM) / ours M  %7.1fx\n", t[6].med / t[2].med);
+  if (t[3].med > 0 && t[5].med > 0)
+    printf("   mj_forward / ours baked            %7.1fx\n", t[5].med / t[3].med);
   printf("   For scale, before our code existed: mj_forward ~3.1 us, mj_step 3.3 us,\n"
          "   Simbody realize(Acceleration) ~12 us.\n");
 }
@@ -638,7 +651,7 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
     case 3: ename = "MuJoCo Euler"; par = dte; cnt = b->mj ? ndte : 0; pname = "dt"; break;
     case 4: ename = "MuJoCo RK4"; par = dtr; cnt = b->mj ? ndtr : 0; pname = "dt"; break;
     case 5: ename = "Simbody RK-Merson"; par = acc; cnt = b->sb ? nacc : 0; pname = "accuracy"; break;
-    case 6: ename = "Simbody CPodes BDF"; par = acc; cnt = b->sb && !quick ? nacc : 0; pname = "accuracy"; break;
+    case 6: ename = "Simbody RK3"; par = acc; cnt = b->sb && !quick ? nacc : 0; pname = "accuracy"; break;
     case 7: ename = "Simbody semi-expl. Euler"; par = dts_full; cnt = b->sb && !quick ? 3 : 0; pname = "dt"; break;
     }
     for (int j = 0; j < cnt && np < MAXWP; j++) {
@@ -820,6 +833,7 @@ int peer_bench_run(const peer_bench_opts *o)
 {
   static bench B;
   bench *b = &B;
+  setvbuf(stdout, NULL, _IOLBF, 0); /* a long run's lines as they come */
   char err[512];
   char path[1024];
   snprintf(path, sizeof path, "%s", o->model ? o->model : GAIT_BENCH_MODELS_DIR "/normal.yaml");
@@ -840,6 +854,14 @@ int peer_bench_run(const peer_bench_opts *o)
   if (b->gd && b->gd->np <= (int)(sizeof b->p / sizeof b->p[0]) &&
       gen_params_fill(b->gd, &b->m, b->p, err, sizeof err) == 0 && b->gd->nq == b->nq)
     b->have_gen = 1;
+  {
+    char bn[64];
+    snprintf(bn, sizeof bn, "%.40s_baked", b->m.name);
+    b->gdb = b->have_gen ? gen_builtin_find_name(bn) : NULL;
+    if (b->gdb && b->gdb->nq == b->nq && b->gdb->baked &&
+        b->gdb->file_hash == b->m.file_hash)
+      b->have_gen = 2;
+  }
 #endif
   gu_out csvo, mjo;
   if (o->out_dir) {

@@ -50,7 +50,7 @@ int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
       plline(s[i].n, xs, ys);
     plpoin(s[i].n, xs, ys, 9);
     /* legend entry, top right */
-    lx[0] = x1 - 0.32 * (x1 - x0);
+    lx[0] = x1 - 0.45 * (x1 - x0);
     lx[1] = lx[0] + 0.04 * (x1 - x0);
     ly[0] = ly[1] = y1 - (0.05 + 0.05 * i) * (y1 - y0);
     plline(2, lx, ly);

@@ -246,7 +246,10 @@ int peer_sb_simulate(peer_sb *p, int integrator, double acc, double t_end, const
       integ = new RungeKuttaMersonIntegrator(p->sys);
       integ->setAccuracy(acc);
     } else if (integrator == 1) {
-      integ = new CPodesIntegrator(p->sys, CPodes::BDF, CPodes::Newton);
+      // CPodesIntegrator (BDF) would be the natural peer of ours, but in
+      // Debian's Simbody 3.7 (built with assertions) it aborts the process
+      // in nvector_SimTK.h:84 ("!treatAsConst") on its first step.
+      integ = new RungeKutta3Integrator(p->sys);
       integ->setAccuracy(acc);
     } else {
       integ = new SemiExplicitEuler2Integrator(p->sys);

@@ -44,7 +44,7 @@ double peer_sb_time(peer_sb *p, int what, const double *qs, const double *qds, i
 
 /* Run from (q0, qd0) to t_end with f applied as a custom force element.
  * integrator: 0 Runge-Kutta-Merson (error controlled, accuracy = acc),
- * 1 CPodes BDF (accuracy = acc), 2 semi-explicit Euler, fixed step acc (s).
+ * 1 Runge-Kutta 3 (error controlled; CPodes BDF aborts in Debian's 3.7), 2 semi-explicit Euler, fixed step acc (s).
  * qout [nout*nq] gets q at t = k dt_out, k = 1..nout. */
 int peer_sb_simulate(peer_sb *p, int integrator, double acc, double t_end, const double *q0,
                      const double *qd0, peer_force_fn f, void *user, int nout, double dt_out,

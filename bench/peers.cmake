@@ -36,8 +36,10 @@ if(TARGET gait_generated)
   target_link_libraries(gait_bench PUBLIC gait_generated)
   target_compile_definitions(gait_bench PRIVATE GAIT_HAVE_GENERATED=1)
 endif()
-if(TARGET gait_opt)
+option(GAIT_BENCH_USE_OPT "gait bench: the pendulum optimum also by opt_search" ON)
+if(GAIT_BENCH_USE_OPT AND TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/optimise/opt_search.h)
   target_link_libraries(gait_bench PUBLIC gait_opt)
+  target_compile_definitions(gait_bench PRIVATE GAIT_HAVE_OPT=1)
 endif()
 target_compile_definitions(gait_bench PRIVATE
   GAIT_BENCH_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
