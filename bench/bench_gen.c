@@ -3,14 +3,17 @@
  *   Jacobians (and the Newton set with M), symbolic and baked parameters;
  *   operation counts after sharing (gen_count); generation time; compile time
  *   of the generated C (cc -O2 -c in a child process).
- * Targets are printed beside the numbers.  Not a test: timings vary with the
- * machine and its load.
+ * Call timings use the thread's CPU time (CLOCK_THREAD_CPUTIME_ID), so that
+ * other processes on a shared machine do not inflate them; generation and
+ * compile times are wall-clock.  Targets are printed beside the numbers.  Not
+ * a test: timings vary with the machine and its load.
  *
  * usage: bench_gen [--repeats N] [--no-compile] */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "gen_cfile.h"
@@ -23,6 +26,15 @@
 #define NSTATE 64
 
 static volatile double sink;
+
+/* Thread CPU time in seconds: on a shared machine the time slices given to
+ * other processes do not count against the code measured. */
+static double cpu_now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 typedef struct states {
   int n, nc;
@@ -72,7 +84,7 @@ static stat3 time_op(const gen_desc *d, const double *p, const states *S, int op
   /* Calls per repeat: about 2 ms of work. */
   int inner = 200;
   for (int r = -2; r < reps; r++) {
-    double t0 = gu_now();
+    double t0 = cpu_now();
     for (int k = 0; k < inner; k++) {
       for (int s = 0; s < NSTATE; s++) {
         switch (op) {
@@ -104,7 +116,7 @@ static stat3 time_op(const gen_desc *d, const double *p, const states *S, int op
         }
       }
     }
-    double ns = 1e9 * (gu_now() - t0) / ((double)inner * NSTATE);
+    double ns = 1e9 * (cpu_now() - t0) / ((double)inner * NSTATE);
     if (r >= 0)
       t[r] = ns;
   }
@@ -244,7 +256,7 @@ int main(int argc, char **argv)
   static const int ops[] = {OP_MB, OP_FWD, OP_RJ, OP_NEWTON, OP_CONTACT, OP_RES};
   static const char *const target[] = {"", "target <= 300 ns", "target <= 1000 ns", "", "", ""};
   stat3 ts[6], tb[6];
-  printf("  %-28s %26s %26s\n", "ns per call", "symbolic p", "baked");
+  printf("  %-28s %26s %26s\n", "ns per call (CPU time)", "symbolic p", "baked");
   for (int k = 0; k < 6; k++) {
     ts[k] = time_op(sym, p, &S, ops[k], reps);
     tb[k] = time_op(bak, NULL, &S, ops[k], reps);

@@ -106,9 +106,10 @@ foreach(name ${GAIT_GEN_CHECKED_IN})
          ${CMAKE_CURRENT_SOURCE_DIR}/${name}.${ext})
   endforeach()
 endforeach()
+string(JOIN " " _names ${GAIT_GEN_CHECKED_IN})
 add_custom_target(update-generated ${_copy}
   DEPENDS ${_fresh}
-  COMMENT "Copying freshly generated ${GAIT_GEN_CHECKED_IN} into ${CMAKE_CURRENT_SOURCE_DIR}"
+  COMMENT "Copying freshly generated ${_names} into ${CMAKE_CURRENT_SOURCE_DIR}"
   VERBATIM)
 
 # For tests/generator.cmake and bench/gen.cmake.

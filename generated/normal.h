@@ -11,7 +11,7 @@
 #include "gen_desc.h"
 
 #define NORMAL_NQ 9
-#define NORMAL_NP 83
+#define NORMAL_NP 111
 #define NORMAL_NP_MODEL 77
 #define NORMAL_NCONTACT 4
 #define NORMAL_NBODY 7

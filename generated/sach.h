@@ -11,7 +11,7 @@
 #include "gen_desc.h"
 
 #define SACH_NQ 7
-#define SACH_NP 85
+#define SACH_NP 111
 #define SACH_NP_MODEL 79
 #define SACH_NCONTACT 4
 #define SACH_NBODY 7

@@ -217,204 +217,482 @@ static gen_id weld_fn(void *user, int family, uint32_t index)
   return GEN_NONE;
 }
 
-/* ---- the pass ------------------------------------------------------------ */
+/* ---- kinematics shared by both formulations ------------------------------ */
 
-int gen_mech_derive(gen_mech *s, gen_graph *g, const gm_model *m, char *err, size_t errlen)
+typedef struct kin {
+  int n, nall, nb, nf, nc;
+  /* bodies d < nb */
+  int *parent;     /* parent body, -1 for the root */
+  int *coord;      /* coordinate moving the body (real or virtual), -1 */
+  gen_id *phi, *si, *co; /* absolute angle of the body frame, its sine, cosine */
+  v2 *rel;         /* joint point p_d relative to the root origin */
+  v2 *jl;          /* joint point in the parent's lump frame (parameters) */
+  v2 *w;           /* p_d - p_parent = R(phi_parent) jl */
+  gen_id *mass, *izz;
+  v2 *lc;          /* COM in the lump frame */
+  v2 *u;           /* r_d - p_d = R(phi_d) lc */
+  v2 *r, *v, *a, *a0; /* world COM, its velocity, acceleration, at qdd = 0 */
+  gen_id *om, *al, *al0;
+  v2 o;            /* root origin in the world */
+  /* contacts c < nc */
+  int *cbody;
+  v2 *e;           /* pc - p_d in world axes */
+  v2 *pc, *vc;     /* world position, velocity */
+  /* model frames k < nf */
+  v2 *fo;          /* frame origin, world */
+  gen_id *fphi;
+} kin;
+
+static void kin_free(kin *K)
 {
-  memset(s, 0, sizeof *s);
-  s->g = g;
-  s->m = m;
-  if (gen_layout_build(m, &s->L, err, errlen) != 0)
-    return -1;
-  const gen_layout *L = &s->L;
-  const int n = L->nq, nall = L->nq + L->nvirt, nb = L->nbody, nf = m->nbody;
-  const int nc = m->ncontact;
-  s->n = n;
-  s->nc = nc;
-  ctx C = {g, gen_const(g, 0.0), gen_const(g, 1.0)};
-  ctx *c = &C;
+  free(K->parent); free(K->coord); free(K->phi); free(K->si); free(K->co);
+  free(K->rel); free(K->jl); free(K->w); free(K->mass); free(K->izz); free(K->lc);
+  free(K->u); free(K->r); free(K->v); free(K->a); free(K->a0); free(K->om);
+  free(K->al); free(K->al0); free(K->cbody); free(K->e); free(K->pc); free(K->vc);
+  free(K->fo); free(K->fphi);
+}
 
-  /* Frames in the world. */
-  v2 *o = xcalloc((size_t)nf, sizeof *o);
-  gen_id *phi = xcalloc((size_t)nf, sizeof *phi), *si = xcalloc((size_t)nf, sizeof *si),
-         *co = xcalloc((size_t)nf, sizeof *co);
-  /* Frames relative to their lump's top frame (rs, rc: NONE for identity). */
+static void kin_build(kin *K, ctx *c, const gm_model *m, const gen_layout *L, int recursive)
+{
+  gen_graph *g = c->g;
+  const int nb = L->nbody, nf = m->nbody, nc = m->ncontact;
+  memset(K, 0, sizeof *K);
+  K->n = L->nq;
+  K->nall = L->nq + L->nvirt;
+  K->nb = nb;
+  K->nf = nf;
+  K->nc = nc;
+#define ALLOC(f, cnt) K->f = xcalloc((size_t)(cnt), sizeof *K->f)
+  ALLOC(parent, nb); ALLOC(coord, nb); ALLOC(phi, nb); ALLOC(si, nb); ALLOC(co, nb);
+  ALLOC(rel, nb); ALLOC(jl, nb); ALLOC(w, nb); ALLOC(mass, nb); ALLOC(izz, nb);
+  ALLOC(lc, nb); ALLOC(u, nb); ALLOC(r, nb); ALLOC(v, nb); ALLOC(a, nb); ALLOC(a0, nb);
+  ALLOC(om, nb); ALLOC(al, nb); ALLOC(al0, nb); ALLOC(cbody, nc); ALLOC(e, nc);
+  ALLOC(pc, nc); ALLOC(vc, nc); ALLOC(fo, nf); ALLOC(fphi, nf);
+#undef ALLOC
+
+  /* Each frame relative to its lump's top frame (ra = NONE: the identity). */
   v2 *ro = xcalloc((size_t)nf, sizeof *ro);
   gen_id *ra = xcalloc((size_t)nf, sizeof *ra), *rs = xcalloc((size_t)nf, sizeof *rs),
          *rc = xcalloc((size_t)nf, sizeof *rc);
   for (int k = 0; k < nf; k++) {
-    gen_id qk = L->frame_q[k] >= 0 ? gen_sym(g, GEN_FAM_Q, (uint32_t)L->frame_q[k])
-                                   : P(c, L->p_body[k][GEN_PB_WELD]);
-    if (k == 0) {
-      if (L->root_kind != 0) {
-        o[0].x = P(c, L->p_body[0][GEN_PB_JOINTX]);
-        o[0].y = P(c, L->p_body[0][GEN_PB_JOINTY]);
-      } else {
-        o[0].x = gen_sym(g, GEN_FAM_Q, 0);
-        o[0].y = gen_sym(g, GEN_FAM_Q, 1);
-      }
-      phi[0] = qk;
-    } else {
-      int pa = m->bodies[k].parent;
-      v2 jp = {P(c, L->p_body[k][GEN_PB_JOINTX]), P(c, L->p_body[k][GEN_PB_JOINTY])};
-      o[k] = vadd(c, o[pa], rot(c, co[pa], si[pa], jp));
-      phi[k] = add(c, phi[pa], qk);
-    }
-    si[k] = gen_sin(g, phi[k]);
-    co[k] = gen_cos(g, phi[k]);
-
     int d = L->frame_body[k];
     if (L->body_frame[d] == k) {
-      ro[k].x = ro[k].y = C.zero;
+      ro[k].x = ro[k].y = c->zero;
       ra[k] = rs[k] = rc[k] = GEN_NONE;
-    } else {
-      int pa = m->bodies[k].parent;
-      v2 jp = {P(c, L->p_body[k][GEN_PB_JOINTX]), P(c, L->p_body[k][GEN_PB_JOINTY])};
-      if (ra[pa] == GEN_NONE) {
-        ro[k] = vadd(c, ro[pa], jp);
-        ra[k] = qk;
-      } else {
-        ro[k] = vadd(c, ro[pa], rot(c, rc[pa], rs[pa], jp));
-        ra[k] = add(c, ra[pa], qk);
-      }
-      rs[k] = gen_sin(g, ra[k]);
-      rc[k] = gen_cos(g, ra[k]);
+      continue;
     }
+    int pa = m->bodies[k].parent;
+    v2 jp = {P(c, L->p_body[k][GEN_PB_JOINTX]), P(c, L->p_body[k][GEN_PB_JOINTY])};
+    gen_id wa = P(c, L->p_body[k][GEN_PB_WELD]);
+    if (ra[pa] == GEN_NONE) {
+      ro[k] = vadd(c, ro[pa], jp);
+      ra[k] = wa;
+    } else {
+      ro[k] = vadd(c, ro[pa], rot(c, rc[pa], rs[pa], jp));
+      ra[k] = add(c, ra[pa], wa);
+    }
+    rs[k] = gen_sin(g, ra[k]);
+    rc[k] = gen_cos(g, ra[k]);
   }
-
-/* A point given in frame k's axes, expressed in its lump's top frame. */
 #define LUMP_PT(k, vx, vy)                                                          \
   (ra[k] == GEN_NONE ? (v2){(vx), (vy)}                                             \
                      : vadd(c, ro[k], rot(c, rc[k], rs[k], (v2){(vx), (vy)})))
 
-  /* Lumped inertia of each body. */
-  gen_id *mass = xcalloc((size_t)nb, sizeof *mass), *izz = xcalloc((size_t)nb, sizeof *izz);
-  v2 *lc = xcalloc((size_t)nb, sizeof *lc);
+  /* Bodies: joint point, angle, lumped inertia, COM. */
+  if (L->root_kind == 0) {
+    K->o.x = gen_sym(g, GEN_FAM_Q, 0);
+    K->o.y = gen_sym(g, GEN_FAM_Q, 1);
+  } else {
+    K->o.x = P(c, L->p_body[0][GEN_PB_JOINTX]);
+    K->o.y = P(c, L->p_body[0][GEN_PB_JOINTY]);
+  }
   for (int d = 0; d < nb; d++) {
-    int top = L->body_frame[d], members = 0;
+    int top = L->body_frame[d];
+    gen_id qk = L->frame_q[top] >= 0 ? gen_sym(g, GEN_FAM_Q, (uint32_t)L->frame_q[top])
+                                     : P(c, L->p_body[top][GEN_PB_WELD]);
+    K->coord[d] = L->frame_q[top];
+    if (d == 0) {
+      K->parent[d] = -1;
+      K->rel[d].x = K->rel[d].y = c->zero;
+      K->jl[d] = K->rel[d];
+      K->w[d] = K->rel[d];
+      K->phi[d] = qk;
+    } else {
+      int pf = m->bodies[top].parent, pb = L->frame_body[pf];
+      K->parent[d] = pb;
+      K->jl[d] = LUMP_PT(pf, P(c, L->p_body[top][GEN_PB_JOINTX]),
+                         P(c, L->p_body[top][GEN_PB_JOINTY]));
+      K->w[d] = rot(c, K->co[pb], K->si[pb], K->jl[d]);
+      K->rel[d] = vadd(c, K->rel[pb], K->w[d]);
+      K->phi[d] = ra[pf] == GEN_NONE ? add(c, K->phi[pb], qk)
+                                     : add(c, add(c, K->phi[pb], ra[pf]), qk);
+    }
+    K->si[d] = gen_sin(g, K->phi[d]);
+    K->co[d] = gen_cos(g, K->phi[d]);
+
+    int members = 0;
     for (int k = 0; k < nf; k++)
       members += L->frame_body[k] == d;
     if (members == 1) {
-      mass[d] = P(c, L->p_body[top][GEN_PB_MASS]);
-      izz[d] = P(c, L->p_body[top][GEN_PB_IZZ]);
-      lc[d].x = P(c, L->p_body[top][GEN_PB_COMX]);
-      lc[d].y = P(c, L->p_body[top][GEN_PB_COMY]);
-      continue;
+      K->mass[d] = P(c, L->p_body[top][GEN_PB_MASS]);
+      K->izz[d] = P(c, L->p_body[top][GEN_PB_IZZ]);
+      K->lc[d].x = P(c, L->p_body[top][GEN_PB_COMX]);
+      K->lc[d].y = P(c, L->p_body[top][GEN_PB_COMY]);
+    } else {
+      gen_id mt = GEN_NONE, mx = GEN_NONE, my = GEN_NONE;
+      for (int k = 0; k < nf; k++) {
+        if (L->frame_body[k] != d)
+          continue;
+        gen_id mk = P(c, L->p_body[k][GEN_PB_MASS]);
+        v2 ck = LUMP_PT(k, P(c, L->p_body[k][GEN_PB_COMX]), P(c, L->p_body[k][GEN_PB_COMY]));
+        mt = mt == GEN_NONE ? mk : add(c, mt, mk);
+        mx = mx == GEN_NONE ? mul(c, mk, ck.x) : add(c, mx, mul(c, mk, ck.x));
+        my = my == GEN_NONE ? mul(c, mk, ck.y) : add(c, my, mul(c, mk, ck.y));
+      }
+      K->mass[d] = mt;
+      K->lc[d].x = gen_div(g, mx, mt);
+      K->lc[d].y = gen_div(g, my, mt);
+      gen_id I = GEN_NONE;
+      for (int k = 0; k < nf; k++) {
+        if (L->frame_body[k] != d)
+          continue;
+        gen_id mk = P(c, L->p_body[k][GEN_PB_MASS]);
+        v2 ck = LUMP_PT(k, P(c, L->p_body[k][GEN_PB_COMX]), P(c, L->p_body[k][GEN_PB_COMY]));
+        gen_id dx = sub(c, ck.x, K->lc[d].x), dy = sub(c, ck.y, K->lc[d].y);
+        gen_id t = add(c, P(c, L->p_body[k][GEN_PB_IZZ]),
+                       mul(c, mk, add(c, mul(c, dx, dx), mul(c, dy, dy))));
+        I = I == GEN_NONE ? t : add(c, I, t);
+      }
+      K->izz[d] = I;
     }
-    gen_id mt = GEN_NONE, mx = GEN_NONE, my = GEN_NONE;
-    for (int k = 0; k < nf; k++) {
-      if (L->frame_body[k] != d)
-        continue;
-      gen_id mk = P(c, L->p_body[k][GEN_PB_MASS]);
-      v2 ck = LUMP_PT(k, P(c, L->p_body[k][GEN_PB_COMX]), P(c, L->p_body[k][GEN_PB_COMY]));
-      mt = mt == GEN_NONE ? mk : add(c, mt, mk);
-      mx = mx == GEN_NONE ? mul(c, mk, ck.x) : add(c, mx, mul(c, mk, ck.x));
-      my = my == GEN_NONE ? mul(c, mk, ck.y) : add(c, my, mul(c, mk, ck.y));
-    }
-    mass[d] = mt;
-    lc[d].x = gen_div(g, mx, mt);
-    lc[d].y = gen_div(g, my, mt);
-    gen_id I = GEN_NONE;
-    for (int k = 0; k < nf; k++) {
-      if (L->frame_body[k] != d)
-        continue;
-      gen_id mk = P(c, L->p_body[k][GEN_PB_MASS]);
-      v2 ck = LUMP_PT(k, P(c, L->p_body[k][GEN_PB_COMX]), P(c, L->p_body[k][GEN_PB_COMY]));
-      gen_id dx = sub(c, ck.x, lc[d].x), dy = sub(c, ck.y, lc[d].y);
-      gen_id t = add(c, P(c, L->p_body[k][GEN_PB_IZZ]),
-                     mul(c, mk, add(c, mul(c, dx, dx), mul(c, dy, dy))));
-      I = I == GEN_NONE ? t : add(c, I, t);
-    }
-    izz[d] = I;
+    K->u[d] = rot(c, K->co[d], K->si[d], K->lc[d]);
+    K->r[d] = vadd(c, vadd(c, K->o, K->rel[d]), K->u[d]);
   }
-
-  /* Body COM, angle; contact points. */
-  v2 *r = xcalloc((size_t)nb, sizeof *r);
-  gen_id *bphi = xcalloc((size_t)nb, sizeof *bphi);
-  for (int d = 0; d < nb; d++) {
-    int top = L->body_frame[d];
-    r[d] = vadd(c, o[top], rot(c, co[top], si[top], lc[d]));
-    bphi[d] = phi[top];
-  }
-  v2 *pc = xcalloc((size_t)(nc ? nc : 1), sizeof *pc);
   for (int k = 0; k < nc; k++) {
-    int fr = m->contacts[k].body, top = L->body_frame[L->frame_body[fr]];
+    int fr = m->contacts[k].body, d = L->frame_body[fr];
+    K->cbody[k] = d;
     v2 lp = LUMP_PT(fr, P(c, L->p_contact[k][0]), P(c, L->p_contact[k][1]));
-    pc[k] = vadd(c, o[top], rot(c, co[top], si[top], lp));
+    K->e[k] = rot(c, K->co[d], K->si[d], lp);
+    K->pc[k] = vadd(c, vadd(c, K->o, K->rel[K->cbody[k]]), K->e[k]);
+  }
+  for (int k = 0; k < nf; k++) {
+    int d = L->frame_body[k];
+    v2 p = vadd(c, K->o, K->rel[d]);
+    if (ra[k] == GEN_NONE) {
+      K->fo[k] = p;
+      K->fphi[k] = K->phi[d];
+    } else {
+      K->fo[k] = vadd(c, p, rot(c, K->co[d], K->si[d], ro[k]));
+      K->fphi[k] = add(c, K->phi[d], ra[k]);
+    }
   }
 #undef LUMP_PT
+  free(ro); free(ra); free(rs); free(rc);
 
-  /* Velocities and accelerations (total time derivatives). */
-  gen_dt_ctx *dt1 = gen_dt_begin(g, 1), *dt0 = gen_dt_begin(g, 0);
-  v2 *v = xcalloc((size_t)nb, sizeof *v), *a = xcalloc((size_t)nb, sizeof *a),
-     *a0 = xcalloc((size_t)nb, sizeof *a0);
-  gen_id *om = xcalloc((size_t)nb, sizeof *om), *al = xcalloc((size_t)nb, sizeof *al),
-         *al0 = xcalloc((size_t)nb, sizeof *al0);
+  if (!recursive) {
+    /* Velocities and accelerations: total time derivatives of the positions. */
+    gen_dt_ctx *dt1 = gen_dt_begin(g, 1), *dt0 = gen_dt_begin(g, 0);
+    for (int d = 0; d < nb; d++) {
+      K->v[d].x = gen_dt(dt1, K->r[d].x);
+      K->v[d].y = gen_dt(dt1, K->r[d].y);
+      K->a[d].x = gen_dt(dt1, K->v[d].x);
+      K->a[d].y = gen_dt(dt1, K->v[d].y);
+      K->a0[d].x = gen_dt(dt0, K->v[d].x);
+      K->a0[d].y = gen_dt(dt0, K->v[d].y);
+      K->om[d] = gen_dt(dt1, K->phi[d]);
+      K->al[d] = gen_dt(dt1, K->om[d]);
+      K->al0[d] = gen_dt(dt0, K->om[d]);
+    }
+    for (int k = 0; k < nc; k++) {
+      K->vc[k].x = gen_dt(dt1, K->pc[k].x);
+      K->vc[k].y = gen_dt(dt1, K->pc[k].y);
+    }
+    gen_dt_end(dt1);
+    gen_dt_end(dt0);
+    return;
+  }
+  /* The same by the recursive rigid-body formulas (fewer operations): for a
+   * vector w fixed in a body turning at omega, w' = omega e_z x w and
+   * w'' = alpha e_z x w - omega^2 w. */
+  v2 *vp = xcalloc((size_t)nb, sizeof *vp), *ap = xcalloc((size_t)nb, sizeof *ap),
+     *a0p = xcalloc((size_t)nb, sizeof *a0p);
+  gen_id *om2 = xcalloc((size_t)nb, sizeof *om2);
+#define ZCROSS(s, w) ((v2){gen_neg(g, mul(c, (s), (w).y)), mul(c, (s), (w).x)})
+#define SCALE(s, w) ((v2){mul(c, (s), (w).x), mul(c, (s), (w).y)})
+#define VSUB(a, b) ((v2){sub(c, (a).x, (b).x), sub(c, (a).y, (b).y)})
   for (int d = 0; d < nb; d++) {
-    v[d].x = gen_dt(dt1, r[d].x);
-    v[d].y = gen_dt(dt1, r[d].y);
-    a[d].x = gen_dt(dt1, v[d].x);
-    a[d].y = gen_dt(dt1, v[d].y);
-    a0[d].x = gen_dt(dt0, v[d].x);
-    a0[d].y = gen_dt(dt0, v[d].y);
-    om[d] = gen_dt(dt1, bphi[d]);
-    al[d] = gen_dt(dt1, om[d]);
-    al0[d] = gen_dt(dt0, om[d]);
+    int q = K->coord[d];
+    gen_id qd = q >= 0 ? gen_sym(g, GEN_FAM_QD, (uint32_t)q) : c->zero;
+    gen_id qdd = q >= 0 ? gen_sym(g, GEN_FAM_QDD, (uint32_t)q) : c->zero;
+    if (d == 0) {
+      K->om[0] = qd;
+      K->al[0] = qdd;
+      if (L->root_kind == 0) {
+        vp[0] = (v2){gen_sym(g, GEN_FAM_QD, 0), gen_sym(g, GEN_FAM_QD, 1)};
+        ap[0] = (v2){gen_sym(g, GEN_FAM_QDD, 0), gen_sym(g, GEN_FAM_QDD, 1)};
+      } else {
+        vp[0] = ap[0] = (v2){c->zero, c->zero};
+      }
+      a0p[0] = (v2){c->zero, c->zero};
+    } else {
+      int pb = K->parent[d];
+      v2 w = K->w[d];
+      K->om[d] = add(c, K->om[pb], qd);
+      K->al[d] = add(c, K->al[pb], qdd);
+      vp[d] = vadd(c, vp[pb], ZCROSS(K->om[pb], w));
+      v2 cen = SCALE(om2[pb], w);
+      a0p[d] = VSUB(a0p[pb], cen);
+      ap[d] = VSUB(vadd(c, ap[pb], ZCROSS(K->al[pb], w)), cen);
+    }
+    om2[d] = mul(c, K->om[d], K->om[d]);
+    K->al0[d] = c->zero;
+    v2 u = K->u[d], cen = SCALE(om2[d], u);
+    K->v[d] = vadd(c, vp[d], ZCROSS(K->om[d], u));
+    K->a0[d] = VSUB(a0p[d], cen);
+    K->a[d] = VSUB(vadd(c, ap[d], ZCROSS(K->al[d], u)), cen);
   }
-  v2 *vc = xcalloc((size_t)(nc ? nc : 1), sizeof *vc);
   for (int k = 0; k < nc; k++) {
-    vc[k].x = gen_dt(dt1, pc[k].x);
-    vc[k].y = gen_dt(dt1, pc[k].y);
+    int d = K->cbody[k];
+    K->vc[k] = vadd(c, vp[d], ZCROSS(K->om[d], K->e[k]));
   }
-  gen_dt_end(dt1);
-  gen_dt_end(dt0);
+#undef ZCROSS
+#undef SCALE
+#undef VSUB
+  free(vp); free(ap); free(a0p); free(om2);
+}
 
-  /* Jacobians with respect to every coordinate (virtual ones included). */
-  v2 *J = xcalloc((size_t)nb * nall, sizeof *J);   /* [d][i] */
+/* 1 if body a is b or one of its ancestors. */
+static int is_anc(const kin *K, int a, int b)
+{
+  for (; b >= 0; b = K->parent[b])
+    if (a == b)
+      return 1;
+  return 0;
+}
+
+/* Coordinate kinds: translation of the free root along x or y, or rotation of
+ * a body (and its subtree) about its joint point. */
+enum { CK_X, CK_Y, CK_ROT };
+
+static int coord_kind(const gen_layout *L, int i) { return L->root_kind == 0 && i < 2 ? i : CK_ROT; }
+
+static gen_id cross(ctx *c, v2 a, v2 b) { return sub(c, mul(c, a.x, b.y), mul(c, a.y, b.x)); }
+
+/* ---- composite-body formulation (default) ------------------------------------
+ * For a rotation coordinate i of body b_i (axis at its joint point p_i, moving
+ * the subtree S_i):  J_di = e_z x (r_d - p_i), W_di = 1 for d in S_i.  Hence
+ *   M_ij = Ic_j + (p_j - p_i) . h_j          (b_i an ancestor of b_j, or equal)
+ *   M_xj = -h_j,y,  M_yj = h_j,x,  M_xx = M_yy = total mass
+ * with the composite inertia about the joint Ic_j = sum_{S_j} I_d + m_d |r_d - p_j|^2
+ * and first moment h_j = sum_{S_j} m_d (r_d - p_j), accumulated leaves first;
+ * and the residual rows are the composite moments about each joint,
+ *   R_i = sum_{d in S_i} (r_d - p_i) x F_d + T_d - sum_{c in S_i} (pc - p_i) x f_c - tau_i,
+ * accumulated the same way (Newton-Euler backward pass). */
+static void dyn_composite(gen_mech *s, ctx *c, const kin *K, const gen_layout *L)
+{
+  gen_graph *g = c->g;
+  const int n = K->n, nall = K->nall, nb = K->nb, nc = K->nc;
+  gen_id grav = P(c, L->p_gravity);
+  /* bodies of each coordinate */
+  int *cb = xcalloc((size_t)nall, sizeof *cb);
+  for (int i = 0; i < nall; i++)
+    cb[i] = 0;
+  for (int d = 0; d < nb; d++)
+    if (K->coord[d] >= 0)
+      cb[K->coord[d]] = d;
+
+  /* Composite mass, first moment, inertia about the joint (leaves first). */
+  gen_id *Mc = xcalloc((size_t)nb, sizeof *Mc), *Ic = xcalloc((size_t)nb, sizeof *Ic);
+  v2 *h = xcalloc((size_t)nb, sizeof *h);
+  for (int d = 0; d < nb; d++) {
+    Mc[d] = K->mass[d];
+    h[d].x = mul(c, K->mass[d], K->u[d].x);
+    h[d].y = mul(c, K->mass[d], K->u[d].y);
+    gen_id c2 = add(c, mul(c, K->lc[d].x, K->lc[d].x), mul(c, K->lc[d].y, K->lc[d].y));
+    Ic[d] = add(c, K->izz[d], mul(c, K->mass[d], c2));
+  }
+  for (int d = nb - 1; d > 0; d--) {
+    int pb = K->parent[d];
+    v2 w = K->w[d];
+    gen_id j2 = add(c, mul(c, K->jl[d].x, K->jl[d].x), mul(c, K->jl[d].y, K->jl[d].y));
+    gen_id wh = add(c, mul(c, w.x, h[d].x), mul(c, w.y, h[d].y));
+    Ic[pb] = add(c, Ic[pb], add(c, Ic[d], add(c, mul(c, Mc[d], j2),
+                                               mul(c, gen_const(g, 2.0), wh))));
+    h[pb].x = add(c, h[pb].x, add(c, h[d].x, mul(c, Mc[d], w.x)));
+    h[pb].y = add(c, h[pb].y, add(c, h[d].y, mul(c, Mc[d], w.y)));
+    Mc[pb] = add(c, Mc[pb], Mc[d]);
+  }
+
+  /* p_b - p_a for a an ancestor of b: chain sums of w. */
+  v2 *D = xcalloc((size_t)nb * nb, sizeof *D);
+  for (int b = 0; b < nb; b++) {
+    D[b * nb + b].x = D[b * nb + b].y = c->zero;
+    for (int a = K->parent[b]; a >= 0; a = K->parent[a]) {
+      /* D[a][b] = D[a][parent(b)] + w_b */
+      int pb = K->parent[b];
+      D[a * nb + b] = vadd(c, D[a * nb + pb], K->w[b]);
+    }
+  }
+
+  gen_id *M = alloc_out(s, GEN_OUT_M, n * n);
+  for (int i = 0; i < n; i++)
+    for (int j = i; j < n; j++) {
+      int ki = coord_kind(L, i), kj = coord_kind(L, j);
+      gen_id e = c->zero;
+      if (ki != CK_ROT && kj != CK_ROT)
+        e = ki == kj ? Mc[0] : c->zero;
+      else if (ki != CK_ROT || kj != CK_ROT) {
+        int t = ki != CK_ROT ? ki : kj, b = cb[ki != CK_ROT ? j : i];
+        e = t == CK_X ? gen_neg(g, h[b].y) : h[b].x;
+      } else {
+        int a = cb[i], b = cb[j];
+        if (is_anc(K, b, a)) {
+          int t = a;
+          a = b;
+          b = t;
+        }
+        if (a == b)
+          e = Ic[b];
+        else if (is_anc(K, a, b)) {
+          v2 dd = D[a * nb + b];
+          e = add(c, Ic[b], add(c, mul(c, dd.x, h[b].x), mul(c, dd.y, h[b].y)));
+        }
+      }
+      M[i * n + j] = M[j * n + i] = e;
+    }
+
+  /* Backward passes: (force, moment about the joint) of each subtree for
+   * (0) the full residual, (1) bias, (2) contact forces only. */
+  v2 *Fs[3];
+  gen_id *Ns[3];
+  for (int pass = 0; pass < 3; pass++) {
+    v2 *F = Fs[pass] = xcalloc((size_t)nb, sizeof *F);
+    gen_id *N = Ns[pass] = xcalloc((size_t)nb, sizeof *N);
+    for (int d = 0; d < nb; d++) {
+      if (pass == 2) {
+        F[d].x = F[d].y = N[d] = c->zero;
+      } else {
+        v2 acc = pass == 0 ? K->a[d] : K->a0[d];
+        F[d].x = mul(c, K->mass[d], acc.x);
+        F[d].y = mul(c, K->mass[d], add(c, acc.y, grav));
+        N[d] = add(c, cross(c, K->u[d], F[d]), mul(c, K->izz[d], pass == 0 ? K->al[d] : K->al0[d]));
+      }
+      if (pass != 1)
+        for (int k = 0; k < nc; k++) {
+          if (K->cbody[k] != d)
+            continue;
+          v2 f = {gen_sym(g, GEN_FAM_F, (uint32_t)(2 * k)), gen_sym(g, GEN_FAM_F, (uint32_t)(2 * k + 1))};
+          if (pass == 0) { /* applied forces enter the residual with a minus sign */
+            F[d] = (v2){sub(c, F[d].x, f.x), sub(c, F[d].y, f.y)};
+            N[d] = sub(c, N[d], cross(c, K->e[k], f));
+          } else {
+            F[d] = vadd(c, F[d], f);
+            N[d] = add(c, N[d], cross(c, K->e[k], f));
+          }
+        }
+    }
+    for (int d = nb - 1; d > 0; d--) {
+      int pb = K->parent[d];
+      N[pb] = add(c, N[pb], add(c, N[d], cross(c, K->w[d], F[d])));
+      F[pb] = vadd(c, F[pb], F[d]);
+    }
+  }
+  gen_id *bias = alloc_out(s, GEN_OUT_BIAS, n);
+  gen_id *Qo = alloc_out(s, GEN_OUT_Q, n);
+  gen_id *R = alloc_out(s, GEN_OUT_R, n);
+  gen_id *weld = alloc_out(s, GEN_OUT_WELD, L->nvirt);
+  for (int i = 0; i < nall; i++) {
+    int k = coord_kind(L, i);
+    gen_id row[3];
+    for (int pass = 0; pass < 3; pass++)
+      row[pass] = k == CK_X ? Fs[pass][0].x : k == CK_Y ? Fs[pass][0].y : Ns[pass][cb[i]];
+    if (i < n) {
+      gen_id tau = gen_sym(g, GEN_FAM_TAU, (uint32_t)i);
+      R[i] = sub(c, row[0], tau);
+      bias[i] = row[1];
+      Qo[i] = add(c, tau, row[2]);
+    } else {
+      weld[i - n] = row[0];
+    }
+  }
+
+  /* Contact Jacobians: d pc / d q_i = e_z x (pc - p_i) for rotations. */
+  gen_id *J = alloc_out(s, GEN_OUT_CJAC, 2 * nc * n);
+  for (int k = 0; k < nc; k++) {
+    int d = K->cbody[k];
+    for (int i = 0; i < n; i++) {
+      int ki = coord_kind(L, i);
+      gen_id jx = c->zero, jy = c->zero;
+      if (ki == CK_X)
+        jx = c->one;
+      else if (ki == CK_Y)
+        jy = c->one;
+      else if (is_anc(K, cb[i], d)) {
+        v2 rv = vadd(c, D[cb[i] * nb + d], K->e[k]);
+        jx = gen_neg(g, rv.y);
+        jy = rv.x;
+      }
+      J[(2 * k) * n + i] = jx;
+      J[(2 * k + 1) * n + i] = jy;
+    }
+  }
+  for (int pass = 0; pass < 3; pass++) {
+    free(Fs[pass]);
+    free(Ns[pass]);
+  }
+  free(cb); free(Mc); free(Ic); free(h); free(D);
+}
+
+/* ---- Lagrange / Kane formulation (symbolic Jacobians) ------------------------
+ * J_bi = d r_b / d q_i and W_bi = d phi_b / d q_i by gen_diff;
+ *   M_ij = sum_b m_b J_bi . J_bj + I_b W_bi W_bj,
+ *   R_i  = sum_b J_bi . m_b (a_b + g e_y) + W_bi I_b alpha_b - tau_i - (Jc^T f)_i.
+ * Kept as an independent formulation for the tests (gen_mech_derive_opts). */
+static void dyn_lagrange(gen_mech *s, ctx *c, const kin *K, const gen_layout *L)
+{
+  gen_graph *g = c->g;
+  const int n = K->n, nall = K->nall, nb = K->nb, nc = K->nc;
+  gen_id grav = P(c, L->p_gravity);
+  v2 *J = xcalloc((size_t)nb * nall, sizeof *J);
   gen_id *W = xcalloc((size_t)nb * nall, sizeof *W);
   v2 *Jc = xcalloc((size_t)(nc ? nc : 1) * nall, sizeof *Jc);
   for (int i = 0; i < nall; i++) {
     gen_diff_ctx *dc = gen_diff_begin(g, GEN_FAM_Q, (uint32_t)i);
     for (int d = 0; d < nb; d++) {
-      J[d * nall + i].x = gen_diff(dc, r[d].x);
-      J[d * nall + i].y = gen_diff(dc, r[d].y);
-      W[d * nall + i] = gen_diff(dc, bphi[d]);
+      J[d * nall + i].x = gen_diff(dc, K->r[d].x);
+      J[d * nall + i].y = gen_diff(dc, K->r[d].y);
+      W[d * nall + i] = gen_diff(dc, K->phi[d]);
     }
     for (int k = 0; k < nc; k++) {
-      Jc[k * nall + i].x = gen_diff(dc, pc[k].x);
-      Jc[k * nall + i].y = gen_diff(dc, pc[k].y);
+      Jc[k * nall + i].x = gen_diff(dc, K->pc[k].x);
+      Jc[k * nall + i].y = gen_diff(dc, K->pc[k].y);
     }
     gen_diff_end(dc);
   }
-
-  /* Per-body inertial-plus-gravity forces: m (a + g e_y), I alpha. */
-  gen_id grav = P(c, L->p_gravity);
   v2 *Fb = xcalloc((size_t)nb, sizeof *Fb), *Fb0 = xcalloc((size_t)nb, sizeof *Fb0);
   gen_id *Tb = xcalloc((size_t)nb, sizeof *Tb), *Tb0 = xcalloc((size_t)nb, sizeof *Tb0);
   for (int d = 0; d < nb; d++) {
-    Fb[d].x = mul(c, mass[d], a[d].x);
-    Fb[d].y = mul(c, mass[d], add(c, a[d].y, grav));
-    Tb[d] = mul(c, izz[d], al[d]);
-    Fb0[d].x = mul(c, mass[d], a0[d].x);
-    Fb0[d].y = mul(c, mass[d], add(c, a0[d].y, grav));
-    Tb0[d] = mul(c, izz[d], al0[d]);
+    Fb[d].x = mul(c, K->mass[d], K->a[d].x);
+    Fb[d].y = mul(c, K->mass[d], add(c, K->a[d].y, grav));
+    Tb[d] = mul(c, K->izz[d], K->al[d]);
+    Fb0[d].x = mul(c, K->mass[d], K->a0[d].x);
+    Fb0[d].y = mul(c, K->mass[d], add(c, K->a0[d].y, grav));
+    Tb0[d] = mul(c, K->izz[d], K->al0[d]);
   }
-
-  /* Generalised contact forces (Jc^T f)_i, residual rows, bias, M. */
   gen_id *M = alloc_out(s, GEN_OUT_M, n * n);
   gen_id *bias = alloc_out(s, GEN_OUT_BIAS, n);
   gen_id *Qo = alloc_out(s, GEN_OUT_Q, n);
   gen_id *R = alloc_out(s, GEN_OUT_R, n);
   gen_id *weld = alloc_out(s, GEN_OUT_WELD, L->nvirt);
   for (int i = 0; i < nall; i++) {
-    gen_id qc = C.zero;
+    gen_id qc = c->zero;
     for (int k = 0; k < nc; k++) {
       v2 j = Jc[k * nall + i];
       gen_id fx = gen_sym(g, GEN_FAM_F, (uint32_t)(2 * k));
       gen_id fy = gen_sym(g, GEN_FAM_F, (uint32_t)(2 * k + 1));
       qc = add(c, qc, add(c, mul(c, j.x, fx), mul(c, j.y, fy)));
     }
-    gen_id ri = C.zero, bi = C.zero;
+    gen_id ri = c->zero, bi = c->zero;
     for (int d = 0; d < nb; d++) {
       v2 j = J[d * nall + i];
       gen_id w = W[d * nall + i];
@@ -434,52 +712,85 @@ int gen_mech_derive(gen_mech *s, gen_graph *g, const gm_model *m, char *err, siz
       weld[i - n] = sub(c, ri, qc);
     }
   }
-  for (int i = 0; i < n; i++) {
+  for (int i = 0; i < n; i++)
     for (int j = i; j < n; j++) {
-      gen_id e = C.zero;
+      gen_id e = c->zero;
       for (int d = 0; d < nb; d++) {
         v2 ji = J[d * nall + i], jj = J[d * nall + j];
-        gen_id t = mul(c, mass[d], add(c, mul(c, ji.x, jj.x), mul(c, ji.y, jj.y)));
-        t = add(c, t, mul(c, izz[d], mul(c, W[d * nall + i], W[d * nall + j])));
+        gen_id t = mul(c, K->mass[d], add(c, mul(c, ji.x, jj.x), mul(c, ji.y, jj.y)));
+        t = add(c, t, mul(c, K->izz[d], mul(c, W[d * nall + i], W[d * nall + j])));
         e = add(c, e, t);
       }
       M[i * n + j] = M[j * n + i] = e;
     }
-  }
+  gen_id *cj = alloc_out(s, GEN_OUT_CJAC, 2 * nc * n);
+  for (int k = 0; k < nc; k++)
+    for (int i = 0; i < n; i++) {
+      cj[(2 * k) * n + i] = Jc[k * nall + i].x;
+      cj[(2 * k + 1) * n + i] = Jc[k * nall + i].y;
+    }
+  free(J); free(W); free(Jc); free(Fb); free(Fb0); free(Tb); free(Tb0);
+}
+
+/* ---- the pass ------------------------------------------------------------ */
+
+int gen_mech_derive_opts(gen_mech *s, gen_graph *g, const gm_model *m, int formulation,
+                         char *err, size_t errlen)
+{
+  memset(s, 0, sizeof *s);
+  s->g = g;
+  s->m = m;
+  if (gen_layout_build(m, &s->L, err, errlen) != 0)
+    return -1;
+  const gen_layout *L = &s->L;
+  const int n = L->nq, nb = L->nbody, nf = m->nbody, nc = m->ncontact;
+  s->n = n;
+  s->nc = nc;
+  ctx C = {g, gen_const(g, 0.0), gen_const(g, 1.0)};
+  ctx *c = &C;
+  kin K;
+  kin_build(&K, c, m, L, formulation != GEN_FORM_LAGRANGE);
+  if (formulation == GEN_FORM_LAGRANGE)
+    dyn_lagrange(s, c, &K, L);
+  else
+    dyn_composite(s, c, &K, L);
 
   /* Contacts, bodies, COM, frames, energy, momentum. */
+  gen_id grav = P(c, L->p_gravity);
   gen_id *cpos = alloc_out(s, GEN_OUT_CPOS, 2 * nc);
   gen_id *cvel = alloc_out(s, GEN_OUT_CVEL, 2 * nc);
   for (int k = 0; k < nc; k++) {
-    cpos[2 * k] = pc[k].x;
-    cpos[2 * k + 1] = pc[k].y;
-    cvel[2 * k] = vc[k].x;
-    cvel[2 * k + 1] = vc[k].y;
+    cpos[2 * k] = K.pc[k].x;
+    cpos[2 * k + 1] = K.pc[k].y;
+    cvel[2 * k] = K.vc[k].x;
+    cvel[2 * k + 1] = K.vc[k].y;
   }
   gen_id *bx = alloc_out(s, GEN_OUT_BODYX, 3 * nb);
   gen_id *bv = alloc_out(s, GEN_OUT_BODYV, 3 * nb);
   gen_id mt = C.zero, mx = C.zero, my = C.zero, px = C.zero, py = C.zero;
   gen_id ke = C.zero, pe = C.zero;
   for (int d = 0; d < nb; d++) {
-    bx[3 * d] = r[d].x;
-    bx[3 * d + 1] = r[d].y;
-    bx[3 * d + 2] = bphi[d];
-    bv[3 * d] = v[d].x;
-    bv[3 * d + 1] = v[d].y;
-    bv[3 * d + 2] = om[d];
-    mt = add(c, mt, mass[d]);
-    mx = add(c, mx, mul(c, mass[d], r[d].x));
-    my = add(c, my, mul(c, mass[d], r[d].y));
-    px = add(c, px, mul(c, mass[d], v[d].x));
-    py = add(c, py, mul(c, mass[d], v[d].y));
-    gen_id v2sum = add(c, mul(c, v[d].x, v[d].x), mul(c, v[d].y, v[d].y));
-    ke = add(c, ke, add(c, mul(c, mass[d], v2sum), mul(c, izz[d], mul(c, om[d], om[d]))));
-    pe = add(c, pe, mul(c, mass[d], r[d].y));
+    bx[3 * d] = K.r[d].x;
+    bx[3 * d + 1] = K.r[d].y;
+    bx[3 * d + 2] = K.phi[d];
+    bv[3 * d] = K.v[d].x;
+    bv[3 * d + 1] = K.v[d].y;
+    bv[3 * d + 2] = K.om[d];
+    v2 rr = vadd(c, K.rel[d], K.u[d]); /* COM relative to the root origin */
+    mt = add(c, mt, K.mass[d]);
+    mx = add(c, mx, mul(c, K.mass[d], rr.x));
+    my = add(c, my, mul(c, K.mass[d], rr.y));
+    px = add(c, px, mul(c, K.mass[d], K.v[d].x));
+    py = add(c, py, mul(c, K.mass[d], K.v[d].y));
+    gen_id v2sum = add(c, mul(c, K.v[d].x, K.v[d].x), mul(c, K.v[d].y, K.v[d].y));
+    ke = add(c, ke, add(c, mul(c, K.mass[d], v2sum), mul(c, K.izz[d], mul(c, K.om[d], K.om[d]))));
+    pe = add(c, pe, mul(c, K.mass[d], K.r[d].y));
   }
-  gen_id *com = alloc_out(s, GEN_OUT_COM, 4);
   gen_id inv_mt = gen_div(g, C.one, mt);
-  com[0] = mul(c, mx, inv_mt);
-  com[1] = mul(c, my, inv_mt);
+  v2 relc = {mul(c, mx, inv_mt), mul(c, my, inv_mt)};
+  gen_id *com = alloc_out(s, GEN_OUT_COM, 4);
+  com[0] = add(c, K.o.x, relc.x);
+  com[1] = add(c, K.o.y, relc.y);
   com[2] = mul(c, px, inv_mt);
   com[3] = mul(c, py, inv_mt);
   gen_id *en = alloc_out(s, GEN_OUT_ENERGY, 2);
@@ -488,19 +799,20 @@ int gen_mech_derive(gen_mech *s, gen_graph *g, const gm_model *m, char *err, siz
   gen_id *mo = alloc_out(s, GEN_OUT_MOMENTUM, 3);
   gen_id Lz = C.zero;
   for (int d = 0; d < nb; d++) {
-    gen_id dx = sub(c, r[d].x, com[0]), dy = sub(c, r[d].y, com[1]);
-    gen_id cr = sub(c, mul(c, dx, v[d].y), mul(c, dy, v[d].x));
-    Lz = add(c, Lz, add(c, mul(c, mass[d], cr), mul(c, izz[d], om[d])));
+    v2 rr = vadd(c, K.rel[d], K.u[d]);
+    v2 dr = {sub(c, rr.x, relc.x), sub(c, rr.y, relc.y)};
+    Lz = add(c, Lz, add(c, mul(c, K.mass[d], cross(c, dr, K.v[d])), mul(c, K.izz[d], K.om[d])));
   }
   mo[0] = px;
   mo[1] = py;
   mo[2] = Lz;
   gen_id *fr = alloc_out(s, GEN_OUT_FRAMES, 3 * nf);
   for (int k = 0; k < nf; k++) {
-    fr[3 * k] = o[k].x;
-    fr[3 * k + 1] = o[k].y;
-    fr[3 * k + 2] = phi[k];
+    fr[3 * k] = K.fo[k].x;
+    fr[3 * k + 1] = K.fo[k].y;
+    fr[3 * k + 2] = K.fphi[k];
   }
+  kin_free(&K);
 
   /* Hold the reaction welds at their angle: q_w = weld_angle, qd_w = qdd_w = 0. */
   if (L->nvirt > 0) {
@@ -511,13 +823,12 @@ int gen_mech_derive(gen_mech *s, gen_graph *g, const gm_model *m, char *err, siz
         s->out[o2][i] = gen_subst(sc, s->out[o2][i]);
     gen_subst_end(sc);
   }
-
-  free(o); free(phi); free(si); free(co);
-  free(ro); free(ra); free(rs); free(rc);
-  free(mass); free(izz); free(lc); free(r); free(bphi); free(pc);
-  free(v); free(a); free(a0); free(om); free(al); free(al0); free(vc);
-  free(J); free(W); free(Jc); free(Fb); free(Fb0); free(Tb); free(Tb0);
   return 0;
+}
+
+int gen_mech_derive(gen_mech *s, gen_graph *g, const gm_model *m, char *err, size_t errlen)
+{
+  return gen_mech_derive_opts(s, g, m, GEN_FORM_COMPOSITE, err, errlen);
 }
 
 void gen_mech_free(gen_mech *s)

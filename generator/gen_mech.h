@@ -102,7 +102,7 @@ typedef enum gen_output {
   GEN_OUT_MOMENTUM, /* [3] px, py, angular momentum about the COM */
   GEN_OUT_WELD,     /* [nweld] weld reaction torques */
   GEN_OUT_R,        /* [n] residual */
-  GEN_OUT_CJAC,     /* [2 nc * n] d cpos / dq (differentiate) */
+  GEN_OUT_CJAC,     /* [2 nc * n] d cpos / dq */
   GEN_OUT_CDVEL,    /* [2 nc * n] d cvel / dq (differentiate) */
   GEN_OUT_DRDQ,     /* [n*n] dense, row-major (differentiate) */
   GEN_OUT_DRDQD,    /* [n*n] dense, row-major (differentiate) */
@@ -127,9 +127,17 @@ typedef struct gen_mech {
 } gen_mech;
 
 /* Pass "derive".  g may be naive (gen_graph_new(1)).  Returns 0 or -1 with a
- * message in err. */
+ * message in err.  gen_mech_derive uses GEN_FORM_COMPOSITE. */
+enum {
+  GEN_FORM_COMPOSITE = 0, /* geometric Jacobians, composite inertias, Newton-Euler
+                             backward pass (the emitted code) */
+  GEN_FORM_LAGRANGE       /* symbolic Jacobians J = dr/dq, M = sum m J^T J + I W^T W,
+                             Kane's residual (an independent oracle for tests) */
+};
 int gen_mech_derive(gen_mech *s, gen_graph *g, const gm_model *m, char *err,
                     size_t errlen);
+int gen_mech_derive_opts(gen_mech *s, gen_graph *g, const gm_model *m, int formulation,
+                         char *err, size_t errlen);
 /* Pass "differentiate". */
 int gen_mech_differentiate(gen_mech *s, char *err, size_t errlen);
 /* Pass "bake": every parameter symbol replaced by the model's value. */

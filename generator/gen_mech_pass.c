@@ -24,16 +24,14 @@ int gen_mech_differentiate(gen_mech *s, char *err, size_t errlen)
   (void)errlen;
   gen_graph *g = s->g;
   const int n = s->n, nc = s->nc;
-  gen_id *cjac = alloc_out(s, GEN_OUT_CJAC, 2 * nc * n);
   gen_id *cdvel = alloc_out(s, GEN_OUT_CDVEL, 2 * nc * n);
   gen_id *dq = alloc_out(s, GEN_OUT_DRDQ, n * n);
   gen_id *dqd = alloc_out(s, GEN_OUT_DRDQD, n * n);
-  const gen_id *cpos = s->out[GEN_OUT_CPOS], *cvel = s->out[GEN_OUT_CVEL];
+  const gen_id *cvel = s->out[GEN_OUT_CVEL];
   const gen_id *R = s->out[GEN_OUT_R];
   for (int j = 0; j < n; j++) {
     gen_diff_ctx *dc = gen_diff_begin(g, GEN_FAM_Q, (uint32_t)j);
     for (int r = 0; r < 2 * nc; r++) {
-      cjac[r * n + j] = gen_diff(dc, cpos[r]);
       cdvel[r * n + j] = gen_diff(dc, cvel[r]);
     }
     for (int i = 0; i < n; i++)

@@ -2,17 +2,20 @@
  *
  * The same derivation (derive, differentiate, factor) runs on a naive graph
  * (gen_graph_new(1): no folding, no identities, no sharing by construction),
- * which is evaluated with the engine's interpreter (gen_eval).  Every output
+ * which is evaluated with the engine's interpreter (gen_eval).  So does the
+ * textbook formulation (GEN_FORM_LAGRANGE: symbolic Jacobians dr/dq,
+ * M = sum m J^T J + I W^T W, Kane's residual, velocities by differentiation),
+ * an independent derivation of the same equations.  Every output
  * family of every built-in model's emitted code must agree with it at random
  * states and randomly perturbed parameters (the emitted code gets them
  * through its derived-parameter function), and the baked variant at the
  * model's own numbers.  Outside the fixed sparsity patterns the naive values
  * must vanish.
- * usage: test_gen_naive SOURCE_DIR [model ...] */
+ * usage: test_gen_naive SOURCE_DIR [MODEL [BAKED]]   (default: every model) */
 #include "gen_expr.h"
 #include "test_gen_common.h"
 
-#define NSTATE 40
+#define NSTATE 30
 
 typedef struct vals {
   const tg_state *x;
@@ -70,7 +73,7 @@ static void perturb(const gen_layout *L, const double *p0, double *p)
   }
 }
 
-static void check_model(const char *src, const char *name, const char *baked)
+static void check_model(const char *src, const char *name, const char *baked, int form)
 {
   static tg_model t;
   if (tg_load(&t, src, name) != 0) {
@@ -81,7 +84,7 @@ static void check_model(const char *src, const char *name, const char *baked)
   char err[1024];
   gen_graph *g = gen_graph_new(1);
   gen_mech s;
-  if (gen_mech_derive(&s, g, &t.m, err, sizeof err) != 0 ||
+  if (gen_mech_derive_opts(&s, g, &t.m, form, err, sizeof err) != 0 ||
       gen_mech_differentiate(&s, err, sizeof err) != 0 || gen_mech_factor(&s, err, sizeof err) != 0) {
     tg_fail("%s: naive derivation: %s", name, err);
     gen_graph_free(g);
@@ -134,15 +137,16 @@ static void check_model(const char *src, const char *name, const char *baked)
       int ncol = (k == GEN_OUT_M || k == GEN_OUT_DRDQ || k == GEN_OUT_DRDQD ||
                   k == GEN_OUT_CJAC || k == GEN_OUT_CDVEL) ? s.n : 0;
       char what[96];
-      snprintf(what, sizeof what, "%s%s vs naive graph (state %d)", gen_output_names[k],
-               use_baked ? " (baked)" : "", st);
+      snprintf(what, sizeof what, "%s%s vs naive %s graph (state %d)", gen_output_names[k],
+               use_baked ? " (baked)" : "", form ? "Lagrange" : "composite", st);
       tg_compare(what, dd->name, o[k], naive + k0, s.len[k], ncol, 1e-9, 1e-11 * (1 + scale));
       k0 += s.len[k];
     }
   }
   if (tg_failures == fails0)
-    printf("%s: %d states: every output equals the naive graph (%u nodes)%s%s\n", name,
-           NSTATE, (unsigned)gen_graph_size(g), db ? " and so does " : "", db ? db->name : "");
+    printf("%s: %d states: every output equals the naive graph of the %s formulation (%u "
+           "nodes)%s%s\n", name, NSTATE, form ? "Lagrange" : "composite",
+           (unsigned)gen_graph_size(g), db ? "; so does " : "", db ? db->name : "");
   free(roots);
   free(naive);
   free(em);
@@ -153,12 +157,12 @@ static void check_model(const char *src, const char *name, const char *baked)
 int main(int argc, char **argv)
 {
   if (argc < 2) {
-    fprintf(stderr, "usage: test_gen_naive SOURCE_DIR [model ...]\n");
+    fprintf(stderr, "usage: test_gen_naive SOURCE_DIR [MODEL [BAKED]]\n");
     return 2;
   }
   if (argc > 2) {
-    for (int i = 2; i < argc; i++)
-      check_model(argv[1], argv[i], NULL);
+    for (int form = 0; form < 2; form++)
+      check_model(argv[1], argv[2], argc > 3 ? argv[3] : NULL, form);
   } else {
     for (int i = 0; gen_builtin_models[i]; i++) {
       const gen_desc *d = gen_builtin_models[i];
@@ -166,7 +170,8 @@ int main(int argc, char **argv)
         continue;
       char bn[96];
       snprintf(bn, sizeof bn, "%s_baked", d->name);
-      check_model(argv[1], d->name, gen_builtin_find_name(bn) ? bn : NULL);
+      for (int form = 0; form < 2; form++)
+        check_model(argv[1], d->name, gen_builtin_find_name(bn) ? bn : NULL, form);
     }
   }
   if (tg_failures) {
