@@ -9,6 +9,13 @@ if(OPT_SOURCES)
   endif()
 endif()
 
+# PLplot with its cairo PNG driver (pngcairo) draws the study's figures
+# (plot_*.c): libplplot-dev and plplot-driver-cairo, scripts/install-deps.sh.
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+if(TARGET gait_opt)
+  target_link_libraries(gait_opt PUBLIC PkgConfig::PLPLOT)
+endif()
+
 # The `gait` tool: runtime/cli/*.c, linked with every library that exists.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/runtime/cli/*.c)
 add_executable(gait ${CLI_SOURCES})

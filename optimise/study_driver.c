@@ -1,0 +1,51 @@
+/* study_driver.c — one model through the study pipeline (see study.h). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "study.h"
+
+int study_run_model(const char *path, const study_opts *o, study_optimise_fn hook, void *user,
+                    study_walker *w, char *err, size_t errlen)
+{
+  gm_model *m = malloc(sizeof *m);
+  rt_sim_model *sm = malloc(sizeof *sm);
+  study_opt_out *op = calloc(1, sizeof *op);
+  int rc = -1;
+  memset(w, 0, sizeof *w);
+  if (!m || !sm || !op) {
+    snprintf(err, errlen, "out of memory");
+    goto out;
+  }
+  if (gm_model_load(path, m, err, errlen))
+    goto out;
+  if (rt_sim_model_init(sm, m, o->plant, err, errlen))
+    goto out;
+  if (o->walking_profile)
+    rt_sim_walking_profile(sm, NULL, 0);
+  const int hr = (hook ? hook : study_optimise_unavailable)(m, sm, o, user, op);
+  if (hr < 0) {
+    snprintf(err, errlen, "%s: optimisation failed: %s", path, op->message);
+    goto out;
+  }
+  int optimised = 0;
+  if (hr == 0 && op->ran) {
+    if (study_coef_set(sm, op->coef, op->ncoef)) {
+      snprintf(err, errlen, "%s: the optimiser returned %d coefficients, the model has %d", path,
+               op->ncoef, study_coef_get(sm, (double[STUDY_MAXCOEF]){0}));
+      goto out;
+    }
+    optimised = 1;
+  } else {
+    op->ran = 0;
+  }
+  if (study_walker_run_sm(m, sm, o, optimised, w, err, errlen))
+    goto out;
+  w->opt = op;
+  op = NULL;
+  rc = 0;
+out:
+  free(op);
+  free(m);
+  free(sm);
+  return rc;
+}

@@ -1,0 +1,96 @@
+/* study_table.c — CSV + aligned text tables (see study_table.h). */
+#include "study_table.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "gu_util.h"
+
+void stab_init(study_table *t, const char *title, int ncol)
+{
+  memset(t, 0, sizeof *t);
+  snprintf(t->title, sizeof t->title, "%s", title);
+  t->ncol = ncol < STAB_MAXCOL ? ncol : STAB_MAXCOL;
+}
+
+int stab_row(study_table *t, const char *const *cells)
+{
+  if (t->nrow >= STAB_MAXROW)
+    return -1;
+  const int r = t->nrow++;
+  for (int c = 0; c < t->ncol; c++)
+    snprintf(t->cell[r][c], STAB_CELL, "%s", cells && cells[c] ? cells[c] : "");
+  return r;
+}
+
+void stab_set(study_table *t, int row, int col, const char *fmt, ...)
+{
+  if (row < 0 || row >= t->nrow || col < 0 || col >= t->ncol)
+    return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(t->cell[row][col], STAB_CELL, fmt, ap);
+  va_end(ap);
+}
+
+void stab_note(study_table *t, const char *line)
+{
+  const size_t n = strlen(t->notes);
+  snprintf(t->notes + n, sizeof t->notes - n, "%s\n", line);
+}
+
+int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
+{
+  char path[1100];
+  gu_out o;
+  snprintf(path, sizeof path, "%s.csv", base);
+  if (gu_out_open(&o, path))
+    goto fail;
+  for (int r = 0; r < t->nrow; r++)
+    for (int c = 0; c < t->ncol; c++) {
+      /* plain CSV: a comma or quote inside a cell becomes ';' / '\'' */
+      for (const char *s = t->cell[r][c]; *s; s++)
+        fputc(*s == ',' ? ';' : *s == '"' ? '\'' : *s, o.f);
+      fputc(c + 1 < t->ncol ? ',' : '\n', o.f);
+    }
+  if (gu_out_commit(&o))
+    goto fail;
+  snprintf(path, sizeof path, "%s.txt", base);
+  if (gu_out_open(&o, path))
+    goto fail;
+  int wid[STAB_MAXCOL] = {0};
+  for (int r = 0; r < t->nrow; r++)
+    for (int c = 0; c < t->ncol; c++) {
+      const int l = (int)strlen(t->cell[r][c]);
+      if (l > wid[c])
+        wid[c] = l;
+    }
+  int total = 0;
+  for (int c = 0; c < t->ncol; c++)
+    total += wid[c] + 2;
+  fprintf(o.f, "%s\n\n", t->title);
+  for (int r = 0; r < t->nrow; r++) {
+    for (int c = 0; c < t->ncol; c++) {
+      if (c == 0)
+        fprintf(o.f, "%-*s", wid[c] + 2, t->cell[r][c]);
+      else
+        fprintf(o.f, "%*s%s", wid[c], t->cell[r][c], c + 1 < t->ncol ? "  " : "");
+    }
+    fputc('\n', o.f);
+    if (r == 0) {
+      for (int i = 0; i < total - 2; i++)
+        fputc('-', o.f);
+      fputc('\n', o.f);
+    }
+  }
+  if (t->notes[0])
+    fprintf(o.f, "\n%s", t->notes);
+  if (gu_out_commit(&o))
+    goto fail;
+  return 0;
+fail:
+  snprintf(err, errlen, "%s: %s", path, strerror(errno));
+  return -1;
+}

@@ -1,0 +1,160 @@
+/* cmd_study.c — `gait study`: the study of thesis Chapter 7 for the shipped
+ * walkers; every output is described in docs/study.md. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cycle_avg.h"
+#include "gait_cli.h"
+#include "gu_util.h"
+#include "study.h"
+
+static void usage(FILE *f)
+{
+  fprintf(f,
+          "usage: gait study [--out DIR] [--quick] [--models a,b,c] [options]\n\n"
+          "Simulate each walker, distribute its joint torques over its muscles and write\n"
+          "the study's figures (Fig. 7.2-7.10), Tables 7.1 and 7.2 beside the thesis's\n"
+          "values, the Chapter 2 mechanical-energy table, .mot and CSV exports and one\n"
+          "self-contained report.html into DIR.\n\n"
+          "  --out DIR          output directory (default out/study)\n"
+          "  --quick            short runs (4 s, first 0.7 s left out) for tests\n"
+          "  --models LIST      comma-separated model names or files (default\n"
+          "                     normal,flexible-ankle,sach)\n"
+          "  --models-dir DIR   where model names are looked up (default models)\n"
+          "  --data DIR         reference data (Winter's tables; default data)\n"
+          "  --time T           simulated time, s (default 10, quick 4)\n"
+          "  --skip T           transient left out of averages, s (default 2, quick 0.7)\n"
+          "  --cycle C          pattern (default: t = 0 at the expected heel contact of\n"
+          "                     the kinematics, thesis 7.1.1) | events (simulated strikes)\n"
+          "  --profile P        walking (default, docs/model-notes.md) | file\n\n"
+          "The optimisation (pattern search over the trajectory coefficients) is not\n"
+          "wired yet: every result is labelled \"initial gait\".\n"
+          "exit status: 0 every output written, 1 some output missing, 2 bad usage or input\n");
+}
+
+static int run(int argc, char **argv)
+{
+  const char *out = "out/study", *models = "normal,flexible-ankle,sach", *mdir = "models",
+             *data = "data", *cyc = "pattern", *profile = "walking";
+  int quick = 0;
+  double t_end = -1, skip = -1;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      usage(stdout);
+      return GAIT_EXIT_OK;
+    }
+    if (!strcmp(a, "--quick")) {
+      quick = 1;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      fprintf(stderr, "gait study: %s needs a value (see --help)\n", a);
+      return GAIT_EXIT_USAGE;
+    }
+    const char *v = argv[++i];
+    if (!strcmp(a, "--out"))
+      out = v;
+    else if (!strcmp(a, "--models"))
+      models = v;
+    else if (!strcmp(a, "--models-dir"))
+      mdir = v;
+    else if (!strcmp(a, "--data"))
+      data = v;
+    else if (!strcmp(a, "--cycle"))
+      cyc = v;
+    else if (!strcmp(a, "--profile"))
+      profile = v;
+    else if (!strcmp(a, "--time") || !strcmp(a, "--skip")) {
+      double *d = a[2] == 't' ? &t_end : &skip;
+      if (gu_parse_double(v, d) || !(*d >= 0) || (d == &t_end && !(*d > 0))) {
+        fprintf(stderr, "gait study: %s: '%s' is not a valid time\n", a, v);
+        return GAIT_EXIT_USAGE;
+      }
+    } else {
+      fprintf(stderr, "gait study: unknown option '%s' (see --help)\n", a);
+      return GAIT_EXIT_USAGE;
+    }
+  }
+  study_opts o = quick ? study_quick_opts() : study_default_opts();
+  if (t_end > 0)
+    o.t_end = t_end;
+  if (skip >= 0)
+    o.t_skip = skip;
+  if (!(o.t_skip < o.t_end)) {
+    fprintf(stderr, "gait study: --skip %.3g must be less than the run time %.3g s\n", o.t_skip,
+            o.t_end);
+    return GAIT_EXIT_USAGE;
+  }
+  if (!strcmp(cyc, "pattern"))
+    o.cycle_def = CYCLE_PATTERN;
+  else if (!strcmp(cyc, "events"))
+    o.cycle_def = CYCLE_EVENTS;
+  else {
+    fprintf(stderr, "gait study: --cycle: '%s' is not pattern or events\n", cyc);
+    return GAIT_EXIT_USAGE;
+  }
+  if (!strcmp(profile, "walking") || !strcmp(profile, "file"))
+    o.walking_profile = !strcmp(profile, "walking");
+  else {
+    fprintf(stderr, "gait study: --profile: '%s' is not walking or file\n", profile);
+    return GAIT_EXIT_USAGE;
+  }
+  /* models */
+  char list[1024];
+  snprintf(list, sizeof list, "%s", models);
+  study_walker *w[8];
+  int nw = 0, rc = GAIT_EXIT_OK;
+  char *save = NULL;
+  for (char *name = strtok_r(list, ",", &save); name; name = strtok_r(NULL, ",", &save)) {
+    if (nw >= 8) {
+      fprintf(stderr, "gait study: --models: at most 8 models\n");
+      rc = GAIT_EXIT_USAGE;
+      break;
+    }
+    char path[1024];
+    if (strchr(name, '/') || strstr(name, ".yaml"))
+      snprintf(path, sizeof path, "%s", name);
+    else {
+      snprintf(path, sizeof path, "%s/%s.yaml", mdir, name);
+      for (char *p = path + strlen(mdir) + 1; *p && strcmp(p, ".yaml"); p++)
+        if (*p == '_')
+          *p = '-';
+    }
+    w[nw] = calloc(1, sizeof *w[nw]);
+    char err[1024];
+    if (!w[nw]) {
+      rc = GAIT_EXIT_FAIL;
+      break;
+    }
+    if (study_run_model(path, &o, NULL, NULL, w[nw], err, sizeof err)) {
+      fprintf(stderr, "gait study: %s\n", err);
+      free(w[nw]);
+      rc = GAIT_EXIT_USAGE;
+      break;
+    }
+    printf("%s: %s, simulated %.2f s (%s), distance %.2f m, fatigue %.4g MPa s\n", w[nw]->name,
+           w[nw]->gait, w[nw]->t[w[nw]->n - 1], w[nw]->sim_status, w[nw]->distance,
+           w[nw]->fatigue_total);
+    if (w[nw]->opt && !w[nw]->opt->ran)
+      printf("  %s\n", w[nw]->opt->message);
+    nw++;
+  }
+  if (rc == GAIT_EXIT_OK) {
+    printf("writing %s:\n", out);
+    const int nfail = study_write_all(out, w, nw, &o, data, stdout);
+    if (nfail) {
+      fprintf(stderr, "gait study: %d output(s) could not be written (listed above)\n", nfail);
+      rc = GAIT_EXIT_FAIL;
+    }
+  }
+  for (int i = 0; i < nw; i++) {
+    study_walker_free(w[i]);
+    free(w[i]);
+  }
+  return rc;
+}
+
+const gait_command gait_cmd_study = {"study", "the thesis's study: figures, tables, report",
+                                     run};

@@ -1,0 +1,548 @@
+/* test_study.c — the study's library against closed forms, and checks of the
+ * files `gait study --quick` writes.
+ *   test_study energy|cycle|table|mot|report|plot DIR   unit cases (DIR: scratch)
+ *   test_study outputs DIR                               every study output in DIR
+ *   test_study usage GAIT_STUDY_DRIVER DIR               bad usage exits 2 */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#define M_PI 3.14159265358979323846
+
+#include "cycle_avg.h"
+#include "gu_util.h"
+#include "mech_energy.h"
+#include "mot_write.h"
+#include "plot_gait.h"
+#include "report_html.h"
+#include "study_table.h"
+
+static int nfail;
+#define CHECK(cond, ...)                                                                  \
+  do {                                                                                    \
+    if (!(cond)) {                                                                        \
+      nfail++;                                                                            \
+      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                         \
+      printf(__VA_ARGS__);                                                                \
+      printf("\n");                                                                       \
+    }                                                                                     \
+  } while (0)
+
+static double rel(double a, double b)
+{
+  return fabs(a - b) / fmax(fabs(b), 1e-300);
+}
+
+/* ---- energy: closed forms ------------------------------------------------- */
+static int t_energy(void)
+{
+  const double g = 9.81, m = 3.0, I = 0.2;
+  enum { NS = 401 };
+  static double com[NS * 2], vcom[NS * 2], om[NS], t[NS];
+  /* 1. free fall from rest through height h: E_p + E_k is constant, so COM
+     work (Eq. 2.5) is 0 and the within-segment sum (2.10) too, while Eq. 2.9
+     counts |dPE| = |dKE| = m g h each. */
+  const double h0 = 2.0, T = sqrt(2 * h0 / g);
+  for (int k = 0; k < NS; k++) {
+    t[k] = T * k / (NS - 1);
+    com[2 * k] = 0.3;
+    com[2 * k + 1] = h0 - 0.5 * g * t[k] * t[k];
+    vcom[2 * k] = 0;
+    vcom[2 * k + 1] = -g * t[k];
+    om[k] = 0;
+  }
+  me_segments s = {NS, 1, com, vcom, om, &m, &I, g};
+  CHECK(me_com_work(&s) < 1e-9 * m * g * h0, "free fall COM work %g", me_com_work(&s));
+  CHECK(me_seg_within(&s) < 1e-9 * m * g * h0, "free fall Eq 2.10 %g", me_seg_within(&s));
+  CHECK(rel(me_seg_no_transfer(&s), 2 * m * g * h0) < 1e-9, "free fall Eq 2.9 %g vs %g",
+        me_seg_no_transfer(&s), 2 * m * g * h0);
+  /* 2. lift at constant velocity through dh: COM work = m g dh exactly */
+  for (int k = 0; k < NS; k++) {
+    com[2 * k + 1] = 0.5 + 0.25 * k / (NS - 1);
+    vcom[2 * k + 1] = 0.4;
+  }
+  CHECK(rel(me_com_work(&s), m * g * 0.25) < 1e-12, "lift COM work %g vs %g", me_com_work(&s),
+        m * g * 0.25);
+  /* 3. a physical pendulum (COM at distance L from the pivot) over one half
+     swing -th0 .. th0: angle samples th_k = -th0 cos(pi k/N), angular speed from
+     energy conservation, so KE + RE + PE is constant at every sample.
+     Eq. 2.10 (and 2.11, one segment) ~ 0; Eq. 2.9 = 4 m g L (1 - cos th0):
+     PE falls and rises by m g L (1 - cos th0), KE + RE rise and fall by the
+     same total, split between KE and RE in the fixed ratio m L^2 : I. */
+  const double L = 0.4, th0 = 0.6;
+  for (int k = 0; k < NS; k++) {
+    const double th = -th0 * cos(M_PI * k / (NS - 1));
+    const double w = sqrt(fmax(0.0, 2 * m * g * L * (cos(th) - cos(th0)) / (I + m * L * L)));
+    com[2 * k] = L * sin(th);
+    com[2 * k + 1] = -L * cos(th);
+    vcom[2 * k] = L * w * cos(th);
+    vcom[2 * k + 1] = L * w * sin(th);
+    om[k] = w;
+  }
+  const double drop = m * g * L * (1 - cos(th0));
+  CHECK(me_seg_within(&s) < 1e-9 * drop, "pendulum Eq 2.10 %g", me_seg_within(&s));
+  CHECK(me_seg_between(&s) < 1e-9 * drop, "pendulum Eq 2.11 %g", me_seg_between(&s));
+  CHECK(rel(me_seg_no_transfer(&s), 4 * drop) < 1e-9, "pendulum Eq 2.9 %g vs %g",
+        me_seg_no_transfer(&s), 4 * drop);
+  /* 4. two segments exchanging energy (one gains what the other loses):
+     Eq. 2.10 counts both, Eq. 2.11 neither. */
+  {
+    static double c2[NS * 4], v2[NS * 4], o2[NS * 2];
+    const double ms[2] = {1.0, 1.0}, is[2] = {0.0, 0.0};
+    for (int k = 0; k < NS; k++) {
+      const double y = 0.1 * k / (NS - 1);
+      c2[4 * k + 1] = y;        /* segment 0 rises */
+      c2[4 * k + 3] = 1.0 - y;  /* segment 1 falls as much */
+      v2[4 * k] = v2[4 * k + 1] = v2[4 * k + 2] = v2[4 * k + 3] = 0;
+      c2[4 * k] = c2[4 * k + 2] = 0;
+      o2[2 * k] = o2[2 * k + 1] = 0;
+    }
+    me_segments s2 = {NS, 2, c2, v2, o2, ms, is, g};
+    CHECK(rel(me_seg_within(&s2), 2 * g * 0.1) < 1e-9, "exchange Eq 2.10 %g", me_seg_within(&s2));
+    CHECK(me_seg_between(&s2) < 1e-12, "exchange Eq 2.11 %g", me_seg_between(&s2));
+  }
+  /* 5. constant joint power: M = 30 N m, thd = -2 rad/s on one joint, 5 N m,
+     1 rad/s on another, over 1.5 s: W = |(-60) + 5| * 1.5 */
+  {
+    static double M[NS * 2], thd[NS * 2];
+    for (int k = 0; k < NS; k++) {
+      t[k] = 1.5 * k / (NS - 1);
+      M[2 * k] = 30, thd[2 * k] = -2;
+      M[2 * k + 1] = 5, thd[2 * k + 1] = 1;
+    }
+    CHECK(rel(me_joint_power_work(NS, 2, t, M, thd), 55 * 1.5) < 1e-12, "joint power %g",
+          me_joint_power_work(NS, 2, t, M, thd));
+  }
+  return 0;
+}
+
+/* ---- cycle averaging ------------------------------------------------------ */
+static int t_cycle(void)
+{
+  enum { N = 2001 };
+  static double t[N], y[N], ofs[N];
+  const double P = 1.0;
+  /* 5 strides of y = sin(2 pi t) + stride offset (+a, -a, +a, -a, ...) */
+  for (int k = 0; k < N; k++) {
+    t[k] = 5.0 * k / (N - 1);
+    ofs[k] = 0.0;
+  }
+  double b[CYCLE_MAXSTRIDE];
+  int nb = cycle_bounds_pattern(N, t, ofs, P, 0.0, 0.0, b, CYCLE_MAXSTRIDE);
+  /* crossings at 1, 2, 3, 4, 5 (t = 0 is the start, not a crossing) */
+  CHECK(nb == 5, "pattern bounds %d", nb);
+  for (int i = 0; i < nb; i++)
+    CHECK(fabs(b[i] - (i + 1)) < 1e-9, "bound %d at %g", i, b[i]);
+  /* a constant clock offset of 0.25 s moves every expected contact 0.25 s earlier */
+  for (int k = 0; k < N; k++)
+    ofs[k] = 0.25;
+  nb = cycle_bounds_pattern(N, t, ofs, P, 0.0, 0.0, b, CYCLE_MAXSTRIDE);
+  CHECK(nb == 5 && fabs(b[0] - 0.75) < 1e-9, "offset bounds %d %g", nb, b[0]);
+  /* left leg, half a period later in phase */
+  nb = cycle_bounds_pattern(N, t, NULL, P, -0.5, 0.0, b, CYCLE_MAXSTRIDE);
+  CHECK(nb == 5 && fabs(b[0] - 0.5) < 1e-9, "left bounds %d %g", nb, b[0]);
+  /* skip */
+  nb = cycle_bounds_pattern(N, t, NULL, P, 0.0, 2.5, b, CYCLE_MAXSTRIDE);
+  CHECK(nb == 3 && fabs(b[0] - 3.0) < 1e-9, "skipped bounds %d %g", nb, b[0]); /* 3, 4, 5 */
+  /* averaging: strides [0,1],[1,2],[2,3],[3,4] with offsets +a, -a, +a, -a */
+  const double a = 0.3;
+  for (int k = 0; k < N; k++) {
+    const int s = (int)floor(t[k] - 1e-12);
+    y[k] = sin(2 * M_PI * t[k]) + ((s % 2) ? -a : a);
+  }
+  const double bd[5] = {0.0, 1.0, 2.0, 3.0, 4.0};
+  cycle_stat st;
+  const int ns = cycle_average(N, t, y, 5, bd, &st);
+  CHECK(ns == 4, "strides %d", ns);
+  /* interior points (the stride ends touch the neighbour's offset) */
+  double emax = 0, smax = 0;
+  const double sd_exact = a * sqrt(4.0 / 3.0); /* values +a,-a,+a,-a: var = 4a^2/3 */
+  for (int j = 1; j < CYCLE_NPT - 1; j++) {
+    emax = fmax(emax, fabs(st.mean[j] - sin(2 * M_PI * j / 100.0)));
+    smax = fmax(smax, fabs(st.sd[j] - sd_exact));
+  }
+  /* linear interpolation of a sine sampled at 400 Hz: error <= (2 pi)^2 h^2 / 8 */
+  CHECK(emax < 4e-5, "mean error %g", emax);
+  CHECK(smax < 1e-9, "sd error %g", smax);
+  CHECK(st.pct[0] == 0 && st.pct[100] == 100, "pct axis");
+  /* events: strikes before the skip are dropped */
+  const double hs[4] = {0.4, 1.4, 2.4, 3.4};
+  nb = cycle_bounds_events(4, hs, 1.0, b, CYCLE_MAXSTRIDE);
+  CHECK(nb == 3 && b[0] == 1.4, "event bounds %d", nb);
+  /* a stride beyond the data is not averaged */
+  const double bd2[3] = {3.0, 4.0, 6.0};
+  CHECK(cycle_average(N, t, y, 3, bd2, &st) == 1, "uncovered stride averaged");
+  return 0;
+}
+
+/* ---- tables --------------------------------------------------------------- */
+static char *slurp(const char *path)
+{
+  size_t n;
+  return gu_read_file(path, &n);
+}
+
+static int t_table(const char *dir)
+{
+  mkdir(dir, 0777);
+  study_table *t = calloc(1, sizeof *t);
+  stab_init(t, "test table", 3);
+  const char *h[3] = {"name", "a", "b"};
+  stab_row(t, h);
+  const char *r1[3] = {"first", "1.00", "22.5"};
+  stab_row(t, r1);
+  stab_note(t, "a note");
+  char base[1024], err[256], path[1100];
+  snprintf(base, sizeof base, "%s/t", dir);
+  CHECK(stab_write(t, base, err, sizeof err) == 0, "write: %s", err);
+  snprintf(path, sizeof path, "%s.csv", base);
+  char *csv = slurp(path);
+  CHECK(csv && !strcmp(csv, "name,a,b\nfirst,1.00,22.5\n"), "csv content: %s", csv ? csv : "");
+  snprintf(path, sizeof path, "%s.txt", base);
+  char *txt = slurp(path);
+  CHECK(txt && strstr(txt, "first  1.00  22.5") && strstr(txt, "a note"), "txt: %s",
+        txt ? txt : "");
+  free(csv);
+  free(txt);
+  free(t);
+  return 0;
+}
+
+/* ---- .mot ----------------------------------------------------------------- */
+static int t_mot(const char *dir)
+{
+  mkdir(dir, 0777);
+  enum { N = 5 };
+  double t[N], x[N], y[N], p[N], q[2][3][N];
+  for (int k = 0; k < N; k++) {
+    t[k] = 0.01 * k;
+    x[k] = 0.1 * k;
+    y[k] = 0.9;
+    p[k] = M_PI / 180.0 * k; /* k degrees */
+    for (int s = 0; s < 2; s++)
+      for (int j = 0; j < 3; j++)
+        q[s][j][k] = (j == 1 ? -0.5 : 0.25) + s;
+  }
+  mot_data d = {"unit", N, t, {x, y, p}, {{q[0][0], q[0][1], q[0][2]}, {q[1][0], q[1][1], q[1][2]}}};
+  char path[1100], err[256];
+  snprintf(path, sizeof path, "%s/unit.mot", dir);
+  CHECK(mot_write(path, &d, err, sizeof err) == 0, "mot: %s", err);
+  FILE *f = fopen(path, "r");
+  char line[1024];
+  int nrows = -1, ncols = -1, indeg = 0, endh = 0, rows = 0;
+  while (f && fgets(line, sizeof line, f)) {
+    if (!endh) {
+      sscanf(line, "nRows=%d", &nrows);
+      sscanf(line, "nColumns=%d", &ncols);
+      indeg |= !strcmp(line, "inDegrees=yes\n");
+      endh = !strcmp(line, "endheader\n");
+      continue;
+    }
+    if (!strncmp(line, "time\t", 5)) {
+      CHECK(strstr(line, "pelvis_tilt\tpelvis_tx\tpelvis_ty\thip_flexion_r\tknee_angle_r\t"
+                         "ankle_angle_r\thip_flexion_l") != NULL,
+            "labels %s", line);
+      continue;
+    }
+    double v[16];
+    int nv = 0;
+    for (char *s = strtok(line, "\t\n"); s && nv < 16; s = strtok(NULL, "\t\n"))
+      v[nv++] = strtod(s, NULL);
+    CHECK(nv == ncols, "row %d has %d values", rows, nv);
+    CHECK(fabs(v[1] - rows) < 1e-6, "pelvis_tilt in degrees %g", v[1]);
+    CHECK(fabs(v[5] - (-0.5 * 180 / M_PI)) < 1e-4, "knee_angle_r %g (flexion negative)", v[5]);
+    rows++;
+  }
+  if (f)
+    fclose(f);
+  CHECK(nrows == N && ncols == MOT_NCOL && indeg && endh && rows == N, "header %d %d %d %d %d",
+        nrows, ncols, indeg, endh, rows);
+  return 0;
+}
+
+/* ---- report pieces ------------------------------------------------------- */
+static int t_report(const char *dir)
+{
+  mkdir(dir, 0777);
+  char path[1100];
+  snprintf(path, sizeof path, "%s/b64.txt", dir);
+  FILE *f = fopen(path, "w");
+  report_base64(f, (const unsigned char *)"Man", 3);
+  fputc(' ', f);
+  report_base64(f, (const unsigned char *)"Ma", 2);
+  fputc(' ', f);
+  report_base64(f, (const unsigned char *)"M", 1);
+  fputc(' ', f);
+  report_escape(f, "<a&\">");
+  fclose(f);
+  char *s = slurp(path);
+  CHECK(s && !strcmp(s, "TWFu TWE= TQ== &lt;a&amp;&quot;&gt;"), "base64/escape: %s", s ? s : "");
+  free(s);
+  return 0;
+}
+
+/* ---- PNG checks ----------------------------------------------------------- */
+static long png_check(const char *path, int *w, int *h)
+{
+  FILE *f = fopen(path, "rb");
+  if (!f)
+    return -1;
+  unsigned char b[24];
+  const size_t n = fread(b, 1, 24, f);
+  fseek(f, 0, SEEK_END);
+  const long size = ftell(f);
+  fclose(f);
+  if (n != 24 || memcmp(b, "\x89PNG\r\n\x1a\n", 8) || memcmp(b + 12, "IHDR", 4))
+    return -1;
+  *w = b[16] << 24 | b[17] << 16 | b[18] << 8 | b[19];
+  *h = b[20] << 24 | b[21] << 16 | b[22] << 8 | b[23];
+  return size;
+}
+
+static int t_plot(const char *dir)
+{
+  mkdir(dir, 0777);
+  static double x[101], y[101], lo[101], hi[101];
+  for (int i = 0; i < 101; i++) {
+    x[i] = i;
+    y[i] = sin(i / 15.0);
+    lo[i] = y[i] - 0.1;
+    hi[i] = y[i] + 0.1;
+  }
+  plot_figure *fig = calloc(1, sizeof *fig);
+  fig->title = "unit figure";
+  fig->nrow = 1;
+  fig->ncol = 2;
+  fig->npanel = 2;
+  fig->width = 900;
+  fig->height = 400;
+  for (int p = 0; p < 2; p++) {
+    fig->p[p].title = "panel";
+    fig->p[p].xlabel = "% gait cycle";
+    fig->p[p].ylabel = "angle, deg";
+    fig->p[p].ncurve = 2;
+    fig->p[p].legend = p == 1;
+    fig->p[p].c[0] = (plot_curve){101, x, y, lo, hi, 0, PLOT_SOLID, "ours"};
+    fig->p[p].c[1] = (plot_curve){101, x, lo, NULL, NULL, 0, PLOT_REFERENCE, "reference"};
+  }
+  char path[1100], err[256];
+  snprintf(path, sizeof path, "%s/unit.png", dir);
+  remove(path);
+  CHECK(plot_figure_png(fig, path, err, sizeof err) == 0, "plot: %s", err);
+  int w = 0, h = 0;
+  const long size = png_check(path, &w, &h);
+  CHECK(size > 5000 && w == 900 && h == 400, "png %ld bytes %dx%d", size, w, h);
+  /* no temporary left behind */
+  char tmp[1200];
+  snprintf(tmp, sizeof tmp, "%s.tmp.%ld.png", path, (long)getpid());
+  FILE *tf = fopen(tmp, "rb");
+  CHECK(!tf, "temporary file left: %s", tmp);
+  if (tf)
+    fclose(tf);
+  free(fig);
+  return 0;
+}
+
+/* ---- outputs of `gait study --quick` -------------------------------------- */
+typedef struct csvinfo {
+  int rows, cols, bad_rows, nonfinite;
+} csvinfo;
+
+/* Parse a CSV: header + rows with the header's column count; numeric cells
+ * (from column first_num on) must be finite numbers or "N/A". */
+static int csv_check(const char *path, int first_num, csvinfo *ci)
+{
+  memset(ci, 0, sizeof *ci);
+  char *s = slurp(path);
+  if (!s)
+    return -1;
+  char *save = NULL;
+  int line = 0;
+  for (char *l = strtok_r(s, "\n", &save); l; l = strtok_r(NULL, "\n", &save), line++) {
+    int nc = 0;
+    char *c = l;
+    for (;;) {
+      char *e = strchr(c, ',');
+      if (e)
+        *e = '\0';
+      if (line > 0 && nc >= first_num && strcmp(c, "N/A")) {
+        char *end;
+        const double v = strtod(c, &end);
+        if (end == c || *end || !isfinite(v))
+          ci->nonfinite++;
+      }
+      nc++;
+      if (!e)
+        break;
+      c = e + 1;
+    }
+    if (line == 0)
+      ci->cols = nc;
+    else {
+      ci->rows++;
+      if (nc != ci->cols)
+        ci->bad_rows++;
+    }
+  }
+  free(s);
+  return 0;
+}
+
+static int t_outputs(const char *dir)
+{
+  static const char *const walkers[3] = {"normal", "flexible_ankle", "sach"};
+  static const char *const figs[] = {
+    "fig7_3_normal_kinematics.png",     "fig7_4_normal_grf.png",
+    "fig7_5_normal_torques.png",        "fig7_6_normal_muscles.png",
+    "fig7_7_prosthetic_kinematics.png", "fig7_8_prosthetic_grf.png",
+    "fig7_9_prosthetic_torques.png",    "fig7_10_prosthetic_muscles.png",
+    "fig7_2_normal_snapshots.png",      "fig7_2_flexible_ankle_snapshots.png",
+    "fig7_2_sach_snapshots.png"};
+  char path[1100];
+  for (size_t i = 0; i < sizeof figs / sizeof figs[0]; i++) {
+    snprintf(path, sizeof path, "%s/%s", dir, figs[i]);
+    int w = 0, h = 0;
+    const long size = png_check(path, &w, &h);
+    CHECK(size > 20000 && w >= 800 && h >= 300, "%s: %ld bytes, %dx%d", figs[i], size, w, h);
+  }
+  csvinfo ci;
+  snprintf(path, sizeof path, "%s/table7_1.csv", dir);
+  CHECK(csv_check(path, 1, &ci) == 0 && ci.rows == 10 && ci.cols == 7 && !ci.bad_rows &&
+            !ci.nonfinite,
+        "table7_1.csv: rows %d cols %d bad %d nonfinite %d", ci.rows, ci.cols, ci.bad_rows,
+        ci.nonfinite);
+  /* the normal model's total is 100 by construction; its muscles sum to it */
+  {
+    char *s = slurp(path);
+    double sum = 0, total = 0;
+    char *save = NULL;
+    int line = 0;
+    for (char *l = s ? strtok_r(s, "\n", &save) : NULL; l; l = strtok_r(NULL, "\n", &save), line++) {
+      if (!line)
+        continue;
+      char *c1 = strchr(l, ',');
+      const double v = strtod(c1 + 1, NULL);
+      if (!strncmp(l, "Total", 5))
+        total = v;
+      else
+        sum += v;
+    }
+    CHECK(fabs(total - 100.0) < 0.01 && fabs(sum - 100.0) < 0.1, "Table 7.1 total %g, sum %g",
+          total, sum);
+    free(s);
+  }
+  snprintf(path, sizeof path, "%s/table7_2.csv", dir);
+  CHECK(csv_check(path, 1, &ci) == 0 && ci.rows == 3 && ci.cols == 7 && !ci.bad_rows &&
+            !ci.nonfinite,
+        "table7_2.csv: rows %d cols %d bad %d nonfinite %d", ci.rows, ci.cols, ci.bad_rows,
+        ci.nonfinite);
+  snprintf(path, sizeof path, "%s/table_energy.csv", dir);
+  CHECK(csv_check(path, 2, &ci) == 0 && ci.rows == 8 && ci.cols == 6 && !ci.bad_rows,
+        "table_energy.csv: rows %d cols %d bad %d", ci.rows, ci.cols, ci.bad_rows);
+  /* the last column is the ranking text: nonfinite counts those 8 cells only */
+  CHECK(ci.nonfinite == 8, "table_energy.csv: %d non-numeric cells (8 expected)", ci.nonfinite);
+  static const char *const txts[3] = {"table7_1.txt", "table7_2.txt", "table_energy.txt"};
+  for (int i = 0; i < 3; i++) {
+    snprintf(path, sizeof path, "%s/%s", dir, txts[i]);
+    char *s = slurp(path);
+    CHECK(s && strlen(s) > 200 && strstr(s, "initial gait"), "%s: missing or no gait label",
+          txts[i]);
+    CHECK(s && !strstr(s, "ours optimised"), "%s: an unoptimised run labelled optimised",
+          txts[i]);
+    free(s);
+  }
+  for (int i = 0; i < 3; i++) {
+    snprintf(path, sizeof path, "%s/%s_timeseries.csv", dir, walkers[i]);
+    CHECK(csv_check(path, 0, &ci) == 0 && ci.rows >= 100 && !ci.bad_rows && !ci.nonfinite,
+          "%s: rows %d bad %d nonfinite %d", path, ci.rows, ci.bad_rows, ci.nonfinite);
+    snprintf(path, sizeof path, "%s/%s_cycle.csv", dir, walkers[i]);
+    CHECK(csv_check(path, 0, &ci) == 0 && ci.rows == CYCLE_NPT && !ci.bad_rows && !ci.nonfinite,
+          "%s: rows %d bad %d nonfinite %d", path, ci.rows, ci.bad_rows, ci.nonfinite);
+    snprintf(path, sizeof path, "%s/%s.mot", dir, walkers[i]);
+    char *s = slurp(path);
+    int nrows = -1, ncols = -1;
+    const char *p = s ? strstr(s, "nRows=") : NULL;
+    if (p)
+      sscanf(p, "nRows=%d\nnColumns=%d", &nrows, &ncols);
+    CHECK(s && strstr(s, "inDegrees=yes\nendheader\ntime\tpelvis_tilt") && ncols == MOT_NCOL &&
+              nrows >= 100,
+          "%s: header nRows %d nColumns %d", path, nrows, ncols);
+    if (s) {
+      /* count data rows */
+      int lines = 0;
+      for (const char *q = strstr(s, "endheader\n"); q && *q; q++)
+        lines += *q == '\n';
+      CHECK(lines - 2 == nrows, "%s: %d data rows, header says %d", path, lines - 2, nrows);
+    }
+    free(s);
+  }
+  snprintf(path, sizeof path, "%s/report.html", dir);
+  char *r = slurp(path);
+  CHECK(r != NULL, "no report.html");
+  if (r) {
+    int nimg = 0;
+    for (const char *q = r; (q = strstr(q, "src=\"data:image/png;base64,")); q++)
+      nimg++;
+    CHECK(nimg == 11, "report: %d embedded PNGs", nimg);
+    CHECK(!strstr(r, "src=\"http") && !strstr(r, "href=\"http") && !strstr(r, "<link"),
+          "report refers to an external resource");
+    CHECK(strstr(r, "<svg id=\"anim\"") && strstr(r, "data-anim-ready"), "no animation");
+    CHECK(strstr(r, "optimisation not run"), "report does not say the optimisation is missing");
+    CHECK(strstr(r, "Table 7.1") && strstr(r, "Table 7.2") && strstr(r, "Eq. 2.16"),
+          "report lacks a table");
+    free(r);
+  }
+  return 0;
+}
+
+static int t_usage(const char *drv, const char *dir)
+{
+  char cmd[2048];
+  static const char *const bad[] = {"--bogus", "--cycle sideways", "--time -1",
+                                    "--models nosuchmodel --models-dir /nonexistent"};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    snprintf(cmd, sizeof cmd, "%s %s --out %s >/dev/null 2>&1", drv, bad[i], dir);
+    const int st = system(cmd);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "'%s' exit %d (2 expected)", bad[i],
+          WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  }
+  snprintf(cmd, sizeof cmd, "%s --help >/dev/null 2>&1", drv);
+  const int st = system(cmd);
+  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0, "--help exit");
+  return 0;
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 3) {
+    fprintf(stderr, "usage: test_study CASE DIR\n");
+    return 2;
+  }
+  const char *c = argv[1], *dir = argv[2];
+  if (!strcmp(c, "energy"))
+    t_energy();
+  else if (!strcmp(c, "cycle"))
+    t_cycle();
+  else if (!strcmp(c, "table"))
+    t_table(dir);
+  else if (!strcmp(c, "mot"))
+    t_mot(dir);
+  else if (!strcmp(c, "report"))
+    t_report(dir);
+  else if (!strcmp(c, "plot"))
+    t_plot(dir);
+  else if (!strcmp(c, "outputs"))
+    t_outputs(dir);
+  else if (!strcmp(c, "usage") && argc > 3)
+    t_usage(argv[2], argv[3]);
+  else {
+    fprintf(stderr, "test_study: unknown case %s\n", c);
+    return 2;
+  }
+  printf("%s: %s\n", c, nfail ? "FAILED" : "ok");
+  return nfail ? 1 : 0;
+}
