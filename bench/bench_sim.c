@@ -1,7 +1,11 @@
-/* bench_sim.c — wall time (median of 5), steps, residuals, Jacobians and
- * factorisations for 10 s of the normal walker (walking profile), rtol 1e-6,
- * dense LU with difference-quotient Newton matrices.  (KLU needs the analytic
- * sparse Newton matrix, not yet built.) */
+/* bench_sim.c — 10 s of the normal walker at rtol 1e-6: wall time (median
+ * of 5 repeats), steps, residual and Newton-matrix evaluations,
+ * factorisations, for each Newton-matrix / linear-solver combination:
+ *   generated plant, analytic Newton matrix, dense LU
+ *   generated plant, analytic Newton matrix, KLU (CSC pattern)
+ *   generated plant, difference quotients, dense LU
+ *   numeric plant,   difference quotients, dense LU
+ * usage: bench_sim [model file] */
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -13,22 +17,20 @@ static int cmp(const void *a, const void *b)
   return x < y ? -1 : x > y;
 }
 
-int main(int argc, char **argv)
+static void one(const gm_model *m, const char *plant, int newton, int klu, const char *label)
 {
-  const char *plant = argc > 1 ? argv[1] : NULL;
-  static gm_model m;
   static rt_sim_model sm;
   static rt_sim_result r;
   char err[512];
-  if (gm_model_load(GAIT_MODELS_DIR "/normal.yaml", &m, err, sizeof err) ||
-      rt_sim_model_init(&sm, &m, plant, err, sizeof err)) {
-    fprintf(stderr, "%s\n", err);
-    return 2;
+  if (rt_sim_model_init(&sm, m, plant, err, sizeof err)) {
+    printf("%-40s %s\n", label, err);
+    return;
   }
-  rt_sim_walking_profile(&sm, NULL, 0);
-  rt_sim_opts o = rt_sim_opts_default(&m);
+  rt_sim_opts o = rt_sim_opts_default(m);
   o.t_end = 10.0;
   o.rtol = 1e-6;
+  o.newton = newton;
+  o.klu = klu;
   double w[5];
   for (int k = 0; k < 5; k++) {
     rt_sim_run(&sm, &o, &r);
@@ -37,10 +39,25 @@ int main(int argc, char **argv)
       rt_sim_result_free(&r);
   }
   qsort(w, 5, sizeof w[0], cmp);
-  printf("plant %s, dense: %s at %.2f s; median wall %.1f ms; %ld steps, %ld residuals, "
-         "%ld Jacobians, %ld factorisations\n",
-         sm.plant.kind, rt_sim_status_str(r.status), r.t_final, 1e3 * w[2], r.steps,
+  printf("%-40s %-10s t %5.2f s  wall %7.1f ms  steps %6ld  res %7ld  jac %5ld  fact %5ld\n",
+         label, r.status == RT_SIM_DONE ? "completed" : "FELL", r.t_final, 1e3 * w[2], r.steps,
          r.res_evals, r.jac_evals, r.factorizations);
   rt_sim_result_free(&r);
+}
+
+int main(int argc, char **argv)
+{
+  static gm_model m;
+  char err[512];
+  const char *path = argc > 1 ? argv[1] : GAIT_MODELS_DIR "/normal.yaml";
+  if (gm_model_load(path, &m, err, sizeof err)) {
+    fprintf(stderr, "%s\n", err);
+    return 2;
+  }
+  printf("%s, 10 s, rtol 1e-6 (median of 5)\n", path);
+  one(&m, "generated", 2, 0, "generated, analytic Newton, dense");
+  one(&m, "generated", 2, 1, "generated, analytic Newton, KLU");
+  one(&m, "generated", 1, 0, "generated, difference quotients, dense");
+  one(&m, "numeric", 1, 0, "numeric, difference quotients, dense");
   return 0;
 }

@@ -136,6 +136,25 @@ typedef struct gm_controller {
   double kp_pitch;     /* s per rad, Eq. 6.3 */
   double ki_pitch;     /* 1 per rad (s/(s rad)), Eq. 6.3 */
   double theta1_nom;   /* rad, nominal pitch measure, Eq. 6.2 */
+  /* Runtime keys (docs/model-notes.md; all optional, defaults = the thesis's
+     controller without extensions). */
+  double pitch_sign;   /* +1 / -1, sign convention of Eq. 6.3 (default 1) */
+  double tofs_tau;     /* s, lag of t_ofs behind its command (default 0.05) */
+  double tofs_max;     /* s, |t_ofs command| limit (default 0.5) */
+  int hip_absolute;    /* 1: the hip trajectory is the thigh's absolute angle */
+  int trunk_servo;     /* 1: the stance hip servoes the trunk pitch */
+  double kp_trunk;     /* N m/rad */
+  double kd_trunk;     /* N m s/rad */
+  double pitch_des;    /* rad, trunk pitch target (CCW +: lean back) */
+  double c_v;          /* rad per (m/s), swing-thigh placement on v_com - v_des */
+  double c_d;          /* rad per m, placement on COM-ahead-of-stance-ankle - d_nom */
+  double d_nom;        /* m */
+  double k_lean;       /* rad per (m/s), trunk pitch target += k_lean (v_com - v_des) */
+  double lean_max;     /* rad, limit of that term (default 0.3) */
+  double k_clock;      /* 1/(m/s), legs' clock rate from the speed error (loops off) */
+  double rate_max;     /* clock-rate deviation limit (default 0.25) */
+  double blend;        /* fraction of the period for the stance-role handover */
+  double gain_scale;   /* factor on every controller.joints gain (default 1) */
   double kp[GM_MAX_TRAJ];  /* N m/rad, [ntraj], same order as gm_model.traj */
   double kd[GM_MAX_TRAJ];  /* N m s/rad, [ntraj] */
 } gm_controller;

@@ -181,13 +181,17 @@ contact_law:
   #  (b) ADAMS's default millimetre units, k = 2000 N/mm^e converted to SI as if
   #      e were 1 (x1000): the SI value is 2000 x 1000^2.2 = 7.96e9 N/m^e,
   #      which sinks 0.45 mm, of the order of dmax = 1 mm.
-  # The file carries the printed value (a); the runtime work settles it.
-  k: 2.0e6           # N/m^e
+  # Neither works with position-servoed legs (docs/model-notes.md): (a) sinks
+  # 2 cm and the swing toe catches the floor; (b) gives rigid impacts of 10-20
+  # body weights.  The thesis tuned its contact constants to Winter's force
+  # plate data, so k is a tuned parameter here too: 4.0e7 sinks one loaded
+  # point 5 mm, between the two readings.
+  k: 4.0e7           # N/m^e; tuned (printed 2.0e6, see above)
   e: 2.2             # Table 4.1 spring exponent
   cmax: 1500.0       # N s/m; Table 4.1 max damping coefficient
   dmax: 0.001        # m; Table 4.1 "1mm" penetration at full damping
   mu: 0.4            # Table 4.1 friction coefficient
-  v_slip: 0.1        # m/s; assumption: the thesis uses sgn(xdot); smoothing over 0.1 m/s (ADAMS-style transition velocity) keeps the stiff stepper's Jacobian bounded, small against the swing foot's speed
+  v_slip: 0.01       # m/s; assumption: the thesis uses sgn(xdot); smoothing keeps the stiff stepper's Jacobian bounded.  0.1 m/s let the stance foot creep (friction only half of mu N at 0.05 m/s); 0.01 m/s does not
   floor_y: 0.0       # m; assumption: floor at world y = 0
 
 # ---------------------------------------------------------------------------
@@ -209,12 +213,20 @@ trajectories:
   period: 0.987      # s; Winter's stride, data/winter2009_appendixA_stride_summary.csv
   left_phase: 0.5    # fraction of the period, thesis Eq. 3.6 (k pi shift)
   joints:
+    # Hip: deviation from Table A.2 (docs/model-notes.md).  Winter's hip angle is
+    # relative to his HAT segment, which swings through the stride; applied to
+    # one rigid upright trunk it tilts the stance foot and the trunk.  These are
+    # a 5-harmonic fit of the THIGH'S ABSOLUTE angle (Winter thigh_seg_deg - 90,
+    # thesis sign + = extension; rt_fit RT_FIT_THIGH_ABS, frames 28-96, rms
+    # 0.0036 rad), tracked in world angles (controller.balance.hip_absolute).
+    # Table A.2 printed: c0 -0.1256, A 0.1175 0.0035 -0.0356 0.0017 0.0045,
+    # B -0.1851 0.0679 0.0153 0.0027 0.0114.
     hip:
       sign: -1
       offset: 0.0
-      c0: -0.1256
-      a: [0.1175, 0.0351, -0.0356, 0.0017, 0.0045]      # A1..A5 (A2 fitted, printed 0.0035)
-      b: [-0.1851, 0.0679, 0.0153, 0.0027, 0.0114]      # B1..B5
+      c0: -0.1139
+      a: [0.1196, 0.0167, -0.0299, -0.0005, 0.0022]
+      b: [-0.3294, 0.0854, 0.0050, 0.0045, 0.0046]
     knee:
       sign: -1
       offset: 0.0
@@ -230,16 +242,38 @@ controller:
   # starting point) gives Kp = 1000, Kd = 10 in SI, and these values are that
   # design tuned, with plausible torques (2625 N m/rad x 0.05 rad = 131 N m).
   # Read per degree they would be 57.3 times larger.
+  # The walker uses 0.3 x these (balance.gain_scale): at full gain the legs
+  # are rigid and every contact-timing error becomes an impact; 0.3 was the
+  # most robust of 0.3 / 0.6 / 1.0 (docs/model-notes.md).
   joints:
     hip:   {kp: 2625.0, kd: 19.4}   # printed 2625 N m/deg, 19.4 N m/(deg s)
     knee:  {kp: 1984.0, kd: 12.5}   # printed 1984, 12.5
   # Balance loops, Eq. 6.2-6.3, thesis Table 6.1, converted from the printed
   # per-degree units to radians (1 deg = pi/180 rad); the runtime work revisits them.
+  # Every key after theta1_nom is this project's (docs/model-notes.md,
+  # "Extensions"), internal joint torques only (no external support, 6.2.2).
   balance:
-    enabled: true
+    enabled: false        # the loops of Eq. 6.2-6.3 destabilise at every gain tried (docs/model-notes.md); gains kept for the optimiser
     v_des: 1.2            # m/s; thesis 6.3.2.2 "V_des = 1.2 m/s"
     kp_pitch: 0.5729578   # s/rad;  printed 0.01 s/degree  x 180/pi
     ki_pitch: 151.83380   # 1/rad;  printed 2.65 s/(s degree) x 180/pi
     kp_vel: 0.06544985    # rad s/m; printed 3.75 degree s/m x pi/180
     ki_vel: 0.004712389   # rad/m;  printed 0.27 degree/m  x pi/180
     theta1_nom: 0.0       # rad; assumption: the thesis gives no value; 0 = legs at their kinematic orientation under a vertical trunk
+    pitch_sign: 1.0       # sign of Eq. 6.3 (both tried, docs/model-notes.md)
+    tofs_tau: 0.05        # s; t_ofs follows its command through this lag (breaks the theta_1 -> t_ofs loop)
+    tofs_max: 0.5         # s; |t_ofs command| limit (tanh)
+    gain_scale: 0.3       # x every controller.joints gain (above)
+    hip_absolute: true    # the hip trajectory is the thigh's absolute angle (trajectories.joints.hip)
+    trunk_servo: true     # Pratt's decomposition (thesis 2.5): the stance hip holds the trunk upright
+    kp_trunk: 1500.0      # N m/rad; stiff enough to keep pitch within 2 deg in the walk
+    kd_trunk: 100.0       # N m s/rad
+    pitch_des: 0.0        # rad; upright trunk (Winter's HAT is near vertical)
+    c_v: 0.15             # rad per (m/s); SIMBICON foot placement on the COM speed error (0 and 0.5 fall)
+    c_d: 0.0              # rad per m; placement on the COM position (0.3 falls)
+    d_nom: 0.0            # m
+    k_lean: 0.0           # rad per (m/s); lean target from the speed error (0.1-0.4 tried: no slower gait)
+    lean_max: 0.3         # rad
+    k_clock: 0.0          # legs' clock from the speed error (0.3 reaches 1.23 m/s but 26 BW impacts)
+    rate_max: 0.25        # clock-rate deviation limit, inside the verdict's 0.7-1.3
+    blend: 0.0            # stance-role handover over this fraction of the period (0.05-0.1: no better)

@@ -11,6 +11,15 @@ double rt_ctrl_phase(const rt_ctrl *c, double t, double t_ofs, int side)
   return s;
 }
 
+double rt_ctrl_smoothstep(double u)
+{
+  if (u <= 0.0)
+    return 0.0;
+  if (u >= 1.0)
+    return 1.0;
+  return u * u * (3.0 - 2.0 * u);
+}
+
 void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,
                   rt_ctrl_out *out)
 {
@@ -60,6 +69,10 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     out->zdot[2] = rate;
   } else {
     out->zdot[0] = out->zdot[1] = out->zdot[2] = 0.0;
+    if (p->k_clock != 0.0 && p->rate_max > 0.0) {
+      rate = p->rate_max * tanh(p->k_clock * (p->v_des - in->v_com) / p->rate_max);
+      out->zdot[2] = rate;
+    }
   }
   for (int s = 0; s < 2; s++)
     for (int j = 0; j < 3; j++)
@@ -69,7 +82,6 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
      in the first half of the stride (from its heel strike on). */
   const double ph_r = rt_ctrl_phase(c, in->t, t_ofs, RT_RIGHT);
   const int st = ph_r < 0.5 ? RT_RIGHT : RT_LEFT;
-  const int sw = 1 - st;
   out->stance = st;
 
   /* Knees and ankles: Eq. 6.8. */
@@ -93,15 +105,34 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     }
     return;
   }
-  /* Trunk servo through the stance hip; swing thigh in world angles. */
-  double tgt = out->q_des[sw][RT_HIP] + (p->hip_absolute ? 0.0 : p->pitch_des);
-  const double d = in->com_x - in->ankle_x[st];
-  tgt += p->c_v * (in->v_com - p->v_des) + p->c_d * (d - p->d_nom);
-  const double tau_sw = p->kp[RT_HIP] * (tgt - in->thigh[sw]) +
-                        p->kd[RT_HIP] * (out->qd_des[sw][RT_HIP] - in->thigh_rate[sw]);
-  const double tau_tr = p->kp_trunk * (p->pitch_des - in->pitch) - p->kd_trunk * in->pitch_rate;
-  if (kh[sw] >= 0)
-    out->tau[kh[sw]] = tau_sw;
-  if (kh[st] >= 0)
-    out->tau[kh[st]] = -tau_tr - tau_sw;
+  /* Trunk servo through the stance hip; swing thigh in world angles.  The
+     stance role passes from one hip to the other over `blend` of the period
+     after each heel strike (double support): weight w_s of leg s. */
+  double w[2];
+  {
+    double u = p->blend > 0.0 ? ph_r / p->blend : (ph_r < 0.5 ? 1e9 : -1e9);
+    double v = p->blend > 0.0 ? (ph_r - 0.5) / p->blend : 0.0;
+    if (ph_r < 0.5)
+      w[RT_RIGHT] = rt_ctrl_smoothstep(u);
+    else
+      w[RT_RIGHT] = p->blend > 0.0 ? 1.0 - rt_ctrl_smoothstep(v) : 0.0;
+    w[RT_LEFT] = 1.0 - w[RT_RIGHT];
+  }
+  double pdes = p->pitch_des;
+  if (p->k_lean != 0.0 && p->lean_max > 0.0)
+    pdes += p->lean_max * tanh(p->k_lean * (in->v_com - p->v_des) / p->lean_max);
+  const double tau_tr = p->kp_trunk * (pdes - in->pitch) - p->kd_trunk * in->pitch_rate;
+  double trk[2], rest = -tau_tr;
+  for (int s = 0; s < 2; s++) {
+    const int o = 1 - s; /* the other leg is the stance leg while s swings */
+    double tgt = out->q_des[s][RT_HIP] + (p->hip_absolute ? 0.0 : p->pitch_des);
+    const double d = in->com_x - in->ankle_x[o];
+    tgt += (1.0 - w[s]) * (p->c_v * (in->v_com - p->v_des) + p->c_d * (d - p->d_nom));
+    trk[s] = p->kp[RT_HIP] * (tgt - in->thigh[s]) +
+             p->kd[RT_HIP] * (out->qd_des[s][RT_HIP] - in->thigh_rate[s]);
+    rest -= (1.0 - w[s]) * trk[s];
+  }
+  for (int s = 0; s < 2; s++)
+    if (kh[s] >= 0)
+      out->tau[kh[s]] = (1.0 - w[s]) * trk[s] + w[s] * rest;
 }

@@ -53,6 +53,15 @@ typedef struct rt_ctrl_params {
   double c_v;             /* rad per (m/s): swing thigh target += c_v (v - v_des) */
   double c_d;             /* rad per m:     swing thigh target += c_d (d - d_nom) */
   double d_nom;           /* m, nominal COM-ahead-of-stance-ankle distance */
+  double k_lean;          /* rad per (m/s): trunk pitch target += k_lean (v_com - v_des)
+                             (lean back when too fast; CCW + = back) */
+  double k_clock;         /* 1/(m/s): legs' clock rate 1 + r, r = rate_max tanh(k_clock
+                             (v_des - v_com) / rate_max) when the balance loops are off
+                             (thesis 6.3: walking too slowly makes the clock run faster) */
+  double rate_max;        /* |r| limit, (0, 0.3] */
+  double blend;           /* fraction of the period over which the hip laws hand
+                             the stance role over after each heel strike (0: switch) */
+  double lean_max;        /* rad, |lean| limit of that term (tanh), > 0 */
   int hip_absolute;       /* 1: the hip trajectory is the thigh's absolute angle
                              (target of the hip coordinate: q_des - pitch_des
                              without the trunk servo); 0: relative (thesis A.2) */
@@ -92,6 +101,9 @@ typedef struct rt_ctrl_out {
 
 /* Pattern phase of a leg in [0,1) at time t with offset t_ofs. */
 double rt_ctrl_phase(const rt_ctrl *c, double t, double t_ofs, int side);
+
+/* 0 below 0, 1 above 1, C1 cubic between. */
+double rt_ctrl_smoothstep(double u);
 
 /* Evaluate the controller.  nq = plant free coordinates. */
 void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,

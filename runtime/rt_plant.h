@@ -130,6 +130,14 @@ int rt_plant_numeric(rt_plant *p, const gm_model *m, char *err, size_t errlen);
  * (matching name); returns 0, 1 when there is none, -1 on mismatch (err). */
 int rt_plant_generated(rt_plant *p, const gm_model *m, char *err, size_t errlen);
 
+/* Generated plant only: kinematics without dynamics (body_com, phi, omega,
+ * trunk and whole-body COM into o); and the residual's partials dR/dq,
+ * dR/dqd at (q, qd, qdd) with tau [n] and f [ncontact][2] held fixed, dense
+ * row-major n x n.  Return 0, 1 on failure. */
+int rt_plant_gen_kin(const rt_plant *p, const double *q, const double *qd, rt_plant_out *o);
+int rt_plant_gen_dres(const rt_plant *p, const double *q, const double *qd, const double *qdd,
+                      const double *tau, const double (*f)[2], double *dRdq, double *dRdqd);
+
 /* Index of the free coordinate of joint `name` (gm joint_name), or -1. */
 int rt_plant_coord(const rt_plant *p, const char *joint_name);
 

@@ -144,3 +144,56 @@ double rt_plant_gen_weld_torque(const rt_plant *p, const rt_plant_out *o, int h,
   d->weld(o->q, o->qd, qdd, g->p, F, tw);
   return tw[g->weld[h]];
 }
+
+int rt_plant_gen_kin(const rt_plant *p, const double *q, const double *qd, rt_plant_out *o)
+{
+  const rt_plant_genmap *g = &p->gen;
+  const gen_desc *d = g->desc;
+  double X[3 * RT_PLANT_MAXB], V[3 * RT_PLANT_MAXB], c[4];
+  d->bodies(q, qd, g->p, X, V);
+  for (int e = 0; e < p->nbody; e++) {
+    const int ge = g->body[e];
+    o->body_com[e][0] = X[3 * ge];
+    o->body_com[e][1] = X[3 * ge + 1];
+    o->phi[e] = X[3 * ge + 2];
+    o->omega[e] = V[3 * ge + 2];
+    if (e == 0) {
+      o->trunk_com[0] = X[3 * ge];
+      o->trunk_com[1] = X[3 * ge + 1];
+      o->trunk_comv[0] = V[3 * ge];
+      o->trunk_comv[1] = V[3 * ge + 1];
+    }
+  }
+  d->com(q, qd, g->p, c);
+  o->com[0] = c[0];
+  o->com[1] = c[1];
+  o->comv[0] = c[2];
+  o->comv[1] = c[3];
+  return 0;
+}
+
+int rt_plant_gen_dres(const rt_plant *p, const double *q, const double *qd, const double *qdd,
+                      const double *tau, const double (*f)[2], double *dRdq, double *dRdqd)
+{
+  const rt_plant_genmap *g = &p->gen;
+  const gen_desc *d = g->desc;
+  const int n = p->nq;
+  double F[2 * RT_PLANT_MAXC], R[RT_PLANT_MAXQ];
+  double vq[RT_PLANT_MAXQ * RT_PLANT_MAXQ], vqd[RT_PLANT_MAXQ * RT_PLANT_MAXQ];
+  if (d->dRdq_nnz > RT_PLANT_MAXQ * RT_PLANT_MAXQ || d->dRdqd_nnz > RT_PLANT_MAXQ * RT_PLANT_MAXQ)
+    return 1;
+  for (int k = 0; k < p->ncontact; k++) {
+    F[2 * g->contact[k]] = f[k][0];
+    F[2 * g->contact[k] + 1] = f[k][1];
+  }
+  d->residual_jac(q, qd, qdd, g->p, tau, F, R, vq, vqd);
+  memset(dRdq, 0, sizeof(double) * (size_t)(n * n));
+  memset(dRdqd, 0, sizeof(double) * (size_t)(n * n));
+  for (int j = 0; j < n; j++) {
+    for (int k = d->dRdq_colptr[j]; k < d->dRdq_colptr[j + 1]; k++)
+      dRdq[d->dRdq_rowind[k] * n + j] = vq[k];
+    for (int k = d->dRdqd_colptr[j]; k < d->dRdqd_colptr[j + 1]; k++)
+      dRdqd[d->dRdqd_rowind[k] * n + j] = vqd[k];
+  }
+  return 0;
+}

@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Generic joint name of a leg joint: "r_hip" -> "hip". */
@@ -118,11 +119,29 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
   cp->kp_pitch = m->ctrl.kp_pitch;
   cp->ki_pitch = m->ctrl.ki_pitch;
   cp->theta1_nom = m->ctrl.theta1_nom;
-  cp->pitch_sign = 1.0;
-  cp->tofs_tau = 0.05;
-  cp->tofs_max = 0.5;
-  cp->hip_absolute = 0;
-  cp->trunk_servo = 0;
+  /* runtime keys (defaults when the file has no controller.balance) */
+  const gm_controller *mc = &m->ctrl;
+  cp->pitch_sign = mc->pitch_sign != 0.0 ? mc->pitch_sign : 1.0;
+  cp->tofs_tau = mc->tofs_tau > 0.0 ? mc->tofs_tau : 0.05;
+  cp->tofs_max = mc->tofs_max > 0.0 ? mc->tofs_max : 0.5;
+  cp->hip_absolute = mc->hip_absolute;
+  cp->trunk_servo = mc->trunk_servo;
+  cp->kp_trunk = mc->kp_trunk;
+  cp->kd_trunk = mc->kd_trunk;
+  cp->pitch_des = mc->pitch_des;
+  cp->c_v = mc->c_v;
+  cp->c_d = mc->c_d;
+  cp->d_nom = mc->d_nom;
+  cp->k_lean = mc->k_lean;
+  cp->lean_max = mc->lean_max > 0.0 ? mc->lean_max : 0.3;
+  cp->k_clock = mc->k_clock;
+  cp->rate_max = mc->rate_max > 0.0 ? mc->rate_max : 0.25;
+  cp->blend = mc->blend;
+  const double gs = mc->gain_scale > 0.0 ? mc->gain_scale : 1.0;
+  for (int j = 0; j < 3; j++) {
+    cp->kp[j] *= gs;
+    cp->kd[j] *= gs;
+  }
   return 0;
 }
 
@@ -168,6 +187,33 @@ static int lu_solve(double *A, int n, double *b)
   return 0;
 }
 
+void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,
+                    const double *qd, rt_ctrl_in *in)
+{
+  const rt_plant *p = &sm->plant;
+  in->t = t;
+  in->q = q;
+  in->qd = qd;
+  in->pitch = q[2];
+  in->pitch_rate = qd[2];
+  for (int s = 0; s < 2; s++) {
+    int e = sm->thigh_body[s];
+    in->thigh[s] = e >= 0 ? o->phi[e] : 0.0;
+    in->thigh_rate[s] = e >= 0 ? o->omega[e] : 0.0;
+    int a = sm->ankle_body[s];
+    /* the ankle joint is the foot body's frame origin */
+    in->ankle_x[s] = 0.0;
+    if (a >= 0) {
+      const double *cm = p->num.com[a];
+      const double ph = o->phi[a];
+      in->ankle_x[s] = o->body_com[a][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
+    }
+  }
+  in->v_trunk = o->trunk_comv[0];
+  in->v_com = o->comv[0];
+  in->com_x = o->com[0];
+}
+
 int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y)
 {
   const rt_plant *p = &sm->plant;
@@ -193,28 +239,9 @@ int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *
   memset(d->tau, 0, sizeof(double) * (size_t)n);
   if (sm->ctrl_on) {
     rt_ctrl_in in;
-    in.t = t;
-    in.q = q;
-    in.qd = qd;
-    in.pitch = q[2];
-    in.pitch_rate = qd[2];
-    for (int s = 0; s < 2; s++) {
-      int e = sm->thigh_body[s];
-      in.thigh[s] = e >= 0 ? o->phi[e] : 0.0;
-      in.thigh_rate[s] = e >= 0 ? o->omega[e] : 0.0;
-      int a = sm->ankle_body[s];
-      /* the ankle joint is the foot body's frame origin */
-      d->ankle_x[s] = 0.0;
-      if (a >= 0) {
-        const double *cm = p->num.com[a];
-        const double ph = o->phi[a];
-        d->ankle_x[s] = o->body_com[a][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
-      }
-      in.ankle_x[s] = d->ankle_x[s];
-    }
-    in.v_trunk = o->trunk_comv[0];
-    in.v_com = o->comv[0];
-    in.com_x = o->com[0];
+    rt_sim_ctrl_in(sm, o, t, q, qd, &in);
+    d->ankle_x[0] = in.ankle_x[0];
+    d->ankle_x[1] = in.ankle_x[1];
     rt_ctrl_eval(&sm->ctrl, n, &in, z, &d->co);
     memcpy(d->tau, d->co.tau, sizeof(double) * (size_t)n);
   } else {
@@ -328,50 +355,10 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, 
 
 void rt_sim_walking_profile(rt_sim_model *sm, char *log, size_t loglen)
 {
-  /* rt_fit_table(RT_FIT_THIGH_ABS, nh = 5) of
-     data/winter2009_appendixA_joint_angles_grf.csv, frames 28-96
-     (rms 0.0036 rad); thesis sign (+ = extension), model sign -1. */
-  static const double c0 = -0.1139;
-  static const double a[5] = {0.1196, 0.0167, -0.0299, -0.0005, 0.0022};
-  static const double b[5] = {-0.3294, 0.0854, 0.0050, 0.0045, 0.0046};
-  rt_ctrl *c = &sm->ctrl;
-  size_t len = 0;
-#define LOG(...)                                                                         \
-  do {                                                                                   \
-    if (log && len < loglen) {                                                           \
-      int w_ = snprintf(log + len, loglen - len, __VA_ARGS__);                           \
-      if (w_ > 0)                                                                        \
-        len += (size_t)w_;                                                               \
-    }                                                                                    \
-  } while (0)
+  /* The values this function used to apply now live in the model files
+     (controller.balance runtime keys, contact_law, trajectories): nothing
+     left to replace. */
+  (void)sm;
   if (log && loglen)
     log[0] = 0;
-  if (c->have[RT_HIP]) {
-    double sign = c->traj[RT_HIP].sign, off = c->traj[RT_HIP].offset;
-    rt_traj_init(&c->traj[RT_HIP], 5, c->period, c0, a, b);
-    c->traj[RT_HIP].sign = sign;
-    c->traj[RT_HIP].offset = off;
-    LOG("hip trajectory: thigh absolute angle fit (c0 %.4f)\n", c0);
-  }
-  c->p.hip_absolute = 1;
-  if (c->have[RT_ANKLE]) {
-    c->traj[RT_ANKLE].offset = 0.075;
-    LOG("ankle offset: 0.075 rad\n");
-  }
-  sm->contact.k = 4.0e7;
-  sm->contact.v_slip = 0.01;
-  LOG("contact k: 4.0e7 N/m^e, v_slip: 0.01 m/s\n");
-  for (int j = 0; j < 3; j++) {
-    c->p.kp[j] *= 0.3;
-    c->p.kd[j] *= 0.3;
-  }
-  LOG("joint gains: 0.3 x file (kp %.0f %.0f %.0f)\n", c->p.kp[0], c->p.kp[1], c->p.kp[2]);
-  c->p.balance = 0;
-  c->p.trunk_servo = 1;
-  c->p.kp_trunk = 1500.0;
-  c->p.kd_trunk = 100.0;
-  c->p.c_v = 0.15;
-  c->p.c_d = 0.0;
-  LOG("balance loops off; trunk servo Kp 1500, Kd 100; c_v 0.15\n");
-#undef LOG
 }

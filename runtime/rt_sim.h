@@ -61,6 +61,28 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
  * Fills d.  Returns 0, or 1 when M is singular / a value is not finite. */
 int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y);
 
+/* The controller's measurements from a plant evaluation o at (q, qd). */
+void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,
+                    const double *qd, rt_ctrl_in *in);
+
+/* Analytic Newton matrix of the residual (generated plant only).
+ * Unknowns: y (ny) and `nextra` trailing quadratures of the total contact
+ * force (x, y: F_extra = yd_extra - sum f), so n = ny + nextra, nextra 0 or 2.
+ * Pattern: rt_sim_jac_pattern fills col_ptr [n+1] and row_idx (capacity
+ * RT_SIM_JAC_MAXNNZ) and returns nnz.  rt_sim_jac fills J = dF/dy + alpha
+ * dF/dyd: dense column-major [n*n] when col_ptr is NULL, else the CSC
+ * values.  Plant, contact law, springs: exact (generated dR/dq, dR/dqd, M,
+ * contact Jacobians, d(vel)/dq, rt_contact partials).  Controller: its PD
+ * terms on q, qd exactly; its other measurements (thigh angles, COM, ankle
+ * positions) by central differences of the generated kinematics, and its
+ * own sensitivities by differences of rt_ctrl_eval (a few dozen calls of a
+ * pure function, far cheaper than a residual).  Returns 0, 1 on failure. */
+#define RT_SIM_JAC_MAXNNZ ((RT_SIM_MAXY + 2) * (RT_SIM_MAXY + 2))
+int rt_sim_jac_pattern(const rt_sim_model *sm, int nextra, int *col_ptr, int *row_idx);
+int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, const double *y,
+               const double *yd, double alpha, const int *col_ptr, const int *row_idx,
+               double *J);
+
 /* Explicit derivative yd (after rt_sim_eval's work).  Returns as rt_sim_eval. */
 int rt_sim_deriv(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
                  double *yd);
@@ -78,18 +100,9 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase,
                           double *y);
 
 
-/* The walking profile (docs/model-notes.md): the values this project found
- * to make the walkers walk where the thesis's printed values do not.  It
- * replaces, in sm (never in the model file):
- *   hip trajectory  -> Fourier fit of the thigh's absolute angle (rt_fit
- *                      RT_FIT_THIGH_ABS, Winter frames 28-96, 5 harmonics),
- *                      hip_absolute = 1;
- *   ankle offset    -> +0.075 rad (foot flat at mid-stance);
- *   contact k       -> 4.0e7 N/m^e (5 mm static sinking, Winter-like GRF),
- *   v_slip          -> 0.01 m/s (no creeping stance foot);
- *   joint PD gains  -> 0.3 x the file's; balance loops off; trunk servo on
- *                      (Kp 1500 N m/rad, Kd 100 N m s/rad); c_v 0.15 rad/(m/s).
- * Writes one line per replaced value into log (may be NULL). */
+/* Formerly the walking profile (values replacing the model file's); those
+ * values are now in the model files, so this replaces nothing.  Kept for
+ * callers; log gets an empty string. */
 void rt_sim_walking_profile(rt_sim_model *sm, char *log, size_t loglen);
 
 #endif

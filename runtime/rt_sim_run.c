@@ -43,6 +43,9 @@ rt_sim_opts rt_sim_opts_default(const gm_model *m)
 typedef struct run_ctx {
   const rt_sim_model *sm;
   rt_sim_data d;
+  const int *col_ptr, *row_idx; /* Newton-matrix pattern, NULL: dense */
+  int cp[RT_SIM_MAXY + 3];
+  int ri[RT_SIM_JAC_MAXNNZ];
 } run_ctx;
 
 static int run_res(double t, const double *y, const double *yd, double *F, void *user)
@@ -59,6 +62,13 @@ static int run_res(double t, const double *y, const double *yd, double *F, void 
   F[ny] = yd[ny] - fx;
   F[ny + 1] = yd[ny + 1] - fy;
   return 0;
+}
+
+static int run_jac(double t, const double *y, const double *yd, double alpha, double *J,
+                   void *user)
+{
+  run_ctx *c = user;
+  return rt_sim_jac(c->sm, &c->d, 2, t, y, yd, alpha, c->col_ptr, c->row_idx, J);
 }
 
 static void body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
@@ -202,6 +212,28 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   cfg.n = nrun;
   cfg.residual = run_res;
   cfg.jacobian = NULL;
+  const int analytic = o->newton == 2 || (o->newton == 0 && sm->plant.gen.desc);
+  if (analytic && !sm->plant.gen.desc) {
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "the analytic Newton matrix needs the generated plant");
+    free(ctx);
+    return r->status;
+  }
+  if (o->klu && !analytic) {
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "KLU needs the analytic Newton matrix");
+    free(ctx);
+    return r->status;
+  }
+  if (analytic) {
+    cfg.jacobian = run_jac;
+    if (o->klu) {
+      cfg.nnz = rt_sim_jac_pattern(sm, 2, ctx->cp, ctx->ri);
+      cfg.col_ptr = ctx->col_ptr = ctx->cp;
+      cfg.row_idx = ctx->row_idx = ctx->ri;
+      cfg.linsol = BDF_LINSOL_KLU;
+    }
+  }
   cfg.user = ctx;
   cfg.rtol = o->rtol;
   cfg.atol = o->atol;

@@ -29,7 +29,10 @@ typedef struct rt_sim_opts {
   double rtol, atol;     /* > 0 */
   double out_rate;       /* Hz, > 0 */
   double phase0;         /* initial pattern phase of the right leg */
-  int klu;               /* 1: KLU linear solver (needs the pattern), 0: dense */
+  int klu;               /* 1: KLU linear solver (needs the analytic Newton matrix), 0: dense */
+  int newton;            /* Newton matrix: 0 analytic when the plant is generated,
+                            else difference quotients; 1 difference quotients;
+                            2 analytic (generated plant required) */
   double h_max;          /* s, 0 = none */
   double h_min;          /* s, minimum step (0 = roundoff) */
   double fall_height;    /* m, trunk COM height limit */

@@ -351,7 +351,12 @@ static void check_trajectories(const gm_model *m, const char *data) {
       double tt = csv_num(w, r, "t_from_HCR_s"), th = tr->c0;
       for (int k = 0; k < tr->nharm; k++)
         th += tr->a[k] * sin(2 * PI * (k + 1) * tt / m->sim.period) + tr->b[k] * cos(2 * PI * (k + 1) * tt / m->sim.period);
-      double q = tr->sign * th + tr->offset, ref = J[j].to_model * csv_num(w, r, J[j].col) * DEG;
+      /* The hip pattern is the thigh's absolute angle when the controller
+         tracks it in world angles (hip_absolute, docs/model-notes.md):
+         model hip q = thigh_seg_deg - 90.  The ankle offset is a documented
+         zero shift (flat mid-stance foot), checked in check_numbers. */
+      double q = tr->sign * th, ref = J[j].to_model * csv_num(w, r, J[j].col) * DEG;
+      if (j == 0 && m->ctrl.hip_absolute) ref = (csv_num(w, r, "thigh_seg_deg") - 90.0) * DEG;
       se += (q - ref) * (q - ref);
       emax = fmax(emax, fabs(q - ref));
       n++;
@@ -365,8 +370,19 @@ static void check_trajectories(const gm_model *m, const char *data) {
 
 static void check_numbers(const gm_model *m) {
   /* Table 4.1 */
-  CHECK(m->contact.k == 2.0e6 && m->contact.e == 2.2 && m->contact.cmax == 1500 && m->contact.dmax == 0.001 &&
-        m->contact.mu == 0.4 && m->contact.v_slip > 0, "%s: contact law", m->name);
+  /* k tuned (printed 2.0e6: 2 cm static sinking, the swing toe catches; the
+     mm reading 7.96e9 gives rigid 10-20 BW impacts), v_slip 0.01 (0.1 lets
+     the stance foot creep): docs/model-notes.md */
+  CHECK(m->contact.k == 4.0e7 && m->contact.e == 2.2 && m->contact.cmax == 1500 && m->contact.dmax == 0.001 &&
+        m->contact.mu == 0.4 && m->contact.v_slip == 0.01, "%s: contact law", m->name);
+  {
+    int ta = gm_model_traj(m, "ankle");
+    /* ankle zero +0.075 rad: the stance foot flat in mid-stance with the
+       thigh-absolute hip (docs/model-notes.md); other offsets 0 */
+    if (ta >= 0) CHECK(m->traj[ta].offset == 0.075, "%s: ankle offset", m->name);
+    int th = gm_model_traj(m, "hip"), tk = gm_model_traj(m, "knee");
+    CHECK(th >= 0 && tk >= 0 && m->traj[th].offset == 0 && m->traj[tk].offset == 0, "%s: hip, knee offsets", m->name);
+  }
   /* Table 6.2 read per radian */
   const struct { const char *j; double kp, kd; } G[] = {{"hip", 2625, 19.4}, {"knee", 1984, 12.5}, {"ankle", 1996, 27.5}};
   for (int i = 0; i < 3; i++) {
@@ -374,7 +390,11 @@ static void check_numbers(const gm_model *m) {
     if (t >= 0) CHECK(m->ctrl.kp[t] == G[i].kp && m->ctrl.kd[t] == G[i].kd, "%s: %s gains", m->name, G[i].j);
   }
   /* Table 6.1, printed per degree, stored per radian */
-  CHECK(m->ctrl.enabled == 1 && m->ctrl.v_des == 1.2, "%s: balance on, v_des", m->name);
+  /* the loops of Eq. 6.2-6.3 are off (they destabilise at every gain tried,
+     docs/model-notes.md); their gains stay the thesis's for the optimiser */
+  CHECK(m->ctrl.enabled == 0 && m->ctrl.v_des == 1.2, "%s: balance off, v_des", m->name);
+  CHECK(m->ctrl.gain_scale == 0.3 && m->ctrl.hip_absolute == 1 && m->ctrl.trunk_servo == 1,
+        "%s: walking extensions (gain_scale 0.3, hip_absolute, trunk_servo)", m->name);
   CHECK(NEAR(m->ctrl.kp_pitch, 0.01 / DEG, 1e-6) && NEAR(m->ctrl.ki_pitch, 2.65 / DEG, 1e-4) &&
         NEAR(m->ctrl.kp_vel, 3.75 * DEG, 1e-8) && NEAR(m->ctrl.ki_vel, 0.27 * DEG, 1e-9),
         "%s: Table 6.1 gains in SI", m->name);
@@ -428,7 +448,16 @@ static void check_agree(const gm_model *n, const gm_model *p) {
   }
   CHECK(n->ctrl.enabled == p->ctrl.enabled && n->ctrl.v_des == p->ctrl.v_des && n->ctrl.kp_pitch == p->ctrl.kp_pitch &&
         n->ctrl.ki_pitch == p->ctrl.ki_pitch && n->ctrl.kp_vel == p->ctrl.kp_vel && n->ctrl.ki_vel == p->ctrl.ki_vel &&
-        n->ctrl.theta1_nom == p->ctrl.theta1_nom, "%s: balance controller differs", p->name);
+        n->ctrl.theta1_nom == p->ctrl.theta1_nom && n->ctrl.pitch_sign == p->ctrl.pitch_sign &&
+        n->ctrl.tofs_tau == p->ctrl.tofs_tau && n->ctrl.tofs_max == p->ctrl.tofs_max &&
+        n->ctrl.hip_absolute == p->ctrl.hip_absolute && n->ctrl.trunk_servo == p->ctrl.trunk_servo &&
+        n->ctrl.kp_trunk == p->ctrl.kp_trunk && n->ctrl.kd_trunk == p->ctrl.kd_trunk &&
+        n->ctrl.pitch_des == p->ctrl.pitch_des && n->ctrl.c_v == p->ctrl.c_v && n->ctrl.c_d == p->ctrl.c_d &&
+        n->ctrl.d_nom == p->ctrl.d_nom && n->ctrl.k_lean == p->ctrl.k_lean &&
+        n->ctrl.lean_max == p->ctrl.lean_max && n->ctrl.k_clock == p->ctrl.k_clock &&
+        n->ctrl.rate_max == p->ctrl.rate_max && n->ctrl.blend == p->ctrl.blend &&
+        n->ctrl.gain_scale == p->ctrl.gain_scale,
+        "%s: balance controller differs", p->name);
 }
 
 /* Thesis 4.1.5.1: peak ankle torque / peak deflection, from Winter's data. */

@@ -1,4 +1,4 @@
-/* test_sim_walk.c — the normal walker with the walking profile for 10 s.
+/* test_sim_walk.c — the normal walker (models/normal.yaml as shipped) for 10 s.
  * Asserts the parts of the walking verdict (rt_verdict.h) the walker meets
  * today: no fall for 10 s, at least 16 heel strikes, stance fraction per foot
  * in [0.55, 0.72].  The full verdict (speed 1.2 +- 0.15 m/s, <= 1.6 BW,
@@ -19,7 +19,6 @@ int main(void)
     printf("FAIL %s\n", err);
     return 1;
   }
-  rt_sim_walking_profile(&sm, NULL, 0);
   rt_sim_opts o = rt_sim_opts_default(&m);
   o.t_end = 10.0;
   o.rtol = 1e-6;

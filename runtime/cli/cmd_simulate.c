@@ -22,8 +22,9 @@ static void usage(FILE *f)
           "  --rtol R            relative tolerance (default: the file's)\n"
           "  --atol A            absolute tolerance (default: the file's)\n"
           "  --plant KIND        generated | numeric (default: generated when built in)\n"
-          "  --profile P         walking (default; see docs/model-notes.md) | file\n"
-          "                      (the model file's values exactly)\n"
+          "  --klu               KLU linear solver (analytic Newton matrix)\n"
+          "  --newton KIND       analytic | differences (default: analytic on the\n"
+          "                      generated plant)\n"
           "  --phase P           initial pattern phase of the right leg (default 0.25)\n"
           "  --quiet             print only the verdict line\n"
           "exit status: 0 walks, 1 ran but does not walk (fell / failed a check),\n"
@@ -131,9 +132,9 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
 
 static int run(int argc, char **argv)
 {
-  const char *model = NULL, *out = NULL, *plant = NULL, *profile = "walking";
+  const char *model = NULL, *out = NULL, *plant = NULL, *newton = NULL;
   double t_end = -1, rtol = -1, atol = -1, phase = 0.25;
-  int quiet = 0;
+  int quiet = 0, klu = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -142,6 +143,9 @@ static int run(int argc, char **argv)
       return GAIT_EXIT_OK;
     } else if (!strcmp(a, "--quiet")) {
       quiet = 1;
+      continue;
+    } else if (!strcmp(a, "--klu")) {
+      klu = 1;
       continue;
     }
     if (!val) {
@@ -156,8 +160,8 @@ static int run(int argc, char **argv)
       out = val;
     else if (!strcmp(a, "--plant"))
       plant = val;
-    else if (!strcmp(a, "--profile"))
-      profile = val;
+    else if (!strcmp(a, "--newton"))
+      newton = val;
     else if (!strcmp(a, "--time"))
       dst = &t_end;
     else if (!strcmp(a, "--rtol"))
@@ -181,8 +185,8 @@ static int run(int argc, char **argv)
     fprintf(stderr, "gait simulate: --model FILE is required (see --help)\n");
     return GAIT_EXIT_USAGE;
   }
-  if (strcmp(profile, "walking") && strcmp(profile, "file")) {
-    fprintf(stderr, "gait simulate: --profile: '%s' is not walking or file\n", profile);
+  if (newton && strcmp(newton, "analytic") && strcmp(newton, "differences")) {
+    fprintf(stderr, "gait simulate: --newton: '%s' is not analytic or differences\n", newton);
     return GAIT_EXIT_USAGE;
   }
   static gm_model m;
@@ -196,9 +200,6 @@ static int run(int argc, char **argv)
     fprintf(stderr, "gait simulate: %s\n", err);
     return GAIT_EXIT_USAGE;
   }
-  char plog[1024] = "";
-  if (!strcmp(profile, "walking"))
-    rt_sim_walking_profile(&sm, plog, sizeof plog);
   rt_sim_opts o = rt_sim_opts_default(&m);
   if (t_end > 0)
     o.t_end = t_end;
@@ -207,9 +208,9 @@ static int run(int argc, char **argv)
   if (atol > 0)
     o.atol = atol;
   o.phase0 = phase;
+  o.klu = klu;
+  o.newton = !newton ? 0 : !strcmp(newton, "analytic") ? 2 : 1;
   o.progress = !quiet && gu_stderr_is_tty();
-  if (!quiet && plog[0])
-    fprintf(stderr, "walking profile (docs/model-notes.md):\n%s", plog);
   static rt_sim_result r;
   rt_sim_run(&sm, &o, &r);
   if (r.status == RT_SIM_BAD_INPUT) {

@@ -1,0 +1,277 @@
+/* rt_sim_jac.c — the Newton matrix J = dF/dy + alpha dF/dyd of the walking
+ * residual (rt_sim.h) by the chain rule, on a fixed pattern (see rt_sim.h).
+ *
+ * Rows of F and their partials (n = nq, z the controller states, e the
+ * optional force quadratures):
+ *   F_q = yd_q - qd                       dq: alpha I       dqd: -I
+ *   F_v = M yd_v + bias - tau - Jc^T f    dq: dR/dq - dtau/dq - Jc^T df/dq
+ *                                         dqd: dR/dqd + alpha M - dtau/dqd - Jc^T df/dqd
+ *                                         dz: -dtau/dz
+ *   F_z = yd_z - zdot                     alpha I - dzdot/d(q, qd, z)
+ *   F_e = yd_e - sum f                    alpha I - d(sum f)/d(q, qd)
+ * with df/dq = df/dpos Jc + df/dvel D, df/dqd = df/dvel Jc (Jc = dpos/dq =
+ * dvel/dqd and D = dvel/dq from the generated code, df/dpos and df/dvel
+ * from rt_contact), dR/dq and dR/dqd from the generated residual_jac with
+ * tau and f held fixed.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "rt_sim.h"
+
+#define NU 11 /* controller measurements besides q, qd themselves */
+
+static void u_get(const rt_ctrl_in *in, double u[NU])
+{
+  u[0] = in->pitch;
+  u[1] = in->pitch_rate;
+  u[2] = in->thigh[0];
+  u[3] = in->thigh[1];
+  u[4] = in->thigh_rate[0];
+  u[5] = in->thigh_rate[1];
+  u[6] = in->v_trunk;
+  u[7] = in->v_com;
+  u[8] = in->com_x;
+  u[9] = in->ankle_x[0];
+  u[10] = in->ankle_x[1];
+}
+
+static void u_set(rt_ctrl_in *in, const double u[NU])
+{
+  in->pitch = u[0];
+  in->pitch_rate = u[1];
+  in->thigh[0] = u[2];
+  in->thigh[1] = u[3];
+  in->thigh_rate[0] = u[4];
+  in->thigh_rate[1] = u[5];
+  in->v_trunk = u[6];
+  in->v_com = u[7];
+  in->com_x = u[8];
+  in->ankle_x[0] = u[9];
+  in->ankle_x[1] = u[10];
+}
+
+int rt_sim_jac_pattern(const rt_sim_model *sm, int nextra, int *col_ptr, int *row_idx)
+{
+  const int n = sm->nq, ny = sm->ny, N = ny + nextra;
+  int nnz = 0;
+  for (int j = 0; j < N; j++) {
+    col_ptr[j] = nnz;
+    if (j < 2 * n) {
+      row_idx[nnz++] = j < n ? j : j - n; /* alpha I, or the -I of F_q */
+      for (int i = n; i < N; i++) /* F_v, F_z and F_e rows */
+        row_idx[nnz++] = i;
+    } else if (j < ny) {
+      for (int i = n; i < ny; i++)
+        row_idx[nnz++] = i;
+    } else {
+      row_idx[nnz++] = j;
+    }
+  }
+  col_ptr[N] = nnz;
+  return nnz;
+}
+
+int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, const double *y,
+               const double *yd, double alpha, const int *col_ptr, const int *row_idx,
+               double *J)
+{
+  const rt_plant *p = &sm->plant;
+  if (!p->gen.desc || nextra < 0 || nextra > 2)
+    return 1;
+  const int n = sm->nq, ny = sm->ny, N = ny + nextra, nz = RT_CTRL_NZ;
+  const double *q = y, *qd = y + n, *z = y + 2 * n;
+  if (rt_sim_eval(sm, d, t, y))
+    return 1;
+  double A[(RT_SIM_MAXY + 2) * (RT_SIM_MAXY + 2)];
+  memset(A, 0, sizeof(double) * (size_t)(N * N));
+#define AT(i, j) A[(i) * N + (j)]
+  for (int i = 0; i < n; i++) {
+    AT(i, i) += alpha;
+    AT(i, n + i) -= 1.0;
+  }
+  double dRq[RT_PLANT_MAXQ * RT_PLANT_MAXQ], dRqd[RT_PLANT_MAXQ * RT_PLANT_MAXQ];
+  if (rt_plant_gen_dres(p, q, qd, yd + n, d->tau, (const double (*)[2])d->f, dRq, dRqd))
+    return 1;
+  const double *M = d->po.M;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) {
+      AT(n + i, j) += dRq[i * n + j];
+      AT(n + i, n + j) += dRqd[i * n + j] + alpha * M[i * n + j];
+    }
+  /* contact law */
+  if (sm->contact_on)
+    for (int c = 0; c < p->ncontact; c++) {
+      const rt_contact_force *cf = &d->cf[c];
+      double dfq[2][RT_PLANT_MAXQ], dfv[2][RT_PLANT_MAXQ];
+      for (int a = 0; a < 2; a++)
+        for (int j = 0; j < n; j++) {
+          dfq[a][j] = cf->dfdp[a][0] * d->po.cJ[c][0][j] + cf->dfdp[a][1] * d->po.cJ[c][1][j] +
+                      cf->dfdv[a][0] * d->po.cD[c][0][j] + cf->dfdv[a][1] * d->po.cD[c][1][j];
+          dfv[a][j] = cf->dfdv[a][0] * d->po.cJ[c][0][j] + cf->dfdv[a][1] * d->po.cJ[c][1][j];
+        }
+      for (int i = 0; i < n; i++) {
+        const double jx = d->po.cJ[c][0][i], jy = d->po.cJ[c][1][i];
+        if (jx == 0.0 && jy == 0.0)
+          continue;
+        for (int j = 0; j < n; j++) {
+          AT(n + i, j) -= jx * dfq[0][j] + jy * dfq[1][j];
+          AT(n + i, n + j) -= jx * dfv[0][j] + jy * dfv[1][j];
+        }
+      }
+      for (int a = 0; a < nextra; a++)
+        for (int j = 0; j < n; j++) {
+          AT(ny + a, j) -= dfq[a][j];
+          AT(ny + a, n + j) -= dfv[a][j];
+        }
+    }
+  for (int a = 0; a < nextra; a++)
+    AT(ny + a, ny + a) += alpha;
+  /* passive springs: tau = k (rest - q) - c qd */
+  for (int i = 0; i < n; i++) {
+    AT(n + i, i) += sm->spring_k[i];
+    AT(n + i, n + i) += sm->spring_c[i];
+  }
+  for (int m = 0; m < nz; m++)
+    AT(2 * n + m, 2 * n + m) += alpha;
+  if (sm->ctrl_on) {
+    /* measurements u(q, qd) and their partials by central differences of
+       the generated kinematics */
+    rt_plant_out ko;
+    rt_ctrl_in in0, in;
+    rt_sim_ctrl_in(sm, &d->po, t, q, qd, &in0);
+    double u0[NU], up[NU], um[NU];
+    u_get(&in0, u0);
+    double duq[NU][RT_PLANT_MAXQ], duv[NU][RT_PLANT_MAXQ];
+    double qq[RT_PLANT_MAXQ], vv[RT_PLANT_MAXQ];
+    memcpy(qq, q, sizeof(double) * (size_t)n);
+    memcpy(vv, qd, sizeof(double) * (size_t)n);
+    for (int side = 0; side < 2; side++)
+      for (int j = 0; j < n; j++) {
+        double *x = side ? &vv[j] : &qq[j];
+        const double x0 = *x, h = 1e-6 * (1.0 + fabs(x0));
+        *x = x0 + h;
+        rt_plant_gen_kin(p, qq, vv, &ko);
+        rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
+        u_get(&in, up);
+        *x = x0 - h;
+        rt_plant_gen_kin(p, qq, vv, &ko);
+        rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
+        u_get(&in, um);
+        *x = x0;
+        for (int k = 0; k < NU; k++)
+          (side ? duv : duq)[k][j] = (up[k] - um[k]) / (2.0 * h);
+      }
+    /* controller sensitivities by central differences of rt_ctrl_eval */
+    rt_ctrl_out cp, cm;
+    double zz[RT_CTRL_NZ];
+    memcpy(zz, z, sizeof zz);
+    double Tq[RT_PLANT_MAXQ][RT_PLANT_MAXQ], Tv[RT_PLANT_MAXQ][RT_PLANT_MAXQ];
+    double Zq[RT_CTRL_NZ][RT_PLANT_MAXQ], Zv[RT_CTRL_NZ][RT_PLANT_MAXQ];
+    double Tz[RT_PLANT_MAXQ][RT_CTRL_NZ], Zz[RT_CTRL_NZ][RT_CTRL_NZ];
+    memset(Tq, 0, sizeof Tq);
+    memset(Tv, 0, sizeof Tv);
+    memset(Zq, 0, sizeof Zq);
+    memset(Zv, 0, sizeof Zv);
+    /* direct dependence on q, qd (PD terms; u held fixed) */
+    for (int side = 0; side < 2; side++)
+      for (int j = 0; j < n; j++) {
+        double *x = side ? &vv[j] : &qq[j];
+        const double x0 = *x, h = 1e-6 * (1.0 + fabs(x0));
+        in = in0;
+        in.q = qq;
+        in.qd = vv;
+        *x = x0 + h;
+        rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
+        *x = x0 - h;
+        rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
+        *x = x0;
+        for (int i = 0; i < n; i++)
+          (side ? Tv : Tq)[i][j] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
+        for (int m = 0; m < nz; m++)
+          (side ? Zv : Zq)[m][j] = (cp.zdot[m] - cm.zdot[m]) / (2.0 * h);
+      }
+    /* through the measurements */
+    for (int k = 0; k < NU; k++) {
+      double uu[NU];
+      memcpy(uu, u0, sizeof uu);
+      const double h = 1e-6 * (1.0 + fabs(u0[k]));
+      in = in0;
+      uu[k] = u0[k] + h;
+      u_set(&in, uu);
+      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
+      uu[k] = u0[k] - h;
+      u_set(&in, uu);
+      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
+      double dt[RT_PLANT_MAXQ], dzd[RT_CTRL_NZ];
+      int any = 0;
+      for (int i = 0; i < n; i++) {
+        dt[i] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
+        any |= dt[i] != 0.0;
+      }
+      for (int m = 0; m < nz; m++) {
+        dzd[m] = (cp.zdot[m] - cm.zdot[m]) / (2.0 * h);
+        any |= dzd[m] != 0.0;
+      }
+      if (!any)
+        continue;
+      for (int j = 0; j < n; j++) {
+        const double a = duq[k][j], b = duv[k][j];
+        if (a == 0.0 && b == 0.0)
+          continue;
+        for (int i = 0; i < n; i++) {
+          Tq[i][j] += dt[i] * a;
+          Tv[i][j] += dt[i] * b;
+        }
+        for (int m = 0; m < nz; m++) {
+          Zq[m][j] += dzd[m] * a;
+          Zv[m][j] += dzd[m] * b;
+        }
+      }
+    }
+    /* controller states */
+    for (int m2 = 0; m2 < nz; m2++) {
+      const double z0 = zz[m2], h = 1e-6 * (1.0 + fabs(z0));
+      in = in0;
+      zz[m2] = z0 + h;
+      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
+      zz[m2] = z0 - h;
+      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
+      zz[m2] = z0;
+      for (int i = 0; i < n; i++)
+        Tz[i][m2] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
+      for (int m = 0; m < nz; m++)
+        Zz[m][m2] = (cp.zdot[m] - cm.zdot[m]) / (2.0 * h);
+    }
+    for (int i = 0; i < n; i++) {
+      for (int j = 0; j < n; j++) {
+        AT(n + i, j) -= Tq[i][j];
+        AT(n + i, n + j) -= Tv[i][j];
+      }
+      for (int m = 0; m < nz; m++)
+        AT(n + i, 2 * n + m) -= Tz[i][m];
+    }
+    for (int m = 0; m < nz; m++) {
+      for (int j = 0; j < n; j++) {
+        AT(2 * n + m, j) -= Zq[m][j];
+        AT(2 * n + m, n + j) -= Zv[m][j];
+      }
+      for (int m2 = 0; m2 < nz; m2++)
+        AT(2 * n + m, 2 * n + m2) -= Zz[m][m2];
+    }
+  }
+  if (!col_ptr) {
+    for (int i = 0; i < N; i++)
+      for (int j = 0; j < N; j++)
+        J[i + j * N] = AT(i, j);
+  } else {
+    for (int j = 0; j < N; j++)
+      for (int k = col_ptr[j]; k < col_ptr[j + 1]; k++)
+        J[k] = AT(row_idx[k], j);
+  }
+#undef AT
+  for (int k = 0; k < (col_ptr ? col_ptr[N] : N * N); k++)
+    if (!isfinite(J[k]))
+      return 1;
+  return 0;
+}
