@@ -260,7 +260,7 @@ static void panel(const plot_panel *p)
   PLFLT lwid, lhei;
   pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
            PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.03, 0.0, 0.06, 0, 1, 1,
-           0, 0, nl, opt, 0.8, 0.7, 1.8, 0.0, tcol, txt, NULL, NULL, NULL, NULL, lcol, lsty, lw,
+           0, 0, nl, opt, 0.8, 0.6, 1.8, 0.0, tcol, txt, NULL, NULL, NULL, NULL, lcol, lsty, lw,
            scol, ssc, snum, sym);
 }
 
@@ -276,25 +276,27 @@ int plot_figure_png(const plot_figure *fig, const char *path, char *err, size_t 
     return -1;
   }
   pladv(0);
-  plschr(0, 0.9);
   /* layout in normalised device coordinates: a title band on top and a
-     legend column on the right */
-  const double top = 0.86, bottom = 0.04, left = 0.02, right = 0.82;
+     legend column on the right; gaps in pixels so that labels never overlap */
+  const int W = fig->width > 0 ? fig->width : 1400, H = fig->height > 0 ? fig->height : 900;
+  const double top = 1.0 - 95.0 / H, bottom = 0.0, left = 0.0, right = 0.80;
   const double cw = (right - left) / fig->ncol, rh = (top - bottom) / fig->nrow;
+  const double gl = 115.0 / W, gr = 15.0 / W, gb = 100.0 / H, gt = 48.0 / H;
+  plschr(0, 0.7);
   for (int i = 0; i < fig->npanel && i < fig->nrow * fig->ncol; i++) {
     const int r = i / fig->ncol, c = i % fig->ncol;
-    plvpor(left + c * cw + 0.055, left + (c + 1) * cw - 0.012, top - (r + 1) * rh + 0.07,
-           top - r * rh - 0.04);
+    plvpor(left + c * cw + gl, left + (c + 1) * cw - gr, top - (r + 1) * rh + gb,
+           top - r * rh - gt);
     panel(&fig->p[i]);
   }
   plvpor(0.0, 1.0, 0.0, 1.0);
   plwind(0.0, 1.0, 0.0, 1.0);
   plcol0(1);
-  plschr(0, 1.3);
-  plptex(0.5, 0.965, 1.0, 0.0, 0.5, fig->title ? fig->title : "");
+  plschr(0, 1.0);
+  plptex(0.5, 1.0 - 35.0 / H, 1.0, 0.0, 0.5, fig->title ? fig->title : "");
   if (fig->subtitle) {
-    plschr(0, 0.95);
-    plptex(0.5, 0.93, 1.0, 0.0, 0.5, fig->subtitle);
+    plschr(0, 0.65);
+    plptex(0.5, 1.0 - 65.0 / H, 1.0, 0.0, 0.5, fig->subtitle);
   }
   int rc = finish(tmp, path, err, errlen);
   quiet_end(&q);

@@ -385,7 +385,7 @@ static void fig_muscles(outctx *c, study_walker **ws, int k, const char *file, c
   fig->ncol = 3;
   fig->nrow = (ng + 2) / 3;
   fig->width = 1500;
-  fig->height = 330 * fig->nrow + 120;
+  fig->height = 340 * fig->nrow + 100;
   fig->title = title;
   double bd[CYCLE_MAXSTRIDE];
   int nstr = 0;
@@ -396,7 +396,10 @@ static void fig_muscles(outctx *c, study_walker **ws, int k, const char *file, c
     for (size_t r = 0; r < sizeof T71 / sizeof T71[0]; r++)
       if (!strcmp(T71[r].group, names[g]))
         num = (int)r + 1;
-    snprintf(ptitle[g], sizeof ptitle[g], "%d: %s", num, names[g]);
+    if (num)
+      snprintf(ptitle[g], sizeof ptitle[g], "%d: %s", num, T71[num - 1].label);
+    else
+      snprintf(ptitle[g], sizeof ptitle[g], "%s", names[g]);
     p->title = ptitle[g];
     p->xlabel = "% gait cycle";
     p->ylabel = "force, N";
