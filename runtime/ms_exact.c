@@ -273,40 +273,152 @@ static ex_result newton(const ms_problem *pb, const double *t, ex_point *pt, int
   return pt->rinf <= goal ? EX_CONVERGED : EX_STALLED;
 }
 
-/* Active-set polish: fix the muscles with c_i clearly > 0 as the active set S,
- * the rest at zero, and run Newton on the reduced (smooth) system; accept when
- * no muscle outside S has c_i > 0 beyond rounding (the KKT conditions).  A
- * violator joins S and the polish repeats. */
+/* Active-set polish: primal-dual Newton on the KKT system of an active set S,
+ *
+ *     p w_i F_i^(p-1) - (A^T lam)_i = 0   (i in S),     A_S F_S - t = 0,
+ *
+ * in the unknowns (F_S, lam).  Unlike the dual iteration, where F_i(lam) ~
+ * c_i^(1/(p-1)) has an infinite slope at c_i = 0, this system is polynomial in
+ * F, so Newton converges quadratically even when an active muscle's force is
+ * tiny.  A force that would go negative leaves S; a muscle outside S with
+ * (A^T lam)_i > 0 beyond rounding (a KKT violation) joins it. */
 static ex_result polish(const ms_problem *pb, const double *t, ex_point *pt, int maxit,
                         int *iters)
 {
-  const int m = pb->m;
-  unsigned char mask[MS_MAX_MUSCLES];
-  double cmax = 0.0;
-  for (int i = 0; i < m; i++)
+  const int n = pb->n, m = pb->m;
+  const double p = pb->p;
+  unsigned char S[MS_MAX_MUSCLES];
+  double F[MS_MAX_MUSCLES], lam[MS_MAX_JOINTS], c[MS_MAX_MUSCLES];
+  double xmax = 0.0, cmax = 0.0;
+  for (int i = 0; i < m; i++) {
+    if (pt->x[i] > xmax)
+      xmax = pt->x[i];
     if (pt->c[i] > cmax)
       cmax = pt->c[i];
-  if (!(cmax > 0.0))
+  }
+  if (!(cmax > 0.0) || !(xmax > 0.0))
     return EX_STALLED;
-  for (int i = 0; i < m; i++)
-    mask[i] = pt->c[i] > 1e-9 * cmax;
-  for (int round = 0; round < 4; round++) {
-    evaluate(pb, t, pt, mask);
-    ex_result res = newton(pb, t, pt, maxit, iters, mask);
-    if (res != EX_CONVERGED)
-      return res;
-    int viol = 0;
-    cmax = 0.0;
-    for (int i = 0; i < m; i++)
-      if (pt->c[i] > cmax)
-        cmax = pt->c[i];
-    for (int i = 0; i < m; i++)
-      if (!mask[i] && pt->c[i] > 1e-12 * cmax) {
-        mask[i] = 1;
-        viol = 1;
+  for (int i = 0; i < m; i++) {
+    S[i] = pt->c[i] > 1e-9 * cmax;
+    F[i] = S[i] ? (pt->x[i] > 1e-6 * xmax ? pt->x[i] : 1e-6 * xmax) : 0.0;
+  }
+  memcpy(lam, pt->lam, sizeof(double) * n);
+  for (int it = 0; it < 2 * maxit; it++) {
+    /* residuals */
+    double r1[MS_MAX_MUSCLES], r2[MS_MAX_JOINTS], r2inf = 0.0, r1inf = 0.0, csc = 0.0,
+        rsc = 0.0;
+    for (int i = 0; i < m; i++) {
+      double ci = 0.0;
+      for (int j = 0; j < n; j++)
+        ci += pb->ahat[j * m + i] * lam[j];
+      c[i] = ci;
+      if (fabs(ci) > csc)
+        csc = fabs(ci);
+      r1[i] = S[i] ? p * pb->what[i] * pow(F[i], p - 1.0) - ci : 0.0;
+      if (fabs(r1[i]) > r1inf)
+        r1inf = fabs(r1[i]);
+    }
+    for (int j = 0; j < n; j++) {
+      double v = -t[j], a = 0.0;
+      for (int i = 0; i < m; i++)
+        if (S[i]) {
+          v += pb->ahat[j * m + i] * F[i];
+          a += fabs(pb->ahat[j * m + i]) * F[i];
+        }
+      r2[j] = v;
+      if (fabs(v) > r2inf)
+        r2inf = fabs(v);
+      if (a > rsc)
+        rsc = a;
+    }
+    if (r2inf <= 16.0 * DBL_EPSILON * (rsc > 1.0 ? rsc : 1.0) &&
+        r1inf <= 64.0 * DBL_EPSILON * (csc > 1.0 ? csc : 1.0)) {
+      /* converged on S: KKT for the muscles outside it? */
+      int viol = 0;
+      for (int i = 0; i < m; i++)
+        if (!S[i] && c[i] > 1e-12 * csc) {
+          S[i] = 1;
+          F[i] = 1e-6 * xmax;
+          viol = 1;
+        }
+      if (!viol) {
+        memcpy(pt->lam, lam, sizeof(double) * n);
+        for (int i = 0; i < m; i++) {
+          pt->x[i] = S[i] ? F[i] : 0.0;
+          pt->c[i] = c[i];
+        }
+        pt->rinf = r2inf;
+        pt->rscale = rsc;
+        return EX_CONVERGED;
       }
-    if (!viol)
-      return EX_CONVERGED;
+      continue;
+    }
+    (*iters)++;
+    /* Schur complement on lam: M dlam = -r2 + A_S H^-1 r1,
+       dF_i = ((A^T dlam)_i - r1_i) / H_i, H_i = p (p-1) w_i F_i^(p-2). */
+    double M[MS_MAX_JOINTS * MS_MAX_JOINTS], rhs[MS_MAX_JOINTS], hinv[MS_MAX_MUSCLES];
+    memset(M, 0, sizeof(double) * n * n);
+    for (int j = 0; j < n; j++)
+      rhs[j] = -r2[j];
+    for (int i = 0; i < m; i++) {
+      if (!S[i])
+        continue;
+      double H = p * (p - 1.0) * pb->what[i] * (p == 2.0 ? 1.0 : pow(F[i], p - 2.0));
+      double hi = H > 0.0 ? 1.0 / H : EX_DCAP;
+      if (hi > EX_DCAP)
+        hi = EX_DCAP;
+      hinv[i] = hi;
+      for (int j = 0; j < n; j++) {
+        double aj = pb->ahat[j * m + i];
+        if (aj == 0.0)
+          continue;
+        rhs[j] += aj * hi * r1[i];
+        for (int k = 0; k <= j; k++)
+          M[j * n + k] += aj * hi * pb->ahat[k * m + i];
+      }
+    }
+    double tr = 0.0;
+    for (int j = 0; j < n; j++) {
+      tr += M[j * n + j];
+      for (int k = 0; k < j; k++)
+        M[k * n + j] = M[j * n + k];
+    }
+    for (int j = 0; j < n; j++)
+      M[j * n + j] += 1e-13 * tr + 1e-300;
+    double dl[MS_MAX_JOINTS];
+    if (chol_solve(n, M, rhs, dl) != 0)
+      return EX_STALLED;
+    /* step; a force that would cross zero leaves the active set */
+    int dropped = 0;
+    double dF[MS_MAX_MUSCLES];
+    for (int i = 0; i < m; i++) {
+      if (!S[i])
+        continue;
+      double v = -r1[i];
+      for (int j = 0; j < n; j++)
+        v += pb->ahat[j * m + i] * dl[j];
+      dF[i] = v * hinv[i];
+      if (F[i] + dF[i] <= 0.0)
+        dropped = 1;
+    }
+    for (int j = 0; j < n; j++)
+      lam[j] += dl[j];
+    for (int i = 0; i < m; i++) {
+      if (!S[i])
+        continue;
+      if (F[i] + dF[i] <= 0.0) {
+        /* move at most to 1/10 of the way to zero; drop when already tiny */
+        if (F[i] < 1e-12 * xmax) {
+          S[i] = 0;
+          F[i] = 0.0;
+        } else {
+          F[i] *= 0.1;
+        }
+      } else {
+        F[i] += dF[i];
+      }
+    }
+    (void)dropped;
   }
   return EX_STALLED;
 }

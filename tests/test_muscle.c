@@ -220,7 +220,7 @@ static double resid(int n, int m, const double *A, const double *F, const double
 
 typedef struct agree_stats {
   long n, nbad;
-  double max_obj_rel, max_f_rel, max_res_exact, max_res_ipopt, min_f;
+  double max_obj_rel, max_f_rel, max_f_small, max_res_exact, max_res_ipopt, min_f;
   long exact_iters, ipopt_iters;
 } agree_stats;
 
@@ -254,29 +254,40 @@ static void compare(agree_stats *as, int n, int m, const double *A, const double
     fmx = fmax(fmx, Fe[i]);
     as->min_f = fmin(as->min_f, fmin(Fe[i], Fi[i]));
   }
-  const double floor_ = 1e-3 * fmx; /* absolute floor: 0.1 % of the largest force */
+  /* Forces above 0.1 % of the largest: within 1e-6 relative.  Smaller ones
+   * (inactive or nearly so): within 1e-5 of the largest force in absolute
+   * terms -- an interior-point method leaves a (near-)degenerate inactive
+   * muscle at ~(mu / (p w_i))^(1/p), ~1e-6 of the active forces at Ipopt's
+   * final mu (docs/muscles.md); the exact solver gives 0 there. */
+  const double floor_ = 1e-3 * fmx;
   for (int i = 0; i < m; i++) {
-    double rel = fabs(Fe[i] - Fi[i]) / fmax(fabs(Fe[i]), floor_);
-    if (rel > as->max_f_rel) {
-      as->max_f_rel = rel;
-      if (rel > 1e-6 && as->nbad < 5)
-        fprintf(stderr, "%s sample %ld muscle %d: exact %.12g ipopt %.12g\n", what, k, i,
-                Fe[i], Fi[i]);
+    double d = fabs(Fe[i] - Fi[i]);
+    int small = fabs(Fe[i]) < floor_;
+    double rel = small ? d / fmax(fmx, 1e-300) : d / fabs(Fe[i]);
+    double *mx = small ? &as->max_f_small : &as->max_f_rel;
+    double lim = small ? 1e-5 : 1e-6;
+    if (rel > *mx) {
+      *mx = rel;
+      if (rel > lim && as->nbad < 5)
+        fprintf(stderr, "%s sample %ld muscle %d: exact %.12g ipopt %.12g (max F %.6g)\n",
+                what, k, i, Fe[i], Fi[i], fmx);
     }
   }
 }
 
 static void report(const agree_stats *as, const char *what)
 {
-  printf("%-28s %6ld vectors: max |dobj|/obj %.2e, max |dF|/max(F,floor) %.2e, "
+  printf("%-28s %6ld vectors: max |dobj|/obj %.2e, max |dF|/F %.2e (F >= 0.1%% max F), "
+         "max |dF|/max F %.2e (smaller F), "
          "max residual exact %.2e N m, ipopt %.2e N m, min F %.3g N, "
          "iterations/sample exact %.2f ipopt %.2f, failures %ld\n",
-         what, as->n, as->max_obj_rel, as->max_f_rel, as->max_res_exact,
+         what, as->n, as->max_obj_rel, as->max_f_rel, as->max_f_small, as->max_res_exact,
          as->max_res_ipopt, as->min_f, (double)as->exact_iters / (as->n ? as->n : 1),
          (double)as->ipopt_iters / (as->n ? as->n : 1), as->nbad);
   CHECK(as->nbad == 0, "%s: %ld failures", what, as->nbad);
   CHECK(as->max_obj_rel <= 1e-8, "%s: objective rel diff %.3e", what, as->max_obj_rel);
   CHECK(as->max_f_rel <= 1e-6, "%s: force rel diff %.3e", what, as->max_f_rel);
+  CHECK(as->max_f_small <= 1e-5, "%s: small-force diff %.3e of max", what, as->max_f_small);
   CHECK(as->max_res_exact <= 1e-9, "%s: exact residual %.3e", what, as->max_res_exact);
   CHECK(as->max_res_ipopt <= 1e-9, "%s: ipopt residual %.3e", what, as->max_res_ipopt);
   CHECK(as->min_f >= 0.0, "%s: negative force %.3e", what, as->min_f);
