@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -172,8 +173,11 @@ static double generate(const gm_model *m, int bake, int reps, gen_opcount cnt[6]
   return st.med;
 }
 
-/* Wall time of `cc -O2 -c file` in a child process, seconds (-1 on failure). */
-static double compile_time(const char *file)
+static double children_cpu; /* CPU time of the children waited for so far */
+
+/* Wall time of `cc -O2 -c file` in a child process, seconds (-1 on failure);
+ * *cpu gets the child's user + system CPU time. */
+static double compile_time(const char *file, double *cpu)
 {
   const char *cc = getenv("CC");
   if (!cc || !*cc)
@@ -193,6 +197,12 @@ static double compile_time(const char *file)
   if (waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0)
     return -1;
   double dt = gu_now() - t0;
+  struct rusage ru;
+  getrusage(RUSAGE_CHILDREN, &ru); /* cumulative over waited-for children */
+  double total = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+                 (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
+  *cpu = total - children_cpu;
+  children_cpu = total;
   remove(out);
   return dt;
 }
@@ -281,20 +291,23 @@ int main(int argc, char **argv)
   if (do_compile) {
     const char *files[] = {GAIT_GEN_DIR "/normal.c", GAIT_GEN_DIR "/normal_baked.c"};
     for (int k = 0; k < 2; k++) {
-      double best = 1e30;
+      double best = 1e30, bcpu = 1e30;
       for (int r = 0; r < 3; r++) {
-        double t = compile_time(files[k]);
+        double cpu = 0, t = compile_time(files[k], &cpu);
         if (t < 0) {
           best = -1;
           break;
         }
         if (t < best)
           best = t;
+        if (cpu < bcpu)
+          bcpu = cpu;
       }
       if (best < 0)
         printf("compile: cc -O2 -c %s failed\n", files[k]);
       else
-        printf("compile: cc -O2 -c %s: %.2f s (best of 3)   target < 5 s\n", files[k], best);
+        printf("compile: cc -O2 -c %s: %.2f s wall, %.2f s CPU (best of 3)   target < 5 s\n",
+               files[k], best, bcpu);
     }
   }
   printf("\n(sink %g)\n", sink != 0 ? 1.0 : 0.0);

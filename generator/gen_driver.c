@@ -72,8 +72,8 @@ static const struct {
   const char *doc;
 } passes[] = {
   {"parse", p_parse, "read and validate the model file"},
-  {"derive", p_derive, "kinematics, velocities, M, bias, Q, residual, energies, COM, welds"},
-  {"differentiate", p_diff, "contact Jacobians, d(vel)/dq, dR/dq, dR/dqd"},
+  {"derive", p_derive, "kinematics, M, bias, Q, residual, contact Jacobians, energies, welds"},
+  {"differentiate", p_diff, "d(contact velocity)/dq, dR/dq, dR/dqd"},
   {"bake", p_bake, "parameters -> the model's numbers (only with --bake)"},
   {"factor", p_factor, "forward dynamics: sparse symbolic U D U^T of M"},
   {"hoist", p_hoist, "parameter-only subexpressions -> derived parameters (not baked)"},

@@ -3,8 +3,8 @@
  *
  * Passes, in order:
  *   parse          read and validate the model file (gm_model_load)
- *   derive         kinematics, velocities, M, bias, Q, residual, energies ...
- *   differentiate  contact Jacobians, d(vel)/dq, dR/dq, dR/dqd
+ *   derive         kinematics, M, bias, Q, residual, contact Jacobians, ...
+ *   differentiate  d(contact velocity)/dq, dR/dq, dR/dqd
  *   bake           parameters -> the model's numbers (only with --bake)
  *   factor         forward dynamics through a sparse symbolic U D U^T of M
  *   hoist          parameter-only subexpressions -> derived parameters

@@ -6,8 +6,9 @@
  *
  *   derive         coordinates and layout, kinematics (frames, COM, contact
  *                  points), velocities and accelerations, M, bias, Q, the
- *                  residual, energies, momenta, COM, weld reaction torques;
- *   differentiate  contact Jacobians, d(contact velocity)/dq, dR/dq, dR/dqd;
+ *                  residual, contact Jacobians, energies, momenta, COM, weld
+ *                  reaction torques;
+ *   differentiate  d(contact velocity)/dq, dR/dq, dR/dqd (gen_diff);
  *   bake           (optional) parameters replaced by the model's numbers;
  *   factor         forward dynamics: a symbolic U D U^T factorisation of M
  *                  in leaves-first order (no fill-in on a tree), whose
@@ -27,11 +28,17 @@
  * without weld_reaction are lumped into their parent body (mass sum,
  * mass-weighted COM, parallel-axis inertia, all symbolic in the parameters).
  *
- * Velocities and accelerations are total time derivatives (forward-mode
- * differentiation along qd and qdd, gen_mech_dt), equal to J qd and
- * J qdd + Jdot qd; the residual is assembled body by body in Kane's form
- * R_i = sum_b J_bi . m_b (a_b + g e_y) + I_b W_bi alpha_b - tau_i - (Jc^T f)_i,
- * which equals M qdd + bias - Q (the tests check this).
+ * Formulation (GEN_FORM_COMPOSITE, the emitted code): every coordinate is a
+ * translation of the free root or a rotation of a body's subtree about its
+ * joint point, so Jacobians are geometric (J_di = e_z x (r_d - p_i)); M comes
+ * from composite inertias about the joints (M_ij = Ic_j + (p_j - p_i) . h_j),
+ * the residual rows from the Newton-Euler backward pass (subtree moments about
+ * each joint of m (a + g e_y), I alpha and the contact forces), velocities
+ * and accelerations from the recursive rigid-body formulas.  The textbook form
+ * (GEN_FORM_LAGRANGE: J = dr/dq by gen_diff, velocities as total time
+ * derivatives gen_dt, M = sum m J^T J + I W^T W, Kane's residual
+ * R_i = sum_b J_bi . m_b (a_b + g e_y) + I_b W_bi alpha_b - tau_i - (Jc^T f)_i)
+ * is kept as an independent oracle for the tests.
  */
 #ifndef GEN_MECH_H
 #define GEN_MECH_H

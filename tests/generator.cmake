@@ -11,8 +11,18 @@ if(TARGET gait_generated AND TARGET gait_gen)
   add_test(NAME gen_outputs COMMAND test_gen_outputs ${PROJECT_SOURCE_DIR})
   # every emitted Jacobian vs central differences of the emitted functions
   add_test(NAME gen_fd COMMAND test_gen_fd ${PROJECT_SOURCE_DIR})
-  # emitted code vs the interpreter on the unsimplified (naive) graph
-  add_test(NAME gen_naive COMMAND test_gen_naive ${PROJECT_SOURCE_DIR})
+  # emitted code vs the interpreter on the unsimplified (naive) graph, per
+  # model (and its baked variant) to keep each test short under the sanitizers
+  foreach(name ${GAIT_GEN_NAMES})
+    if(name MATCHES "_baked$")
+      continue()
+    endif()
+    set(_baked "")
+    if("${name}_baked" IN_LIST GAIT_GEN_NAMES)
+      set(_baked ${name}_baked)
+    endif()
+    add_test(NAME gen_naive_${name} COMMAND test_gen_naive ${PROJECT_SOURCE_DIR} ${name} ${_baked})
+  endforeach()
   # energy and momentum conservation of the free, flailing walker (RK4)
   add_test(NAME gen_physics COMMAND test_gen_physics ${PROJECT_SOURCE_DIR})
   # pendulum, driven pendulum (thesis 3.1.2), double pendulum vs closed forms
