@@ -4,11 +4,13 @@
 # it writes, and the report rendered in headless Chromium (skipped, exit 77,
 # when chromium is not installed).
 if(TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_study.c)
+  # fontconfig (under PLplot's cairo driver) keeps its caches at exit
+  set(_study_env "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/test_study_lsan.supp")
   add_executable(test_study ${CMAKE_CURRENT_LIST_DIR}/test_study.c)
   target_link_libraries(test_study PRIVATE gait_opt)
   foreach(case energy cycle table mot report plot)
     add_test(NAME study_${case} COMMAND test_study ${case} ${CMAKE_CURRENT_BINARY_DIR}/study_unit)
-    set_tests_properties(study_${case} PROPERTIES LABELS study)
+    set_tests_properties(study_${case} PROPERTIES LABELS study ENVIRONMENT "${_study_env}")
   endforeach()
 
   # the driver: cmd_study.c linked on its own (gait_main.c lists the commands)
@@ -22,16 +24,15 @@ if(TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_study.c)
                    $<TARGET_FILE:test_study_drv> --quick --out ${_study_out}
                    --models-dir ${PROJECT_SOURCE_DIR}/models --data ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(study_quick_run PROPERTIES LABELS study FIXTURES_SETUP study_quick
-                       TIMEOUT 120)
+                       TIMEOUT 120 ENVIRONMENT "${_study_env}")
   add_test(NAME study_quick_outputs COMMAND test_study outputs ${_study_out})
   set_tests_properties(study_quick_outputs PROPERTIES LABELS study
                        FIXTURES_REQUIRED study_quick)
   add_test(NAME study_usage COMMAND test_study usage $<TARGET_FILE:test_study_drv>
            ${CMAKE_CURRENT_BINARY_DIR}/study_usage)
-  set_tests_properties(study_usage PROPERTIES LABELS study)
+  set_tests_properties(study_usage PROPERTIES LABELS study ENVIRONMENT "${_study_env}")
   # The report in a real browser: the animation script must have drawn its
-  # first frame (data-anim-ready="1" in the DOM Chromium dumps).  Chromium
-  # under ASan's LD_PRELOAD-free environment is fine; it is not our binary.
+  # first frame (data-anim-ready="1" in the DOM Chromium dumps).
   add_test(NAME study_report_chromium
            COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/study_chromium.sh ${_study_out}/report.html)
   set_tests_properties(study_report_chromium PROPERTIES LABELS study SKIP_RETURN_CODE 77
