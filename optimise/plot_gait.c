@@ -334,7 +334,7 @@ int plot_sticks_png(const char *path, const char *title, const char *subtitle, i
   if (height <= 0) {
     /* equal scales: the height that fits the data at the width's scale */
     const double sx = (x1 - x0 + 0.2) / (0.94 * width);
-    height = (int)((y1 - y0 + 0.25) / sx / 0.68);
+    height = (int)((y1 - y0 + 0.25) / sx + 120.0);
     if (height < 300)
       height = 300;
     if (height > 1400)
@@ -347,9 +347,9 @@ int plot_sticks_png(const char *path, const char *title, const char *subtitle, i
   }
   pladv(0);
   plschr(0, 0.9);
-  plvpor(0.04, 0.98, 0.14, 0.82);
+  plvpor(0.04, 0.98, 45.0 / height, 1.0 - 75.0 / height);
   /* equal scales: widen the window to the viewport's aspect */
-  const double pw = 0.94 * width, ph = 0.68 * height;
+  const double pw = 0.94 * width, ph = height - 120.0;
   double wx0 = x0 - 0.1, wx1 = x1 + 0.1, wy0 = y0 - 0.05, wy1 = y1 + 0.2;
   const double sx = (wx1 - wx0) / pw, sy = (wy1 - wy0) / ph;
   if (sx > sy) {
@@ -392,11 +392,12 @@ int plot_sticks_png(const char *path, const char *title, const char *subtitle, i
   plwind(0.0, 1.0, 0.0, 1.0);
   plcol0(1);
   plschr(0, 1.3);
-  plptex(0.5, 0.94, 1.0, 0.0, 0.5, title ? title : "");
-  plschr(0, 0.9);
+  plschr(0, 1.0);
+  plptex(0.5, 1.0 - 30.0 / height, 1.0, 0.0, 0.5, title ? title : "");
+  plschr(0, 0.7);
   if (subtitle)
-    plptex(0.5, 0.885, 1.0, 0.0, 0.5, subtitle);
-  plptex(0.5, 0.03, 1.0, 0.0, 0.5,
+    plptex(0.5, 1.0 - 60.0 / height, 1.0, 0.0, 0.5, subtitle);
+  plptex(0.5, 12.0 / height, 1.0, 0.0, 0.5,
          "right leg red, left leg blue, trunk black; snapshots spread apart for legibility");
   int rc = finish(tmp, path, err, errlen);
   quiet_end(&q);
