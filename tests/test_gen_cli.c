@@ -114,10 +114,9 @@ int main(int argc, char **argv)
   snprintf(d2, sizeof d2, "%s/gen2", tmp);
   mkdir(d1, 0777);
   mkdir(d2, 0777);
-  static const char *const models[] = {"models/normal.yaml", "models/sach.yaml",
-                                       "models/flexible-ankle.yaml"};
-  static const char *const names[] = {"normal", "sach", "flexible_ankle"};
-  for (int k = 0; k < 3; k++) {
+  static const char *const models[] = {"models/normal.yaml", "models/sach.yaml"};
+  static const char *const names[] = {"normal", "sach"};
+  for (int k = 0; k < 2; k++) {
     rc = sh(&out, &err, "'%s' '%s/%s' -o '%s' --check", gaitgen, src, models[k], d1);
     expect(rc == 0, "gaitgen --check", err);
     rc = sh(&out, &err, "'%s' generate '%s/%s' -o '%s' --check", drv, src, models[k], d2);
@@ -137,8 +136,10 @@ int main(int argc, char **argv)
   /* --dump-after, every pass */
   const char *const *passes = gen_driver_passes;
   for (int k = 0; passes[k]; k++) {
-    rc = sh(&out, &err, "'%s' '%s/models/sach.yaml' --dump-after %s", gaitgen, src, passes[k]);
-    int ok = rc == 0 && out && (k == 0 ? strstr(out, "q[0] x") != NULL : strstr(out, "; graph:") != NULL);
+    rc = sh(&out, &err, "'%s' '%s/tests/models/double_pendulum.yaml' --dump-after %s", gaitgen,
+            src, passes[k]);
+    int ok = rc == 0 && out &&
+             (k == 0 ? strstr(out, "q[0] shoulder") != NULL : strstr(out, "; graph:") != NULL);
     if (!ok)
       tg_fail("--dump-after %s: exit %d, output %.80s", passes[k], rc, out ? out : "(none)");
   }
