@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "gen_cfile.h"
 #include "gen_desc.h"
@@ -393,13 +394,17 @@ int gen_cfile_write(const gen_mech *s, const gen_cfile_opts *o, char *err, size_
   if (snprintf(hp, sizeof hp, "%s/%s.h", o->dir, o->name) >= (int)sizeof hp ||
       snprintf(cp, sizeof cp, "%s/%s.c", o->dir, o->name) >= (int)sizeof cp)
     return fail(err, errlen, "%s: output path too long", o->dir);
+  struct stat sb;
+  if (stat(o->dir, &sb) != 0 && mkdir(o->dir, 0777) != 0 && errno != EEXIST)
+    return fail(err, errlen, "%s: cannot create the output directory: %s", o->dir,
+                strerror(errno));
   gu_out oh, oc;
   if (gu_out_open(&oh, hp) != 0)
-    return fail(err, errlen, "%s: %s", hp, strerror(errno));
+    return fail(err, errlen, "%s: cannot write: %s", hp, strerror(errno));
   if (gu_out_open(&oc, cp) != 0) {
     int e = errno;
     gu_out_abort(&oh);
-    return fail(err, errlen, "%s: %s", cp, strerror(e));
+    return fail(err, errlen, "%s: cannot write: %s", cp, strerror(e));
   }
   if (gen_cfile_emit(s, o, oh.f, oc.f, err, errlen) != 0) {
     gu_out_abort(&oh);
