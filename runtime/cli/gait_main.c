@@ -9,6 +9,7 @@ extern const gait_command gait_cmd_inspect;
 extern const gait_command gait_cmd_simulate;
 extern const gait_command gait_cmd_muscles;
 extern const gait_command gait_cmd_fit;
+extern const gait_command gait_cmd_study;
 extern const gait_command gait_cmd_bench;
 
 /* Subcommands, in the order `gait --help` lists them. */
@@ -18,6 +19,7 @@ static const gait_command *const commands[] = {
   &gait_cmd_simulate,
   &gait_cmd_muscles,
   &gait_cmd_fit,
+  &gait_cmd_study,
   &gait_cmd_bench,
   NULL
 };
