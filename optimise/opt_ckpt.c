@@ -1,0 +1,245 @@
+/* opt_ckpt.c — search state, checkpoint file and log (see opt_state.h). */
+#include "opt_state.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gu_util.h"
+
+#define CKPT_MAGIC "gait-opt-checkpoint"
+#define CKPT_VERSION 1
+
+int opt_state_init(opt_state *st, int n)
+{
+  memset(st, 0, sizeof *st);
+  st->n = n;
+  st->k = calloc((size_t)n, sizeof *st->k);
+  st->x = calloc((size_t)n, sizeof *st->x);
+  if (!st->k || !st->x || opt_cache_init(&st->cache, n) != 0) {
+    opt_state_free(st);
+    return -1;
+  }
+  return 0;
+}
+
+void opt_state_free(opt_state *st)
+{
+  free(st->k);
+  free(st->x);
+  opt_cache_free(&st->cache);
+  memset(st, 0, sizeof *st);
+}
+
+int opt_ckpt_write(const char *path, uint64_t hash, const opt_state *st)
+{
+  gu_out o;
+  if (gu_out_open(&o, path) != 0)
+    return -1;
+  FILE *f = o.f;
+  int n = st->n;
+  fprintf(f, "%s %d\n", CKPT_MAGIC, CKPT_VERSION);
+  fprintf(f, "problem %016" PRIx64 "\n", hash);
+  fprintf(f, "n %d\n", n);
+  fprintf(f, "level %d last_level %d\n", st->level, st->last_level);
+  fprintf(f, "poll %ld\n", st->poll);
+  fprintf(f, "evals %ld cache_hits %ld skipped %ld failures %ld accepted %ld\n", st->evals,
+          st->cache_hits, st->skipped, st->failures, st->accepted);
+  fprintf(f, "log_bytes %ld\n", st->log_bytes);
+  fprintf(f, "state %s\n", st->level > st->last_level ? "converged" : "running");
+  fprintf(f, "k");
+  for (int i = 0; i < n; i++)
+    fprintf(f, " %" PRId64, st->k[i]);
+  fprintf(f, "\nx");
+  for (int i = 0; i < n; i++)
+    fprintf(f, " %a", st->x[i]);
+  fprintf(f, "\nf %a %d\n", st->fx, st->fstatus);
+  fprintf(f, "cache %ld\n", st->cache.count);
+  for (long e = 0; e < st->cache.count; e++) {
+    fprintf(f, "%a %d", st->cache.f[e], st->cache.status[e]);
+    const double *x = st->cache.x + (size_t)e * (size_t)n;
+    for (int i = 0; i < n; i++)
+      fprintf(f, " %a", x[i]);
+    fputc('\n', f);
+  }
+  fprintf(f, "end\n");
+  return gu_out_commit(&o);
+}
+
+/* ---- reading ------------------------------------------------------------ */
+
+typedef struct rd {
+  const char *p;            /* cursor */
+  int line;                 /* current line, 1-based */
+  int bad;
+} rd;
+
+static void skip_space(rd *r)
+{
+  while (*r->p && isspace((unsigned char)*r->p)) {
+    if (*r->p == '\n')
+      r->line++;
+    r->p++;
+  }
+}
+
+static int word(rd *r, const char *w)
+{
+  skip_space(r);
+  size_t len = strlen(w);
+  if (strncmp(r->p, w, len) != 0 || (r->p[len] && !isspace((unsigned char)r->p[len]))) {
+    r->bad = 1;
+    return -1;
+  }
+  r->p += len;
+  return 0;
+}
+
+static long long integer(rd *r)
+{
+  skip_space(r);
+  char *end;
+  errno = 0;
+  long long v = strtoll(r->p, &end, 10);
+  if (end == r->p || errno)
+    r->bad = 1;
+  r->p = end;
+  return v;
+}
+
+static double real(rd *r)
+{
+  skip_space(r);
+  char *end;
+  double v = strtod(r->p, &end);
+  if (end == r->p)
+    r->bad = 1;
+  r->p = end;
+  return v;
+}
+
+static long named(rd *r, const char *w)
+{
+  word(r, w);
+  return r->bad ? 0 : (long)integer(r);
+}
+
+int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int msglen)
+{
+  size_t len;
+  char *text = gu_read_file(path, &len);
+  if (!text) {
+    if (errno == ENOENT)
+      return 0;
+    snprintf(msg, (size_t)msglen, "%s: cannot read checkpoint: %s", path, strerror(errno));
+    return -1;
+  }
+  rd r = {text, 1, 0};
+  int n = st->n;
+  const char *field = CKPT_MAGIC;
+  word(&r, CKPT_MAGIC);
+  if (!r.bad && integer(&r) != CKPT_VERSION)
+    r.bad = 1;
+  if (!r.bad) {
+    field = "problem";
+    word(&r, "problem");
+    skip_space(&r);
+    char *end;
+    uint64_t h = strtoull(r.p, &end, 16);
+    if (end == r.p)
+      r.bad = 1;
+    r.p = end;
+    if (!r.bad && h != hash) {
+      snprintf(msg, (size_t)msglen,
+               "%s: checkpoint is of a different search (problem %016" PRIx64
+               ", this one %016" PRIx64 "): x0, bounds, scale, delta0, delta_min or "
+               "poll batch differ",
+               path, h, hash);
+      free(text);
+      return -1;
+    }
+  }
+  if (!r.bad && (field = "n", named(&r, "n")) != n)
+    r.bad = 1;
+  if (!r.bad) {
+    field = "level";
+    st->level = (int)named(&r, "level");
+    int last = (int)named(&r, "last_level");
+    if (last != st->last_level || st->level < 0 || st->level > last + 1)
+      r.bad = 1;
+  }
+  if (!r.bad) {
+    field = "counters";
+    st->poll = named(&r, "poll");
+    st->evals = named(&r, "evals");
+    st->cache_hits = named(&r, "cache_hits");
+    st->skipped = named(&r, "skipped");
+    st->failures = named(&r, "failures");
+    st->accepted = named(&r, "accepted");
+    st->log_bytes = named(&r, "log_bytes");
+    word(&r, "state");
+    skip_space(&r);
+    while (*r.p && !isspace((unsigned char)*r.p))
+      r.p++;
+  }
+  if (!r.bad) {
+    field = "k";
+    word(&r, "k");
+    for (int i = 0; i < n && !r.bad; i++)
+      st->k[i] = (int64_t)integer(&r);
+  }
+  if (!r.bad) {
+    field = "x";
+    word(&r, "x");
+    for (int i = 0; i < n && !r.bad; i++)
+      st->x[i] = real(&r);
+  }
+  if (!r.bad) {
+    field = "f";
+    word(&r, "f");
+    st->fx = real(&r);
+    st->fstatus = (int)integer(&r);
+  }
+  double *x = NULL;
+  if (!r.bad) {
+    field = "cache";
+    long count = named(&r, "cache");
+    x = malloc((size_t)n * sizeof *x);
+    if (!x || count < 0)
+      r.bad = 1;
+    for (long e = 0; e < count && !r.bad; e++) {
+      double fv = real(&r);
+      int s = (int)integer(&r);
+      for (int i = 0; i < n; i++)
+        x[i] = real(&r);
+      if (r.bad)
+        break;
+      if (opt_cache_find(&st->cache, x) >= 0 || opt_cache_add(&st->cache, x, fv, s) < 0)
+        r.bad = 1;
+    }
+  }
+  if (!r.bad) {
+    field = "end";
+    word(&r, "end");
+  }
+  free(x);
+  free(text);
+  if (r.bad) {
+    snprintf(msg, (size_t)msglen, "%s:%d: checkpoint damaged or truncated at field '%s'",
+             path, r.line, field);
+    return -1;
+  }
+  return 1;
+}
+
+int opt_log_point(FILE *f, const opt_state *st, double delta)
+{
+  fprintf(f, "%ld %ld %a %a", st->poll, st->evals, delta, st->fx);
+  for (int i = 0; i < st->n; i++)
+    fprintf(f, " %a", st->x[i]);
+  fprintf(f, " # f=%.10g%s\n", st->fx, st->fstatus == OPT_EVAL_PENALISED ? " penalised" : "");
+  return (fflush(f) != 0 || ferror(f)) ? -1 : 0;
+}

@@ -1,0 +1,551 @@
+/* opt_search.c — the pattern search loop (see opt_search.h, docs/optimise.md). */
+#include "opt_search.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "gu_util.h"
+#include "opt_pool.h"
+#include "opt_state.h"
+
+#define MAX_LEVELS 50
+#define MAX_MESH_K 4503599627370496LL /* 2^52: mesh coordinates stay exact */
+
+opt_problem opt_default_problem(void)
+{
+  opt_problem p;
+  memset(&p, 0, sizeof p);
+  return p;
+}
+
+opt_settings opt_default_settings(void)
+{
+  opt_settings s;
+  memset(&s, 0, sizeof s);
+  s.delta0 = 0.25;
+  s.delta_min = 0.0025;
+  s.poll_batch = 0;
+  s.max_evals = 0;
+  s.threads = 1;
+  s.progress = -1;
+  return s;
+}
+
+const char *opt_status_name(opt_status st)
+{
+  switch (st) {
+  case OPT_CONVERGED: return "converged";
+  case OPT_MAX_EVALS: return "max-evals";
+  case OPT_FATAL: return "fatal";
+  case OPT_ERR_INPUT: return "bad-input";
+  case OPT_ERR_IO: return "io-error";
+  case OPT_ERR_WORKER: return "worker-error";
+  }
+  return "unknown";
+}
+
+static double lower_of(const opt_problem *p, int i) { return p->lower ? p->lower[i] : -INFINITY; }
+static double upper_of(const opt_problem *p, int i) { return p->upper ? p->upper[i] : INFINITY; }
+static double scale_of(const opt_problem *p, int i) { return p->scale ? p->scale[i] : 1.0; }
+
+/* Finest level: the largest j with delta0·2^-j >= delta_min. */
+static int last_level_of(const opt_settings *s)
+{
+  int j = 0;
+  while (j < MAX_LEVELS && ldexp(s->delta0, -(j + 1)) >= s->delta_min)
+    j++;
+  return j;
+}
+
+int opt_check(const opt_problem *p, const opt_settings *s, char *msg, int msglen)
+{
+#define BAD(...) do { snprintf(msg, (size_t)msglen, __VA_ARGS__); return -1; } while (0)
+  if (!p || !s)
+    BAD("no problem or settings");
+  if (p->n < 1)
+    BAD("n: must be >= 1 (got %d)", p->n);
+  if (!p->x0)
+    BAD("x0: missing");
+  if (!p->f)
+    BAD("f: no objective function");
+  for (int i = 0; i < p->n; i++) {
+    double lo = lower_of(p, i), hi = upper_of(p, i), sc = scale_of(p, i);
+    if (!isfinite(p->x0[i]))
+      BAD("x0[%d]: not a finite number", i);
+    if (isnan(lo) || isnan(hi) || lo > hi)
+      BAD("bounds[%d]: lower %g > upper %g or not a number", i, lo, hi);
+    if (p->x0[i] < lo || p->x0[i] > hi)
+      BAD("x0[%d] = %g: outside the bounds [%g, %g]", i, p->x0[i], lo, hi);
+    if (!isfinite(sc) || sc <= 0)
+      BAD("scale[%d] = %g: must be finite and > 0", i, sc);
+  }
+  if (!isfinite(s->delta0) || s->delta0 <= 0)
+    BAD("delta0 = %g: must be finite and > 0", s->delta0);
+  if (!isfinite(s->delta_min) || s->delta_min <= 0 || s->delta_min > s->delta0)
+    BAD("delta_min = %g: must be > 0 and <= delta0 (%g)", s->delta_min, s->delta0);
+  if (ldexp(s->delta0, -MAX_LEVELS) >= s->delta_min)
+    BAD("delta0/delta_min = %g: more than 2^%d halvings", s->delta0 / s->delta_min,
+        MAX_LEVELS);
+  if (s->poll_batch < 0)
+    BAD("poll_batch = %d: must be >= 0", s->poll_batch);
+  if (s->max_evals < 0)
+    BAD("max_evals = %ld: must be >= 0", s->max_evals);
+  if (s->resume && !s->checkpoint)
+    BAD("resume: needs a checkpoint file");
+  if (s->checkpoint && s->log && strcmp(s->checkpoint, s->log) == 0)
+    BAD("checkpoint and log: the same file '%s'", s->log);
+  return 0;
+#undef BAD
+}
+
+uint64_t opt_problem_hash(const opt_problem *p, const opt_settings *s)
+{
+  uint64_t h = gu_fnv1a(GU_FNV_INIT, "gait-opt 1", 10);
+  h = gu_fnv1a(h, &p->n, sizeof p->n);
+  for (int i = 0; i < p->n; i++) {
+    double v[4] = {p->x0[i], lower_of(p, i), upper_of(p, i), scale_of(p, i)};
+    h = gu_fnv1a(h, v, sizeof v);
+  }
+  h = gu_fnv1a(h, &s->delta0, sizeof s->delta0);
+  h = gu_fnv1a(h, &s->delta_min, sizeof s->delta_min);
+  h = gu_fnv1a(h, &s->poll_batch, sizeof s->poll_batch);
+  return h;
+}
+
+/* ---- the search --------------------------------------------------------- */
+
+typedef struct search {
+  const opt_problem *p;
+  const opt_settings *s;
+  const opt_evaluator *ev;
+  opt_result *r;
+  opt_state st;
+  uint64_t hash;
+  const double *h;          /* [n] mesh spacing per variable */
+  FILE *log;
+  /* per-poll scratch, sized for 2n candidates */
+  int64_t *ck;              /* [2n][n] candidate mesh coordinates */
+  double *cx;               /* [2n][n] candidate points */
+  double *cf;               /* [2n] candidate values */
+  int *cs;                  /* [2n] candidate statuses; -1 = outside the bounds */
+  double *bx;               /* [2n][n] batch points */
+  long *bid;                /* [2n] batch eval ids */
+  int *bmap;                /* [2n] batch entry -> candidate */
+  double *bf;               /* [2n] */
+  int *bs;                  /* [2n] */
+  char (*bmsg)[OPT_MSG_LEN];/* [2n] */
+  /* progress */
+  int progress;
+  double t0;
+  int level0;
+  long evals0;
+  long poll0;
+} search;
+
+static void mesh_point(const search *S, const int64_t *k, double *x)
+{
+  const double *x0 = S->p->x0;
+  for (int i = 0; i < S->p->n; i++)
+    x[i] = x0[i] + (double)k[i] * S->h[i];
+}
+
+static int feasible(const search *S, const int64_t *k, const double *x)
+{
+  for (int i = 0; i < S->p->n; i++) {
+    if (k[i] > MAX_MESH_K || k[i] < -MAX_MESH_K)
+      return 0;
+    if (x[i] < lower_of(S->p, i) || x[i] > upper_of(S->p, i))
+      return 0;
+  }
+  return 1;
+}
+
+static void fmt_time(double sec, char *buf, size_t len)
+{
+  if (!isfinite(sec) || sec < 0)
+    snprintf(buf, len, "?");
+  else if (sec < 90)
+    snprintf(buf, len, "%.0fs", sec);
+  else if (sec < 5400)
+    snprintf(buf, len, "%.0fm%02.0fs", floor(sec / 60), fmod(sec, 60));
+  else
+    snprintf(buf, len, "%.0fh%02.0fm", floor(sec / 3600), fmod(floor(sec / 60), 60));
+}
+
+static void show_progress(search *S)
+{
+  if (!S->progress)
+    return;
+  const opt_state *st = &S->st;
+  double el = gu_now() - S->t0;
+  long ev = st->evals - S->evals0;
+  double rate = el > 0 ? (double)ev / el : 0;
+  /* Time left from the halvings left, at this session's time per halving. */
+  int done = st->level - S->level0;
+  int left = st->last_level + 1 - st->level;
+  char eta[32];
+  if (left <= 0)
+    snprintf(eta, sizeof eta, "0s");
+  else if (done > 0)
+    fmt_time(el / done * left, eta, sizeof eta);
+  else
+    snprintf(eta, sizeof eta, "?");
+  fprintf(stderr, "\roptimise: poll %ld  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
+          st->poll, ldexp(S->s->delta0, -(st->level > st->last_level ? st->last_level : st->level)),
+          st->fx, rate, left > 0 ? left : 0, eta);
+  fflush(stderr);
+}
+
+/* Commit a completed poll: log (when a point was accepted), then checkpoint. */
+static int commit(search *S, int accepted_now)
+{
+  opt_state *st = &S->st;
+  if (S->log && accepted_now) {
+    double delta = ldexp(S->s->delta0, -st->level);
+    if (opt_log_point(S->log, st, delta) != 0) {
+      snprintf(S->r->message, sizeof S->r->message, "%s: cannot write log: %s", S->s->log,
+               strerror(errno));
+      return -1;
+    }
+    st->log_bytes = ftell(S->log);
+  }
+  if (S->s->checkpoint && opt_ckpt_write(S->s->checkpoint, S->hash, st) != 0) {
+    snprintf(S->r->message, sizeof S->r->message, "%s: cannot write checkpoint: %s",
+             S->s->checkpoint, strerror(errno));
+    return -1;
+  }
+  return 0;
+}
+
+/* Evaluate batch entries [0, m) and store them in the cache and candidates.
+ * Returns OPT_CONVERGED (meaning: fine), OPT_FATAL or OPT_ERR_*. */
+static opt_status run_batch(search *S, int m)
+{
+  opt_state *st = &S->st;
+  int n = S->p->n;
+  if (m == 0)
+    return OPT_CONVERGED;
+  for (int j = 0; j < m; j++) {
+    S->bid[j] = st->evals + j;
+    S->bf[j] = 0;
+    S->bs[j] = OPT_EVAL_OK;
+    S->bmsg[j][0] = '\0';
+  }
+  opt_batch b = {m, n, S->bx, S->bid, st->poll, S->bf, S->bs, S->bmsg};
+  char err[OPT_MSG_LEN] = "";
+  if (S->ev->run(S->ev->self, &b, err, (int)sizeof err) != 0) {
+    snprintf(S->r->message, sizeof S->r->message, "evaluation failed: %s", err);
+    return OPT_ERR_WORKER;
+  }
+  st->evals += m;
+  S->r->session_evals += m;
+  /* The first fatal result in candidate order stops the search; nothing of
+   * this poll is committed, so a resume repeats it. */
+  for (int j = 0; j < m; j++) {
+    if (S->bs[j] == OPT_EVAL_FATAL) {
+      S->r->fatal_eval_id = S->bid[j];
+      snprintf(S->r->message, sizeof S->r->message, "evaluation %ld (poll %ld) failed: %s",
+               S->bid[j], st->poll, S->bmsg[j][0] ? S->bmsg[j] : "fatal error");
+      return OPT_FATAL;
+    }
+  }
+  for (int j = 0; j < m; j++) {
+    int c = S->bmap[j];
+    S->cf[c] = S->bf[j];
+    S->cs[c] = S->bs[j];
+    if (S->bs[j] == OPT_EVAL_PENALISED)
+      st->failures++;
+    if (opt_cache_add(&st->cache, S->bx + (size_t)j * (size_t)n, S->bf[j], S->bs[j]) < 0) {
+      snprintf(S->r->message, sizeof S->r->message, "out of memory (point cache)");
+      return OPT_ERR_WORKER;
+    }
+  }
+  return OPT_CONVERGED;
+}
+
+static opt_status start_point(search *S)
+{
+  opt_state *st = &S->st;
+  int n = S->p->n;
+  memset(st->k, 0, (size_t)n * sizeof *st->k);
+  mesh_point(S, st->k, st->x);
+  st->fx = NAN;
+  memcpy(S->bx, st->x, (size_t)n * sizeof *st->x);
+  S->bmap[0] = 0;
+  opt_status rc = run_batch(S, 1);
+  if (rc != OPT_CONVERGED)
+    return rc;
+  st->fx = S->cf[0];
+  st->fstatus = S->cs[0];
+  if (S->log) {
+    fprintf(S->log, "# gait-opt log 1: poll evals delta f x[0..%d] as hex floats, one line "
+                    "per accepted point\n", n - 1);
+  }
+  return commit(S, 1) == 0 ? OPT_CONVERGED : OPT_ERR_IO;
+}
+
+/* One poll at the current level.  Returns OPT_CONVERGED when the poll
+ * completed (accepted or halved), else the stop status. */
+static opt_status poll_once(search *S)
+{
+  opt_state *st = &S->st;
+  int n = S->p->n, nc = 2 * n;
+  int64_t step = (int64_t)1 << (st->last_level - st->level);
+  long hits = 0, skipped = 0;
+  for (int c = 0; c < nc; c++) {
+    int64_t *k = S->ck + (size_t)c * (size_t)n;
+    double *x = S->cx + (size_t)c * (size_t)n;
+    memcpy(k, st->k, (size_t)n * sizeof *k);
+    k[c / 2] += (c % 2 == 0) ? step : -step; /* order: +e0, -e0, +e1, -e1, ... */
+    mesh_point(S, k, x);
+    S->cs[c] = feasible(S, k, x) ? OPT_EVAL_OK : -1;
+  }
+  int chunk = S->s->poll_batch > 0 ? S->s->poll_batch : nc;
+  int best = -1;
+  for (int c0 = 0; c0 < nc && best < 0; c0 += chunk) {
+    int c1 = c0 + chunk < nc ? c0 + chunk : nc;
+    int m = 0;
+    for (int c = c0; c < c1; c++) {
+      if (S->cs[c] < 0) {
+        skipped++;
+        continue;
+      }
+      const double *x = S->cx + (size_t)c * (size_t)n;
+      long e = opt_cache_find(&st->cache, x);
+      if (e >= 0) {
+        hits++;
+        S->cf[c] = st->cache.f[e];
+        S->cs[c] = st->cache.status[e];
+        continue;
+      }
+      memcpy(S->bx + (size_t)m * (size_t)n, x, (size_t)n * sizeof *x);
+      S->bmap[m++] = c;
+    }
+    if (S->s->max_evals > 0 && st->evals + m > S->s->max_evals) {
+      snprintf(S->r->message, sizeof S->r->message,
+               "evaluation budget: poll %ld needs %d more evaluations, %ld of %ld used",
+               st->poll + 1, m, st->evals, S->s->max_evals);
+      return OPT_MAX_EVALS;
+    }
+    opt_status rc = run_batch(S, m);
+    if (rc != OPT_CONVERGED)
+      return rc;
+    /* Best strict improvement in this chunk; ties go to the lower index. */
+    double fbest = st->fx;
+    for (int c = c0; c < c1; c++) {
+      if (S->cs[c] >= 0 && S->cf[c] < fbest) {
+        fbest = S->cf[c];
+        best = c;
+      }
+    }
+  }
+  st->poll++;
+  st->cache_hits += hits;
+  st->skipped += skipped;
+  if (best >= 0) {
+    memcpy(st->k, S->ck + (size_t)best * (size_t)n, (size_t)n * sizeof *st->k);
+    memcpy(st->x, S->cx + (size_t)best * (size_t)n, (size_t)n * sizeof *st->x);
+    st->fx = S->cf[best];
+    st->fstatus = S->cs[best];
+    st->accepted++;
+  } else {
+    st->level++;
+  }
+  return commit(S, best >= 0) == 0 ? OPT_CONVERGED : OPT_ERR_IO;
+}
+
+/* Open the log: fresh (truncate), or after a resume cut back to the length
+ * the checkpoint recorded, so polls done after that checkpoint vanish. */
+static int open_log(search *S, int resumed)
+{
+  const char *path = S->s->log;
+  if (!path)
+    return 0;
+  if (resumed && S->st.log_bytes > 0) {
+    struct stat sb;
+    if (stat(path, &sb) != 0 || sb.st_size < S->st.log_bytes) {
+      snprintf(S->r->message, sizeof S->r->message,
+               "%s: log is shorter than the checkpoint records (%ld bytes)", path,
+               S->st.log_bytes);
+      return -1;
+    }
+    if (truncate(path, (off_t)S->st.log_bytes) != 0 || !(S->log = fopen(path, "a"))) {
+      snprintf(S->r->message, sizeof S->r->message, "%s: cannot reopen log: %s", path,
+               strerror(errno));
+      return -1;
+    }
+    return 0;
+  }
+  S->log = fopen(path, "w");
+  if (!S->log) {
+    snprintf(S->r->message, sizeof S->r->message, "%s: cannot write log: %s", path,
+             strerror(errno));
+    return -1;
+  }
+  if (resumed)
+    fprintf(S->log, "# gait-opt log 1: resumed at poll %ld; earlier points not logged\n",
+            S->st.poll);
+  return 0;
+}
+
+static int alloc_scratch(search *S)
+{
+  size_t n = (size_t)S->p->n, nc = 2 * n;
+  double *h = malloc(n * sizeof *h);
+  S->h = h;
+  S->ck = malloc(nc * n * sizeof *S->ck);
+  S->cx = malloc(nc * n * sizeof *S->cx);
+  S->cf = malloc(nc * sizeof *S->cf);
+  S->cs = malloc(nc * sizeof *S->cs);
+  S->bx = malloc(nc * n * sizeof *S->bx);
+  S->bid = malloc(nc * sizeof *S->bid);
+  S->bmap = malloc(nc * sizeof *S->bmap);
+  S->bf = malloc(nc * sizeof *S->bf);
+  S->bs = malloc(nc * sizeof *S->bs);
+  S->bmsg = malloc(nc * sizeof *S->bmsg);
+  if (!h || !S->ck || !S->cx || !S->cf || !S->cs || !S->bx || !S->bid || !S->bmap ||
+      !S->bf || !S->bs || !S->bmsg)
+    return -1;
+  double u = ldexp(S->s->delta0, -S->st.last_level);
+  for (size_t i = 0; i < n; i++)
+    h[i] = u * scale_of(S->p, (int)i);
+  return 0;
+}
+
+static void free_scratch(search *S)
+{
+  free((void *)S->h);
+  free(S->ck);
+  free(S->cx);
+  free(S->cf);
+  free(S->cs);
+  free(S->bx);
+  free(S->bid);
+  free(S->bmap);
+  free(S->bf);
+  free(S->bs);
+  free(S->bmsg);
+}
+
+static void init_result(opt_result *r)
+{
+  memset(r, 0, sizeof *r);
+  r->fatal_eval_id = -1;
+  r->f = NAN;
+}
+
+opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
+                           const opt_evaluator *ev, double *x_out, opt_result *r)
+{
+  init_result(r);
+  double t0 = gu_now();
+  if (opt_check(p, s, r->message, (int)sizeof r->message) != 0)
+    return r->status = OPT_ERR_INPUT;
+  memcpy(x_out, p->x0, (size_t)p->n * sizeof *x_out);
+  search S;
+  memset(&S, 0, sizeof S);
+  S.p = p;
+  S.s = s;
+  S.ev = ev;
+  S.r = r;
+  S.hash = opt_problem_hash(p, s);
+  opt_status rc = OPT_CONVERGED;
+  if (opt_state_init(&S.st, p->n) != 0) {
+    snprintf(r->message, sizeof r->message, "out of memory");
+    return r->status = OPT_ERR_WORKER;
+  }
+  S.st.last_level = last_level_of(s);
+  if (alloc_scratch(&S) != 0) {
+    snprintf(r->message, sizeof r->message, "out of memory");
+    rc = OPT_ERR_WORKER;
+    goto out;
+  }
+  if (s->resume) {
+    char msg[sizeof r->message];
+    int got = opt_ckpt_read(s->checkpoint, S.hash, &S.st, msg, (int)sizeof msg);
+    if (got < 0) {
+      snprintf(r->message, sizeof r->message, "%s", msg);
+      rc = OPT_ERR_IO;
+      goto out;
+    }
+    r->resumed = got == 1;
+    if (r->resumed) {
+      /* The stored point must be the mesh point its coordinates name. */
+      double *x = S.bx;
+      mesh_point(&S, S.st.k, x);
+      if (memcmp(x, S.st.x, (size_t)p->n * sizeof *x) != 0) {
+        snprintf(r->message, sizeof r->message,
+                 "%s: checkpoint point does not match its mesh coordinates", s->checkpoint);
+        rc = OPT_ERR_IO;
+        goto out;
+      }
+    }
+  }
+  if (open_log(&S, r->resumed) != 0) {
+    rc = OPT_ERR_IO;
+    goto out;
+  }
+  S.progress = s->progress < 0 ? gu_stderr_is_tty() : s->progress;
+  S.t0 = t0;
+  S.level0 = S.st.level;
+  S.evals0 = S.st.evals;
+  S.poll0 = S.st.poll;
+  if (!r->resumed)
+    rc = start_point(&S);
+  while (rc == OPT_CONVERGED && S.st.level <= S.st.last_level) {
+    rc = poll_once(&S);
+    show_progress(&S);
+  }
+  if (S.progress && S.st.poll > S.poll0)
+    fputc('\n', stderr); /* end the progress line */
+out:
+  if (S.log && fclose(S.log) != 0 && rc == OPT_CONVERGED) {
+    snprintf(r->message, sizeof r->message, "%s: cannot write log", s->log);
+    rc = OPT_ERR_IO;
+  }
+  if (S.st.x && (r->resumed || S.st.evals > 0))
+    memcpy(x_out, S.st.x, (size_t)p->n * sizeof *x_out);
+  r->status = rc;
+  r->f = S.st.evals > 0 || r->resumed ? S.st.fx : NAN;
+  r->f_status = S.st.fstatus;
+  r->delta = ldexp(s->delta0, -S.st.level);
+  r->polls = S.st.poll;
+  r->evals = S.st.evals;
+  r->cache_hits = S.st.cache_hits;
+  r->skipped = S.st.skipped;
+  r->failures = S.st.failures;
+  r->accepted = S.st.accepted;
+  r->seconds = gu_now() - t0;
+  free_scratch(&S);
+  opt_state_free(&S.st);
+  return rc;
+}
+
+opt_status opt_search(const opt_problem *p, const opt_settings *s, double *x_out,
+                      opt_result *r)
+{
+  char msg[2 * OPT_MSG_LEN];
+  if (opt_check(p, s, msg, (int)sizeof msg) != 0 || s->threads < 1) {
+    init_result(r);
+    if (s && s->threads < 1)
+      snprintf(msg, sizeof msg, "threads = %d: must be >= 1", s->threads);
+    snprintf(r->message, sizeof r->message, "%s", msg);
+    return r->status = OPT_ERR_INPUT;
+  }
+  opt_pool *pool = opt_pool_new(p, s->threads, 0, msg, (int)sizeof msg);
+  if (!pool) {
+    init_result(r);
+    memcpy(x_out, p->x0, (size_t)p->n * sizeof *x_out);
+    snprintf(r->message, sizeof r->message, "%s", msg);
+    return r->status = OPT_ERR_WORKER;
+  }
+  opt_evaluator ev = {opt_pool_run, pool, s->threads};
+  opt_status st = opt_search_with(p, s, &ev, x_out, r);
+  opt_pool_free(pool);
+  return st;
+}
