@@ -170,7 +170,8 @@ void flexible_ankle_params(const double *restrict p, double *restrict pd)
 }
 
 /* M [nq*nq] mass matrix, row-major, both triangles */
-void flexible_ankle_mass(const double *restrict q, const double *restrict p, double *restrict M)
+void flexible_ankle_mass(const double *restrict q, const double *restrict p,
+                         double *restrict M)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -394,7 +395,8 @@ void flexible_ankle_mass(const double *restrict q, const double *restrict p, dou
 }
 
 /* bias [nq] velocity-product and gravity terms */
-void flexible_ankle_bias(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict bias)
+void flexible_ankle_bias(const double *restrict q, const double *restrict qd,
+                         const double *restrict p, double *restrict bias)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -552,7 +554,9 @@ void flexible_ankle_bias(const double *restrict q, const double *restrict qd, co
 }
 
 /* Q [nq] = tau + Jc^T f */
-void flexible_ankle_genforce(const double *restrict q, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict Q)
+void flexible_ankle_genforce(const double *restrict q, const double *restrict p,
+                             const double *restrict tau, const double *restrict f,
+                             double *restrict Q)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -650,7 +654,8 @@ void flexible_ankle_genforce(const double *restrict q, const double *restrict p,
 }
 
 /* pos [2 nc] contact-point positions (x, y per point) */
-void flexible_ankle_contact_pos(const double *restrict q, const double *restrict p, double *restrict pos)
+void flexible_ankle_contact_pos(const double *restrict q, const double *restrict p,
+                                double *restrict pos)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -720,7 +725,8 @@ void flexible_ankle_contact_pos(const double *restrict q, const double *restrict
 }
 
 /* vel [2 nc] contact-point velocities */
-void flexible_ankle_contact_vel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict vel)
+void flexible_ankle_contact_vel(const double *restrict q, const double *restrict qd,
+                                const double *restrict p, double *restrict vel)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -803,7 +809,8 @@ void flexible_ankle_contact_vel(const double *restrict q, const double *restrict
 }
 
 /* J [2 nc * nq] d pos / d q, row-major */
-void flexible_ankle_contact_jac(const double *restrict q, const double *restrict p, double *restrict J)
+void flexible_ankle_contact_jac(const double *restrict q, const double *restrict p,
+                                double *restrict J)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -951,7 +958,8 @@ void flexible_ankle_contact_jac(const double *restrict q, const double *restrict
 }
 
 /* D [2 nc * nq] d vel / d q, row-major */
-void flexible_ankle_contact_dvel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict D)
+void flexible_ankle_contact_dvel(const double *restrict q, const double *restrict qd,
+                                 const double *restrict p, double *restrict D)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -1112,7 +1120,10 @@ void flexible_ankle_contact_dvel(const double *restrict q, const double *restric
 }
 
 /* contact_pos, contact_vel, contact_jac and contact_dvel in one call */
-void flexible_ankle_contact_all(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict pos, double *restrict vel, double *restrict J, double *restrict D)
+void flexible_ankle_contact_all(const double *restrict q, const double *restrict qd,
+                                const double *restrict p, double *restrict pos,
+                                double *restrict vel, double *restrict J,
+                                double *restrict D)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1409,7 +1420,9 @@ void flexible_ankle_contact_all(const double *restrict q, const double *restrict
 }
 
 /* X [3 nbody] COM x, y, angle; V [3 nbody] COM vx, vy, angular velocity */
-void flexible_ankle_bodies(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict X, double *restrict V)
+void flexible_ankle_bodies(const double *restrict q, const double *restrict qd,
+                           const double *restrict p, double *restrict X,
+                           double *restrict V)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1564,7 +1577,8 @@ void flexible_ankle_bodies(const double *restrict q, const double *restrict qd, 
 }
 
 /* c [4] whole-body COM x, y, vx, vy */
-void flexible_ankle_com(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict c)
+void flexible_ankle_com(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, double *restrict c)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1703,7 +1717,8 @@ void flexible_ankle_com(const double *restrict q, const double *restrict qd, con
 }
 
 /* F [3 nframe] frame origin x, y and angle of every model body */
-void flexible_ankle_frames(const double *restrict q, const double *restrict p, double *restrict F)
+void flexible_ankle_frames(const double *restrict q, const double *restrict p,
+                           double *restrict F)
 {
   const double s0 = p[8];
   const double s1 = p[9];
@@ -1796,7 +1811,8 @@ void flexible_ankle_frames(const double *restrict q, const double *restrict p, d
 }
 
 /* E [2] kinetic, potential energy */
-void flexible_ankle_energy(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict E)
+void flexible_ankle_energy(const double *restrict q, const double *restrict qd,
+                           const double *restrict p, double *restrict E)
 {
   const double s0 = q[1];
   const double s1 = q[2];
@@ -1935,7 +1951,8 @@ void flexible_ankle_energy(const double *restrict q, const double *restrict qd, 
 }
 
 /* h [3] linear momentum x, y; angular momentum about the COM */
-void flexible_ankle_momentum(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict h)
+void flexible_ankle_momentum(const double *restrict q, const double *restrict qd,
+                             const double *restrict p, double *restrict h)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2107,7 +2124,10 @@ void flexible_ankle_momentum(const double *restrict q, const double *restrict qd
 }
 
 /* R [nq] = M qdd + bias - tau - Jc^T f */
-void flexible_ankle_residual(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R)
+void flexible_ankle_residual(const double *restrict q, const double *restrict qd,
+                             const double *restrict qdd, const double *restrict p,
+                             const double *restrict tau, const double *restrict f,
+                             double *restrict R)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2326,7 +2346,11 @@ void flexible_ankle_residual(const double *restrict q, const double *restrict qd
 }
 
 /* R [nq]; dRdq [dRdq_nnz], dRdqd [dRdqd_nnz] in CSC order */
-void flexible_ankle_residual_jac(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd)
+void flexible_ankle_residual_jac(const double *restrict q, const double *restrict qd,
+                                 const double *restrict qdd, const double *restrict p,
+                                 const double *restrict tau, const double *restrict f,
+                                 double *restrict R, double *restrict dRdq,
+                                 double *restrict dRdqd)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2958,7 +2982,11 @@ void flexible_ankle_residual_jac(const double *restrict q, const double *restric
 }
 
 /* residual_jac plus M [nq*nq] (= dR/dqdd) */
-void flexible_ankle_newton(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd, double *restrict M)
+void flexible_ankle_newton(const double *restrict q, const double *restrict qd,
+                           const double *restrict qdd, const double *restrict p,
+                           const double *restrict tau, const double *restrict f,
+                           double *restrict R, double *restrict dRdq,
+                           double *restrict dRdqd, double *restrict M)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -3736,7 +3764,9 @@ void flexible_ankle_newton(const double *restrict q, const double *restrict qd, 
 }
 
 /* qdd [nq] = M^-1 (tau + Jc^T f - bias) */
-void flexible_ankle_fwd(const double *restrict q, const double *restrict qd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict qdd)
+void flexible_ankle_fwd(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, const double *restrict tau,
+                        const double *restrict f, double *restrict qdd)
 {
   const double s0 = q[2];
   const double s1 = q[3];

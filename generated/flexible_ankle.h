@@ -40,39 +40,69 @@
 /* pd [np - np_model] derived parameters from p [np_model]; pd = p + np_model */
 void flexible_ankle_params(const double *restrict p, double *restrict pd);
 /* M [nq*nq] mass matrix, row-major, both triangles */
-void flexible_ankle_mass(const double *restrict q, const double *restrict p, double *restrict M);
+void flexible_ankle_mass(const double *restrict q, const double *restrict p,
+                         double *restrict M);
 /* bias [nq] velocity-product and gravity terms */
-void flexible_ankle_bias(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict bias);
+void flexible_ankle_bias(const double *restrict q, const double *restrict qd,
+                         const double *restrict p, double *restrict bias);
 /* Q [nq] = tau + Jc^T f */
-void flexible_ankle_genforce(const double *restrict q, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict Q);
+void flexible_ankle_genforce(const double *restrict q, const double *restrict p,
+                             const double *restrict tau, const double *restrict f,
+                             double *restrict Q);
 /* pos [2 nc] contact-point positions (x, y per point) */
-void flexible_ankle_contact_pos(const double *restrict q, const double *restrict p, double *restrict pos);
+void flexible_ankle_contact_pos(const double *restrict q, const double *restrict p,
+                                double *restrict pos);
 /* vel [2 nc] contact-point velocities */
-void flexible_ankle_contact_vel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict vel);
+void flexible_ankle_contact_vel(const double *restrict q, const double *restrict qd,
+                                const double *restrict p, double *restrict vel);
 /* J [2 nc * nq] d pos / d q, row-major */
-void flexible_ankle_contact_jac(const double *restrict q, const double *restrict p, double *restrict J);
+void flexible_ankle_contact_jac(const double *restrict q, const double *restrict p,
+                                double *restrict J);
 /* D [2 nc * nq] d vel / d q, row-major */
-void flexible_ankle_contact_dvel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict D);
+void flexible_ankle_contact_dvel(const double *restrict q, const double *restrict qd,
+                                 const double *restrict p, double *restrict D);
 /* contact_pos, contact_vel, contact_jac and contact_dvel in one call */
-void flexible_ankle_contact_all(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict pos, double *restrict vel, double *restrict J, double *restrict D);
+void flexible_ankle_contact_all(const double *restrict q, const double *restrict qd,
+                                const double *restrict p, double *restrict pos,
+                                double *restrict vel, double *restrict J,
+                                double *restrict D);
 /* X [3 nbody] COM x, y, angle; V [3 nbody] COM vx, vy, angular velocity */
-void flexible_ankle_bodies(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict X, double *restrict V);
+void flexible_ankle_bodies(const double *restrict q, const double *restrict qd,
+                           const double *restrict p, double *restrict X,
+                           double *restrict V);
 /* c [4] whole-body COM x, y, vx, vy */
-void flexible_ankle_com(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict c);
+void flexible_ankle_com(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, double *restrict c);
 /* F [3 nframe] frame origin x, y and angle of every model body */
-void flexible_ankle_frames(const double *restrict q, const double *restrict p, double *restrict F);
+void flexible_ankle_frames(const double *restrict q, const double *restrict p,
+                           double *restrict F);
 /* E [2] kinetic, potential energy */
-void flexible_ankle_energy(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict E);
+void flexible_ankle_energy(const double *restrict q, const double *restrict qd,
+                           const double *restrict p, double *restrict E);
 /* h [3] linear momentum x, y; angular momentum about the COM */
-void flexible_ankle_momentum(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict h);
+void flexible_ankle_momentum(const double *restrict q, const double *restrict qd,
+                             const double *restrict p, double *restrict h);
 /* R [nq] = M qdd + bias - tau - Jc^T f */
-void flexible_ankle_residual(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R);
+void flexible_ankle_residual(const double *restrict q, const double *restrict qd,
+                             const double *restrict qdd, const double *restrict p,
+                             const double *restrict tau, const double *restrict f,
+                             double *restrict R);
 /* R [nq]; dRdq [dRdq_nnz], dRdqd [dRdqd_nnz] in CSC order */
-void flexible_ankle_residual_jac(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd);
+void flexible_ankle_residual_jac(const double *restrict q, const double *restrict qd,
+                                 const double *restrict qdd, const double *restrict p,
+                                 const double *restrict tau, const double *restrict f,
+                                 double *restrict R, double *restrict dRdq,
+                                 double *restrict dRdqd);
 /* residual_jac plus M [nq*nq] (= dR/dqdd) */
-void flexible_ankle_newton(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd, double *restrict M);
+void flexible_ankle_newton(const double *restrict q, const double *restrict qd,
+                           const double *restrict qdd, const double *restrict p,
+                           const double *restrict tau, const double *restrict f,
+                           double *restrict R, double *restrict dRdq,
+                           double *restrict dRdqd, double *restrict M);
 /* qdd [nq] = M^-1 (tau + Jc^T f - bias) */
-void flexible_ankle_fwd(const double *restrict q, const double *restrict qd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict qdd);
+void flexible_ankle_fwd(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, const double *restrict tau,
+                        const double *restrict f, double *restrict qdd);
 
 extern const gen_desc flexible_ankle_desc;
 

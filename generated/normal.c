@@ -394,7 +394,8 @@ void normal_mass(const double *restrict q, const double *restrict p, double *res
 }
 
 /* bias [nq] velocity-product and gravity terms */
-void normal_bias(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict bias)
+void normal_bias(const double *restrict q, const double *restrict qd,
+                 const double *restrict p, double *restrict bias)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -552,7 +553,9 @@ void normal_bias(const double *restrict q, const double *restrict qd, const doub
 }
 
 /* Q [nq] = tau + Jc^T f */
-void normal_genforce(const double *restrict q, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict Q)
+void normal_genforce(const double *restrict q, const double *restrict p,
+                     const double *restrict tau, const double *restrict f,
+                     double *restrict Q)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -650,7 +653,8 @@ void normal_genforce(const double *restrict q, const double *restrict p, const d
 }
 
 /* pos [2 nc] contact-point positions (x, y per point) */
-void normal_contact_pos(const double *restrict q, const double *restrict p, double *restrict pos)
+void normal_contact_pos(const double *restrict q, const double *restrict p,
+                        double *restrict pos)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -720,7 +724,8 @@ void normal_contact_pos(const double *restrict q, const double *restrict p, doub
 }
 
 /* vel [2 nc] contact-point velocities */
-void normal_contact_vel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict vel)
+void normal_contact_vel(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, double *restrict vel)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -803,7 +808,8 @@ void normal_contact_vel(const double *restrict q, const double *restrict qd, con
 }
 
 /* J [2 nc * nq] d pos / d q, row-major */
-void normal_contact_jac(const double *restrict q, const double *restrict p, double *restrict J)
+void normal_contact_jac(const double *restrict q, const double *restrict p,
+                        double *restrict J)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -951,7 +957,8 @@ void normal_contact_jac(const double *restrict q, const double *restrict p, doub
 }
 
 /* D [2 nc * nq] d vel / d q, row-major */
-void normal_contact_dvel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict D)
+void normal_contact_dvel(const double *restrict q, const double *restrict qd,
+                         const double *restrict p, double *restrict D)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -1112,7 +1119,9 @@ void normal_contact_dvel(const double *restrict q, const double *restrict qd, co
 }
 
 /* contact_pos, contact_vel, contact_jac and contact_dvel in one call */
-void normal_contact_all(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict pos, double *restrict vel, double *restrict J, double *restrict D)
+void normal_contact_all(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, double *restrict pos,
+                        double *restrict vel, double *restrict J, double *restrict D)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1409,7 +1418,8 @@ void normal_contact_all(const double *restrict q, const double *restrict qd, con
 }
 
 /* X [3 nbody] COM x, y, angle; V [3 nbody] COM vx, vy, angular velocity */
-void normal_bodies(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict X, double *restrict V)
+void normal_bodies(const double *restrict q, const double *restrict qd,
+                   const double *restrict p, double *restrict X, double *restrict V)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1564,7 +1574,8 @@ void normal_bodies(const double *restrict q, const double *restrict qd, const do
 }
 
 /* c [4] whole-body COM x, y, vx, vy */
-void normal_com(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict c)
+void normal_com(const double *restrict q, const double *restrict qd,
+                const double *restrict p, double *restrict c)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1796,7 +1807,8 @@ void normal_frames(const double *restrict q, const double *restrict p, double *r
 }
 
 /* E [2] kinetic, potential energy */
-void normal_energy(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict E)
+void normal_energy(const double *restrict q, const double *restrict qd,
+                   const double *restrict p, double *restrict E)
 {
   const double s0 = q[1];
   const double s1 = q[2];
@@ -1935,7 +1947,8 @@ void normal_energy(const double *restrict q, const double *restrict qd, const do
 }
 
 /* h [3] linear momentum x, y; angular momentum about the COM */
-void normal_momentum(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict h)
+void normal_momentum(const double *restrict q, const double *restrict qd,
+                     const double *restrict p, double *restrict h)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2107,7 +2120,10 @@ void normal_momentum(const double *restrict q, const double *restrict qd, const 
 }
 
 /* R [nq] = M qdd + bias - tau - Jc^T f */
-void normal_residual(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R)
+void normal_residual(const double *restrict q, const double *restrict qd,
+                     const double *restrict qdd, const double *restrict p,
+                     const double *restrict tau, const double *restrict f,
+                     double *restrict R)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2326,7 +2342,10 @@ void normal_residual(const double *restrict q, const double *restrict qd, const 
 }
 
 /* R [nq]; dRdq [dRdq_nnz], dRdqd [dRdqd_nnz] in CSC order */
-void normal_residual_jac(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd)
+void normal_residual_jac(const double *restrict q, const double *restrict qd,
+                         const double *restrict qdd, const double *restrict p,
+                         const double *restrict tau, const double *restrict f,
+                         double *restrict R, double *restrict dRdq, double *restrict dRdqd)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2958,7 +2977,11 @@ void normal_residual_jac(const double *restrict q, const double *restrict qd, co
 }
 
 /* residual_jac plus M [nq*nq] (= dR/dqdd) */
-void normal_newton(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd, double *restrict M)
+void normal_newton(const double *restrict q, const double *restrict qd,
+                   const double *restrict qdd, const double *restrict p,
+                   const double *restrict tau, const double *restrict f,
+                   double *restrict R, double *restrict dRdq, double *restrict dRdqd,
+                   double *restrict M)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -3736,7 +3759,9 @@ void normal_newton(const double *restrict q, const double *restrict qd, const do
 }
 
 /* qdd [nq] = M^-1 (tau + Jc^T f - bias) */
-void normal_fwd(const double *restrict q, const double *restrict qd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict qdd)
+void normal_fwd(const double *restrict q, const double *restrict qd,
+                const double *restrict p, const double *restrict tau,
+                const double *restrict f, double *restrict qdd)
 {
   const double s0 = q[2];
   const double s1 = q[3];

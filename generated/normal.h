@@ -42,37 +42,62 @@ void normal_params(const double *restrict p, double *restrict pd);
 /* M [nq*nq] mass matrix, row-major, both triangles */
 void normal_mass(const double *restrict q, const double *restrict p, double *restrict M);
 /* bias [nq] velocity-product and gravity terms */
-void normal_bias(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict bias);
+void normal_bias(const double *restrict q, const double *restrict qd,
+                 const double *restrict p, double *restrict bias);
 /* Q [nq] = tau + Jc^T f */
-void normal_genforce(const double *restrict q, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict Q);
+void normal_genforce(const double *restrict q, const double *restrict p,
+                     const double *restrict tau, const double *restrict f,
+                     double *restrict Q);
 /* pos [2 nc] contact-point positions (x, y per point) */
-void normal_contact_pos(const double *restrict q, const double *restrict p, double *restrict pos);
+void normal_contact_pos(const double *restrict q, const double *restrict p,
+                        double *restrict pos);
 /* vel [2 nc] contact-point velocities */
-void normal_contact_vel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict vel);
+void normal_contact_vel(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, double *restrict vel);
 /* J [2 nc * nq] d pos / d q, row-major */
-void normal_contact_jac(const double *restrict q, const double *restrict p, double *restrict J);
+void normal_contact_jac(const double *restrict q, const double *restrict p,
+                        double *restrict J);
 /* D [2 nc * nq] d vel / d q, row-major */
-void normal_contact_dvel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict D);
+void normal_contact_dvel(const double *restrict q, const double *restrict qd,
+                         const double *restrict p, double *restrict D);
 /* contact_pos, contact_vel, contact_jac and contact_dvel in one call */
-void normal_contact_all(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict pos, double *restrict vel, double *restrict J, double *restrict D);
+void normal_contact_all(const double *restrict q, const double *restrict qd,
+                        const double *restrict p, double *restrict pos,
+                        double *restrict vel, double *restrict J, double *restrict D);
 /* X [3 nbody] COM x, y, angle; V [3 nbody] COM vx, vy, angular velocity */
-void normal_bodies(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict X, double *restrict V);
+void normal_bodies(const double *restrict q, const double *restrict qd,
+                   const double *restrict p, double *restrict X, double *restrict V);
 /* c [4] whole-body COM x, y, vx, vy */
-void normal_com(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict c);
+void normal_com(const double *restrict q, const double *restrict qd,
+                const double *restrict p, double *restrict c);
 /* F [3 nframe] frame origin x, y and angle of every model body */
 void normal_frames(const double *restrict q, const double *restrict p, double *restrict F);
 /* E [2] kinetic, potential energy */
-void normal_energy(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict E);
+void normal_energy(const double *restrict q, const double *restrict qd,
+                   const double *restrict p, double *restrict E);
 /* h [3] linear momentum x, y; angular momentum about the COM */
-void normal_momentum(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict h);
+void normal_momentum(const double *restrict q, const double *restrict qd,
+                     const double *restrict p, double *restrict h);
 /* R [nq] = M qdd + bias - tau - Jc^T f */
-void normal_residual(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R);
+void normal_residual(const double *restrict q, const double *restrict qd,
+                     const double *restrict qdd, const double *restrict p,
+                     const double *restrict tau, const double *restrict f,
+                     double *restrict R);
 /* R [nq]; dRdq [dRdq_nnz], dRdqd [dRdqd_nnz] in CSC order */
-void normal_residual_jac(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd);
+void normal_residual_jac(const double *restrict q, const double *restrict qd,
+                         const double *restrict qdd, const double *restrict p,
+                         const double *restrict tau, const double *restrict f,
+                         double *restrict R, double *restrict dRdq, double *restrict dRdqd);
 /* residual_jac plus M [nq*nq] (= dR/dqdd) */
-void normal_newton(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd, double *restrict M);
+void normal_newton(const double *restrict q, const double *restrict qd,
+                   const double *restrict qdd, const double *restrict p,
+                   const double *restrict tau, const double *restrict f,
+                   double *restrict R, double *restrict dRdq, double *restrict dRdqd,
+                   double *restrict M);
 /* qdd [nq] = M^-1 (tau + Jc^T f - bias) */
-void normal_fwd(const double *restrict q, const double *restrict qd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict qdd);
+void normal_fwd(const double *restrict q, const double *restrict qd,
+                const double *restrict p, const double *restrict tau,
+                const double *restrict f, double *restrict qdd);
 
 extern const gen_desc normal_desc;
 

@@ -346,7 +346,8 @@ void sach_mass(const double *restrict q, const double *restrict p, double *restr
 }
 
 /* bias [nq] velocity-product and gravity terms */
-void sach_bias(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict bias)
+void sach_bias(const double *restrict q, const double *restrict qd,
+               const double *restrict p, double *restrict bias)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -496,7 +497,9 @@ void sach_bias(const double *restrict q, const double *restrict qd, const double
 }
 
 /* Q [nq] = tau + Jc^T f */
-void sach_genforce(const double *restrict q, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict Q)
+void sach_genforce(const double *restrict q, const double *restrict p,
+                   const double *restrict tau, const double *restrict f,
+                   double *restrict Q)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -588,7 +591,8 @@ void sach_genforce(const double *restrict q, const double *restrict p, const dou
 }
 
 /* pos [2 nc] contact-point positions (x, y per point) */
-void sach_contact_pos(const double *restrict q, const double *restrict p, double *restrict pos)
+void sach_contact_pos(const double *restrict q, const double *restrict p,
+                      double *restrict pos)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -658,7 +662,8 @@ void sach_contact_pos(const double *restrict q, const double *restrict p, double
 }
 
 /* vel [2 nc] contact-point velocities */
-void sach_contact_vel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict vel)
+void sach_contact_vel(const double *restrict q, const double *restrict qd,
+                      const double *restrict p, double *restrict vel)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -737,7 +742,8 @@ void sach_contact_vel(const double *restrict q, const double *restrict qd, const
 }
 
 /* J [2 nc * nq] d pos / d q, row-major */
-void sach_contact_jac(const double *restrict q, const double *restrict p, double *restrict J)
+void sach_contact_jac(const double *restrict q, const double *restrict p,
+                      double *restrict J)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -869,7 +875,8 @@ void sach_contact_jac(const double *restrict q, const double *restrict p, double
 }
 
 /* D [2 nc * nq] d vel / d q, row-major */
-void sach_contact_dvel(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict D)
+void sach_contact_dvel(const double *restrict q, const double *restrict qd,
+                       const double *restrict p, double *restrict D)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -1010,7 +1017,9 @@ void sach_contact_dvel(const double *restrict q, const double *restrict qd, cons
 }
 
 /* contact_pos, contact_vel, contact_jac and contact_dvel in one call */
-void sach_contact_all(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict pos, double *restrict vel, double *restrict J, double *restrict D)
+void sach_contact_all(const double *restrict q, const double *restrict qd,
+                      const double *restrict p, double *restrict pos, double *restrict vel,
+                      double *restrict J, double *restrict D)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1267,7 +1276,8 @@ void sach_contact_all(const double *restrict q, const double *restrict qd, const
 }
 
 /* X [3 nbody] COM x, y, angle; V [3 nbody] COM vx, vy, angular velocity */
-void sach_bodies(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict X, double *restrict V)
+void sach_bodies(const double *restrict q, const double *restrict qd,
+                 const double *restrict p, double *restrict X, double *restrict V)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1418,7 +1428,8 @@ void sach_bodies(const double *restrict q, const double *restrict qd, const doub
 }
 
 /* c [4] whole-body COM x, y, vx, vy */
-void sach_com(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict c)
+void sach_com(const double *restrict q, const double *restrict qd,
+              const double *restrict p, double *restrict c)
 {
   const double s0 = q[0];
   const double s1 = q[1];
@@ -1646,7 +1657,8 @@ void sach_frames(const double *restrict q, const double *restrict p, double *res
 }
 
 /* E [2] kinetic, potential energy */
-void sach_energy(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict E)
+void sach_energy(const double *restrict q, const double *restrict qd,
+                 const double *restrict p, double *restrict E)
 {
   const double s0 = q[1];
   const double s1 = q[2];
@@ -1783,7 +1795,8 @@ void sach_energy(const double *restrict q, const double *restrict qd, const doub
 }
 
 /* h [3] linear momentum x, y; angular momentum about the COM */
-void sach_momentum(const double *restrict q, const double *restrict qd, const double *restrict p, double *restrict h)
+void sach_momentum(const double *restrict q, const double *restrict qd,
+                   const double *restrict p, double *restrict h)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -1951,7 +1964,9 @@ void sach_momentum(const double *restrict q, const double *restrict qd, const do
 }
 
 /* tw [nweld] torque each reaction weld exerts on its child body (CCW +) */
-void sach_weld(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict f, double *restrict tw)
+void sach_weld(const double *restrict q, const double *restrict qd,
+               const double *restrict qdd, const double *restrict p,
+               const double *restrict f, double *restrict tw)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2081,7 +2096,10 @@ void sach_weld(const double *restrict q, const double *restrict qd, const double
 }
 
 /* R [nq] = M qdd + bias - tau - Jc^T f */
-void sach_residual(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R)
+void sach_residual(const double *restrict q, const double *restrict qd,
+                   const double *restrict qdd, const double *restrict p,
+                   const double *restrict tau, const double *restrict f,
+                   double *restrict R)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2286,7 +2304,10 @@ void sach_residual(const double *restrict q, const double *restrict qd, const do
 }
 
 /* R [nq]; dRdq [dRdq_nnz], dRdqd [dRdqd_nnz] in CSC order */
-void sach_residual_jac(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd)
+void sach_residual_jac(const double *restrict q, const double *restrict qd,
+                       const double *restrict qdd, const double *restrict p,
+                       const double *restrict tau, const double *restrict f,
+                       double *restrict R, double *restrict dRdq, double *restrict dRdqd)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -2838,7 +2859,10 @@ void sach_residual_jac(const double *restrict q, const double *restrict qd, cons
 }
 
 /* residual_jac plus M [nq*nq] (= dR/dqdd) */
-void sach_newton(const double *restrict q, const double *restrict qd, const double *restrict qdd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict R, double *restrict dRdq, double *restrict dRdqd, double *restrict M)
+void sach_newton(const double *restrict q, const double *restrict qd,
+                 const double *restrict qdd, const double *restrict p,
+                 const double *restrict tau, const double *restrict f, double *restrict R,
+                 double *restrict dRdq, double *restrict dRdqd, double *restrict M)
 {
   const double s0 = q[2];
   const double s1 = q[3];
@@ -3492,7 +3516,9 @@ void sach_newton(const double *restrict q, const double *restrict qd, const doub
 }
 
 /* qdd [nq] = M^-1 (tau + Jc^T f - bias) */
-void sach_fwd(const double *restrict q, const double *restrict qd, const double *restrict p, const double *restrict tau, const double *restrict f, double *restrict qdd)
+void sach_fwd(const double *restrict q, const double *restrict qd,
+              const double *restrict p, const double *restrict tau,
+              const double *restrict f, double *restrict qdd)
 {
   const double s0 = q[2];
   const double s1 = q[3];

@@ -135,19 +135,39 @@ static void pattern_free(pattern *p)
   free(p->vals);
 }
 
+/* "void <name>_<suffix>(const double *restrict q, ..., double *restrict M)",
+ * wrapped before 90 columns with continuation lines indented under the '('. */
 static void signature(char *buf, size_t len, const char *name, const fn_spec *fs)
 {
-  size_t k = (size_t)snprintf(buf, len, "void %s_%s(", name, fs->suffix);
-  int first = 1;
-  for (int f = 0; f < GEN_NFAMILY; f++) {
-    if (!(fs->in & (1u << f)))
-      continue;
-    k += (size_t)snprintf(buf + k, len - k, "%sconst double *restrict %s", first ? "" : ", ",
-                          in_names[f]);
-    first = 0;
+  const char *args[GEN_NFAMILY + 4];
+  char outs[4][48];
+  static const char *const in_decl[GEN_NFAMILY] = {
+    "const double *restrict q", "const double *restrict qd", "const double *restrict qdd",
+    "const double *restrict p", "const double *restrict tau", "const double *restrict f"};
+  int na = 0;
+  for (int f = 0; f < GEN_NFAMILY; f++)
+    if (fs->in & (1u << f))
+      args[na++] = in_decl[f];
+  for (int o = 0; o < fs->nout; o++) {
+    snprintf(outs[o], sizeof outs[o], "double *restrict %s", fs->out[o].array);
+    args[na++] = outs[o];
   }
-  for (int o = 0; o < fs->nout; o++)
-    k += (size_t)snprintf(buf + k, len - k, ", double *restrict %s", fs->out[o].array);
+  size_t k = (size_t)snprintf(buf, len, "void %s_%s(", name, fs->suffix);
+  size_t indent = k, col = k;
+  for (int i = 0; i < na; i++) {
+    size_t w = strlen(args[i]) + 1; /* the argument and its "," or ")" */
+    if (i > 0) {
+      if (col + 1 + w > 90) {
+        k += (size_t)snprintf(buf + k, len - k, ",\n%*s", (int)indent, "");
+        col = indent;
+      } else {
+        k += (size_t)snprintf(buf + k, len - k, ", ");
+        col += 2;
+      }
+    }
+    k += (size_t)snprintf(buf + k, len - k, "%s", args[i]);
+    col += strlen(args[i]);
+  }
   snprintf(buf + k, len - k, ")");
 }
 
