@@ -69,10 +69,11 @@ static stat3 summarise(double *v, int n)
   return s;
 }
 
-enum { OP_MB, OP_FWD, OP_RJ, OP_NEWTON, OP_CONTACT, OP_RES };
+enum { OP_MB, OP_FWD, OP_RJ, OP_NEWTON, OP_CONTACT, OP_RES, OP_SEP, OP_PLANT };
 static const char *const op_names[] = {"M + bias", "forward dynamics", "residual + dR/dq + dR/dqd",
                                        "newton (residual_jac + M)", "contact_all",
-                                       "residual only"};
+                                       "residual only", "6 calls of a plant eval",
+                                       "plant (the same, one call)"};
 
 /* ns per call of one operation, over the NSTATE states, `reps` repeats. */
 static stat3 time_op(const gen_desc *d, const double *p, const states *S, int op, int reps)
@@ -81,6 +82,7 @@ static stat3 time_op(const gen_desc *d, const double *p, const states *S, int op
   double dq[GEN_MAXQ * GEN_MAXQ], dqd[GEN_MAXQ * GEN_MAXQ];
   double pos[2 * GM_MAX_CONTACTS], vel[2 * GM_MAX_CONTACTS];
   double J[2 * GM_MAX_CONTACTS * GEN_MAXQ], D[2 * GM_MAX_CONTACTS * GEN_MAXQ];
+  double X[3 * GM_MAX_BODIES], V[3 * GM_MAX_BODIES], c[4], E[2];
   double *t = malloc((size_t)reps * sizeof *t);
   /* Calls per repeat: about 2 ms of work. */
   int inner = 200;
@@ -113,6 +115,19 @@ static stat3 time_op(const gen_desc *d, const double *p, const states *S, int op
         case OP_RES:
           d->residual(S->q[s], S->qd[s], S->qdd[s], p, S->tau[s], S->f[s], R);
           sink += R[0];
+          break;
+        case OP_SEP:
+          d->mass(S->q[s], p, M);
+          d->bias(S->q[s], S->qd[s], p, b);
+          d->contact_all(S->q[s], S->qd[s], p, pos, vel, J, D);
+          d->bodies(S->q[s], S->qd[s], p, X, V);
+          d->com(S->q[s], S->qd[s], p, c);
+          d->energy(S->q[s], S->qd[s], p, E);
+          sink += M[0] + b[0] + pos[0] + X[0] + c[0] + E[0];
+          break;
+        case OP_PLANT:
+          d->plant(S->q[s], S->qd[s], p, M, b, pos, vel, J, D, X, V, c, E);
+          sink += M[0] + b[0] + pos[0] + X[0] + c[0] + E[0];
           break;
         }
       }
@@ -263,11 +278,13 @@ int main(int argc, char **argv)
   printf("bench_gen: models/normal.yaml (%d coordinates, %d contacts, %d bodies after "
          "lumping); median of %d repeats [min - max]\n\n",
          sym->nq, sym->ncontact, sym->nbody, reps);
-  static const int ops[] = {OP_MB, OP_FWD, OP_RJ, OP_NEWTON, OP_CONTACT, OP_RES};
-  static const char *const target[] = {"", "target <= 300 ns", "target <= 1000 ns", "", "", ""};
-  stat3 ts[6], tb[6];
+  static const int ops[] = {OP_MB, OP_FWD, OP_RJ, OP_NEWTON, OP_CONTACT, OP_RES, OP_SEP,
+                            OP_PLANT};
+  static const char *const target[] = {"", "target <= 300 ns", "target <= 1000 ns", "", "", "",
+                                       "", ""};
+  stat3 ts[8], tb[8];
   printf("  %-28s %26s %26s\n", "ns per call (CPU time)", "symbolic p", "baked");
-  for (int k = 0; k < 6; k++) {
+  for (int k = 0; k < 8; k++) {
     ts[k] = time_op(sym, p, &S, ops[k], reps);
     tb[k] = time_op(bak, NULL, &S, ops[k], reps);
     printf("  %-28s %8.1f [%7.1f - %7.1f] %8.1f [%7.1f - %7.1f]  %s\n", op_names[ops[k]],

@@ -29,7 +29,7 @@ typedef struct fn_spec {
   const char *suffix;  /* function name after "<name>_" */
   unsigned in;         /* IN_* mask */
   int nout;
-  fn_out out[4];
+  fn_out out[10];
   const char *doc;     /* one-line comment for the header */
 } fn_spec;
 
@@ -79,6 +79,13 @@ static const fn_spec fns[] = {
    "residual_jac plus M [nq*nq] (= dR/dqdd)"},
   {"fwd", IN_Q | IN_QD | IN_P | IN_TAU | IN_F, 1, {{"qdd", GEN_OUT_FWD, LAY_DENSE}},
    "qdd [nq] = M^-1 (tau + Jc^T f - bias)"},
+  {"plant", IN_Q | IN_QD | IN_P, 10,
+   {{"M", GEN_OUT_M, LAY_DENSE}, {"bias", GEN_OUT_BIAS, LAY_DENSE},
+    {"pos", GEN_OUT_CPOS, LAY_DENSE}, {"vel", GEN_OUT_CVEL, LAY_DENSE},
+    {"J", GEN_OUT_CJAC, LAY_DENSE}, {"D", GEN_OUT_CDVEL, LAY_DENSE},
+    {"X", GEN_OUT_BODYX, LAY_DENSE}, {"V", GEN_OUT_BODYV, LAY_DENSE},
+    {"c", GEN_OUT_COM, LAY_DENSE}, {"E", GEN_OUT_ENERGY, LAY_DENSE}},
+   "mass, bias, contact_all, bodies, com and energy in one call"},
 };
 #define NFNS ((int)(sizeof fns / sizeof fns[0]))
 
@@ -139,8 +146,8 @@ static void pattern_free(pattern *p)
  * wrapped before 90 columns with continuation lines indented under the '('. */
 static void signature(char *buf, size_t len, const char *name, const fn_spec *fs)
 {
-  const char *args[GEN_NFAMILY + 4];
-  char outs[4][48];
+  const char *args[GEN_NFAMILY + 10];
+  char outs[10][48];
   static const char *const in_decl[GEN_NFAMILY] = {
     "const double *restrict q", "const double *restrict qd", "const double *restrict qdd",
     "const double *restrict p", "const double *restrict tau", "const double *restrict f"};
@@ -305,7 +312,7 @@ int gen_cfile_emit(const gen_mech *s, const gen_cfile_opts *o, FILE *h, FILE *c,
       fam[f] = (fs->in & (1u << f)) ? in_names[f] : NULL;
     /* Baked code has no parameter left; p stays in the signature (the
        emitter marks it unused) so baked and symbolic descriptors agree. */
-    gen_emit_out outs[4];
+    gen_emit_out outs[10];
     for (int j = 0; j < fs->nout; j++) {
       const fn_out *fo = &fs->out[j];
       outs[j].array = fo->array;

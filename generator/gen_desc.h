@@ -60,7 +60,7 @@
 
 /* Version of the emitted API; part of the structure hash, so code emitted
  * for another version is never mistaken for a match. */
-#define GEN_DESC_ABI 1
+#define GEN_DESC_ABI 2
 
 struct gm_model;
 
@@ -163,6 +163,12 @@ typedef struct gen_desc {
    * factorisation specialised to M's sparsity (no pivoting: M is SPD). */
   void (*fwd)(const double *q, const double *qd, const double *p, const double *tau,
               const double *f, double *qdd);
+  /* Everything a simulation step evaluates at one state, in one call (shares
+   * the trigonometry and kinematics): mass, bias, contact_all, bodies, com and
+   * energy outputs with the shapes above. */
+  void (*plant)(const double *q, const double *qd, const double *p, double *M,
+                double *bias, double *pos, double *vel, double *J, double *D, double *X,
+                double *V, double *c, double *E);
 } gen_desc;
 
 /* ---- Parameters and structure (generator/gen_params.c) ------------------ */

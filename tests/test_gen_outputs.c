@@ -7,7 +7,7 @@
  *   - residual = M qdd + bias - Q, genforce = tau + J^T f, contact velocity
  *     = J qd, kinetic energy = qd^T M qd / 2, linear momentum = total mass x
  *     COM velocity, and the combined functions (contact_all, newton) equal
- *     the single ones;
+ *     the single ones (plant = mass, bias, contact_all, bodies, com, energy);
  *   - the baked variant equals the symbolic code at the model's numbers.
  * usage: test_gen_outputs SOURCE_DIR [model ...] */
 #include "test_gen_common.h"
@@ -155,6 +155,26 @@ static void check_model(const char *src, const char *name)
     tg_compare("newton dRdq", name, dqb, dqa, d->dRdq_nnz, 0, 0, 0);
     tg_compare("newton dRdqd", name, dqdb, dqda, d->dRdqd_nnz, 0, 0, 0);
     tg_compare("newton M", name, Mb, M, n * n, n, 1e-14, 0);
+    {
+      double Mp[TG_MAXQ * TG_MAXQ], bp[TG_MAXQ], pp[TG_MAXC], vp[TG_MAXC];
+      double Jp[TG_MAXC * TG_MAXQ], Dp[TG_MAXC * TG_MAXQ], Xp[3 * GM_MAX_BODIES],
+          Vp[3 * GM_MAX_BODIES], X1[3 * GM_MAX_BODIES], V1[3 * GM_MAX_BODIES], cp[4], c1[4],
+          Ep[2], E1[2];
+      d->plant(x.q, x.qd, p, Mp, bp, pp, vp, Jp, Dp, Xp, Vp, cp, Ep);
+      d->bodies(x.q, x.qd, p, X1, V1);
+      d->com(x.q, x.qd, p, c1);
+      d->energy(x.q, x.qd, p, E1);
+      tg_compare("plant M", name, Mp, M, n * n, n, 1e-14, 0);
+      tg_compare("plant bias", name, bp, b, n, 0, 1e-14, 1e-14);
+      tg_compare("plant pos", name, pp, pos, nr, 0, 1e-15, 0);
+      tg_compare("plant vel", name, vp, vel, nr, 0, 1e-15, 0);
+      tg_compare("plant J", name, Jp, J, nr * n, n, 1e-15, 0);
+      tg_compare("plant D", name, Dp, D, nr * n, n, 1e-15, 0);
+      tg_compare("plant X", name, Xp, X1, 3 * d->nbody, 0, 1e-15, 0);
+      tg_compare("plant V", name, Vp, V1, 3 * d->nbody, 0, 1e-15, 0);
+      tg_compare("plant com", name, cp, c1, 4, 0, 1e-15, 0);
+      tg_compare("plant energy", name, Ep, E1, 2, 0, 1e-15, 0);
+    }
 
     /* energy and momentum against M and COM */
     double E[2], h[3], c[4];
