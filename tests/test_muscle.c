@@ -221,13 +221,65 @@ static double resid(int n, int m, const double *A, const double *F, const double
 typedef struct agree_stats {
   long n, nbad;
   double max_obj_rel, max_f_rel, max_f_small, max_res_exact, max_res_ipopt, min_f;
+  double max_kkt;          /* KKT certificate error of the exact solutions */
+  double lim_rel, lim_small; /* Ipopt force bounds (depend on p, see agree_run) */
   long exact_iters, ipopt_iters;
 } agree_stats;
 
+/* KKT certificate of a solution, independent of both solvers: with
+ * g_i = d/dF_i sum (F/PCSA)^p = p (F_i/PCSA_i)^(p-1) / PCSA_i, fit lam by least
+ * squares to g_i = (A^T lam)_i over the active muscles (F_i > 0); return the
+ * worst of the stationarity error on them and the dual infeasibility
+ * max((A^T lam)_i, 0) on the inactive ones, relative to max g. */
+static double kkt_error(int n, int m, const double *A, const double *pcsa, double p,
+                        const double *F)
+{
+  double g[MS_MAX_MUSCLES], gmax = 0.0;
+  for (int i = 0; i < m; i++) {
+    g[i] = F[i] > 0.0 ? p * pow(F[i] / pcsa[i], p - 1.0) / pcsa[i] : 0.0;
+    gmax = fmax(gmax, g[i]);
+  }
+  if (gmax == 0.0)
+    return 0.0;
+  double M[MS_MAX_JOINTS][MS_MAX_JOINTS + 1] = {{0}};
+  for (int i = 0; i < m; i++) {
+    if (!(F[i] > 0.0))
+      continue;
+    for (int j = 0; j < n; j++) {
+      for (int k = 0; k < n; k++)
+        M[j][k] += A[j * m + i] * A[k * m + i];
+      M[j][n] += A[j * m + i] * g[i];
+    }
+  }
+  double tr = 0.0;
+  for (int j = 0; j < n; j++)
+    tr += M[j][j];
+  for (int j = 0; j < n; j++)
+    M[j][j] += 1e-14 * tr;
+  for (int j = 0; j < n; j++) /* Gauss-Jordan, SPD: no pivoting needed */
+    for (int r = 0; r < n; r++) {
+      if (r == j)
+        continue;
+      double f = M[r][j] / M[j][j];
+      for (int k = j; k <= n; k++)
+        M[r][k] -= f * M[j][k];
+    }
+  double lam[MS_MAX_JOINTS], err = 0.0;
+  for (int j = 0; j < n; j++)
+    lam[j] = M[j][n] / M[j][j];
+  for (int i = 0; i < m; i++) {
+    double c = 0.0;
+    for (int j = 0; j < n; j++)
+      c += A[j * m + i] * lam[j];
+    err = fmax(err, F[i] > 0.0 ? fabs(c - g[i]) : fmax(c, 0.0));
+  }
+  return err / gmax;
+}
+
 /* Compare the two solutions of one torque vector. */
-static void compare(agree_stats *as, int n, int m, const double *A, const double *tau,
-                    const double *Fe, const ms_info *ie, const double *Fi,
-                    const ms_info *ii, const char *what, long k)
+static void compare(agree_stats *as, int n, int m, const double *A, const double *pcsa,
+                    double p, const double *tau, const double *Fe, const ms_info *ie,
+                    const double *Fi, const ms_info *ii, const char *what, long k)
 {
   as->n++;
   as->exact_iters += ie->iters;
@@ -240,6 +292,9 @@ static void compare(agree_stats *as, int n, int m, const double *A, const double
               ms_status_name(ii->status), ii->ipopt_status);
     return;
   }
+  double kk = kkt_error(n, m, A, pcsa, p, Fe);
+  if (kk > as->max_kkt)
+    as->max_kkt = kk;
   double re = resid(n, m, A, Fe, tau), ri = resid(n, m, A, Fi, tau);
   if (re > as->max_res_exact)
     as->max_res_exact = re;
@@ -265,7 +320,7 @@ static void compare(agree_stats *as, int n, int m, const double *A, const double
     int small = fabs(Fe[i]) < floor_;
     double rel = small ? d / fmax(fmx, 1e-300) : d / fabs(Fe[i]);
     double *mx = small ? &as->max_f_small : &as->max_f_rel;
-    double lim = small ? 1e-5 : 1e-6;
+    double lim = small ? as->lim_small : as->lim_rel;
     if (rel > *mx) {
       *mx = rel;
       if (rel > lim && as->nbad < 5)
@@ -278,16 +333,18 @@ static void compare(agree_stats *as, int n, int m, const double *A, const double
 static void report(const agree_stats *as, const char *what)
 {
   printf("%-28s %6ld vectors: max |dobj|/obj %.2e, max |dF|/F %.2e (F >= 0.1%% max F), "
-         "max |dF|/max F %.2e (smaller F), "
+         "max |dF|/max F %.2e (smaller F), exact KKT error %.2e, "
          "max residual exact %.2e N m, ipopt %.2e N m, min F %.3g N, "
          "iterations/sample exact %.2f ipopt %.2f, failures %ld\n",
-         what, as->n, as->max_obj_rel, as->max_f_rel, as->max_f_small, as->max_res_exact,
+         what, as->n, as->max_obj_rel, as->max_f_rel, as->max_f_small, as->max_kkt, as->max_res_exact,
          as->max_res_ipopt, as->min_f, (double)as->exact_iters / (as->n ? as->n : 1),
          (double)as->ipopt_iters / (as->n ? as->n : 1), as->nbad);
   CHECK(as->nbad == 0, "%s: %ld failures", what, as->nbad);
   CHECK(as->max_obj_rel <= 1e-8, "%s: objective rel diff %.3e", what, as->max_obj_rel);
-  CHECK(as->max_f_rel <= 1e-6, "%s: force rel diff %.3e", what, as->max_f_rel);
-  CHECK(as->max_f_small <= 1e-5, "%s: small-force diff %.3e of max", what, as->max_f_small);
+  CHECK(as->max_f_rel <= as->lim_rel, "%s: force rel diff %.3e", what, as->max_f_rel);
+  CHECK(as->max_f_small <= as->lim_small, "%s: small-force diff %.3e of max", what,
+        as->max_f_small);
+  CHECK(as->max_kkt <= 1e-9, "%s: exact KKT error %.3e", what, as->max_kkt);
   CHECK(as->max_res_exact <= 1e-9, "%s: exact residual %.3e", what, as->max_res_exact);
   CHECK(as->max_res_ipopt <= 1e-9, "%s: ipopt residual %.3e", what, as->max_res_ipopt);
   CHECK(as->min_f >= 0.0, "%s: negative force %.3e", what, as->min_f);
@@ -328,13 +385,18 @@ static void agree_run(const char *what, int n, int m, const double *A, const dou
   ms_problem *pi = make(n, m, A, pcsa, p, MS_IPOPT, NULL);
   agree_stats as = {0};
   as.min_f = INFINITY;
+  /* Ipopt's accuracy on (near-)degenerate muscles is ~(mu/(p w))^(1/p): it
+     worsens with p, so p > 3 gets wider bounds; the exact solutions are held
+     to the KKT certificate at every p. */
+  as.lim_rel = p > 3.0 ? 1e-3 : 1e-6;
+  as.lim_small = p > 3.0 ? 1e-4 : 1e-5;
   double tau[MS_MAX_JOINTS], Fe[MS_MAX_MUSCLES], Fi[MS_MAX_MUSCLES];
   for (long k = 0; k < N; k++) {
     gen_tau(k, N, n, m, A, tau);
     ms_info ie, ii;
     ms_solve(pe, tau, Fe, &ie);
     ms_solve(pi, tau, Fi, &ii);
-    compare(&as, n, m, A, tau, Fe, &ie, Fi, &ii, what, k);
+    compare(&as, n, m, A, pcsa, p, tau, Fe, &ie, Fi, &ii, what, k);
   }
   report(&as, what);
   ms_free(pe);
