@@ -373,6 +373,17 @@ static const gm_field BAL_FIELDS[] = {
   {"rate_max", offsetof(gm_model, ctrl.rate_max), 0, 0, 0.25, {0.0, 0.3, 1, 0}},
   {"blend", offsetof(gm_model, ctrl.blend), 0, 0, 0, {0.0, 0.25, 0, 0}},
   {"gain_scale", offsetof(gm_model, ctrl.gain_scale), 0, 0, 1.0, R_POS},
+  {"contact_switch", offsetof(gm_model, ctrl.contact_switch), 1, 0, 0, R_ANY},
+  {"phase_hs", offsetof(gm_model, ctrl.phase_hs), 0, 0, 0, {0.0, 0.5, 0, 0}},
+  {"resync_rate", offsetof(gm_model, ctrl.resync_rate), 0, 0, 0.2, {0.0, 0.3, 1, 0}},
+  {"handover", offsetof(gm_model, ctrl.handover), 0, 0, 0, {0.0, 0.3, 0, 0}},
+  {"min_swing", offsetof(gm_model, ctrl.min_swing), 0, 0, 0.25, {0.0, 0.5, 0, 0}},
+  {"kp_stance_hip", offsetof(gm_model, ctrl.kp_stance[0]), 0, 0, 0, R_NONNEG},
+  {"kp_stance_knee", offsetof(gm_model, ctrl.kp_stance[1]), 0, 0, 0, R_NONNEG},
+  {"kp_stance_ankle", offsetof(gm_model, ctrl.kp_stance[2]), 0, 0, 0, R_NONNEG},
+  {"kd_stance_hip", offsetof(gm_model, ctrl.kd_stance[0]), 0, 0, 0, R_NONNEG},
+  {"kd_stance_knee", offsetof(gm_model, ctrl.kd_stance[1]), 0, 0, 0, R_NONNEG},
+  {"kd_stance_ankle", offsetof(gm_model, ctrl.kd_stance[2]), 0, 0, 0, R_NONNEG},
 };
 
 static int read_fields(rd *r, const yaml_node_t *map, const char *path, const gm_field *fl, int nf,

@@ -155,6 +155,14 @@ typedef struct gm_controller {
   double rate_max;     /* clock-rate deviation limit (default 0.25) */
   double blend;        /* fraction of the period for the stance-role handover */
   double gain_scale;   /* factor on every controller.joints gain (default 1) */
+  int contact_switch;  /* 1: stance role switches on the swing foot's contact and
+                          the pattern's phase is re-synchronised there */
+  double phase_hs;     /* pattern phase of a leg at its heel strike (contact_switch) */
+  double resync_rate;  /* |d t_ofs/dt| limit of the re-synchronisation, (0, 0.3] */
+  double handover;     /* s, stance-role handover after a contact switch (0: at once) */
+  double min_swing;    /* fraction of the period a leg swings before its contact counts */
+  double kp_stance[3]; /* N m/rad, stance-leg gains replacing kp x gain_scale (0: keep) */
+  double kd_stance[3]; /* N m s/rad */
   double kp[GM_MAX_TRAJ];  /* N m/rad, [ntraj], same order as gm_model.traj */
   double kd[GM_MAX_TRAJ];  /* N m s/rad, [ntraj] */
 } gm_controller;

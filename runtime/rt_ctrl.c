@@ -20,6 +20,14 @@ double rt_ctrl_smoothstep(double u)
   return u * u * (3.0 - 2.0 * u);
 }
 
+double rt_ctrl_resync_target(const rt_ctrl *c, double t, int side, double t_ofs_now)
+{
+  const double T = c->period;
+  double v = (c->p.phase_hs - (side == RT_LEFT ? c->left_phase : 0.0)) * T - t;
+  v -= T * floor((v - t_ofs_now) / T + 0.5);
+  return v;
+}
+
 void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,
                   rt_ctrl_out *out)
 {
@@ -69,11 +77,13 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     out->zdot[2] = rate;
   } else {
     out->zdot[0] = out->zdot[1] = out->zdot[2] = 0.0;
-    if (p->k_clock != 0.0 && p->rate_max > 0.0) {
+    if (p->k_clock != 0.0 && p->rate_max > 0.0)
       rate = p->rate_max * tanh(p->k_clock * (p->v_des - in->v_com) / p->rate_max);
-      out->zdot[2] = rate;
-    }
+    if (p->contact_switch && p->resync_rate > 0.0)
+      rate += p->resync_rate * tanh((z[4] - t_ofs) / (p->tofs_tau * p->resync_rate));
+    out->zdot[2] = rate;
   }
+  out->zdot[3] = out->zdot[4] = out->zdot[5] = 0.0;
   for (int s = 0; s < 2; s++)
     for (int j = 0; j < 3; j++)
       out->qd_des[s][j] *= 1.0 + rate;
@@ -81,17 +91,33 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
   /* Which leg the hip law treats as stance: the one whose pattern phase is
      in the first half of the stride (from its heel strike on). */
   const double ph_r = rt_ctrl_phase(c, in->t, t_ofs, RT_RIGHT);
-  const int st = ph_r < 0.5 ? RT_RIGHT : RT_LEFT;
+  int st = ph_r < 0.5 ? RT_RIGHT : RT_LEFT;
+  /* stance weight w[s] of each leg (1: stance, 0: swing) */
+  double w[2];
+  if (p->contact_switch) {
+    st = z[3] > 0.5 ? RT_LEFT : RT_RIGHT;
+    w[st] = p->handover > 0.0 ? rt_ctrl_smoothstep((in->t - z[5]) / p->handover) : 1.0;
+    w[1 - st] = 1.0 - w[st];
+  } else {
+    double u = p->blend > 0.0 ? ph_r / p->blend : (ph_r < 0.5 ? 1e9 : -1e9);
+    double v = p->blend > 0.0 ? (ph_r - 0.5) / p->blend : 0.0;
+    if (ph_r < 0.5)
+      w[RT_RIGHT] = rt_ctrl_smoothstep(u);
+    else
+      w[RT_RIGHT] = p->blend > 0.0 ? 1.0 - rt_ctrl_smoothstep(v) : 0.0;
+    w[RT_LEFT] = 1.0 - w[RT_RIGHT];
+  }
   out->stance = st;
 
-  /* Knees and ankles: Eq. 6.8. */
+  /* Knees and ankles: Eq. 6.8 (stance-leg gains blended in by w). */
   for (int s = 0; s < 2; s++)
     for (int j = RT_KNEE; j <= RT_ANKLE; j++) {
       const int k = c->coord[s][j];
       if (k < 0)
         continue;
-      out->tau[k] = p->kp[j] * (out->q_des[s][j] - in->q[k]) +
-                    p->kd[j] * (out->qd_des[s][j] - in->qd[k]);
+      const double kp = p->kp_st[j] > 0.0 ? p->kp[j] + w[s] * (p->kp_st[j] - p->kp[j]) : p->kp[j];
+      const double kd = p->kd_st[j] > 0.0 ? p->kd[j] + w[s] * (p->kd_st[j] - p->kd[j]) : p->kd[j];
+      out->tau[k] = kp * (out->q_des[s][j] - in->q[k]) + kd * (out->qd_des[s][j] - in->qd[k]);
     }
   /* Hips. */
   const int kh[2] = {c->coord[0][RT_HIP], c->coord[1][RT_HIP]};
@@ -108,16 +134,6 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
   /* Trunk servo through the stance hip; swing thigh in world angles.  The
      stance role passes from one hip to the other over `blend` of the period
      after each heel strike (double support): weight w_s of leg s. */
-  double w[2];
-  {
-    double u = p->blend > 0.0 ? ph_r / p->blend : (ph_r < 0.5 ? 1e9 : -1e9);
-    double v = p->blend > 0.0 ? (ph_r - 0.5) / p->blend : 0.0;
-    if (ph_r < 0.5)
-      w[RT_RIGHT] = rt_ctrl_smoothstep(u);
-    else
-      w[RT_RIGHT] = p->blend > 0.0 ? 1.0 - rt_ctrl_smoothstep(v) : 0.0;
-    w[RT_LEFT] = 1.0 - w[RT_RIGHT];
-  }
   double pdes = p->pitch_des;
   if (p->k_lean != 0.0 && p->lean_max > 0.0)
     pdes += p->lean_max * tanh(p->k_lean * (in->v_com - p->v_des) / p->lean_max);

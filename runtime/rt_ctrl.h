@@ -16,8 +16,17 @@
  *                 and the swing hip tracks the thigh's ABSOLUTE target angle;
  *   placement     swing thigh target += c_v (v_com - v_des) + c_d (d - d_nom).
  *
+ * Contact switching (contact_switch = 1, SIMBICON's state machine): the
+ *   stance role passes to the swing leg when its foot touches the floor (the
+ *   run loop sets z[3..5] at that accepted step and restarts the stepper),
+ *   and the pattern is re-synchronised there: t_ofs slews (|rate| <=
+ *   resync_rate) to the value that puts the new stance leg at phase_hs.
+ *
  * Controller states z (integrated by the ODE solver):
- *   z[0] = int V_err dt (m), z[1] = int th1_err dt (rad s), z[2] = t_ofs (s).
+ *   z[0] = int V_err dt (m), z[1] = int th1_err dt (rad s), z[2] = t_ofs (s);
+ *   held between contact events (zdot = 0, set by the run loop):
+ *   z[3] = stance leg (0 right, 1 left), z[4] = t_ofs target (s),
+ *   z[5] = time of the last stance switch (s).
  * Pure functions of their inputs; no allocation.
  */
 #ifndef RT_CTRL_H
@@ -25,7 +34,7 @@
 
 #include "rt_traj.h"
 
-#define RT_CTRL_NZ 3
+#define RT_CTRL_NZ 6
 
 enum { RT_HIP = 0, RT_KNEE = 1, RT_ANKLE = 2 };
 enum { RT_RIGHT = 0, RT_LEFT = 1 };
@@ -62,6 +71,12 @@ typedef struct rt_ctrl_params {
   double blend;           /* fraction of the period over which the hip laws hand
                              the stance role over after each heel strike (0: switch) */
   double lean_max;        /* rad, |lean| limit of that term (tanh), > 0 */
+  int contact_switch;     /* 1: stance role from contact events (z[3..5]) */
+  double phase_hs;        /* pattern phase of a leg at its heel strike */
+  double resync_rate;     /* |d t_ofs/dt| limit of the re-synchronisation */
+  double handover;        /* s, stance-role handover after a switch (0: at once) */
+  double min_swing;       /* fraction of the period before a swing contact counts */
+  double kp_st[3], kd_st[3]; /* stance-leg gains (knee, ankle; hip unused) */
   int hip_absolute;       /* 1: the hip trajectory is the thigh's absolute angle
                              (target of the hip coordinate: q_des - pitch_des
                              without the trunk servo); 0: relative (thesis A.2) */
@@ -104,6 +119,10 @@ double rt_ctrl_phase(const rt_ctrl *c, double t, double t_ofs, int side);
 
 /* 0 below 0, 1 above 1, C1 cubic between. */
 double rt_ctrl_smoothstep(double u);
+
+/* t_ofs that puts leg `side` at pattern phase phase_hs at time t, nearest
+ * to t_ofs_now (contact switching). */
+double rt_ctrl_resync_target(const rt_ctrl *c, double t, int side, double t_ofs_now);
 
 /* Evaluate the controller.  nq = plant free coordinates. */
 void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,

@@ -137,6 +137,15 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
   cp->k_clock = mc->k_clock;
   cp->rate_max = mc->rate_max > 0.0 ? mc->rate_max : 0.25;
   cp->blend = mc->blend;
+  cp->contact_switch = mc->contact_switch;
+  cp->phase_hs = mc->phase_hs;
+  cp->resync_rate = mc->resync_rate > 0.0 ? mc->resync_rate : 0.2;
+  cp->handover = mc->handover;
+  cp->min_swing = mc->min_swing > 0.0 ? mc->min_swing : 0.25;
+  for (int j = 0; j < 3; j++) {
+    cp->kp_st[j] = mc->kp_stance[j];
+    cp->kd_st[j] = mc->kd_stance[j];
+  }
   const double gs = mc->gain_scale > 0.0 ? mc->gain_scale : 1.0;
   for (int j = 0; j < 3; j++) {
     cp->kp[j] *= gs;
@@ -310,6 +319,9 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, 
   double *q = y, *qd = y + n;
   const double t_ofs = phase * c->period;
   y[2 * n + 2] = t_ofs;
+  y[2 * n + 3] = phase - floor(phase) < 0.5 ? RT_RIGHT : RT_LEFT; /* stance leg */
+  y[2 * n + 4] = t_ofs;                                           /* t_ofs target */
+  y[2 * n + 5] = -1.0;   /* last switch long before the start: no handover */
   q[2] = c->p.pitch_des;
   for (int s = 0; s < 2; s++) {
     const double ts = t_ofs + (s == RT_LEFT ? c->left_phase * c->period : 0.0);

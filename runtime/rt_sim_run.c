@@ -311,6 +311,36 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
         r->to[f][r->nto[f]++] = t;
       on[f] = now;
     }
+    /* contact switching: the swing foot's touchdown hands it the stance
+       role and re-synchronises the pattern (rt_ctrl.h); the state jumps in
+       the held components z[3..5], so the stepper restarts */
+    if (sm->ctrl.p.contact_switch && sm->ctrl_on) {
+      const double *z = yn + 2 * n;
+      const int stl = z[3] > 0.5 ? RT_LEFT : RT_RIGHT, sw = 1 - stl;
+      if (smp.foot_f[sw][1] > RT_SIM_CONTACT_N &&
+          t - z[5] > sm->ctrl.p.min_swing * sm->ctrl.period) {
+        double yr[RT_SIM_MAXY + 2], ydr[RT_SIM_MAXY + 2];
+        memcpy(yr, yn, sizeof(double) * (size_t)nrun);
+        yr[2 * n + 3] = sw;
+        yr[2 * n + 4] = rt_ctrl_resync_target(&sm->ctrl, t, sw, z[2]);
+        yr[2 * n + 5] = t;
+        if (rt_sim_deriv(sm, ev, t, yr, ydr) == 0) {
+          double fx = 0, fy = 0;
+          for (int k = 0; k < sm->plant.ncontact; k++) {
+            fx += ev->f[k][0];
+            fy += ev->f[k][1];
+          }
+          ydr[ny] = fx;
+          ydr[ny + 1] = fy;
+          if (bdf_init(b, t, yr, ydr) >= 0) {
+            bdf_set_stop_time(b, o->t_end);
+            r->nswitch++;
+          }
+        }
+        yn = bdf_y(b);
+        fill_sample(sm, ev, t, yn, &smp);
+      }
+    }
     const double th = ev->po.trunk_com[1] - sm->contact.floor_y;
     if (th < o->fall_height) {
       r->status = RT_SIM_FELL_LOW;

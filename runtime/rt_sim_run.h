@@ -72,6 +72,7 @@ typedef struct rt_sim_result {
   double hs_tofs[2][RT_SIM_MAXEV]; /* t_ofs at each heel strike */
   double to[2][RT_SIM_MAXEV];    /* toe-off times, s */
   double peak_fy[2];             /* N, per foot */
+  int nswitch;                   /* contact switches of the stance role */
   double peak_tau[2][3];         /* N m, |tau| per side and joint (incl. welds) */
   double body_weight, mass;
   /* momentum bookkeeping: integral of total contact force dt, N s */

@@ -1,0 +1,215 @@
+/* bench_sim_probe.c — analysis tool for the walking controller.
+ *
+ * usage: bench_sim_probe MODEL [kin] [key=value ...]
+ *   kin        print the kinematic walk of the pattern (configuration =
+ *              pattern(t), trunk upright, lowest point on the floor): per 2 %
+ *              of the stride the four contact points' heights relative to the
+ *              lowest, the support point and the hip's speed over it; then the
+ *              kinematic stride length and speed.
+ *   otherwise  run the walker and print the verdict and one line per heel
+ *              strike: time, foot, step length, thigh angles and targets,
+ *              trunk speed, peak vertical force and joint torques since the
+ *              previous heel strike.
+ * Overrides (applied after the model file): controller parameters by their
+ * rt_ctrl_params name (c_v, c_d, kp_trunk, k_clock, ...), kp.hip / kd.knee
+ * ..., contact cmax dmax k, off.<joint> (trajectory offset), amp.<joint>
+ * (scale of the harmonics), t_end, phase, rtol, spring_k, spring_rest.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rt_verdict.h"
+
+static const char *const JN[3] = {"hip", "knee", "ankle"};
+
+static int set(rt_sim_model *sm, rt_sim_opts *o, const char *kv)
+{
+  char key[64];
+  const char *eq = strchr(kv, '=');
+  if (!eq || eq - kv >= (long)sizeof key)
+    return -1;
+  memcpy(key, kv, (size_t)(eq - kv));
+  key[eq - kv] = 0;
+  double v = atof(eq + 1);
+  rt_ctrl_params *p = &sm->ctrl.p;
+#define F(name)                                                                              \
+  if (!strcmp(key, #name)) {                                                                 \
+    p->name = v;                                                                             \
+    return 0;                                                                                \
+  }
+  F(v_des) F(kp_vel) F(ki_vel) F(kp_pitch) F(ki_pitch) F(theta1_nom) F(pitch_sign)
+  F(tofs_tau) F(tofs_max) F(kp_trunk) F(kd_trunk) F(pitch_des) F(c_v) F(c_d) F(d_nom)
+  F(k_lean) F(k_clock) F(rate_max) F(blend) F(lean_max) F(phase_hs) F(resync_rate)
+  F(handover) F(min_swing)
+#undef F
+  if (!strcmp(key, "balance")) { p->balance = (int)v; return 0; }
+  if (!strcmp(key, "contact_switch")) { p->contact_switch = (int)v; return 0; }
+  for (int j = 0; j < 3; j++) {
+    char b[32];
+    snprintf(b, sizeof b, "kp.%s", JN[j]);
+    if (!strcmp(key, b)) { p->kp[j] = v; return 0; }
+    snprintf(b, sizeof b, "kd.%s", JN[j]);
+    if (!strcmp(key, b)) { p->kd[j] = v; return 0; }
+    snprintf(b, sizeof b, "kps.%s", JN[j]);
+    if (!strcmp(key, b)) { p->kp_st[j] = v; return 0; }
+    snprintf(b, sizeof b, "kds.%s", JN[j]);
+    if (!strcmp(key, b)) { p->kd_st[j] = v; return 0; }
+    snprintf(b, sizeof b, "off.%s", JN[j]);
+    if (!strcmp(key, b)) { sm->ctrl.traj[j].offset = v; return 0; }
+    snprintf(b, sizeof b, "c0.%s", JN[j]);
+    if (!strcmp(key, b)) { sm->ctrl.traj[j].c0 = v; return 0; }
+    snprintf(b, sizeof b, "amp.%s", JN[j]);
+    if (!strcmp(key, b)) {
+      for (int k = 0; k < sm->ctrl.traj[j].nh; k++) {
+        sm->ctrl.traj[j].a[k] *= v;
+        sm->ctrl.traj[j].b[k] *= v;
+      }
+      return 0;
+    }
+  }
+  if (!strcmp(key, "cmax")) { sm->contact.cmax = v; return 0; }
+  if (!strcmp(key, "dmax")) { sm->contact.dmax = v; return 0; }
+  if (!strcmp(key, "k")) { sm->contact.k = v; return 0; }
+  if (!strcmp(key, "t_end")) { o->t_end = v; return 0; }
+  if (!strcmp(key, "phase")) { o->phase0 = v; return 0; }
+  if (!strcmp(key, "rtol")) { o->rtol = v; return 0; }
+  if (!strcmp(key, "spring_k") || !strcmp(key, "spring_rest")) {
+    for (int i = 0; i < sm->nq; i++)
+      if (sm->plant.ckind[i] == RT_COORD_PASSIVE) {
+        if (key[7] == 'k') sm->spring_k[i] = v;
+        else sm->spring_rest[i] = v;
+      }
+    return 0;
+  }
+  return -1;
+}
+
+static void kin(const rt_sim_model *sm)
+{
+  static rt_sim_data d;
+  const rt_plant *p = &sm->plant;
+  const rt_ctrl *c = &sm->ctrl;
+  const int N = 200;
+  double stride = 0.0;
+  printf("  ph   r_heel  r_toe  l_heel  l_toe  (m above the lowest)  support  v_hip\n");
+  for (int i = 0; i < N; i++) {
+    const double ph = (double)i / N;
+    double y[RT_SIM_MAXY];
+    memset(y, 0, sizeof y);
+    double *q = y, *qd = y + sm->nq;
+    for (int s = 0; s < 2; s++) {
+      const double ts = ph * c->period + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
+      for (int j = 0; j < 3; j++) {
+        int k = c->coord[s][j];
+        if (k < 0 || !c->have[j])
+          continue;
+        double qq[3];
+        rt_traj_q(&c->traj[j], ts, 0, qq);
+        q[k] = qq[0];
+        qd[k] = qq[1];
+      }
+    }
+    for (int k = 3; k < sm->nq; k++)
+      if (p->ckind[k] == RT_COORD_PASSIVE)
+        q[k] = sm->spring_rest[k];
+    p->eval(p, q, qd, &d.po);
+    int lo = 0;
+    for (int k = 1; k < p->ncontact; k++)
+      if (d.po.cpos[k][1] < d.po.cpos[lo][1])
+        lo = k;
+    const double vh = -d.po.cvel[lo][0];
+    stride += vh * c->period / N;
+    if (i % 4 == 0) {
+      printf("%5.2f", ph);
+      for (int k = 0; k < p->ncontact; k++)
+        printf(" %7.4f", d.po.cpos[k][1] - d.po.cpos[lo][1]);
+      printf("   %-8s %6.3f\n", sm->plant.model->contacts[lo].name, vh);
+    }
+  }
+  printf("kinematic stride %.3f m, speed %.3f m/s at clock rate 1\n", stride,
+         stride / c->period);
+}
+
+int main(int argc, char **argv)
+{
+  static gm_model m;
+  static rt_sim_model sm;
+  static rt_sim_result r;
+  char err[512];
+  if (argc < 2) {
+    fprintf(stderr, "usage: bench_sim_probe MODEL [kin] [key=value ...]\n");
+    return 2;
+  }
+  if (gm_model_load(argv[1], &m, err, sizeof err) ||
+      rt_sim_model_init(&sm, &m, NULL, err, sizeof err)) {
+    fprintf(stderr, "%s\n", err);
+    return 2;
+  }
+  rt_sim_opts o = rt_sim_opts_default(&m);
+  o.rtol = 1e-6;
+  int do_kin = 0, quiet = 0;
+  for (int i = 2; i < argc; i++) {
+    if (!strcmp(argv[i], "kin"))
+      do_kin = 1;
+    else if (!strcmp(argv[i], "quiet"))
+      quiet = 1;
+    else if (set(&sm, &o, argv[i])) {
+      fprintf(stderr, "unknown override '%s'\n", argv[i]);
+      return 2;
+    }
+  }
+  if (do_kin) {
+    kin(&sm);
+    return 0;
+  }
+  rt_sim_run(&sm, &o, &r);
+  const int prosthetic = strcmp(m.name, "normal") != 0;
+  rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
+  rt_verdict v;
+  rt_verdict_eval(&r, &L, &v);
+  if (!quiet) {
+    printf("   t     foot step_m  thigh_lead(tgt)  thigh_trail(tgt)  v_trunk  Fy_BW  tau hip knee ankle  tofs\n");
+    /* merge heel strikes */
+    int i = 0, j = 0, ks = 0;
+    while (i < r.nhs[0] || j < r.nhs[1]) {
+      int f = (j >= r.nhs[1] || (i < r.nhs[0] && r.hs[0][i] < r.hs[1][j])) ? 0 : 1;
+      double th = f == 0 ? r.hs[0][i++] : r.hs[1][j++];
+      while (ks < r.nsamp - 1 && r.s[ks + 1].t <= th)
+        ks++;
+      static int kprev = 0;
+      const rt_sim_sample *s = &r.s[ks];
+      double fy = 0, tq[3] = {0, 0, 0};
+      for (int k = kprev; k <= ks; k++) {
+        for (int ft = 0; ft < 2; ft++)
+          fy = fmax(fy, r.s[k].foot_f[ft][1]);
+        for (int jj = 0; jj < 3; jj++)
+          for (int sd = 0; sd < 2; sd++) {
+            int cc = sm.ctrl.coord[sd][jj];
+            if (cc >= 0)
+              tq[jj] = fmax(tq[jj], fabs(r.s[k].tau[cc]));
+          }
+      }
+      kprev = ks;
+      /* heel x of each foot: contacts 0,1 right (heel, toe), 2,3 left */
+      int hl = f == 0 ? 0 : 2, ho = f == 0 ? 2 : 0;
+      double step = s->cpos[hl][0] - s->cpos[ho][0];
+      const int tb[2] = {sm.thigh_body[0], sm.thigh_body[1]};
+      (void)tb;
+      /* absolute thigh = pitch + hip */
+      double thl = s->q[2] + s->q[sm.ctrl.coord[f][0]];
+      double tht = s->q[2] + s->q[sm.ctrl.coord[1 - f][0]];
+      printf("%6.3f  %s  %6.3f   %6.3f(%6.3f)   %6.3f(%6.3f)   %6.3f  %5.2f  %5.0f %5.0f %5.0f  %6.3f\n",
+             th, f ? "L" : "R", step, thl, s->q_des[f][0], tht, s->q_des[1 - f][0], s->trunk_v,
+             fy / r.body_weight, tq[0], tq[1], tq[2], s->t_ofs);
+    }
+  }
+  printf("%s: %s at %.2f s, %d contact switches\n", m.name, rt_sim_status_str(r.status),
+         r.t_final, r.nswitch);
+  for (int k = 0; k < v.ncheck; k++)
+    printf("  [%s] %-20s %s\n", v.c[k].pass ? "pass" : "FAIL", v.c[k].name, v.c[k].detail);
+  printf("verdict: %s\n", v.walks ? "WALKS" : "does not walk");
+  rt_sim_result_free(&r);
+  return v.walks ? 0 : 1;
+}
