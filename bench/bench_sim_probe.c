@@ -92,7 +92,9 @@ static void kin(const rt_sim_model *sm)
   const rt_plant *p = &sm->plant;
   const rt_ctrl *c = &sm->ctrl;
   const int N = 200;
-  double stride = 0.0;
+  double stride = 0.0, ds = 0.0, clr = 1.0;
+  int verbose = 0;
+  (void)verbose;
   printf("  ph   r_heel  r_toe  l_heel  l_toe  (m above the lowest)  support  v_hip\n");
   for (int i = 0; i < N; i++) {
     const double ph = (double)i / N;
@@ -121,6 +123,13 @@ static void kin(const rt_sim_model *sm)
         lo = k;
     const double vh = -d.po.cvel[lo][0];
     stride += vh * c->period / N;
+    {
+      double mr = fmin(d.po.cpos[0][1], d.po.cpos[1][1]), ml = fmin(d.po.cpos[2][1], d.po.cpos[3][1]);
+      if (fabs(mr - ml) < 0.002)
+        ds += 1.0 / N;
+      if (i > N / 2 && ml - d.po.cpos[lo][1] < clr)
+        clr = ml - d.po.cpos[lo][1];
+    }
     if (i % 4 == 0) {
       printf("%5.2f", ph);
       for (int k = 0; k < p->ncontact; k++)
@@ -128,8 +137,9 @@ static void kin(const rt_sim_model *sm)
       printf("   %-8s %6.3f\n", sm->plant.model->contacts[lo].name, vh);
     }
   }
-  printf("kinematic stride %.3f m, speed %.3f m/s at clock rate 1\n", stride,
-         stride / c->period);
+  printf("kinematic stride %.3f m, speed %.3f m/s at clock rate 1; double support "
+         "(both feet within 2 mm) %.3f of the stride; swing clearance (left, 50-100 %%) %.4f m\n",
+         stride, stride / c->period, ds, clr);
 }
 
 int main(int argc, char **argv)

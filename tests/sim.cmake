@@ -12,6 +12,12 @@ if(TARGET gait_rt AND TARGET gait_model)
     GAIT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   add_test(NAME sim_jac COMMAND test_sim_jac)
 
+  add_executable(test_sim_ctrl ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_ctrl.c)
+  target_link_libraries(test_sim_ctrl PRIVATE gait_rt gait_model)
+  target_compile_definitions(test_sim_ctrl PRIVATE
+    GAIT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  add_test(NAME sim_ctrl COMMAND test_sim_ctrl)
+
   add_executable(test_sim_walk ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_walk.c)
   target_link_libraries(test_sim_walk PRIVATE gait_rt gait_model)
   target_compile_definitions(test_sim_walk PRIVATE
