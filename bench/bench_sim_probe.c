@@ -127,8 +127,9 @@ static void kin(const rt_sim_model *sm)
       double mr = fmin(d.po.cpos[0][1], d.po.cpos[1][1]), ml = fmin(d.po.cpos[2][1], d.po.cpos[3][1]);
       if (fabs(mr - ml) < 0.002)
         ds += 1.0 / N;
-      if (i > N / 2 && ml - d.po.cpos[lo][1] < clr)
-        clr = ml - d.po.cpos[lo][1];
+      (void)ml;
+      if (ph > 0.6 && ph < 0.95 && mr - d.po.cpos[lo][1] < clr)
+        clr = mr - d.po.cpos[lo][1];
     }
     if (i % 4 == 0) {
       printf("%5.2f", ph);
@@ -138,7 +139,7 @@ static void kin(const rt_sim_model *sm)
     }
   }
   printf("kinematic stride %.3f m, speed %.3f m/s at clock rate 1; double support "
-         "(both feet within 2 mm) %.3f of the stride; swing clearance (left, 50-100 %%) %.4f m\n",
+         "(both feet within 2 mm) %.3f of the stride; right foot's swing clearance (60-95 %%) %.4f m\n",
          stride, stride / c->period, ds, clr);
 }
 
