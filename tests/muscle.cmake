@@ -13,10 +13,6 @@ if(TARGET gait_rt)
   add_executable(test_muscle ${CMAKE_CURRENT_LIST_DIR}/test_muscle.c)
   target_link_libraries(test_muscle PRIVATE gait_rt)
 
-  # Ipopt/MUMPS keep a few allocations of their own alive at exit; the
-  # suppressions name only the libraries' frames.
-  set(_ms_env "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/lsan.supp")
-
   add_test(NAME muscle_cases COMMAND test_muscle cases)
   add_test(NAME muscle_fatigue COMMAND test_muscle fatigue)
   # 500 torque vectors at p = 3 plus 100 each at p = 2, 2.5, 4 and on the
@@ -31,7 +27,7 @@ if(TARGET gait_rt)
   add_test(NAME muscle_agree_10000 COMMAND test_muscle agree ${GAIT_MUSCLE_DATA_DIR} 10000)
   set_tests_properties(muscle_cases muscle_fatigue muscle_agree_500 muscle_agree_60
                        muscle_batch muscle_agree_10000 PROPERTIES
-                       ENVIRONMENT "${_ms_env}" SKIP_RETURN_CODE 77 LABELS muscle)
+                       SKIP_RETURN_CODE 77 LABELS muscle)
   set_tests_properties(muscle_agree_500 PROPERTIES LABELS "muscle;no-sanitize")
   set_tests_properties(muscle_agree_10000 PROPERTIES LABELS "muscle;slow;no-sanitize"
                        TIMEOUT 3600)
@@ -44,6 +40,5 @@ if(TARGET gait_rt AND TARGET gait AND EXISTS ${PROJECT_SOURCE_DIR}/models/normal
   add_test(NAME muscle_cli COMMAND test_muscle_cli $<TARGET_FILE:gait>
            ${PROJECT_SOURCE_DIR}/models/normal.yaml ${GAIT_MUSCLE_DATA_DIR}
            ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(muscle_cli PROPERTIES ENVIRONMENT "${_ms_env}"
-                       SKIP_RETURN_CODE 77 LABELS muscle)
+  set_tests_properties(muscle_cli PROPERTIES SKIP_RETURN_CODE 77 LABELS muscle)
 endif()
