@@ -6,6 +6,7 @@
 
 #include "cycle_avg.h"
 #include "gait_cli.h"
+#include "gait_obj_study.h"
 #include "gu_util.h"
 #include "study.h"
 
@@ -28,8 +29,15 @@ static void usage(FILE *f)
           "  --cycle C          pattern (default: t = 0 at the expected heel contact of\n"
           "                     the kinematics, thesis 7.1.1) | events (simulated strikes)\n"
           "  --profile P        walking (default, docs/model-notes.md) | file\n\n"
-          "The optimisation (pattern search over the trajectory coefficients) is not\n"
-          "wired yet: every result is labelled \"initial gait\".\n"
+          "  --optimise         optimise each walker first (default, except with --quick)\n"
+          "  --no-optimise      show the initial gaits (no pattern search)\n"
+          "  --opt-evals N      evaluation budget of each walker's pattern search\n"
+          "                     (default: none; quick: the start and one poll)\n"
+          "  --opt-threads N    evaluation threads of the search (default 1)\n\n"
+          "With --optimise each walker is optimised from its model file first (gait\n"
+          "optimise's search over the trajectory coefficients; with --quick: delta-min\n"
+          "0.0625, 3 s runs); only a search that converged or improved is labelled\n"
+          "\"optimised gait\", everything else \"initial gait\".\n"
           "exit status: 0 every output written, 1 some output missing, 2 bad usage or input\n");
 }
 
@@ -37,7 +45,8 @@ static int run(int argc, char **argv)
 {
   const char *out = "out/study", *models = "normal,flexible-ankle,sach", *mdir = "models",
              *data = "data", *cyc = "pattern", *profile = "walking";
-  int quick = 0;
+  int quick = 0, no_opt = -1; /* -1: optimise unless --quick */
+  long opt_evals = 0, opt_threads = 1;
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -47,6 +56,18 @@ static int run(int argc, char **argv)
     }
     if (!strcmp(a, "--quick")) {
       quick = 1;
+      continue;
+    }
+    if (!strcmp(a, "--no-optimise") || !strcmp(a, "--optimise")) {
+      no_opt = a[2] == 'n';
+      continue;
+    }
+    if ((!strcmp(a, "--opt-evals") || !strcmp(a, "--opt-threads")) && i + 1 < argc) {
+      long *lp = a[6] == 'e' ? &opt_evals : &opt_threads;
+      if (gu_parse_int(argv[++i], 1, a[6] == 'e' ? 1000000000L : 1024, lp)) {
+        fprintf(stderr, "gait study: %s: '%s' is not a valid count\n", a, argv[i]);
+        return GAIT_EXIT_USAGE;
+      }
       continue;
     }
     if (i + 1 >= argc) {
@@ -128,7 +149,14 @@ static int run(int argc, char **argv)
       rc = GAIT_EXIT_FAIL;
       break;
     }
-    if (study_run_model(path, &o, NULL, NULL, w[nw], err, sizeof err)) {
+    if (no_opt < 0)
+      no_opt = quick;
+    gobj_study_cfg ocfg = gobj_study_default_cfg(quick);
+    ocfg.threads = (int)opt_threads;
+    if (opt_evals > 0)
+      ocfg.max_evals = opt_evals;
+    if (study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg, w[nw], err,
+                        sizeof err)) {
       fprintf(stderr, "gait study: %s\n", err);
       free(w[nw]);
       rc = GAIT_EXIT_USAGE;

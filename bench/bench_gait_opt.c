@@ -1,0 +1,149 @@
+/* bench_gait_opt.c — throughput of `gait optimise`'s objective: full walker
+ * evaluations (simulation + verdict + muscles -> Φ) per second, searched by
+ * the pattern search with 1 and 2 threads and, when built with MPI, `mpirun
+ * -np 2` (the program re-launches itself), with the parallel efficiency and a
+ * hash of each final point (they must agree).
+ *
+ *   bench_gait_opt [--model models/normal.yaml] [--time 10] [--evals 67]
+ *
+ * The budget 67 is the start point and one complete poll of the 33
+ * coefficients.  Targets (docs/optimise.md): >= 50 evaluations/s per core,
+ * efficiency >= 85 % at 2 workers. */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gait_obj.h"
+#include "gu_util.h"
+#ifdef GAIT_HAVE_MPI
+#include "opt_mpi.h"
+#endif
+
+typedef struct run_out {
+  double rate, seconds;
+  long evals;
+  uint64_t hash;
+  double f;
+} run_out;
+
+static int run(const char *model, double t_end, long evals, int threads, int mpi, run_out *o)
+{
+  static gm_model m;
+  static gobj_problem P;
+  char err[512];
+  if (gm_model_load(model, &m, err, sizeof err)) {
+    fprintf(stderr, "%s\n", err);
+    return -1;
+  }
+  gobj_def d = gobj_default_def();
+  d.t_end = t_end;
+  if (gobj_problem_init(&P, &m, &d, err, sizeof err)) {
+    fprintf(stderr, "%s\n", err);
+    return -1;
+  }
+  opt_problem p = gobj_opt_problem(&P);
+  opt_settings s = opt_default_settings();
+  s.threads = threads;
+  s.max_evals = evals;
+  s.progress = 0;
+  double x[GOBJ_MAXVAR];
+  opt_result r;
+  opt_status st;
+#ifdef GAIT_HAVE_MPI
+  if (mpi)
+    st = opt_mpi_search(&p, &s, MPI_COMM_WORLD, x, &r);
+  else
+#endif
+    st = opt_search(&p, &s, x, &r);
+  (void)mpi;
+  if (st != OPT_CONVERGED && st != OPT_MAX_EVALS) {
+    fprintf(stderr, "search: %s: %s\n", opt_status_name(st), r.message);
+    return -1;
+  }
+  o->evals = r.session_evals;
+  o->seconds = r.seconds;
+  o->rate = r.seconds > 0 ? r.session_evals / r.seconds : 0;
+  o->hash = gu_fnv1a(14695981039346656037ULL, x, sizeof(double) * (size_t)P.n);
+  o->f = r.f;
+  return 0;
+}
+
+int main(int argc, char **argv)
+{
+  const char *model = "models/normal.yaml";
+  double t_end = 10.0;
+  long evals = 67;
+  int child = 0;
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], "--mpi-child"))
+      child = 1;
+    else if (i + 1 < argc && !strcmp(argv[i], "--model"))
+      model = argv[++i];
+    else if (i + 1 < argc && !strcmp(argv[i], "--time"))
+      t_end = atof(argv[++i]);
+    else if (i + 1 < argc && !strcmp(argv[i], "--evals"))
+      evals = atol(argv[++i]);
+    else {
+      fprintf(stderr, "usage: bench_gait_opt [--model FILE] [--time T] [--evals N]\n");
+      return 2;
+    }
+  }
+  run_out o;
+#ifdef GAIT_HAVE_MPI
+  if (child) {
+    MPI_Init(NULL, NULL);
+    int rank;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    const int rc = run(model, t_end, evals, 1, 1, &o);
+    if (rank == 0 && !rc)
+      printf("RESULT %.6f %ld %.6f %016llx\n", o.rate, o.evals, o.seconds,
+             (unsigned long long)o.hash);
+    MPI_Finalize();
+    return rc ? 1 : 0;
+  }
+#else
+  if (child)
+    return 2;
+#endif
+  printf("bench_gait_opt: %s, %.3g s runs, budget %ld evaluations\n", model, t_end, evals);
+  run_out o1, o2;
+  if (run(model, t_end, evals, 1, 0, &o1) || run(model, t_end, evals, 2, 0, &o2))
+    return 1;
+  printf("  1 thread : %6.2f evaluations/s (%ld in %.2f s), point %016llx, f %.10g\n", o1.rate,
+         o1.evals, o1.seconds, (unsigned long long)o1.hash, o1.f);
+  printf("  2 threads: %6.2f evaluations/s (%ld in %.2f s), point %016llx, efficiency %.1f %%\n",
+         o2.rate, o2.evals, o2.seconds, (unsigned long long)o2.hash,
+         100.0 * o2.rate / (2.0 * o1.rate));
+#if defined(GAIT_HAVE_MPI) && defined(GOPT_MPIEXEC)
+  {
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "%s --allow-run-as-root --oversubscribe -np 2 %s --mpi-child --model %s --time %g "
+             "--evals %ld",
+             GOPT_MPIEXEC, argv[0], model, t_end, evals);
+    FILE *p = popen(cmd, "r");
+    char line[512];
+    int got = 0;
+    while (p && fgets(line, sizeof line, p)) {
+      double rate, sec;
+      long ev;
+      unsigned long long h;
+      if (sscanf(line, "RESULT %lf %ld %lf %llx", &rate, &ev, &sec, &h) == 4) {
+        printf("  mpirun -np 2: %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
+               "efficiency %.1f %%\n",
+               rate, ev, sec, h, 100.0 * rate / (2.0 * o1.rate));
+        got = 1;
+      }
+    }
+    if (p)
+      pclose(p);
+    if (!got)
+      printf("  mpirun -np 2: could not be launched\n");
+  }
+#else
+  printf("  mpirun -np 2: not built with MPI\n");
+#endif
+  printf("  targets: >= 50 evaluations/s per core, efficiency >= 85 %% at 2 workers\n");
+  return 0;
+}

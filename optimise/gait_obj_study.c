@@ -1,0 +1,124 @@
+/* gait_obj_study.c — the study's optimisation hook (gait_obj_study.h). */
+#include "gait_obj_study.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gait_obj.h"
+
+gobj_study_cfg gobj_study_default_cfg(int quick)
+{
+  gobj_study_cfg c;
+  c.threads = 1;
+  c.quick = quick;
+  c.max_evals = quick ? -1 : 0; /* -1: 1 + 2n, set once n is known */
+  return c;
+}
+
+typedef struct hook_user {
+  const gobj_problem *P;
+  study_opt_out *out;
+} hook_user;
+
+/* The objective, also recording every evaluation's value in its eval_id's slot
+ * (distinct slots per evaluation: no two workers write the same one). */
+static double hook_f(const double *x, void *user, opt_eval_info *info)
+{
+  hook_user *u = user;
+  const double f = gobj_opt_f(x, (void *)u->P, info);
+  if (info->eval_id >= 0 && info->eval_id < STUDY_MAXHIST) {
+    u->out->hist_obj[info->eval_id] = f;
+    u->out->hist_eval[info->eval_id] = info->eval_id;
+    u->out->hist_poll[info->eval_id] = info->poll;
+  }
+  return f;
+}
+
+static void *hook_ctx_create(int worker, void *user)
+{
+  return gobj_opt_ctx_create(worker, (void *)((hook_user *)user)->P);
+}
+
+static void hook_ctx_destroy(void *ctx, void *user)
+{
+  gobj_opt_ctx_destroy(ctx, (void *)((hook_user *)user)->P);
+}
+
+int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_opts *o,
+                        void *user, study_opt_out *out)
+{
+  const gobj_study_cfg dflt = gobj_study_default_cfg(0);
+  const gobj_study_cfg *cfg = user ? user : &dflt;
+  memset(out, 0, sizeof *out);
+  out->ncoef = study_coef_get(sm, out->coef);
+  gobj_def d = gobj_default_def();
+  d.mode = GOBJ_PHI;
+  d.t_end = cfg->quick ? 3.0 : o->t_end;
+  d.phase0 = o->phase0;
+  d.plant = o->plant;
+  d.use_spring = 0; /* the hook returns trajectory coefficients only */
+  gobj_problem *P = malloc(sizeof *P);
+  if (!P) {
+    snprintf(out->message, sizeof out->message, "optimisation not run: out of memory");
+    return 1;
+  }
+  char err[256];
+  if (gobj_problem_init(P, m, &d, err, sizeof err)) {
+    snprintf(out->message, sizeof out->message, "optimisation not run: %.200s", err);
+    free(P);
+    return 1;
+  }
+  hook_user hu = {P, out};
+  opt_problem p = gobj_opt_problem(P);
+  p.f = hook_f;
+  p.user = &hu;
+  p.ctx_create = hook_ctx_create;
+  p.ctx_destroy = hook_ctx_destroy;
+  opt_settings s = opt_default_settings();
+  s.delta_min = cfg->quick ? 0.0625 : 0.0025;
+  s.threads = cfg->threads > 0 ? cfg->threads : 1;
+  s.max_evals = cfg->max_evals < 0 ? 1 + 2L * P->n : cfg->max_evals;
+  s.progress = 0;
+  double x[GOBJ_MAXVAR];
+  opt_result r;
+  const opt_status st = opt_search(&p, &s, x, &r);
+  out->nhist = r.evals < STUDY_MAXHIST ? (int)r.evals : STUDY_MAXHIST;
+  out->obj0 = out->nhist > 0 ? out->hist_obj[0] : NAN;
+  out->obj1 = r.f;
+  const int ok = st == OPT_CONVERGED || (st == OPT_MAX_EVALS && r.accepted > 0);
+  if (ok) {
+    gm_model *mo = malloc(sizeof *mo);
+    if (!mo) {
+      free(P);
+      snprintf(out->message, sizeof out->message, "optimisation not used: out of memory");
+      return 1;
+    }
+    gobj_apply(P, x, mo);
+    int k = 0;
+    static const char *const jn[3] = {"hip", "knee", "ankle"};
+    for (int j = 0; j < 3; j++) {
+      if (!sm->ctrl.have[j])
+        continue;
+      const int t = gm_model_traj(mo, jn[j]);
+      const gm_trajectory *T = t >= 0 ? &mo->traj[t] : NULL;
+      out->coef[k++] = T ? T->c0 : 0.0;
+      for (int h = 0; h < 5; h++)
+        out->coef[k++] = T && h < T->nharm ? T->a[h] : 0.0;
+      for (int h = 0; h < 5; h++)
+        out->coef[k++] = T && h < T->nharm ? T->b[h] : 0.0;
+    }
+    free(mo);
+    out->ncoef = k;
+    out->ran = 1;
+  }
+  snprintf(out->message, sizeof out->message,
+           "%spattern search over %d coefficients (%.3g s runs, delta 0.25 -> %.4g): %s, %ld "
+           "evaluations, %ld polls, %ld accepted; f %.6g -> %.6g%s",
+           ok ? "" : "optimisation not used: ", P->n, d.t_end, s.delta_min, opt_status_name(st),
+           r.evals, r.polls, r.accepted, out->obj0, out->obj1,
+           r.f_status == OPT_EVAL_PENALISED ? " (penalised: the answer fails the walking verdict)"
+                                            : "");
+  free(P);
+  return ok ? 0 : 1;
+}

@@ -1,0 +1,25 @@
+/* gait_obj_study.h — the study's optimisation hook (study.h study_optimise_fn):
+ * the pattern search of `gait optimise` over each walker's trajectory
+ * coefficients, started from its model file. */
+#ifndef GAIT_OBJ_STUDY_H
+#define GAIT_OBJ_STUDY_H
+
+#include "study.h"
+
+typedef struct gobj_study_cfg {
+  int threads;      /* evaluation threads (>= 1) */
+  int quick;        /* 1: Δ_min 0.0625 and 3 s runs (the study's --quick) */
+  long max_evals;   /* evaluation budget per walker (0: none) */
+} gobj_study_cfg;
+
+/* Defaults: 1 thread; quick: budget 1 + 2n (the start and one complete poll). */
+gobj_study_cfg gobj_study_default_cfg(int quick);
+
+/* The hook (user = const gobj_study_cfg *, NULL for the defaults of a full
+ * study).  Returns 0 when the search ran (out->ran = 1 only when it converged
+ * or accepted at least one move), 1 when it could not run (out->message says
+ * why; the study then shows the initial gait, labelled so). */
+int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_opts *o,
+                        void *user, study_opt_out *out);
+
+#endif

@@ -1,0 +1,500 @@
+/* gait_opt_cli.c — `gait optimise` / `gait tune-gains` (gait_opt_cli.h). */
+#include "gait_opt_cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "gait_obj.h"
+#include "gu_util.h"
+
+#define EXIT_OK 0
+#define EXIT_FAIL 1
+#define EXIT_USAGE 2
+
+static void usage(int tune, FILE *f)
+{
+  const char *cmd = tune ? "gait tune-gains" : "gait optimise";
+  if (tune)
+    fprintf(f,
+            "usage: gait tune-gains --model FILE --block pitch|velocity|joints [options]\n\n"
+            "Controller gain tuning by pattern search (thesis 6.3.2):\n"
+            "  pitch     kp_pitch, ki_pitch:  int (theta1_mea - theta1_des)^2 dt + 10000 P_stab (Eq. 6.5)\n"
+            "  velocity  kp_vel, ki_vel:      int (V_mea - V_des)^2 dt + 10000 P_stab (Eq. 6.7)\n"
+            "  joints    kp, kd of each joint: int sum (q_des - q)^2 dt + 10000 P_stab\n"
+            "each plus the walking-verdict penalty (docs/optimise.md).\n\n"
+            "  --block B           pitch | velocity | joints (required)\n"
+            "  --balance-on        switch the balance loops on (required for pitch and\n"
+            "                      velocity when the model has them off; the written\n"
+            "                      model then has controller.balance.enabled: true)\n");
+  else
+    fprintf(f,
+            "usage: gait optimise --model FILE [options]\n\n"
+            "Gait optimisation by pattern search (thesis 3.2): minimises\n"
+            "Phi = fatigue / distance over the trajectories' Fourier coefficients (C0,\n"
+            "A1..A5, B1..B5 per joint; both legs share them) and, for a passive ankle,\n"
+            "its stiffness, damping and rest angle, with the penalties of\n"
+            "docs/optimise.md (falls: 10000 P_stab; walking verdict; muscles).\n\n"
+            "  --vars LIST         hip,knee,ankle,spring (default: all the model has)\n"
+            "  --muscle-solver S   exact (default) | ipopt; the answer is re-evaluated\n"
+            "                      with the other one (certificate)\n");
+  fprintf(f,
+          "  --model FILE        model file (required)\n"
+          "  --out DIR           output directory (default %s-<model>)\n"
+          "  --time T            simulated seconds per evaluation (default 10, quick 3)\n"
+          "  --quick             coarse search: delta-min 0.0625, 3 s runs\n"
+          "  --threads N         evaluation threads per process (default 1)\n"
+          "  --checkpoint FILE   rewritten atomically after every poll\n"
+          "  --resume            continue from --checkpoint when it exists\n"
+          "  --log FILE          accepted points (default DIR/search.log)\n"
+          "  --delta0 D          initial step, rad (default 0.25)\n"
+          "  --delta-min D       final step, rad (default 0.0025)\n"
+          "  --max-evals N       evaluation budget (default none)\n"
+          "  --poll-batch K      opportunistic polling in chunks of K (default 0: complete)\n"
+          "  --plant KIND        generated | numeric (default generated)\n"
+          "  --quiet             no summary on stdout\n"
+          "MPI: mpirun -np N %s ... (rank 0 writes every file).\n"
+          "writes DIR/<model file name> (the optimised model), DIR/history.csv,\n"
+          "DIR/summary.json.\n"
+          "exit status: 0 search finished (converged or budget), 1 the search failed,\n"
+          "             2 bad usage or input\n",
+          tune ? "tune" : "opt", cmd);
+}
+
+static int parse_vars(const char *s, gobj_def *d)
+{
+  d->use_joint[0] = d->use_joint[1] = d->use_joint[2] = 0;
+  d->use_spring = 0;
+  char buf[256];
+  snprintf(buf, sizeof buf, "%s", s);
+  char *save = NULL;
+  int n = 0;
+  for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save), n++) {
+    if (!strcmp(t, "hip"))
+      d->use_joint[0] = 1;
+    else if (!strcmp(t, "knee"))
+      d->use_joint[1] = 1;
+    else if (!strcmp(t, "ankle"))
+      d->use_joint[2] = 1;
+    else if (!strcmp(t, "spring"))
+      d->use_spring = 1;
+    else
+      return -1;
+  }
+  return n ? 0 : -1;
+}
+
+static const char *base_name(const char *p)
+{
+  const char *s = strrchr(p, '/');
+  return s ? s + 1 : p;
+}
+
+/* history.csv from the log of accepted points (gait-opt log 1). */
+static int write_history(const char *logpath, const char *path, const gobj_problem *P,
+                         char *err, size_t errlen)
+{
+  size_t len = 0;
+  char *txt = gu_read_file(logpath, &len);
+  if (!txt) {
+    snprintf(err, errlen, "%.900s: %s", logpath, strerror(errno));
+    return -1;
+  }
+  gu_out o;
+  if (gu_out_open(&o, path)) {
+    snprintf(err, errlen, "%.900s: %s", path, strerror(errno));
+    free(txt);
+    return -1;
+  }
+  fprintf(o.f, "poll,evals,delta,f,penalised");
+  for (int i = 0; i < P->n; i++)
+    fprintf(o.f, ",%s", P->var[i].name);
+  fprintf(o.f, "\n");
+  char *save = NULL;
+  for (char *ln = strtok_r(txt, "\n", &save); ln; ln = strtok_r(NULL, "\n", &save)) {
+    if (ln[0] == '#')
+      continue;
+    char *p = ln, *e;
+    long poll = strtol(p, &e, 10);
+    long ev = strtol(e, &e, 10);
+    double delta = strtod(e, &e);
+    double f = strtod(e, &e);
+    fprintf(o.f, "%ld,%ld,%.17g,%.17g,%d", poll, ev, delta, f, strstr(e, "penalised") != NULL);
+    for (int i = 0; i < P->n; i++) {
+      double x = strtod(e, &e);
+      fprintf(o.f, ",%.17g", x);
+    }
+    fprintf(o.f, "\n");
+  }
+  free(txt);
+  if (gu_out_commit(&o)) {
+    snprintf(err, errlen, "%.900s: %s", path, strerror(errno));
+    return -1;
+  }
+  return 0;
+}
+
+static void json_eval(FILE *f, const char *key, const gobj_eval *e, const char *end)
+{
+  fprintf(f,
+          "  \"%s\": {\"f\": %.17g, \"penalised\": %s, \"objective\": %.17g, \"fatigue_MPa_s\": "
+          "%.10g, \"distance_m\": %.10g, \"p_stab_s\": %.10g, \"verdict_excess\": %.10g, "
+          "\"range_excess_rad\": %.10g, \"muscle_bad\": %ld, \"muscle_samples\": %ld, "
+          "\"walks\": %s, \"sim_status\": \"%s\", \"t_final_s\": %.6f, \"speed_mps\": %.6g, "
+          "\"message\": \"%s\"}%s\n",
+          key, e->f, e->status == OPT_EVAL_PENALISED ? "true" : "false",
+          isfinite(e->J) ? e->J : -1.0, e->fatigue, e->distance, e->p_stab, e->verdict_excess,
+          e->range_excess, e->muscle_bad, e->muscle_samples, e->walks ? "true" : "false",
+          rt_sim_status_str(e->sim_status), e->t_final, isfinite(e->speed) ? e->speed : -1.0,
+          e->message, end);
+}
+
+static void print_eval(const char *label, const gobj_eval *e, gobj_mode mode)
+{
+  printf("  %-10s f = %.10g%s: %s = %.6g", label, e->f,
+         e->status == OPT_EVAL_PENALISED ? " (penalised)" : "",
+         mode == GOBJ_PHI ? "Phi" : "J", isfinite(e->J) ? e->J : NAN);
+  if (mode == GOBJ_PHI)
+    printf(" (fatigue %.5g MPa s / distance %.3f m, %ld of %ld muscle samples unsolved)",
+           e->fatigue, e->distance, e->muscle_bad, e->muscle_samples);
+  printf("\n             P_stab %.3f s, verdict excess %.4f, %s, %s\n", e->p_stab,
+         e->verdict_excess, e->walks ? "walks" : "does not walk",
+         e->message[0] ? e->message : rt_sim_status_str(e->sim_status));
+}
+
+int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
+{
+  const char *cmd = tune ? "gait tune-gains" : "gait optimise";
+  const char *model = NULL, *out = NULL, *ckpt = NULL, *logf = NULL, *vars = NULL,
+             *solver = NULL, *block = NULL, *plant = NULL;
+  double t_end = -1, delta0 = 0.25, delta_min = -1;
+  long threads = 1, max_evals = 0, poll_batch = 0;
+  int resume = 0, quick = 0, quiet = 0, balance_on = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      usage(tune, stdout);
+      return EXIT_OK;
+    }
+    if (!strcmp(a, "--resume")) {
+      resume = 1;
+      continue;
+    }
+    if (!strcmp(a, "--quick")) {
+      quick = 1;
+      continue;
+    }
+    if (!strcmp(a, "--quiet")) {
+      quiet = 1;
+      continue;
+    }
+    if (tune && !strcmp(a, "--balance-on")) {
+      balance_on = 1;
+      continue;
+    }
+    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+    const char **sp = NULL;
+    double *dp = NULL;
+    long *lp = NULL, llo = 0, lhi = 0;
+    if (!strcmp(a, "--model"))
+      sp = &model;
+    else if (!strcmp(a, "--out"))
+      sp = &out;
+    else if (!strcmp(a, "--checkpoint"))
+      sp = &ckpt;
+    else if (!strcmp(a, "--log"))
+      sp = &logf;
+    else if (!strcmp(a, "--plant"))
+      sp = &plant;
+    else if (!tune && !strcmp(a, "--vars"))
+      sp = &vars;
+    else if (!tune && !strcmp(a, "--muscle-solver"))
+      sp = &solver;
+    else if (tune && !strcmp(a, "--block"))
+      sp = &block;
+    else if (!strcmp(a, "--time"))
+      dp = &t_end;
+    else if (!strcmp(a, "--delta0"))
+      dp = &delta0;
+    else if (!strcmp(a, "--delta-min"))
+      dp = &delta_min;
+    else if (!strcmp(a, "--threads"))
+      lp = &threads, llo = 1, lhi = 1024;
+    else if (!strcmp(a, "--max-evals"))
+      lp = &max_evals, llo = 1, lhi = 1000000000L;
+    else if (!strcmp(a, "--poll-batch"))
+      lp = &poll_batch, llo = 0, lhi = 100000;
+    else {
+      fprintf(stderr, "%s: unknown option '%s' (see --help)\n", cmd, a);
+      return EXIT_USAGE;
+    }
+    if (!v) {
+      fprintf(stderr, "%s: %s needs a value (see --help)\n", cmd, a);
+      return EXIT_USAGE;
+    }
+    i++;
+    if (sp)
+      *sp = v;
+    else if (dp && (gu_parse_double(v, dp) || !(*dp > 0) || !isfinite(*dp))) {
+      fprintf(stderr, "%s: %s: '%s' is not a finite number > 0\n", cmd, a, v);
+      return EXIT_USAGE;
+    } else if (lp && gu_parse_int(v, llo, lhi, lp)) {
+      fprintf(stderr, "%s: %s: '%s' is not an integer in [%ld, %ld]\n", cmd, a, v, llo, lhi);
+      return EXIT_USAGE;
+    }
+  }
+  if (!model) {
+    fprintf(stderr, "%s: --model FILE is required (see --help)\n", cmd);
+    return EXIT_USAGE;
+  }
+  if (resume && !ckpt) {
+    fprintf(stderr, "%s: --resume needs --checkpoint FILE\n", cmd);
+    return EXIT_USAGE;
+  }
+  gobj_def d = gobj_default_def();
+  d.plant = plant;
+  if (plant && strcmp(plant, "generated") && strcmp(plant, "numeric")) {
+    fprintf(stderr, "%s: --plant: '%s' is not generated or numeric\n", cmd, plant);
+    return EXIT_USAGE;
+  }
+  if (tune) {
+    if (!block) {
+      fprintf(stderr, "%s: --block pitch|velocity|joints is required\n", cmd);
+      return EXIT_USAGE;
+    }
+    if (!strcmp(block, "pitch"))
+      d.mode = GOBJ_PITCH;
+    else if (!strcmp(block, "velocity"))
+      d.mode = GOBJ_VEL;
+    else if (!strcmp(block, "joints"))
+      d.mode = GOBJ_JOINTS;
+    else {
+      fprintf(stderr, "%s: --block: '%s' is not pitch, velocity or joints\n", cmd, block);
+      return EXIT_USAGE;
+    }
+  } else {
+    if (vars && parse_vars(vars, &d)) {
+      fprintf(stderr, "%s: --vars: '%s' is not a list of hip, knee, ankle, spring\n", cmd, vars);
+      return EXIT_USAGE;
+    }
+    if (solver) {
+      if (!strcmp(solver, "exact"))
+        d.muscle_solver = MS_EXACT;
+      else if (!strcmp(solver, "ipopt"))
+        d.muscle_solver = MS_IPOPT;
+      else {
+        fprintf(stderr, "%s: --muscle-solver: '%s' is not exact or ipopt\n", cmd, solver);
+        return EXIT_USAGE;
+      }
+    }
+  }
+  d.t_end = t_end > 0 ? t_end : quick ? 3.0 : 10.0;
+  if (delta_min < 0)
+    delta_min = quick ? 0.0625 : 0.0025;
+
+  gm_model *m = malloc(sizeof *m);
+  gobj_problem *P = malloc(sizeof *P);
+  int rc = EXIT_FAIL;
+  char err[1024];
+  if (!m || !P) {
+    fprintf(stderr, "%s: out of memory\n", cmd);
+    free(m);
+    free(P);
+    return EXIT_FAIL;
+  }
+  if (gm_model_load(model, m, err, sizeof err)) {
+    fprintf(stderr, "%s\n", err);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  if (tune && d.mode != GOBJ_JOINTS && !m->ctrl.enabled) {
+    if (!balance_on) {
+      fprintf(stderr,
+              "%s: %s: controller.balance.enabled is false, so the %s gains have no effect; "
+              "pass --balance-on to tune them with the loops on\n",
+              cmd, model, block);
+      rc = EXIT_USAGE;
+      goto out;
+    }
+    m->ctrl.enabled = 1;
+  }
+  if (gobj_problem_init(P, m, &d, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", cmd, err);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  {
+    /* the model must build into a simulation */
+    rt_sim_model *sm = malloc(sizeof *sm);
+    const int bad = !sm || rt_sim_model_init(sm, m, plant, err, sizeof err);
+    free(sm);
+    if (bad) {
+      fprintf(stderr, "%s: %s: %s\n", cmd, model, sm ? err : "out of memory");
+      rc = EXIT_USAGE;
+      goto out;
+    }
+  }
+  char outdir[1024], logpath[1200];
+  if (out)
+    snprintf(outdir, sizeof outdir, "%s", out);
+  else
+    snprintf(outdir, sizeof outdir, "%s-%s", tune ? "tune" : "opt", m->name);
+  snprintf(logpath, sizeof logpath, "%s", logf ? logf : "");
+
+  opt_problem p = gobj_opt_problem(P);
+  opt_settings s = opt_default_settings();
+  s.delta0 = delta0;
+  s.delta_min = delta_min;
+  s.poll_batch = (int)poll_batch;
+  s.max_evals = max_evals;
+  s.threads = (int)threads;
+  s.checkpoint = ckpt;
+  s.resume = resume;
+  if (opt_check(&p, &s, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", cmd, err);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  /* before MPI starts, so every rank takes the same way out */
+  if (mkdir(outdir, 0777) && errno != EEXIST) {
+    fprintf(stderr, "%s: %s: %s\n", cmd, outdir, strerror(errno));
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  int rank = 0;
+  if (be->start((int)threads, &rank, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", cmd, err);
+    goto out;
+  }
+  if (!logf)
+    snprintf(logpath, sizeof logpath, "%s/search.log", outdir);
+  s.log = logpath;
+  if (rank != 0)
+    s.progress = 0;
+  double x[GOBJ_MAXVAR];
+  opt_result r;
+  opt_status st = be->search(&p, &s, x, &r);
+  be->stop();
+  if (rank != 0) {
+    rc = st == OPT_CONVERGED || st == OPT_MAX_EVALS ? EXIT_OK
+         : st == OPT_ERR_INPUT                      ? EXIT_USAGE
+                                                    : EXIT_FAIL;
+    goto out;
+  }
+  if (st == OPT_ERR_INPUT) {
+    fprintf(stderr, "%s: %s\n", cmd, r.message);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  if (st != OPT_CONVERGED && st != OPT_MAX_EVALS && st != OPT_FATAL) {
+    fprintf(stderr, "%s: %s: %s\n", cmd, opt_status_name(st), r.message);
+    goto out;
+  }
+  if (st == OPT_FATAL)
+    fprintf(stderr, "%s: the search stopped at evaluation %ld: %s\n", cmd, r.fatal_eval_id,
+            r.message);
+  /* the answer in detail, and its certificate with the other muscle solver */
+  gobj_ctx *c = gobj_ctx_new(P);
+  if (!c) {
+    fprintf(stderr, "%s: out of memory\n", cmd);
+    goto out;
+  }
+  gobj_eval e0, e1, ec;
+  gobj_evaluate(P, c, P->x0, d.muscle_solver, &e0);
+  gobj_evaluate(P, c, x, d.muscle_solver, &e1);
+  const ms_method other = d.muscle_solver == MS_EXACT ? MS_IPOPT : MS_EXACT;
+  const int certify = d.mode == GOBJ_PHI;
+  if (certify)
+    gobj_evaluate(P, c, x, other, &ec);
+  gobj_ctx_free(c);
+  const int same = !memcmp(&e1.f, &r.f, sizeof(double));
+  if (!same)
+    fprintf(stderr, "%s: warning: re-evaluating the answer gives %.17g, the search had %.17g\n",
+            cmd, e1.f, r.f);
+  /* outputs */
+  char path[1400], header[1024];
+  int werr = 0;
+  snprintf(path, sizeof path, "%s/%s", outdir, base_name(model));
+  snprintf(header, sizeof header,
+           "Written by `%s` from %s (FNV-1a %016llx).\n"
+           "Objective %s, %d variables, %.3g s runs, delta %.4g -> %.4g: %s after %ld "
+           "evaluations, %ld polls.\n"
+           "f = %.10g at the start, %.10g here%s; lines marked '# optimised' hold the "
+           "searched values.",
+           cmd, model, (unsigned long long)m->file_hash, gobj_mode_name(d.mode), P->n, d.t_end,
+           delta0, delta_min, opt_status_name(st), r.evals, r.polls, e0.f, r.f,
+           r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "");
+  if (gobj_write_model(P, x, path, header, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", cmd, err);
+    werr++;
+  }
+  char hpath[1400];
+  snprintf(hpath, sizeof hpath, "%s/history.csv", outdir);
+  if (write_history(logpath, hpath, P, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", cmd, err);
+    werr++;
+  }
+  snprintf(path, sizeof path, "%s/summary.json", outdir);
+  gu_out o;
+  if (gu_out_open(&o, path)) {
+    fprintf(stderr, "%s: %s: %s\n", cmd, path, strerror(errno));
+    werr++;
+  } else {
+    FILE *f = o.f;
+    fprintf(f, "{\n  \"command\": \"%s\",\n  \"model\": \"%s\",\n  \"objective\": \"%s\",\n",
+            cmd, model, gobj_mode_name(d.mode));
+    fprintf(f, "  \"status\": \"%s\",\n  \"message\": \"%s\",\n", opt_status_name(st),
+            r.message);
+    fprintf(f,
+            "  \"t_end_s\": %g,\n  \"delta0\": %g,\n  \"delta_min\": %g,\n  \"delta_final\": %g,\n"
+            "  \"polls\": %ld,\n  \"evals\": %ld,\n  \"cache_hits\": %ld,\n  \"skipped\": %ld,\n"
+            "  \"failures\": %ld,\n  \"accepted\": %ld,\n  \"resumed\": %s,\n"
+            "  \"muscle_solver\": \"%s\",\n",
+            d.t_end, delta0, delta_min, r.delta, r.polls, r.evals, r.cache_hits, r.skipped,
+            r.failures, r.accepted, r.resumed ? "true" : "false",
+            d.muscle_solver == MS_IPOPT ? "ipopt" : "exact");
+    fprintf(f, "  \"variables\": [");
+    for (int i = 0; i < P->n; i++)
+      fprintf(f, "%s{\"name\": \"%s\", \"start\": %.17g, \"final\": %.17g, \"lo\": %g, "
+                 "\"hi\": %g, \"scale\": %g}",
+              i ? ", " : "", P->var[i].name, P->x0[i], x[i], P->lo[i], P->hi[i], P->scale[i]);
+    fprintf(f, "],\n");
+    json_eval(f, "start", &e0, ",");
+    json_eval(f, "final", &e1, certify ? "," : "");
+    if (certify) {
+      json_eval(f, other == MS_IPOPT ? "final_ipopt" : "final_exact", &ec, ",");
+      const double dphi = ec.J - e1.J;
+      fprintf(f, "  \"certificate\": {\"solver\": \"%s\", \"phi\": %.17g, \"difference\": %.6g, "
+                 "\"relative\": %.6g}\n",
+              other == MS_IPOPT ? "ipopt" : "exact", ec.J, dphi,
+              e1.J != 0 ? fabs(dphi / e1.J) : fabs(dphi));
+    }
+    fprintf(f, "}\n");
+    if (gu_out_commit(&o)) {
+      fprintf(stderr, "%s: %s: %s\n", cmd, path, strerror(errno));
+      werr++;
+    }
+  }
+  if (!quiet) {
+    printf("%s: %s, %s: %ld evaluations (%ld this session, %.1f s), %ld polls, %ld accepted, "
+           "%ld penalised, final delta %.4g\n",
+           cmd, m->name, opt_status_name(st), r.evals, r.session_evals, r.seconds, r.polls,
+           r.accepted, r.failures, r.delta);
+    print_eval("start:", &e0, d.mode);
+    print_eval("answer:", &e1, d.mode);
+    if (certify)
+      printf("  certificate (%s muscle solver): Phi = %.10g, difference %.3g (relative %.3g)\n",
+             other == MS_IPOPT ? "ipopt" : "exact", ec.J, ec.J - e1.J,
+             e1.J != 0 ? fabs((ec.J - e1.J) / e1.J) : 0.0);
+    printf("  wrote %s/%s, %s/history.csv, %s/summary.json\n", outdir, base_name(model), outdir,
+           outdir);
+  }
+  rc = st == OPT_FATAL || werr ? EXIT_FAIL : EXIT_OK;
+out:
+  free(m);
+  free(P);
+  return rc;
+}

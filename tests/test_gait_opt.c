@@ -1,0 +1,481 @@
+/* test_gait_opt.c — `gait optimise` / `gait tune-gains` and their objective.
+ *
+ *   test_gait_opt CASE DRIVER MODELS_DIR SCRATCH [MPIEXEC FLAGS...]
+ *
+ * Cases (short simulations, few variables, small budgets):
+ *   penalty      the objective directly: a walker that falls is a penalised
+ *                value with P_stab = t_end - t_fall and f >= 10000 P_stab; a
+ *                later end time (a longer P_stab) ranks worse; a trajectory
+ *                outside the joint range ranks below every simulated run; the
+ *                value does not depend on what the context evaluated before
+ *   threads      1, 2 and 3 threads: identical log, history, summary and model
+ *                file, byte for byte
+ *   mpi          `mpirun -np 2` against 1 thread, byte for byte
+ *   resume       SIGKILL after the first checkpoint, --resume: the same files
+ *                as an uninterrupted run
+ *   badinput     missing model, bad option values: a message and exit 2
+ *   reader       the written model file loads with the model reader and holds
+ *                the final point of the history bit for bit
+ *   tune         tune-gains --block joints runs and writes a loadable model
+ */
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "gait_obj.h"
+#include "gm_model.h"
+#include "gu_util.h"
+
+static int fails;
+#define CHECK(c, ...)                                                                     \
+  do {                                                                                    \
+    if (!(c)) {                                                                           \
+      fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);                                \
+      fprintf(stderr, __VA_ARGS__);                                                       \
+      fprintf(stderr, "\n");                                                              \
+      fails++;                                                                            \
+    }                                                                                     \
+  } while (0)
+
+static const char *drv, *mdir, *scratch;
+
+/* Run argv (NULL-terminated) with stdout/stderr to files in dir; exit status. */
+static int run_argv(char *const *argv, const char *outfile)
+{
+  pid_t pid = fork();
+  if (pid == 0) {
+    if (outfile) {
+      FILE *f = freopen(outfile, "w", stdout);
+      (void)f;
+      dup2(fileno(stdout), 2);
+    }
+    execv(argv[0], argv);
+    _exit(127);
+  }
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+#define MAXA 48
+typedef struct args {
+  char *v[MAXA];
+  int n;
+  char buf[MAXA][1024];
+} args;
+
+static void a_init(args *a) { a->n = 0; }
+static void a_add(args *a, const char *s)
+{
+  snprintf(a->buf[a->n], sizeof a->buf[a->n], "%s", s);
+  a->v[a->n] = a->buf[a->n];
+  a->n++;
+  a->v[a->n] = NULL;
+}
+
+/* The common short search: normal walker, hip coefficients, 1 s runs. */
+static void base_args(args *a, const char *out, int threads)
+{
+  char m[512], t[16];
+  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+  snprintf(t, sizeof t, "%d", threads);
+  a_add(a, "optimise");
+  a_add(a, "--model");
+  a_add(a, m);
+  a_add(a, "--time");
+  a_add(a, "1");
+  a_add(a, "--vars");
+  a_add(a, "hip");
+  a_add(a, "--delta-min");
+  a_add(a, "0.0625");
+  a_add(a, "--max-evals");
+  a_add(a, "67");
+  a_add(a, "--threads");
+  a_add(a, t);
+  a_add(a, "--out");
+  a_add(a, out);
+}
+
+static char *slurp(const char *path, size_t *len)
+{
+  size_t l = 0;
+  char *s = gu_read_file(path, &l);
+  if (len)
+    *len = l;
+  return s;
+}
+
+/* Same bytes in dir1/name and dir2/name. */
+static int same_file(const char *d1, const char *d2, const char *name)
+{
+  char p1[1024], p2[1024];
+  snprintf(p1, sizeof p1, "%s/%s", d1, name);
+  snprintf(p2, sizeof p2, "%s/%s", d2, name);
+  size_t l1, l2;
+  char *a = slurp(p1, &l1), *b = slurp(p2, &l2);
+  const int same = a && b && l1 == l2 && !memcmp(a, b, l1);
+  if (!same)
+    fprintf(stderr, "  %s and %s differ (or are missing)\n", p1, p2);
+  free(a);
+  free(b);
+  return same;
+}
+
+static int same_outputs(const char *d1, const char *d2)
+{
+  int ok = same_file(d1, d2, "search.log");
+  ok &= same_file(d1, d2, "history.csv");
+  ok &= same_file(d1, d2, "summary.json");
+  ok &= same_file(d1, d2, "normal.yaml");
+  return ok;
+}
+
+static int run_search(const char *name, int threads, char *dir, size_t dlen)
+{
+  snprintf(dir, dlen, "%s/%s", scratch, name);
+  args a;
+  a_init(&a);
+  a_add(&a, drv);
+  base_args(&a, dir, threads);
+  char log[1100];
+  snprintf(log, sizeof log, "%s.out", dir);
+  const int rc = run_argv(a.v, log);
+  CHECK(rc == 0, "%s: exit %d (see %s)", name, rc, log);
+  return rc;
+}
+
+static void case_threads(void)
+{
+  char d1[600], d2[600], d3[600];
+  run_search("t1", 1, d1, sizeof d1);
+  run_search("t2", 2, d2, sizeof d2);
+  run_search("t3", 3, d3, sizeof d3);
+  CHECK(same_outputs(d1, d2), "1 vs 2 threads differ");
+  CHECK(same_outputs(d1, d3), "1 vs 3 threads differ");
+  /* the search did something: more than the start point evaluated */
+  char p[700];
+  snprintf(p, sizeof p, "%s/summary.json", d1);
+  char *s = slurp(p, NULL);
+  long ev = 0;
+  const char *q = s ? strstr(s, "\"evals\": ") : NULL;
+  if (q)
+    ev = strtol(q + 9, NULL, 10);
+  CHECK(ev > 23 && ev <= 67, "%ld evaluations in %s: expected more than one poll (23), at most "
+        "the budget (67)", ev, p);
+  free(s);
+}
+
+static void case_mpi(int argc, char **argv)
+{
+  char d1[600], d2[600];
+  run_search("m1", 1, d1, sizeof d1);
+  snprintf(d2, sizeof d2, "%s/m2", scratch);
+  args a;
+  a_init(&a);
+  for (int i = 5; i < argc; i++)
+    a_add(&a, argv[i]);
+  a_add(&a, drv);
+  base_args(&a, d2, 1);
+  char log[700];
+  snprintf(log, sizeof log, "%s.out", d2);
+  const int rc = run_argv(a.v, log);
+  CHECK(rc == 0, "mpirun: exit %d (see %s)", rc, log);
+  CHECK(same_outputs(d1, d2), "1 thread vs mpirun -np 2 differ");
+}
+
+static void case_resume(void)
+{
+  char ref[600];
+  run_search("r_ref", 1, ref, sizeof ref);
+  char dir[600], ck[700];
+  snprintf(dir, sizeof dir, "%s/r_kill", scratch);
+  snprintf(ck, sizeof ck, "%s/r_kill.ckpt", scratch);
+  unlink(ck);
+  args a;
+  a_init(&a);
+  a_add(&a, drv);
+  base_args(&a, dir, 1);
+  a_add(&a, "--checkpoint");
+  a_add(&a, ck);
+  pid_t pid = fork();
+  if (pid == 0) {
+    FILE *f = freopen("/dev/null", "w", stdout);
+    (void)f;
+    execv(a.v[0], a.v);
+    _exit(127);
+  }
+  /* kill once the checkpoint holds a completed poll (poll >= 1) */
+  int killed = 0;
+  for (int k = 0; k < 20000 && !killed; k++) {
+    char *s = slurp(ck, NULL);
+    if (s && strstr(s, "\npoll ") && !strstr(s, "\npoll 0\n")) {
+      kill(pid, SIGKILL);
+      killed = 1;
+    }
+    free(s);
+    int st;
+    if (!killed && waitpid(pid, &st, WNOHANG) == pid) {
+      pid = -1;
+      break;
+    }
+    struct timespec ts = {0, 1000000};
+    nanosleep(&ts, NULL);
+  }
+  if (pid > 0)
+    waitpid(pid, NULL, 0);
+  CHECK(killed, "the run finished before it could be killed (no interruption tested)");
+  a_add(&a, "--resume");
+  char log[700];
+  snprintf(log, sizeof log, "%s.out", dir);
+  const int rc = run_argv(a.v, log);
+  CHECK(rc == 0, "resume: exit %d (see %s)", rc, log);
+  char p[700];
+  snprintf(p, sizeof p, "%s/summary.json", dir);
+  char *s = slurp(p, NULL);
+  CHECK(s && strstr(s, "\"resumed\": true"), "the second run did not resume");
+  free(s);
+  /* summary.json differs in "resumed" only; the rest must be identical */
+  CHECK(same_file(ref, dir, "search.log"), "resumed log differs");
+  CHECK(same_file(ref, dir, "history.csv"), "resumed history differs");
+  CHECK(same_file(ref, dir, "normal.yaml"), "resumed model differs");
+}
+
+static void case_badinput(void)
+{
+  char m[512], out[600], log[700];
+  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+  snprintf(out, sizeof out, "%s/bad", scratch);
+  snprintf(log, sizeof log, "%s/bad.out", scratch);
+  const char *cases[][12] = {
+    {"optimise", "--model", "/nonexistent/model.yaml", NULL},
+    {"optimise", NULL},
+    {"optimise", "--model", m, "--threads", "0", NULL},
+    {"optimise", "--model", m, "--delta0", "abc", NULL},
+    {"optimise", "--model", m, "--delta-min", "-1", NULL},
+    {"optimise", "--model", m, "--vars", "elbow", NULL},
+    {"optimise", "--model", m, "--muscle-solver", "simplex", NULL},
+    {"optimise", "--model", m, "--resume", NULL},
+    {"optimise", "--model", m, "--bogus", NULL},
+    {"optimise", "--model", m, "--time", NULL},
+    {"tune-gains", "--model", m, NULL},
+    {"tune-gains", "--model", m, "--block", "elbow", NULL},
+    {"tune-gains", "--model", m, "--block", "pitch", NULL}, /* balance loops off */
+  };
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    args a;
+    a_init(&a);
+    a_add(&a, drv);
+    for (int i = 0; cases[c][i]; i++)
+      a_add(&a, cases[c][i]);
+    a_add(&a, "--out");
+    a_add(&a, out);
+    const int rc = run_argv(a.v, log);
+    char *s = slurp(log, NULL);
+    CHECK(rc == 2, "case %zu (%s %s ...): exit %d, expected 2", c, cases[c][0],
+          cases[c][1] ? cases[c][1] : "", rc);
+    CHECK(s && strlen(s) > 10, "case %zu: no message", c);
+    free(s);
+  }
+  /* a model file with an error: the reader's message, exit 2 */
+  char bad[700];
+  snprintf(bad, sizeof bad, "%s/broken.yaml", scratch);
+  FILE *f = fopen(bad, "w");
+  CHECK(f != NULL, "%s: %s", bad, strerror(errno));
+  if (!f)
+    return;
+  fprintf(f, "name: broken\nbodies:\n  - name: x\n    mass: -1\n");
+  fclose(f);
+  args a;
+  a_init(&a);
+  a_add(&a, drv);
+  a_add(&a, "optimise");
+  a_add(&a, "--model");
+  a_add(&a, bad);
+  CHECK(run_argv(a.v, log) == 2, "broken model: exit not 2");
+}
+
+static void case_reader(void)
+{
+  char d[600];
+  run_search("reader", 1, d, sizeof d);
+  char p[700];
+  snprintf(p, sizeof p, "%s/normal.yaml", d);
+  static gm_model m, m0;
+  char err[512];
+  CHECK(gm_model_load(p, &m, err, sizeof err) == 0, "the written model does not load: %s", err);
+  char p0[600];
+  snprintf(p0, sizeof p0, "%s/normal.yaml", mdir);
+  CHECK(gm_model_load(p0, &m0, err, sizeof err) == 0, "%s", err);
+  char *txt = slurp(p, NULL);
+  CHECK(txt && !strncmp(txt, "# Written by `gait optimise` from ", 34), "no header comment");
+  free(txt);
+  /* last history row = the model's hip coefficients */
+  snprintf(p, sizeof p, "%s/history.csv", d);
+  char *h = slurp(p, NULL);
+  CHECK(h != NULL, "no history");
+  if (!h)
+    return;
+  char *last = NULL;
+  for (char *s = h; *s; s++)
+    if (*s == '\n' && s[1])
+      last = s + 1;
+  double v[32];
+  int nv = 0;
+  for (char *s = last; s && *s && *s != '\n' && nv < 32;) {
+    v[nv++] = strtod(s, &s);
+    if (*s == ',')
+      s++;
+  }
+  free(h);
+  CHECK(nv == 5 + 11, "history row has %d fields", nv);
+  const int t = gm_model_traj(&m, "hip");
+  CHECK(t >= 0 && m.traj[t].nharm == 5, "hip trajectory");
+  if (nv == 16 && t >= 0) {
+    CHECK(v[5] == m.traj[t].c0, "c0 %.17g vs %.17g", v[5], m.traj[t].c0);
+    for (int k = 0; k < 5; k++) {
+      CHECK(v[6 + k] == m.traj[t].a[k], "a%d", k + 1);
+      CHECK(v[11 + k] == m.traj[t].b[k], "b%d", k + 1);
+    }
+  }
+  /* everything else unchanged */
+  const int tk = gm_model_traj(&m, "knee");
+  CHECK(m.traj[tk].c0 == m0.traj[tk].c0 && m.traj[tk].a[0] == m0.traj[tk].a[0], "knee changed");
+  CHECK(!memcmp(&m.ctrl.kp, &m0.ctrl.kp, sizeof m.ctrl.kp), "gains changed");
+}
+
+static void case_tune(void)
+{
+  char m[512], out[600], log[700];
+  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+  snprintf(out, sizeof out, "%s/tune", scratch);
+  snprintf(log, sizeof log, "%s/tune.out", scratch);
+  args a;
+  a_init(&a);
+  a_add(&a, drv);
+  const char *v[] = {"tune-gains", "--model", m, "--block", "joints", "--time", "1",
+                     "--max-evals", "13", "--delta-min", "0.125", "--out", out, NULL};
+  for (int i = 0; v[i]; i++)
+    a_add(&a, v[i]);
+  const int rc = run_argv(a.v, log);
+  CHECK(rc == 0, "tune-gains: exit %d (see %s)", rc, log);
+  char p[700];
+  snprintf(p, sizeof p, "%s/normal.yaml", out);
+  static gm_model mm;
+  char err[512];
+  CHECK(gm_model_load(p, &mm, err, sizeof err) == 0, "tuned model does not load: %s", err);
+  snprintf(p, sizeof p, "%s/summary.json", out);
+  char *s = slurp(p, NULL);
+  CHECK(s && strstr(s, "\"objective\": \"joints\"") && strstr(s, "\"evals\": 13"),
+        "tune summary");
+  free(s);
+}
+
+static void case_penalty(void)
+{
+  static gm_model m;
+  char p[600], err[512];
+  snprintf(p, sizeof p, "%s/sach.yaml", mdir);
+  CHECK(gm_model_load(p, &m, err, sizeof err) == 0, "%s", err);
+  static gobj_problem P, P2;
+  gobj_def d = gobj_default_def();
+  d.t_end = 2.5;
+  CHECK(gobj_problem_init(&P, &m, &d, err, sizeof err) == 0, "%s", err);
+  d.t_end = 3.0;
+  CHECK(gobj_problem_init(&P2, &m, &d, err, sizeof err) == 0, "%s", err);
+  gobj_ctx *c = gobj_ctx_new(&P), *c2 = gobj_ctx_new(&P2);
+  gobj_eval e, e2;
+  gobj_evaluate(&P, c, P.x0, MS_EXACT, &e);
+  gobj_evaluate(&P2, c2, P2.x0, MS_EXACT, &e2);
+  fprintf(stderr, "sach 2.5 s: %s, t_final %.3f, f %.6g, P_stab %.3f\n",
+          rt_sim_status_str(e.sim_status), e.t_final, e.f, e.p_stab);
+  CHECK(e.sim_status != RT_SIM_DONE, "sach was expected to fall within 2.5 s");
+  CHECK(e.status == OPT_EVAL_PENALISED, "a fall is a penalised value");
+  CHECK(fabs(e.p_stab - (2.5 - e.t_final)) < 1e-12, "P_stab = t_end - t_fall");
+  CHECK(e.f >= GOBJ_W_STAB * e.p_stab && isfinite(e.f), "f >= 10000 P_stab");
+  CHECK(e2.f > e.f, "a longer time after the fall ranks worse (%g vs %g)", e2.f, e.f);
+  /* outside the joint range: worse than any simulated run, not simulated */
+  double x[GOBJ_MAXVAR];
+  memcpy(x, P.x0, sizeof x);
+  x[0] = P.hi[0]; /* hip c0 at its bound: the swing peaks leave the range */
+  x[1] = P.hi[1];
+  gobj_eval er;
+  gobj_evaluate(&P, c, x, MS_EXACT, &er);
+  CHECK(er.range_excess > 0 && er.status == OPT_EVAL_PENALISED, "range excess not detected");
+  CHECK(er.f > GOBJ_W_STAB * P.def.t_end + 6 * GOBJ_W_VERDICT + GOBJ_W_MUSCLE,
+        "range penalty %g not above every simulated value", er.f);
+  /* the value depends on x only: again after other evaluations */
+  gobj_eval e3;
+  x[0] = P.x0[0] + 0.05;
+  x[1] = P.x0[1];
+  gobj_evaluate(&P, c, x, MS_EXACT, &e3);
+  gobj_evaluate(&P, c, P.x0, MS_EXACT, &e3);
+  CHECK(!memcmp(&e3.f, &e.f, sizeof e.f), "re-evaluation differs: %.17g vs %.17g", e3.f, e.f);
+  gobj_ctx_free(c);
+  gobj_ctx_free(c2);
+  /* the normal walker survives 1 s: no stability penalty, muscles solved */
+  snprintf(p, sizeof p, "%s/normal.yaml", mdir);
+  CHECK(gm_model_load(p, &m, err, sizeof err) == 0, "%s", err);
+  d.t_end = 1.0;
+  CHECK(gobj_problem_init(&P, &m, &d, err, sizeof err) == 0, "%s", err);
+  CHECK(P.n == 33, "normal walker: %d variables, expected 33", P.n);
+  c = gobj_ctx_new(&P);
+  gobj_evaluate(&P, c, P.x0, MS_EXACT, &e);
+  CHECK(e.sim_status == RT_SIM_DONE && e.p_stab == 0, "normal 1 s");
+  CHECK(e.muscle_bad == 0 && e.muscle_samples > 100, "muscles");
+  CHECK(fabs(e.J - e.fatigue / e.distance) <= 1e-12 * e.J, "Phi = fatigue / distance");
+  gobj_evaluate(&P, c, P.x0, MS_IPOPT, &e2);
+  fprintf(stderr, "normal 1 s: Phi exact %.17g, ipopt %.17g\n", e.J, e2.J);
+  CHECK(fabs(e2.J - e.J) <= 1e-6 * e.J, "the two muscle solvers disagree on Phi");
+  gobj_ctx_free(c);
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 5) {
+    fprintf(stderr, "usage: test_gait_opt CASE DRIVER MODELS_DIR SCRATCH [MPIEXEC ...]\n");
+    return 2;
+  }
+  drv = argv[2];
+  mdir = argv[3];
+  scratch = argv[4];
+  {
+    char tmp[1024];
+    snprintf(tmp, sizeof tmp, "%s", scratch);
+    for (char *q = tmp + 1; *q; q++)
+      if (*q == '/') {
+        *q = 0;
+        mkdir(tmp, 0777);
+        *q = '/';
+      }
+    mkdir(tmp, 0777);
+  }
+  const char *c = argv[1];
+  if (!strcmp(c, "penalty"))
+    case_penalty();
+  else if (!strcmp(c, "threads"))
+    case_threads();
+  else if (!strcmp(c, "mpi"))
+    case_mpi(argc, argv);
+  else if (!strcmp(c, "resume"))
+    case_resume();
+  else if (!strcmp(c, "badinput"))
+    case_badinput();
+  else if (!strcmp(c, "reader"))
+    case_reader();
+  else if (!strcmp(c, "tune"))
+    case_tune();
+  else {
+    fprintf(stderr, "unknown case %s\n", c);
+    return 2;
+  }
+  if (fails)
+    fprintf(stderr, "%d check(s) failed\n", fails);
+  return fails ? 1 : 0;
+}
