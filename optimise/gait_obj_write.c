@@ -209,8 +209,13 @@ int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
         const char *keys[5] = {"kp_pitch", "ki_pitch", "kp_vel", "ki_vel", "enabled"};
         const double vals[4] = {mo->ctrl.kp_pitch, mo->ctrl.ki_pitch, mo->ctrl.kp_vel,
                                 mo->ctrl.ki_vel};
-        for (int k = 0; k < 5 && !replaced; k++)
-          if (is_key(s, keys[k])) {
+        const gobj_kind kinds[4] = {GOBJ_V_KP_PITCH, GOBJ_V_KI_PITCH, GOBJ_V_KP_VEL,
+                                    GOBJ_V_KI_VEL};
+        for (int k = 0; k < 5 && !replaced; k++) {
+          int searched = k == 4;
+          for (int i = 0; i < P->n && !searched; i++)
+            searched = P->var[i].kind == kinds[k];
+          if (searched && is_key(s, keys[k])) {
             sb_str(&b, pre);
             sb_str(&b, keys[k]);
             sb_str(&b, ": ");
@@ -222,6 +227,7 @@ int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
             }
             replaced = 1;
           }
+        }
       }
     }
     if (replaced)
