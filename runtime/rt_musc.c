@@ -1,0 +1,189 @@
+/* rt_musc.c — a model's legs as muscle force distribution problems (rt_musc.h). */
+#include "rt_musc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+rt_musc_def rt_musc_default_def(void)
+{
+  rt_musc_def d;
+  memset(&d, 0, sizeof d);
+  d.method = MS_EXACT;
+  d.p = 3.0;
+  d.stress_unit = MS_STRESS_MPA;
+  d.use_fmax = 0;
+  return d;
+}
+
+/* Row of the leg that carries `joint`, adding it when new; -1 when full. */
+static int leg_row(rt_musc_leg *L, const char *joint, int column)
+{
+  for (int r = 0; r < L->n; r++)
+    if (L->column[r] == column)
+      return r;
+  if (L->n >= MS_MAX_JOINTS)
+    return -1;
+  L->column[L->n] = column;
+  snprintf(L->joint[L->n], GM_NAME_MAX, "%s", joint);
+  return L->n++;
+}
+
+static int build_leg(rt_musc_leg *L, const gm_model *m, int want_side, const rt_musc_def *def,
+                     rt_musc_column_fn column, void *user, char *err, size_t errlen)
+{
+  int row_of[MS_MAX_MUSCLES][GM_MAX_JOINTS];
+  double fmax[MS_MAX_MUSCLES];
+  int have_fmax = 1;
+  for (int k = 0; k < m->nmuscle; k++) {
+    const gm_muscle *mu = &m->muscles[k];
+    if (mu->side != want_side)
+      continue;
+    if (L->m >= MS_MAX_MUSCLES) {
+      snprintf(err, errlen, "%s: more than %d muscles on one leg", m->path, MS_MAX_MUSCLES);
+      return -1;
+    }
+    const int i = L->m++;
+    L->muscle[i] = k;
+    L->pcsa[i] = mu->pcsa;
+    fmax[i] = mu->fmax;
+    if (!(mu->fmax > 0))
+      have_fmax = 0;
+    for (int q = 0; q < mu->njoint; q++) {
+      const char *jn = m->bodies[mu->joint_body[q]].joint_name;
+      const int c = column(user, jn);
+      if (c < 0) {
+        snprintf(err, errlen, "%s:%d: muscle %s crosses %s, which carries no joint torque",
+                 m->path, mu->line, mu->name, jn);
+        return -1;
+      }
+      const int r = leg_row(L, jn, c);
+      if (r < 0) {
+        snprintf(err, errlen, "%s: more than %d joints on one leg", m->path, MS_MAX_JOINTS);
+        return -1;
+      }
+      row_of[i][q] = r;
+    }
+  }
+  if (L->m == 0)
+    return 0;
+  for (int i = 0; i < L->m; i++) {
+    const gm_muscle *mu = &m->muscles[L->muscle[i]];
+    for (int q = 0; q < mu->njoint; q++)
+      L->arm[row_of[i][q] * L->m + i] += mu->arm[q];
+  }
+  if (def->use_fmax && !have_fmax) {
+    snprintf(err, errlen, "%s: Fmax bounds asked for, but not every muscle has fmax", m->path);
+    return -1;
+  }
+  ms_def d = ms_default_def();
+  d.njoint = L->n;
+  d.nmuscle = L->m;
+  d.arm = L->arm;
+  d.pcsa = L->pcsa;
+  d.fmax = def->use_fmax ? fmax : NULL;
+  d.p = def->p;
+  d.method = def->method;
+  L->pb = ms_new(&d, err, errlen);
+  if (!L->pb)
+    return -1;
+  ms_fatigue_init(&L->fa, L->m, L->pcsa, def->p, def->stress_unit);
+  ms_stats_init(&L->st, L->n);
+  return 0;
+}
+
+int rt_musc_init(rt_musc *mu, const gm_model *m, const rt_musc_def *def,
+                 rt_musc_column_fn column, void *user, char *err, size_t errlen)
+{
+  memset(mu, 0, sizeof *mu);
+  rt_musc_def dd = def ? *def : rt_musc_default_def();
+  if (!(dd.p >= 2.0) || !isfinite(dd.p) || !(dd.stress_unit > 0)) {
+    snprintf(err, errlen, "muscles: exponent p must be >= 2 and the stress unit > 0");
+    return -1;
+  }
+  mu->nmuscle = m->nmuscle;
+  mu->p = dd.p;
+  mu->stress_unit = dd.stress_unit;
+  for (int s = 0; s < RT_MUSC_NLEG; s++)
+    if (build_leg(&mu->leg[s], m, s == 0 ? 1 : -1, &dd, column, user, err, errlen)) {
+      rt_musc_free(mu);
+      return -1;
+    }
+  return 0;
+}
+
+int rt_musc_sample(rt_musc *mu, double t, const double *tau, double *F, double rate[RT_MUSC_NLEG])
+{
+  int bad = 0;
+  for (int s = 0; s < RT_MUSC_NLEG; s++) {
+    rt_musc_leg *L = &mu->leg[s];
+    rate[s] = 0.0;
+    if (!L->pb)
+      continue;
+    double tl[MS_MAX_JOINTS], Fl[MS_MAX_MUSCLES];
+    for (int r = 0; r < L->n; r++)
+      tl[r] = tau[L->column[r]];
+    ms_info info;
+    const int st = ms_solve(L->pb, tl, Fl, &info);
+    ms_stats_add(&L->st, t, tl, &info);
+    for (int i = 0; i < L->m; i++)
+      F[L->muscle[i]] = Fl[i];
+    if (st != MS_OK) {
+      rate[s] = NAN;
+      bad++;
+      continue;
+    }
+    rate[s] = ms_fatigue_rate(L->m, Fl, L->pcsa, mu->p, mu->stress_unit, NULL);
+    ms_fatigue_add(&L->fa, t, Fl);
+  }
+  return bad;
+}
+
+void rt_musc_reset(rt_musc *mu)
+{
+  for (int s = 0; s < RT_MUSC_NLEG; s++) {
+    rt_musc_leg *L = &mu->leg[s];
+    if (!L->pb)
+      continue;
+    ms_reset(L->pb);
+    ms_fatigue_init(&L->fa, L->m, L->pcsa, mu->p, mu->stress_unit);
+    ms_stats_init(&L->st, L->n);
+  }
+}
+
+double rt_musc_fatigue(const rt_musc *mu)
+{
+  double f = 0.0;
+  for (int s = 0; s < RT_MUSC_NLEG; s++)
+    if (mu->leg[s].pb)
+      f += mu->leg[s].fa.total;
+  return f;
+}
+
+long rt_musc_failures(const rt_musc *mu)
+{
+  long n = 0;
+  for (int s = 0; s < RT_MUSC_NLEG; s++)
+    if (mu->leg[s].pb)
+      n += ms_stats_nbad(&mu->leg[s].st);
+  return n;
+}
+
+void rt_musc_breakdown(const rt_musc *mu, int share, double *out)
+{
+  for (int k = 0; k < mu->nmuscle; k++)
+    out[k] = 0.0;
+  for (int s = 0; s < RT_MUSC_NLEG; s++) {
+    const rt_musc_leg *L = &mu->leg[s];
+    for (int i = 0; L->pb && i < L->m; i++)
+      out[L->muscle[i]] = share ? L->fa.share_int[i] : L->fa.sigp_int[i];
+  }
+}
+
+void rt_musc_free(rt_musc *mu)
+{
+  for (int s = 0; s < RT_MUSC_NLEG; s++) {
+    ms_free(mu->leg[s].pb);
+    mu->leg[s].pb = NULL;
+  }
+}
