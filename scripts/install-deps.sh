@@ -5,7 +5,8 @@
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config git
       libyaml-dev coinor-libipopt-dev libsuitesparse-dev
-      clang libclang-rt-14-dev libplplot-dev plplot-driver-cairo chromium libopenmpi-dev openmpi-bin)
+      clang libclang-rt-14-dev libplplot-dev plplot-driver-cairo fonts-dejavu-core chromium
+      libopenmpi-dev openmpi-bin)
 if [ "${1:-}" = "--peers" ]; then
   pkgs+=(libmujoco-dev libsimbody-dev libsundials-dev)
 fi
