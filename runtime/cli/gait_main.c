@@ -9,6 +9,8 @@ extern const gait_command gait_cmd_inspect;
 extern const gait_command gait_cmd_simulate;
 extern const gait_command gait_cmd_muscles;
 extern const gait_command gait_cmd_fit;
+extern const gait_command gait_cmd_optimise;
+extern const gait_command gait_cmd_tune_gains;
 extern const gait_command gait_cmd_study;
 extern const gait_command gait_cmd_bench;
 
@@ -19,6 +21,8 @@ static const gait_command *const commands[] = {
   &gait_cmd_simulate,
   &gait_cmd_muscles,
   &gait_cmd_fit,
+  &gait_cmd_optimise,
+  &gait_cmd_tune_gains,
   &gait_cmd_study,
   &gait_cmd_bench,
   NULL
