@@ -2,10 +2,12 @@
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
 #include "gait_cli.h"
+#include "rt_musc.h"
 #include "gm_model.h"
 #include "gu_util.h"
 #include "rt_sim_run.h"
@@ -26,13 +28,72 @@ static void usage(FILE *f)
           "  --newton KIND       analytic | differences (default: analytic on the\n"
           "                      generated plant)\n"
           "  --phase P           initial pattern phase of the right leg (default 0.25)\n"
+          "  --muscle-solver S   exact (default) | ipopt: muscle force distribution\n"
+          "  --no-muscles        skip the muscle force distribution and fatigue\n"
           "  --quiet             print only the verdict line\n"
           "exit status: 0 walks, 1 ran but does not walk (fell / failed a check),\n"
           "             2 bad usage or input\n");
 }
 
+/* Muscle results of a run: forces per sample and muscle, fatigue rate per leg. */
+typedef struct sim_muscles {
+  int on;               /* 0: not computed (--no-muscles) */
+  int nm;               /* gm_model.nmuscle */
+  double *F;            /* nsamp x nm, N (NaN where a leg's solve failed) */
+  double *rate;         /* nsamp x 2, Eq. 5.6 rate per leg */
+  double fatigue;       /* Eq. 5.10 total over both legs */
+  double phi;           /* fatigue / distance, Eq. 5.11 */
+  long failures;        /* leg-samples not solved */
+  double sigp[GM_MAX_MUSCLES], share[GM_MAX_MUSCLES];
+  const char *solver;
+  double stress_unit;   /* Pa per unit */
+} sim_muscles;
+
+static int plant_column(void *user, const char *joint)
+{
+  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
+}
+
+/* Distribute every sample's joint torques over the model's muscles. */
+static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_result *r,
+                       double distance, ms_method method, sim_muscles *out)
+{
+  rt_musc mu;
+  rt_musc_def def = rt_musc_default_def();
+  def.method = method;
+  char err[512];
+  if (rt_musc_init(&mu, m, &def, plant_column, (void *)sm, err, sizeof err)) {
+    fprintf(stderr, "gait simulate: %s\n", err);
+    return -1;
+  }
+  out->on = 1;
+  out->nm = m->nmuscle;
+  out->solver = method == MS_IPOPT ? "ipopt" : "exact";
+  out->stress_unit = def.stress_unit;
+  out->F = malloc(sizeof(double) * (size_t)(r->nsamp > 0 ? r->nsamp : 1) * (size_t)(out->nm ? out->nm : 1));
+  out->rate = malloc(sizeof(double) * (size_t)(r->nsamp > 0 ? r->nsamp : 1) * 2);
+  if (!out->F || !out->rate) {
+    rt_musc_free(&mu);
+    fprintf(stderr, "gait simulate: out of memory\n");
+    return -1;
+  }
+  for (int k = 0; k < r->nsamp; k++)
+    rt_musc_sample(&mu, r->s[k].t, r->s[k].tau, out->F + (size_t)k * out->nm,
+                   out->rate + (size_t)k * 2);
+  out->fatigue = rt_musc_fatigue(&mu);
+  out->phi = ms_phi(out->fatigue, distance);
+  out->failures = rt_musc_failures(&mu);
+  rt_musc_breakdown(&mu, 0, out->sigp);
+  rt_musc_breakdown(&mu, 1, out->share);
+  for (int s = 0; s < RT_MUSC_NLEG; s++)
+    if (mu.leg[s].pb && ms_stats_nbad(&mu.leg[s].st))
+      ms_stats_print(&mu.leg[s].st, stderr, s ? "left leg muscles" : "right leg muscles");
+  rt_musc_free(&mu);
+  return 0;
+}
+
 static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model *sm,
-                         const rt_sim_result *r, const rt_verdict *v)
+                         const rt_sim_result *r, const rt_verdict *v, const sim_muscles *mus)
 {
   if (mkdir(dir, 0777) && errno != EEXIST) {
     fprintf(stderr, "gait simulate: %s: %s\n", dir, strerror(errno));
@@ -64,7 +125,15 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
   for (int c = 0; c < sm->plant.ncontact; c++)
     fprintf(o.f, ",%s_fx,%s_fy,%s_x,%s_y", m->contacts[c].name, m->contacts[c].name,
             m->contacts[c].name, m->contacts[c].name);
-  fprintf(o.f, ",trunk_x,trunk_v,pitch\n");
+  fprintf(o.f, ",trunk_x,trunk_v,pitch");
+  if (mus->on) {
+    for (int i = 0; i < mus->nm; i++)
+      fprintf(o.f, ",F_%s", m->muscles[i].name);
+    for (int i = 0; i < mus->nm; i++)
+      fprintf(o.f, ",sigma_%s", m->muscles[i].name);
+    fprintf(o.f, ",fatigue_rate_r,fatigue_rate_l");
+  }
+  fputc('\n', o.f);
   for (int k = 0; k < r->nsamp; k++) {
     const rt_sim_sample *s = &r->s[k];
     fprintf(o.f, "%.6f", s->t);
@@ -85,7 +154,16 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
     for (int c = 0; c < sm->plant.ncontact; c++)
       fprintf(o.f, ",%.9g,%.9g,%.9g,%.9g", s->f[c][0], s->f[c][1], s->cpos[c][0],
               s->cpos[c][1]);
-    fprintf(o.f, ",%.9g,%.9g,%.9g\n", s->trunk_x, s->trunk_v, s->pitch);
+    fprintf(o.f, ",%.9g,%.9g,%.9g", s->trunk_x, s->trunk_v, s->pitch);
+    if (mus->on) {
+      const double *F = mus->F + (size_t)k * mus->nm;
+      for (int i = 0; i < mus->nm; i++)
+        fprintf(o.f, ",%.9g", F[i]);
+      for (int i = 0; i < mus->nm; i++)
+        fprintf(o.f, ",%.9g", F[i] / m->muscles[i].pcsa / mus->stress_unit);
+      fprintf(o.f, ",%.9g,%.9g", mus->rate[2 * k], mus->rate[2 * k + 1]);
+    }
+    fputc('\n', o.f);
   }
   if (gu_out_commit(&o)) {
     fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
@@ -112,6 +190,16 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
       fprintf(o.f, "%s%.4f", k ? ", " : "", r->to[f][k]);
     fprintf(o.f, "],\n");
   }
+  if (mus->on) {
+    fprintf(o.f,
+            "  \"muscles\": {\"solver\": \"%s\", \"stress_unit\": \"MPa\", \"fatigue\": %.9g, "
+            "\"phi\": %.9g, \"failed_leg_samples\": %ld,\n    \"per_muscle\": [",
+            mus->solver, mus->fatigue, isfinite(mus->phi) ? mus->phi : -1.0, mus->failures);
+    for (int i = 0; i < mus->nm; i++)
+      fprintf(o.f, "%s\n      {\"name\": \"%s\", \"int_sigma3\": %.9g, \"share\": %.9g}",
+              i ? "," : "", m->muscles[i].name, mus->sigp[i], mus->share[i]);
+    fprintf(o.f, "]},\n");
+  }
   fprintf(o.f, "  \"checks\": [\n");
   for (int i = 0; i < v->ncheck; i++)
     fprintf(o.f,
@@ -134,7 +222,8 @@ static int run(int argc, char **argv)
 {
   const char *model = NULL, *out = NULL, *plant = NULL, *newton = NULL;
   double t_end = -1, rtol = -1, atol = -1, phase = 0.25;
-  int quiet = 0, klu = 0;
+  int quiet = 0, klu = 0, muscles = 1;
+  ms_method msolver = MS_EXACT;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -146,6 +235,9 @@ static int run(int argc, char **argv)
       continue;
     } else if (!strcmp(a, "--klu")) {
       klu = 1;
+      continue;
+    } else if (!strcmp(a, "--no-muscles")) {
+      muscles = 0;
       continue;
     }
     if (!val) {
@@ -162,6 +254,16 @@ static int run(int argc, char **argv)
       plant = val;
     else if (!strcmp(a, "--newton"))
       newton = val;
+    else if (!strcmp(a, "--muscle-solver")) {
+      if (!strcmp(val, "exact"))
+        msolver = MS_EXACT;
+      else if (!strcmp(val, "ipopt"))
+        msolver = MS_IPOPT;
+      else {
+        fprintf(stderr, "gait simulate: --muscle-solver: '%s' is not exact or ipopt\n", val);
+        return GAIT_EXIT_USAGE;
+      }
+    }
     else if (!strcmp(a, "--time"))
       dst = &t_end;
     else if (!strcmp(a, "--rtol"))
@@ -235,10 +337,24 @@ static int run(int argc, char **argv)
     printf("  stepper: %ld steps, %ld residuals, %ld Jacobians, %ld factorisations, %.2f s wall\n",
            r.steps, r.res_evals, r.jac_evals, r.factorizations, r.wall);
   }
+  sim_muscles mus;
+  memset(&mus, 0, sizeof mus);
+  if (muscles && run_muscles(&m, &sm, &r, v.distance, msolver, &mus)) {
+    rt_sim_result_free(&r);
+    return GAIT_EXIT_USAGE;
+  }
+  if (mus.on)
+    printf("muscles (%s solver): fatigue %.6g MPa s, distance %.3f m, Phi = %.6g per m%s\n",
+           mus.solver, mus.fatigue, v.distance, mus.phi,
+           mus.failures ? " (some samples not solved: see above)" : "");
   printf("verdict: %s\n", v.walks ? "WALKS" : "does not walk");
   int rc = v.walks ? GAIT_EXIT_OK : GAIT_EXIT_FAIL;
-  if (out && write_outputs(out, &m, &sm, &r, &v))
+  if (mus.failures)
+    rc = GAIT_EXIT_FAIL;
+  if (out && write_outputs(out, &m, &sm, &r, &v, &mus))
     rc = GAIT_EXIT_USAGE;
+  free(mus.F);
+  free(mus.rate);
   rt_sim_result_free(&r);
   return rc;
 }

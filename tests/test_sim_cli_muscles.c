@@ -1,0 +1,85 @@
+/* test_sim_cli_muscles.c — `gait simulate` distributes the joint torques over
+ * the muscles: samples.csv carries per-muscle forces and stresses, the summary
+ * carries the fatigue and Phi, and Phi = fatigue / distance (Eq. 5.11) with
+ * the distance the same summary reports.  Also: a bad --muscle-solver value is
+ * a usage error. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include "gu_util.h"
+
+static int fails;
+#define CHECK(c, ...)                                                                              \
+  do {                                                                                             \
+    if (!(c)) {                                                                                    \
+      fails++;                                                                                     \
+      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #c);                        \
+      fprintf(stderr, __VA_ARGS__);                                                                \
+      fputc('\n', stderr);                                                                         \
+    }                                                                                              \
+  } while (0)
+
+static double json_num(const char *s, const char *key)
+{
+  char k[128];
+  snprintf(k, sizeof k, "\"%s\": ", key);
+  const char *p = strstr(s, k);
+  return p ? strtod(p + strlen(k), NULL) : NAN;
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 3)
+    return 2;
+  const char *gait = argv[1], *root = argv[2];
+  char dir[] = "/tmp/gait-sim-mus-XXXXXX";
+  if (!mkdtemp(dir))
+    return 2;
+  char cmd[2048];
+  for (int solver = 0; solver < 2; solver++) {
+    snprintf(cmd, sizeof cmd,
+             "%s simulate --model %s/models/normal.yaml --time 1 --quiet --muscle-solver %s "
+             "--out %s > %s/stdout.txt 2>&1",
+             gait, root, solver ? "ipopt" : "exact", dir, dir);
+    int rc = system(cmd);
+    CHECK(rc != -1 && WEXITSTATUS(rc) <= 1, "simulate exit %d", WEXITSTATUS(rc));
+    char path[1200];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *sum = gu_read_file(path, NULL);
+    CHECK(sum != NULL, "no summary.json");
+    if (!sum)
+      break;
+    const double fat = json_num(sum, "fatigue"), phi = json_num(sum, "phi");
+    const double dist = json_num(sum, "distance_m");
+    CHECK(isfinite(fat) && fat > 0, "fatigue %g", fat);
+    CHECK(dist > 0 && fabs(phi - fat / dist) <= 1e-6 * phi, "phi %.9g vs fatigue/distance %.9g",
+          phi, fat / dist);
+    CHECK(json_num(sum, "failed_leg_samples") == 0, "muscle failures");
+    CHECK(strstr(sum, "\"r_soleus\"") && strstr(sum, "\"l_gluteus\""), "per-muscle entries");
+    free(sum);
+    snprintf(path, sizeof path, "%s/samples.csv", dir);
+    char *csv = gu_read_file(path, NULL);
+    CHECK(csv && strstr(csv, ",F_r_soleus,") && strstr(csv, ",sigma_l_vasti,") &&
+              strstr(csv, ",fatigue_rate_r,fatigue_rate_l"),
+          "muscle columns in samples.csv");
+    /* 1 s at 100 Hz: 101 rows and a header */
+    int rows = 0;
+    for (const char *p = csv; p && *p; p++)
+      rows += *p == '\n';
+    CHECK(rows == 102, "%d lines in samples.csv", rows);
+    free(csv);
+  }
+  snprintf(cmd, sizeof cmd,
+           "%s simulate --model %s/models/normal.yaml --muscle-solver fast > /dev/null 2>&1", gait,
+           root);
+  int rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "bad --muscle-solver exit %d", WEXITSTATUS(rc));
+  snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+  if (system(cmd) != 0)
+    fprintf(stderr, "could not remove %s\n", dir);
+  printf("%s: %d failures\n", fails ? "FAIL" : "ok", fails);
+  return fails ? 1 : 0;
+}
