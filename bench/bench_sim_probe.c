@@ -93,6 +93,9 @@ static void kin(const rt_sim_model *sm)
   const rt_ctrl *c = &sm->ctrl;
   const int N = 200;
   double stride = 0.0, ds = 0.0, clr = 1.0;
+  /* per sample: right/left foot on the floor (lowest point within 2 mm),
+   * flat (heel and toe within 3 mm), heel down, toe down */
+  static unsigned char on[2][200], flat[2][200], heel[2][200], toe[2][200];
   int verbose = 0;
   (void)verbose;
   printf("  ph   r_heel  r_toe  l_heel  l_toe  (m above the lowest)  support  v_hip\n");
@@ -123,6 +126,14 @@ static void kin(const rt_sim_model *sm)
         lo = k;
     const double vh = -d.po.cvel[lo][0];
     stride += vh * c->period / N;
+    for (int f = 0; f < 2; f++) {
+      const double hh = d.po.cpos[2 * f][1] - d.po.cpos[lo][1];
+      const double tt = d.po.cpos[2 * f + 1][1] - d.po.cpos[lo][1];
+      heel[f][i] = hh < 0.002;
+      toe[f][i] = tt < 0.002;
+      on[f][i] = heel[f][i] || toe[f][i];
+      flat[f][i] = hh < 0.003 && tt < 0.003;
+    }
     {
       double mr = fmin(d.po.cpos[0][1], d.po.cpos[1][1]), ml = fmin(d.po.cpos[2][1], d.po.cpos[3][1]);
       if (fabs(mr - ml) < 0.002)
@@ -136,6 +147,30 @@ static void kin(const rt_sim_model *sm)
       for (int k = 0; k < p->ncontact; k++)
         printf(" %7.4f", d.po.cpos[k][1] - d.po.cpos[lo][1]);
       printf("   %-8s %6.3f\n", sm->plant.model->contacts[lo].name, vh);
+    }
+  }
+  /* Phase intervals (cyclic) of each flag, right foot then left. */
+  const char *const fn[2] = {"right", "left"};
+  for (int f = 0; f < 2; f++) {
+    const unsigned char *fl[4] = {on[f], flat[f], heel[f], toe[f]};
+    const char *const nm[4] = {"on the floor", "flat (heel, toe < 3 mm)", "heel down",
+                               "toe down"};
+    for (int g = 0; g < 4; g++) {
+      printf("  %-5s %-24s", fn[f], nm[g]);
+      int any = 0;
+      for (int i = 0; i < N; i++) {
+        const int prev = fl[g][(i + N - 1) % N];
+        if (fl[g][i] && !prev) {
+          int j = i;
+          while (fl[g][(j + 1) % N] && (j + 1) % N != i)
+            j++;
+          printf(" %.3f-%.3f", (double)i / N, (double)((j + 1) % N) / N);
+          any = 1;
+        }
+      }
+      if (!any)
+        printf(fl[g][0] ? " always" : " never");
+      printf("\n");
     }
   }
   printf("kinematic stride %.3f m, speed %.3f m/s at clock rate 1; double support "

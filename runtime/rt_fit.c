@@ -384,3 +384,285 @@ int rt_fit_table(const rt_fit_data *d, const rt_fit_stride *s, rt_fit_jointdef d
   free(t);
   return st;
 }
+
+/* ---- inverse kinematics from Winter's raw markers ------------------------- */
+
+#define MK_NCOL (2 + 2 * RT_FIT_NMK)
+
+void rt_fit_markers_free(rt_fit_markers *m)
+{
+  free(m->frame);
+  free(m->time_s);
+  for (int k = 0; k < RT_FIT_NMK; k++) {
+    free(m->x[k]);
+    free(m->y[k]);
+    m->x[k] = m->y[k] = NULL;
+  }
+  m->frame = m->time_s = NULL;
+  m->n = 0;
+}
+
+static double **mk_col(rt_fit_markers *m, int c)
+{
+  if (c == 0)
+    return &m->frame;
+  if (c == 1)
+    return &m->time_s;
+  c -= 2;
+  return (c % 2) ? &m->y[c / 2] : &m->x[c / 2];
+}
+
+int rt_fit_read_markers(const char *path, rt_fit_markers *m, char *err, size_t errlen)
+{
+  memset(m, 0, sizeof *m);
+  snprintf(m->path, sizeof m->path, "%s", path);
+  size_t len = 0;
+  char *buf = gu_read_file(path, &len);
+  (void)len;
+  if (!buf) {
+    snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
+    return RT_FIT_EINPUT;
+  }
+  int status = RT_FIT_OK, cap = 0, lineno = 0;
+  char *p = buf;
+  while (*p && status == RT_FIT_OK) {
+    char *line = p;
+    char *nl = strchr(p, '\n');
+    if (nl) {
+      *nl = '\0';
+      p = nl + 1;
+    } else {
+      p += strlen(p);
+    }
+    lineno++;
+    const char *s = line;
+    while (*s == ' ' || *s == '\t' || *s == '\r')
+      s++;
+    if (*s < '0' || *s > '9')
+      continue; /* header, units or blank line */
+    if (m->n == cap) {
+      int ncap = cap ? 2 * cap : 128;
+      for (int c = 0; c < MK_NCOL && status == RT_FIT_OK; c++) {
+        double **pp = mk_col(m, c);
+        double *nb = realloc(*pp, sizeof(double) * (size_t)ncap);
+        if (!nb) {
+          snprintf(err, errlen, "%s:%d:1: out of memory", path, lineno);
+          status = RT_FIT_ENOMEM;
+        } else {
+          *pp = nb;
+        }
+      }
+      if (status != RT_FIT_OK)
+        break;
+      cap = ncap;
+    }
+    const char *q = s;
+    for (int c = 0; c < MK_NCOL; c++) {
+      char *end = NULL;
+      errno = 0;
+      double v = strtod(q, &end);
+      if (end == q || errno == ERANGE || !isfinite(v) ||
+          (*end && *end != ' ' && *end != '\t' && *end != '\r')) {
+        snprintf(err, errlen, "%s:%d:%d: column %d: not a finite number", path, lineno,
+                 (int)(q - line) + 1, c + 1);
+        status = RT_FIT_EINPUT;
+        break;
+      }
+      if (c == 0 && v != floor(v)) {
+        snprintf(err, errlen, "%s:%d:1: frame is not an integer", path, lineno);
+        status = RT_FIT_EINPUT;
+        break;
+      }
+      (*mk_col(m, c))[m->n] = v;
+      q = end;
+      while (*q == ' ' || *q == '\t' || *q == '\r')
+        q++;
+    }
+    if (status == RT_FIT_OK && *q) {
+      snprintf(err, errlen, "%s:%d:%d: more than %d columns", path, lineno,
+               (int)(q - line) + 1, MK_NCOL);
+      status = RT_FIT_EINPUT;
+    }
+    if (status == RT_FIT_OK)
+      m->n++;
+  }
+  if (status == RT_FIT_OK && m->n == 0) {
+    snprintf(err, errlen, "%s:%d:1: no data rows", path, lineno);
+    status = RT_FIT_EINPUT;
+  }
+  free(buf);
+  if (status != RT_FIT_OK)
+    rt_fit_markers_free(m);
+  return status;
+}
+
+rt_fit_leg rt_fit_leg_default(void)
+{
+  rt_fit_leg l = {{0.0, -0.440}, {0.0, -0.376}, {-0.0629, -0.0733}, {0.1571, -0.0733}};
+  return l;
+}
+
+void rt_fit_ik_free(rt_fit_ik *ik)
+{
+  free(ik->t); /* one block */
+  memset(ik, 0, sizeof *ik);
+}
+
+/* Angle of the vector (dx, dy) measured from straight DOWN, counter-clockwise
+ * positive (x forward, y up): a segment hanging along it has this absolute
+ * angle in model coordinates. */
+static double ang_down(double dx, double dy) { return atan2(dx, -dy); }
+
+int rt_fit_ik_solve(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
+                    rt_fit_ik *ik, char *err, size_t errlen)
+{
+  memset(ik, 0, sizeof *ik);
+  int i0 = -1, i1 = -1;
+  for (int i = 0; i < m->n; i++) {
+    if (i0 < 0 && m->frame[i] == s->frame_first)
+      i0 = i;
+    if (i1 < 0 && m->frame[i] == s->frame_last)
+      i1 = i;
+  }
+  if (i0 < 0 || i1 < 0) {
+    snprintf(err, errlen, "%s: frame %d (stride %s) not in the marker table", m->path,
+             i0 < 0 ? s->frame_first : s->frame_last, i0 < 0 ? "start" : "end");
+    return RT_FIT_EINPUT;
+  }
+  const double L1 = hypot(leg->knee[0], leg->knee[1]);
+  const double L2 = hypot(leg->ankle[0], leg->ankle[1]);
+  /* Segment axes: the thigh frame's angle is the hip->knee direction minus
+   * the knee point's own direction in the thigh frame (0 for the model). */
+  const double off1 = ang_down(leg->knee[0], leg->knee[1]);
+  const double off2 = ang_down(leg->ankle[0], leg->ankle[1]);
+  const double foot_line = atan2(leg->toe[1] - leg->heel[1], leg->toe[0] - leg->heel[0]);
+  if (!(L1 > 0.0) || !(L2 > 0.0) || !isfinite(foot_line) ||
+      (leg->toe[0] == leg->heel[0] && leg->toe[1] == leg->heel[1])) {
+    snprintf(err, errlen, "%s: degenerate leg geometry", m->path);
+    return RT_FIT_EARG;
+  }
+  /* Longest hip-ankle marker distance over the stride. */
+  double dmax = 0.0;
+  int n = 0;
+  for (int i = 0; i < m->n; i++) {
+    const double fr = m->frame[i];
+    if (fr < s->frame_first || fr > s->frame_last)
+      continue;
+    n++;
+    const double d = hypot(m->x[RT_FIT_MK_ANKLE][i] - m->x[RT_FIT_MK_HIP][i],
+                           m->y[RT_FIT_MK_ANKLE][i] - m->y[RT_FIT_MK_HIP][i]);
+    if (d > dmax) {
+      dmax = d;
+      ik->frame_longest = (int)fr;
+    }
+  }
+  if (!(dmax > 0.0)) {
+    snprintf(err, errlen, "%s: hip and ankle markers coincide in every frame", m->path);
+    return RT_FIT_EINPUT;
+  }
+  const double lleg = hypot(leg->knee[0] + leg->ankle[0], leg->knee[1] + leg->ankle[1]);
+  /* With a straight knee the chain's hip-ankle distance is |knee + ankle|;
+   * for on-axis joints (the model) that is L1 + L2. */
+  ik->winter_len_cm = dmax;
+  ik->scale = lleg / dmax;
+  double *blk = malloc(sizeof(double) * (size_t)n * 9);
+  if (!blk) {
+    snprintf(err, errlen, "%s: out of memory", m->path);
+    return RT_FIT_ENOMEM;
+  }
+  ik->t = blk;
+  ik->thigh = blk + n;
+  ik->knee = blk + 2 * (size_t)n;
+  ik->ankle = blk + 3 * (size_t)n;
+  ik->foot = blk + 4 * (size_t)n;
+  ik->d_target = blk + 5 * (size_t)n;
+  ik->d_ik = blk + 6 * (size_t)n;
+  ik->hip_x = blk + 7 * (size_t)n;
+  ik->hip_y = blk + 8 * (size_t)n;
+  const double sc = ik->scale;
+  int k = 0;
+  for (int i = 0; i < m->n; i++) {
+    const double fr = m->frame[i];
+    if (fr < s->frame_first || fr > s->frame_last)
+      continue;
+    switch (s->timebase) {
+    case RT_FIT_TIME_COLUMN: ik->t[k] = m->time_s[i] - m->time_s[i0]; break;
+    case RT_FIT_TIME_RATE: ik->t[k] = (fr - s->frame_first) / s->rate_hz; break;
+    default: ik->t[k] = (fr - s->frame_first) * s->period / s->frames_per_stride; break;
+    }
+    const double hx = sc * m->x[RT_FIT_MK_HIP][i], hy = sc * m->y[RT_FIT_MK_HIP][i];
+    const double ax = sc * m->x[RT_FIT_MK_ANKLE][i], ay = sc * m->y[RT_FIT_MK_ANKLE][i];
+    double d = hypot(ax - hx, ay - hy);
+    ik->d_target[k] = d;
+    /* Law of cosines; the knee lies in front of the hip-ankle line (it bends
+     * forward), i.e. the thigh is rotated forward (CCW) from the line. */
+    double dd = d;
+    if (dd > L1 + L2) {
+      dd = L1 + L2;
+      ik->nclamped++;
+    }
+    if (dd < fabs(L1 - L2))
+      dd = fabs(L1 - L2);
+    double ca = (L1 * L1 + dd * dd - L2 * L2) / (2.0 * L1 * dd);
+    ca = ca > 1.0 ? 1.0 : ca < -1.0 ? -1.0 : ca;
+    const double line = ang_down(ax - hx, ay - hy);
+    const double th_k = line + acos(ca); /* direction hip -> knee */
+    const double kx = hx + L1 * sin(th_k), ky = hy - L1 * cos(th_k);
+    const double th_a = ang_down(ax - kx, ay - ky); /* direction knee -> ankle */
+    const double thigh = th_k - off1, shank = th_a - off2;
+    const double foot =
+      atan2(m->y[RT_FIT_MK_TOE][i] - m->y[RT_FIT_MK_HEEL][i],
+            m->x[RT_FIT_MK_TOE][i] - m->x[RT_FIT_MK_HEEL][i]) - foot_line;
+    ik->thigh[k] = thigh;
+    ik->knee[k] = shank - thigh;
+    ik->ankle[k] = foot - shank;
+    ik->foot[k] = foot;
+    /* The chain's own hip-ankle distance, from the angles. */
+    const double c1x = L1 * sin(thigh + off1), c1y = -L1 * cos(thigh + off1);
+    const double c2x = L2 * sin(shank + off2), c2y = -L2 * cos(shank + off2);
+    ik->d_ik[k] = hypot(c1x + c2x, c1y + c2y);
+    ik->hip_x[k] = hx;
+    ik->hip_y[k] = hy;
+    k++;
+  }
+  ik->n = k;
+  return RT_FIT_OK;
+}
+
+int rt_fit_ik_table(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
+                    int nh, rt_traj out[3], double rms[3], int *nsamples, rt_fit_ik *ikout,
+                    char *err, size_t errlen)
+{
+  rt_fit_ik ik;
+  int st = rt_fit_ik_solve(m, s, leg, &ik, err, errlen);
+  if (st != RT_FIT_OK)
+    return st;
+  const int n = ik.n;
+  double *y = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * 3);
+  if (!y) {
+    rt_fit_ik_free(&ik);
+    snprintf(err, errlen, "%s: out of memory", m->path);
+    return RT_FIT_ENOMEM;
+  }
+  for (int i = 0; i < n; i++) {
+    y[i] = -ik.thigh[i];        /* thesis hip + = extension */
+    y[n + i] = -ik.knee[i];     /* thesis knee + = flexion */
+    y[2 * n + i] = ik.ankle[i]; /* ankle + = dorsiflexion */
+  }
+  for (int j = 0; j < 3 && st == RT_FIT_OK; j++) {
+    st = rt_fit_fourier(n, ik.t, y + (size_t)j * n, s->period, nh, &out[j], &rms[j]);
+    if (st == RT_FIT_EARG)
+      snprintf(err, errlen, "%s: %d samples in frames %d..%d, a %d-harmonic fit needs %d",
+               m->path, n, s->frame_first, s->frame_last, nh, 2 * nh + 1);
+    else if (st != RT_FIT_OK)
+      snprintf(err, errlen, "%s: fit failed (status %d)", m->path, st);
+  }
+  free(y);
+  if (nsamples)
+    *nsamples = n;
+  if (ikout && st == RT_FIT_OK)
+    *ikout = ik;
+  else
+    rt_fit_ik_free(&ik);
+  return st;
+}

@@ -92,4 +92,74 @@ int rt_fit_table(const rt_fit_data *d, const rt_fit_stride *s, rt_fit_jointdef d
  * [joint][coef], joint 0 hip, 1 knee, 2 ankle; coef 0 = C0, then A1, B1, ..., A5, B5. */
 extern const double rt_fit_table_a2[3][11];
 
+/* ---- inverse kinematics from Winter's raw markers (joint-def ik) --------- */
+
+/* Winter's Table A.1 marker coordinates (data/raw/WinterTableA1_BMClab.txt):
+ * whitespace-separated, lines starting with a non-digit are headers; columns
+ * FRAME, TIME (s), then X, Y (cm) of the right-side markers in this order. */
+enum {
+  RT_FIT_MK_RIB = 0, RT_FIT_MK_HIP, RT_FIT_MK_KNEE, RT_FIT_MK_FIBULA, RT_FIT_MK_ANKLE,
+  RT_FIT_MK_HEEL, RT_FIT_MK_MT5, RT_FIT_MK_TOE, RT_FIT_NMK
+};
+
+typedef struct rt_fit_markers {
+  char path[512];
+  int n;                          /* data rows */
+  double *frame;                  /* frame number (integral) */
+  double *time_s;                 /* s */
+  double *x[RT_FIT_NMK];          /* cm, forward (walking in +x) */
+  double *y[RT_FIT_NMK];          /* cm, up */
+} rt_fit_markers;
+
+int rt_fit_read_markers(const char *path, rt_fit_markers *m, char *err, size_t errlen);
+void rt_fit_markers_free(rt_fit_markers *m);
+
+/* Our leg's geometry, model frames (generator/gm_model.h), m. */
+typedef struct rt_fit_leg {
+  double knee[2];   /* knee joint in the thigh frame: (0, -0.440) */
+  double ankle[2];  /* ankle joint in the shank frame: (0, -0.376) */
+  double heel[2];   /* heel contact point in the foot frame */
+  double toe[2];    /* toe contact point in the foot frame */
+} rt_fit_leg;
+
+/* models/normal.yaml's leg (the three shipped model files agree). */
+rt_fit_leg rt_fit_leg_default(void);
+
+/* One stride of inverse kinematics.  Winter's markers are scaled by
+ * scale = (our hip-to-ankle length at full extension, |knee + ankle|) /
+ * (Winter's hip-marker-to-ankle-marker distance at its longest over the
+ * stride's frames); per frame, hip = scaled hip marker, ankle = scaled ankle
+ * marker, a two-link IK with our thigh and shank (knee in front of the
+ * hip-ankle line) gives the thigh's absolute angle and the knee; the foot's
+ * absolute angle is the heel-toe marker line's angle minus the heel-toe contact
+ * line's angle in our foot frame.  Angles in MODEL coordinates, rad:
+ * thigh + = forward (hip flexion for the upright trunk), knee + = extension,
+ * ankle + = dorsiflexion.  Arrays are n long, owned by the struct. */
+typedef struct rt_fit_ik {
+  int n;
+  double scale;          /* m per cm of Winter's markers (includes the cm -> m) */
+  double winter_len_cm;  /* Winter's longest hip-ankle marker distance */
+  int frame_longest;     /* its frame */
+  double *t;             /* s from the first frame (stride timebase) */
+  double *thigh, *knee, *ankle, *foot; /* model coordinates; foot = absolute */
+  double *d_target;      /* scaled hip-ankle marker distance, m */
+  double *d_ik;          /* |ankle - hip| of the IK's chain, m */
+  double *hip_x, *hip_y; /* scaled hip point, m */
+  int nclamped;          /* frames whose scaled distance exceeded the leg (none
+                            for frames inside the stride: the scale is set by the
+                            longest) */
+} rt_fit_ik;
+
+int rt_fit_ik_solve(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
+                    rt_fit_ik *ik, char *err, size_t errlen);
+void rt_fit_ik_free(rt_fit_ik *ik);
+
+/* rt_fit_ik_solve, then Eq. A.1 fitted to the IK angles in the THESIS
+ * convention used by the model files' trajectories (hip + = extension =
+ * -thigh, knee + = flexion = -knee, ankle + = dorsiflexion), as rt_fit_table.
+ * ik may be NULL (not returned). */
+int rt_fit_ik_table(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
+                    int nh, rt_traj out[3], double rms[3], int *nsamples, rt_fit_ik *ik,
+                    char *err, size_t errlen);
+
 #endif

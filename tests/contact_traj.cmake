@@ -23,6 +23,15 @@ if(TARGET gait_rt)
     add_test(NAME fit COMMAND test_fit)
   endif()
 
+  # Inverse kinematics of Winter's raw markers on our leg (--joint-def ik).
+  set(GAIT_WINTER_MARKERS "${PROJECT_SOURCE_DIR}/data/raw/WinterTableA1_BMClab.txt"
+      CACHE FILEPATH "Winter (2009) Table A.1 raw marker coordinates used by the IK test")
+  if(EXISTS "${GAIT_WINTER_MARKERS}")
+    add_executable(test_fit_ik ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_ik.c)
+    target_link_libraries(test_fit_ik PRIVATE gait_rt)
+    add_test(NAME fit_ik COMMAND test_fit_ik "${GAIT_WINTER_MARKERS}")
+  endif()
+
   # `gait fit` through its gait_command entry point (independent of the table
   # of commands in gait_main.c).
   add_executable(test_fit_cli ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_cli.c

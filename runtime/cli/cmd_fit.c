@@ -8,9 +8,11 @@
 
 #include "gait_cli.h"
 #include "gu_util.h"
+#include "gm_model.h"
 #include "rt_fit.h"
 
 #define DATA_FILE "winter2009_appendixA_joint_angles_grf.csv"
+#define MARKER_FILE "raw/WinterTableA1_BMClab.txt"
 #define FLAG_TOL 5e-4 /* rad: differences from Table A.2 above this are flagged */
 
 static const char *const joint_name[3] = {"hip", "knee", "ankle"};
@@ -20,7 +22,8 @@ static const double model_sign[3] = {-1.0, -1.0, 1.0};
 static void usage(FILE *f)
 {
   fprintf(f,
-          "usage: gait fit [--data FILE] [--joint-def thesis|winter|thigh-absolute]\n"
+          "usage: gait fit [--data FILE] [--joint-def thesis|winter|thigh-absolute|ik]\n"
+          "                [--markers FILE] [--model FILE.yaml]\n"
           "                [--harmonics N] [--frames FIRST:LAST] [--period T]\n"
           "                [--time column|rate|grid] [--rate HZ] [--out FILE.csv|FILE.yaml]\n"
           "\n"
@@ -45,6 +48,18 @@ static void usage(FILE *f)
           "                                       absolute angle from vertical, i.e. the hip\n"
           "                                       angle for an upright trunk (thesis sign);\n"
           "                                       knee, ankle as thesis\n"
+          "                       ik              inverse kinematics of Winter's raw markers\n"
+          "                                       on OUR leg (--markers, --model): markers\n"
+          "                                       scaled by our hip-ankle length / Winter's\n"
+          "                                       longest hip-ankle distance; thigh and knee\n"
+          "                                       from a two-link IK, the foot from the\n"
+          "                                       heel-toe marker line; thesis signs\n"
+          "                                       (docs/trajectories.md)\n"
+          "  --markers FILE     Winter's raw marker table (ik).  Default:\n"
+          "                     $GAIT_DATA_DIR/" MARKER_FILE "\n"
+          "  --model FILE       model file whose right leg gives the IK geometry (knee,\n"
+          "                     ankle joint positions; heel, toe contacts).  Default: the\n"
+          "                     shipped models' leg (rt_fit_leg_default)\n"
           "  --harmonics N      harmonics per joint, 1..%d (default 5; model files hold\n"
           "                     at most 8)\n"
           "  --frames A:B       frames of the stride, inclusive (default 28:97: heel\n"
@@ -155,9 +170,113 @@ static int parse_frames(const char *s, int *a, int *b)
   return 0;
 }
 
+
+/* The right leg of a model file as IK geometry. */
+static int leg_from_model(const char *path, rt_fit_leg *leg)
+{
+  static gm_model md;
+  char err[1024];
+  if (gm_model_load(path, &md, err, sizeof err) != 0) {
+    fprintf(stderr, "gait fit: %s\n", err);
+    return -1;
+  }
+  int shank = -1, foot = -1, heel = -1, toe = -1;
+  for (int b = 0; b < md.nbody; b++) {
+    if (!strcmp(md.bodies[b].name, "r_shank"))
+      shank = b;
+    if (!strcmp(md.bodies[b].name, "r_foot"))
+      foot = b;
+  }
+  for (int c = 0; c < md.ncontact; c++) {
+    if (!strcmp(md.contacts[c].name, "r_heel"))
+      heel = c;
+    if (!strcmp(md.contacts[c].name, "r_toe"))
+      toe = c;
+  }
+  if (shank < 0 || foot < 0 || heel < 0 || toe < 0) {
+    fprintf(stderr, "gait fit: %s: needs bodies r_shank, r_foot and contacts r_heel, r_toe\n",
+            path);
+    return -1;
+  }
+  for (int k = 0; k < 2; k++) {
+    leg->knee[k] = md.bodies[shank].joint_pos[k];
+    leg->ankle[k] = md.bodies[foot].joint_pos[k];
+    leg->heel[k] = md.contacts[heel].pos[k];
+    leg->toe[k] = md.contacts[toe].pos[k];
+  }
+  return 0;
+}
+
+static int run_ik(const char *markers, const char *model, const char *out, int yaml,
+                  const rt_fit_stride *s, int nh)
+{
+  char defpath[1024];
+  if (!markers) {
+    const char *dir = getenv("GAIT_DATA_DIR");
+    snprintf(defpath, sizeof defpath, "%s/%s", dir && *dir ? dir : "data", MARKER_FILE);
+    markers = defpath;
+  }
+  rt_fit_leg leg = rt_fit_leg_default();
+  if (model && leg_from_model(model, &leg) != 0)
+    return GAIT_EXIT_USAGE;
+  rt_fit_markers mk;
+  char err[1024];
+  if (rt_fit_read_markers(markers, &mk, err, sizeof err) != RT_FIT_OK) {
+    fprintf(stderr, "gait fit: %s\n", err);
+    return GAIT_EXIT_USAGE;
+  }
+  rt_traj tr[3];
+  double rms[3];
+  int nsamples = 0;
+  rt_fit_ik ik;
+  int st = rt_fit_ik_table(&mk, s, &leg, nh, tr, rms, &nsamples, &ik, err, sizeof err);
+  rt_fit_markers_free(&mk);
+  if (st != RT_FIT_OK) {
+    fprintf(stderr, "gait fit: %s\n", err);
+    return GAIT_EXIT_USAGE;
+  }
+  const double R = 180.0 / 3.14159265358979323846;
+  double derr = 0.0;
+  for (int i = 0; i < ik.n; i++)
+    derr = fmax(derr, fabs(ik.d_ik[i] - ik.d_target[i]));
+  printf("gait fit: thesis Eq. A.1, %d harmonics, joint-def ik\n", nh);
+  printf("markers: %s, frames %d..%d (%d samples), period %.6g s\n", markers, s->frame_first,
+         s->frame_last, nsamples, s->period);
+  printf("leg: %s; thigh %.4f m, shank %.4f m, heel (%.4f, %.4f), toe (%.4f, %.4f)\n",
+         model ? model : "rt_fit_leg_default", hypot(leg.knee[0], leg.knee[1]),
+         hypot(leg.ankle[0], leg.ankle[1]), leg.heel[0], leg.heel[1], leg.toe[0], leg.toe[1]);
+  printf("scale %.6f m/cm: Winter's longest hip-ankle marker distance %.2f cm (frame %d);\n"
+         "IK hip-ankle distance error max %.2e m, %d frame(s) clamped\n",
+         ik.scale, ik.winter_len_cm, ik.frame_longest, derr, ik.nclamped);
+  printf("\n  frame  t_s    thigh   knee  ankle   foot (deg, model coordinates)\n");
+  for (int i = 0; i < ik.n; i += 3)
+    printf("  %5d %5.3f %6.1f %6.1f %6.1f %6.1f\n", s->frame_first + i, ik.t[i], ik.thigh[i] * R,
+           ik.knee[i] * R, ik.ankle[i] * R, ik.foot[i] * R);
+  rt_fit_ik_free(&ik);
+  printf("\ncoefficients (rad, thesis convention: hip + extension, knee + flexion, ankle +\n"
+         "dorsiflexion)\n%-5s %9s %9s %9s\n", "coef", "hip", "knee", "ankle");
+  for (int c = 0; c < 2 * nh + 1; c++) {
+    char nm[16];
+    coef_name(c, nm, sizeof nm);
+    printf("%-5s %9.4f %9.4f %9.4f\n", nm, coef(&tr[0], c), coef(&tr[1], c), coef(&tr[2], c));
+  }
+  printf("\nresidual RMS: hip %.5f rad (%.3f deg), knee %.5f rad (%.3f deg), "
+         "ankle %.5f rad (%.3f deg)\n",
+         rms[0], rms[0] * R, rms[1], rms[1] * R, rms[2], rms[2] * R);
+  if (out) {
+    int rc = write_out(out, yaml, tr, rms, markers, s, "ik", nh, nsamples);
+    if (rc != GAIT_EXIT_OK)
+      return rc;
+    printf("wrote %s\n", out);
+  }
+  return GAIT_EXIT_OK;
+}
+
 static int run(int argc, char **argv)
 {
   const char *data = NULL, *out = NULL, *def_name = "thesis";
+  const char *markers = NULL, *model = NULL;
+  int use_ik = 0;
   rt_fit_jointdef def = RT_FIT_THESIS;
   long nh = 5;
   rt_fit_stride s = rt_fit_stride_default();
@@ -172,7 +291,8 @@ static int run(int argc, char **argv)
     const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
     int takes = !strcmp(a, "--data") || !strcmp(a, "--joint-def") || !strcmp(a, "--harmonics") ||
                 !strcmp(a, "--out") || !strcmp(a, "--frames") || !strcmp(a, "--period") ||
-                !strcmp(a, "--time") || !strcmp(a, "--rate");
+                !strcmp(a, "--time") || !strcmp(a, "--rate") ||
+                !strcmp(a, "--markers") || !strcmp(a, "--model");
     if (!takes) {
       fprintf(stderr, "gait fit: unknown option '%s' (see 'gait fit --help')\n", a);
       return GAIT_EXIT_USAGE;
@@ -184,6 +304,10 @@ static int run(int argc, char **argv)
     i++;
     if (!strcmp(a, "--data")) {
       data = v;
+    } else if (!strcmp(a, "--markers")) {
+      markers = v;
+    } else if (!strcmp(a, "--model")) {
+      model = v;
     } else if (!strcmp(a, "--out")) {
       out = v;
     } else if (!strcmp(a, "--joint-def")) {
@@ -193,9 +317,11 @@ static int run(int argc, char **argv)
         def = RT_FIT_WINTER;
       else if (!strcmp(v, "thigh-absolute"))
         def = RT_FIT_THIGH_ABS;
+      else if (!strcmp(v, "ik"))
+        use_ik = 1;
       else {
-        fprintf(stderr, "gait fit: --joint-def: '%s' is not thesis, winter or thigh-absolute\n",
-                v);
+        fprintf(stderr,
+                "gait fit: --joint-def: '%s' is not thesis, winter, thigh-absolute or ik\n", v);
         return GAIT_EXIT_USAGE;
       }
       def_name = v;
@@ -246,6 +372,8 @@ static int run(int argc, char **argv)
       return GAIT_EXIT_USAGE;
     }
   }
+  if (use_ik)
+    return run_ik(markers, model, out, yaml, &s, (int)nh);
   if (!data) {
     const char *dir = getenv("GAIT_DATA_DIR");
     snprintf(defpath, sizeof defpath, "%s/%s", dir && *dir ? dir : "data", DATA_FILE);

@@ -1,0 +1,175 @@
+/* test_fit_ik.c — inverse kinematics of Winter's raw markers on our leg
+ * (rt_fit_ik_solve / rt_fit_ik_table, `gait fit --joint-def ik`).
+ * argv[1]: data/raw/WinterTableA1_BMClab.txt.
+ *
+ * Asserts: the scale (our |knee + ankle| over Winter's longest hip-ankle
+ * marker distance in frames 28..97), the IK chain reproducing the scaled
+ * hip-ankle distance exactly in every frame, the knee bending forward, the
+ * foot angle being the heel-toe marker line's, the fitted 5-harmonic series
+ * reproducing the IK angles (RMS bounds as measured: the raw markers make the
+ * near-straight stance knee noisy), bad input.  Prints the kinematic walk of
+ * the fitted pattern (trunk upright, lowest contact point on the floor) with
+ * the events; its numbers are not Winter's (docs/model-notes.md, "Fourth
+ * attempt") and only what holds is asserted. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rt_fit.h"
+
+static int fails = 0;
+#define CHECK(cond, ...)                                                                       \
+  do {                                                                                         \
+    if (!(cond)) {                                                                             \
+      fails++;                                                                                 \
+      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                              \
+      printf(__VA_ARGS__);                                                                     \
+      printf("\n");                                                                            \
+    }                                                                                          \
+  } while (0)
+
+#define PI 3.14159265358979323846
+
+/* heel and toe heights of one leg for model angles (thigh abs, knee, ankle) */
+static void foot_pts(const rt_fit_leg *l, double th, double kn, double an, double y[2])
+{
+  const double sh = th + kn, ft = sh + an;
+  const double ax = -l->knee[1] * sin(th) - l->ankle[1] * sin(sh);
+  const double ay = l->knee[1] * cos(th) + l->ankle[1] * cos(sh);
+  (void)ax;
+  y[0] = ay + l->heel[0] * sin(ft) + l->heel[1] * cos(ft);
+  y[1] = ay + l->toe[0] * sin(ft) + l->toe[1] * cos(ft);
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 2) {
+    printf("usage: test_fit_ik WinterTableA1_BMClab.txt\n");
+    return 2;
+  }
+  rt_fit_markers mk;
+  char err[1024];
+  int st = rt_fit_read_markers(argv[1], &mk, err, sizeof err);
+  CHECK(st == RT_FIT_OK, "read markers: %s", err);
+  if (st != RT_FIT_OK)
+    return 1;
+  CHECK(mk.n == 106 && mk.frame[27] == 28 && fabs(mk.x[RT_FIT_MK_HIP][27] - 101.53) < 1e-12 &&
+          fabs(mk.y[RT_FIT_MK_TOE][27] - 13.68) < 1e-12,
+        "marker table: %d rows", mk.n);
+  const rt_fit_stride s = rt_fit_stride_default();
+  const rt_fit_leg leg = rt_fit_leg_default();
+  rt_fit_ik ik;
+  st = rt_fit_ik_solve(&mk, &s, &leg, &ik, err, sizeof err);
+  CHECK(st == RT_FIT_OK, "ik: %s", err);
+  if (st != RT_FIT_OK)
+    return 1;
+  /* scale: |knee + ankle| = 0.816 m over the longest hip-ankle distance */
+  double dmax = 0.0;
+  for (int i = 27; i <= 96; i++)
+    dmax = fmax(dmax, hypot(mk.x[RT_FIT_MK_ANKLE][i] - mk.x[RT_FIT_MK_HIP][i],
+                            mk.y[RT_FIT_MK_ANKLE][i] - mk.y[RT_FIT_MK_HIP][i]));
+  CHECK(ik.n == 70 && fabs(ik.scale - 0.816 / dmax) < 1e-15 && ik.nclamped == 0 &&
+          ik.frame_longest == 45,
+        "scale %.6f (want %.6f), n %d, clamped %d, longest at %d", ik.scale, 0.816 / dmax, ik.n,
+        ik.nclamped, ik.frame_longest);
+  double derr = 0.0, kmax = -1.0, ferr = 0.0;
+  for (int i = 0; i < ik.n; i++) {
+    const int r = 27 + i;
+    derr = fmax(derr, fabs(ik.d_ik[i] - ik.d_target[i]));
+    const double dt = ik.scale * hypot(mk.x[RT_FIT_MK_ANKLE][r] - mk.x[RT_FIT_MK_HIP][r],
+                                       mk.y[RT_FIT_MK_ANKLE][r] - mk.y[RT_FIT_MK_HIP][r]);
+    derr = fmax(derr, fabs(ik.d_target[i] - dt));
+    kmax = fmax(kmax, ik.knee[i]);
+    const double fl = atan2(mk.y[RT_FIT_MK_TOE][r] - mk.y[RT_FIT_MK_HEEL][r],
+                            mk.x[RT_FIT_MK_TOE][r] - mk.x[RT_FIT_MK_HEEL][r]);
+    ferr = fmax(ferr, fabs(ik.foot[i] - fl)); /* our heel-toe line is horizontal */
+    ferr = fmax(ferr, fabs(ik.thigh[i] + ik.knee[i] + ik.ankle[i] - ik.foot[i]));
+  }
+  CHECK(derr < 1e-12, "IK hip-ankle distance vs scaled markers: %.2e m", derr);
+  CHECK(kmax <= 1e-6, "knee bends forward (model knee <= 0): max %.2e", kmax);
+  CHECK(ferr < 1e-12, "foot angle = heel-toe marker line: %.2e", ferr);
+  CHECK(fabs(ik.t[69] - 0.987) < 1e-12 && ik.t[0] == 0.0, "stride times");
+
+  rt_traj tr[3];
+  double rms[3];
+  int ns = 0;
+  st = rt_fit_ik_table(&mk, &s, &leg, 5, tr, rms, &ns, NULL, err, sizeof err);
+  CHECK(st == RT_FIT_OK && ns == 70, "ik table: %s", err);
+  printf("IK fit RMS (rad): hip %.5f knee %.5f ankle %.5f\n", rms[0], rms[1], rms[2]);
+  /* Measured 0.0252, 0.0544, 0.0415 rad: a 5-harmonic series through the
+   * frame-to-frame scatter of the near-straight stance knee. */
+  CHECK(rms[0] < 0.03 && rms[1] < 0.06 && rms[2] < 0.05, "IK fit RMS %.4f %.4f %.4f", rms[0],
+        rms[1], rms[2]);
+  /* the RMS is the series against the IK angles (thesis signs) */
+  {
+    double se[3] = {0, 0, 0};
+    for (int i = 0; i < ik.n; i++) {
+      const double y[3] = {-ik.thigh[i], -ik.knee[i], ik.ankle[i]};
+      for (int j = 0; j < 3; j++) {
+        double th[3];
+        rt_traj_eval(&tr[j], ik.t[i], th);
+        se[j] += (th[0] - y[j]) * (th[0] - y[j]);
+      }
+    }
+    for (int j = 0; j < 3; j++)
+      CHECK(fabs(sqrt(se[j] / ik.n) - rms[j]) < 1e-12, "rms %d", j);
+  }
+
+  /* Kinematic walk of the fitted pattern: right leg at phase p, left at
+   * p + 0.5, lowest of the four points on the floor; a point is down within
+   * 2 mm. */
+  const int N = 400;
+  int ron = 0, ds = 0, rflat = 0;
+  double hs = -1.0, to = -1.0;
+  int prev_on = -1, first_on = -1;
+  for (int i = 0; i <= N; i++) {
+    double y[2][2];
+    for (int f = 0; f < 2; f++) {
+      const double t = fmod((double)i / N + 0.5 * f, 1.0) * s.period;
+      double a[3][3];
+      for (int j = 0; j < 3; j++)
+        rt_traj_eval(&tr[j], t, a[j]);
+      foot_pts(&leg, -a[0][0], -a[1][0], a[2][0], y[f]);
+    }
+    const double lo = fmin(fmin(y[0][0], y[0][1]), fmin(y[1][0], y[1][1]));
+    const int r = fmin(y[0][0], y[0][1]) - lo < 0.002;
+    const int l = fmin(y[1][0], y[1][1]) - lo < 0.002;
+    if (i < N) {
+      ron += r;
+      ds += r && l;
+      rflat += (y[0][0] - lo < 0.003 && y[0][1] - lo < 0.003);
+    }
+    if (first_on < 0)
+      first_on = r;
+    if (prev_on >= 0 && r && !prev_on && y[0][0] - lo < 0.002)
+      hs = (double)i / N;
+    if (prev_on > 0 && !r)
+      to = (double)i / N;
+    prev_on = r;
+  }
+  printf("kinematic walk of the IK pattern: right foot down %.3f of the stride, double "
+         "support %.3f, flat %.3f; last heel touchdown at phase %.3f, last lift-off %.3f\n",
+         (double)ron / N, (double)ds / N, (double)rflat / N, hs, to);
+  /* what holds: the right foot is down for 0.5-0.7 of the stride */
+  CHECK(ron > 0.5 * N && ron < 0.7 * N, "right foot down %.3f", (double)ron / N);
+
+  /* bad input */
+  rt_fit_markers bad;
+  CHECK(rt_fit_read_markers("/nonexistent/markers.txt", &bad, err, sizeof err) == RT_FIT_EINPUT,
+        "missing file");
+  rt_fit_stride s2 = s;
+  s2.frame_last = 500;
+  rt_fit_ik ik2;
+  CHECK(rt_fit_ik_solve(&mk, &s2, &leg, &ik2, err, sizeof err) == RT_FIT_EINPUT &&
+          strstr(err, "500"),
+        "frame out of range: %s", err);
+  rt_fit_leg l0 = leg;
+  l0.toe[0] = l0.heel[0];
+  l0.toe[1] = l0.heel[1];
+  CHECK(rt_fit_ik_solve(&mk, &s, &l0, &ik2, err, sizeof err) == RT_FIT_EARG, "degenerate foot");
+  rt_fit_ik_free(&ik);
+  rt_fit_markers_free(&mk);
+  printf("%s\n", fails ? "FAILED" : "ok");
+  return fails ? 1 : 0;
+}
