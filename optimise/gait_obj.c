@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rt_musc.h"
 #include "rt_sim.h"
 
 /* Thesis convention (hip + = extension, knee + = flexion, ankle + =
@@ -267,82 +268,33 @@ void gobj_apply(const gobj_problem *P, const double *x, gm_model *mo)
 
 /* ---- per-worker context ------------------------------------------------- */
 
-typedef struct gobj_leg {
-  int n, m;
-  int coord[MS_MAX_JOINTS];
-  double arm[MS_MAX_JOINTS * MS_MAX_MUSCLES];
-  double pcsa[MS_MAX_MUSCLES];
-  ms_problem *pb[2];          /* [MS_EXACT, MS_IPOPT] (created on first use) */
-} gobj_leg;
-
 struct gobj_ctx {
   gm_model m;                 /* the candidate's model */
   rt_sim_model sm;
   rt_sim_result r;
-  gobj_leg leg[2];
-  int nleg_ok;                /* muscle geometry built */
+  rt_musc mus[2];             /* per muscle solver [MS_EXACT, MS_IPOPT]: the legs' problems */
+  int mus_ok[2];              /* mus[k] built */
+  int sim_ok;                 /* simulation model built */
   char err[256];
 };
 
-/* One leg's muscle geometry (as the study builds it: rows = free coordinates
- * crossed, arms summed per coordinate). */
-static int build_leg(const gm_model *m, const rt_sim_model *sm, int side, gobj_leg *L)
+static int plant_column(void *user, const char *joint)
 {
-  memset(L, 0, sizeof *L);
-  const int want = side ? -1 : 1;
-  for (int k = 0; k < m->nmuscle; k++) {
-    const gm_muscle *mu = &m->muscles[k];
-    if (mu->side != want)
-      continue;
-    if (L->m >= MS_MAX_MUSCLES)
-      return -1;
-    const int i = L->m++;
-    L->pcsa[i] = mu->pcsa;
-    for (int q = 0; q < mu->njoint; q++) {
-      const int c = rt_plant_coord(&sm->plant, m->bodies[mu->joint_body[q]].joint_name);
-      if (c < 0)
-        return -1;
-      int row = -1;
-      for (int r = 0; r < L->n; r++)
-        if (L->coord[r] == c)
-          row = r;
-      if (row < 0) {
-        if (L->n >= MS_MAX_JOINTS)
-          return -1;
-        row = L->n++;
-        L->coord[row] = c;
-      }
-    }
-  }
-  int i = 0;
-  for (int k = 0; k < m->nmuscle; k++) {
-    const gm_muscle *mu = &m->muscles[k];
-    if (mu->side != want)
-      continue;
-    for (int q = 0; q < mu->njoint; q++) {
-      const int c = rt_plant_coord(&sm->plant, m->bodies[mu->joint_body[q]].joint_name);
-      for (int r = 0; r < L->n; r++)
-        if (L->coord[r] == c)
-          L->arm[r * L->m + i] += mu->arm[q];
-    }
-    i++;
-  }
-  return 0;
+  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
 }
 
-static ms_problem *leg_solver(gobj_leg *L, ms_method method, char *err, size_t errlen)
+/* The legs' muscle problems for one solver, built on first use (the muscle
+ * geometry is the model's and does not change between candidates). */
+static rt_musc *leg_muscles(gobj_ctx *c, ms_method method, char *err, size_t errlen)
 {
-  if (!L->pb[method]) {
-    ms_def d = ms_default_def();
-    d.njoint = L->n;
-    d.nmuscle = L->m;
-    d.arm = L->arm;
-    d.pcsa = L->pcsa;
-    d.p = 3.0;
+  if (!c->mus_ok[method]) {
+    rt_musc_def d = rt_musc_default_def();
     d.method = method;
-    L->pb[method] = ms_new(&d, err, errlen);
+    if (rt_musc_init(&c->mus[method], &c->m, &d, plant_column, &c->sm, err, errlen))
+      return NULL;
+    c->mus_ok[method] = 1;
   }
-  return L->pb[method];
+  return &c->mus[method];
 }
 
 gobj_ctx *gobj_ctx_new(const gobj_problem *P)
@@ -352,8 +304,8 @@ gobj_ctx *gobj_ctx_new(const gobj_problem *P)
     return NULL;
   memcpy(&c->m, &P->model, sizeof c->m);
   if (rt_sim_model_init(&c->sm, &c->m, P->def.plant, c->err, sizeof c->err) == 0 &&
-      build_leg(&c->m, &c->sm, 0, &c->leg[0]) == 0 && build_leg(&c->m, &c->sm, 1, &c->leg[1]) == 0)
-    c->nleg_ok = 1;
+      leg_muscles(c, MS_EXACT, c->err, sizeof c->err))
+    c->sim_ok = 1;
   return c;
 }
 
@@ -361,9 +313,9 @@ void gobj_ctx_free(gobj_ctx *c)
 {
   if (!c)
     return;
-  for (int s = 0; s < 2; s++)
-    for (int k = 0; k < 2; k++)
-      ms_free(c->leg[s].pb[k]);
+  for (int k = 0; k < 2; k++)
+    if (c->mus_ok[k])
+      rt_musc_free(&c->mus[k]);
   rt_sim_result_free(&c->r);
   free(c);
 }
@@ -454,7 +406,7 @@ double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_met
   memset(e, 0, sizeof *e);
   e->status = OPT_EVAL_OK;
   const double T = P->def.t_end;
-  if (!c->nleg_ok) {
+  if (!c->sim_ok) {
     e->status = OPT_EVAL_FATAL;
     e->f = NAN;
     snprintf(e->message, sizeof e->message, "simulation model: %.140s", c->err);
@@ -510,36 +462,23 @@ double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_met
   double J = 0;
   const rt_sim_model *sm = &c->sm;
   if (P->def.mode == GOBJ_PHI) {
-    double fat = 0;
-    long bad = 0, ns = 0;
-    for (int s = 0; s < 2; s++) {
-      gobj_leg *L = &c->leg[s];
-      if (L->m == 0)
-        continue;
-      ms_problem *pb = leg_solver(L, method, err, sizeof err);
-      if (!pb) {
-        e->status = OPT_EVAL_FATAL;
-        e->f = NAN;
-        snprintf(e->message, sizeof e->message, "muscle solver: %.140s", err);
-        return e->f;
-      }
-      ms_reset(pb); /* no warm start carried from another evaluation */
-      ms_fatigue fa;
-      ms_fatigue_init(&fa, L->m, L->pcsa, 3.0, MS_STRESS_MPA);
-      for (int k = 0; k < r->nsamp; k++) {
-        double tau[MS_MAX_JOINTS], F[MS_MAX_MUSCLES];
-        for (int q = 0; q < L->n; q++)
-          tau[q] = r->s[k].tau[L->coord[q]];
-        ms_info info;
-        ns++;
-        if (ms_solve(pb, tau, F, &info) != MS_OK) {
-          bad++;
-          continue;
-        }
-        ms_fatigue_add(&fa, r->s[k].t, F);
-      }
-      fat += fa.total;
+    rt_musc *mu = leg_muscles(c, method, err, sizeof err);
+    if (!mu) {
+      e->status = OPT_EVAL_FATAL;
+      e->f = NAN;
+      snprintf(e->message, sizeof e->message, "muscle solver: %.140s", err);
+      return e->f;
     }
+    rt_musc_reset(mu); /* no warm start carried from another evaluation */
+    long ns = 0;
+    for (int k = 0; k < r->nsamp; k++) {
+      double F[GM_MAX_MUSCLES], rate[RT_MUSC_NLEG];
+      rt_musc_sample(mu, r->s[k].t, r->s[k].tau, F, rate);
+      for (int s = 0; s < RT_MUSC_NLEG; s++)
+        ns += mu->leg[s].pb != NULL;
+    }
+    const double fat = rt_musc_fatigue(mu);
+    const long bad = rt_musc_failures(mu);
     e->fatigue = fat;
     e->muscle_bad = bad;
     e->muscle_samples = ns;

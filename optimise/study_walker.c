@@ -10,6 +10,7 @@
 #include "rt_sim_run.h"
 #include "rt_verdict.h"
 #include "study.h"
+#include "rt_musc.h"
 
 study_opts study_default_opts(void)
 {
@@ -288,31 +289,18 @@ static joint_src find_joint(const gm_model *m, const rt_sim_model *sm, int side,
   return r;
 }
 
-/* One leg's muscle problem. */
-typedef struct leg_mus {
-  int n, m;
-  int coord[MS_MAX_JOINTS];     /* free coordinate of each row */
-  int group[MS_MAX_MUSCLES];    /* study group index of each muscle */
-  double arm[MS_MAX_JOINTS * MS_MAX_MUSCLES];
-  double pcsa[MS_MAX_MUSCLES];
-  ms_problem *pb;
-  ms_fatigue fa;
-} leg_mus;
-
-static int build_leg(const gm_model *m, const rt_sim_model *sm, int side, leg_mus *L,
-                     study_walker *w, char *err, size_t errlen)
+static int plant_column(void *user, const char *joint)
 {
-  memset(L, 0, sizeof *L);
-  const int want = side ? -1 : 1;
+  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
+}
+
+/* Study group of each model muscle (its name without the r_/l_ side prefix),
+ * adding new groups to w. */
+static int muscle_groups(const gm_model *m, study_walker *w, int *group, char *err,
+                         size_t errlen)
+{
   for (int k = 0; k < m->nmuscle; k++) {
-    const gm_muscle *mu = &m->muscles[k];
-    if (mu->side != want)
-      continue;
-    if (L->m >= MS_MAX_MUSCLES || L->m >= STUDY_MAXMUS) {
-      snprintf(err, errlen, "%s: more than %d muscles on one leg", m->name, STUDY_MAXMUS);
-      return -1;
-    }
-    const char *gname = mu->name;
+    const char *gname = m->muscles[k].name;
     if ((gname[0] == 'r' || gname[0] == 'l') && gname[1] == '_')
       gname += 2;
     int g = -1;
@@ -327,57 +315,8 @@ static int build_leg(const gm_model *m, const rt_sim_model *sm, int side, leg_mu
       g = w->nmus++;
       snprintf(w->mus[g], GM_NAME_MAX, "%s", gname);
     }
-    const int i = L->m++;
-    L->group[i] = g;
-    L->pcsa[i] = mu->pcsa;
-    for (int q = 0; q < mu->njoint; q++) {
-      const int c = rt_plant_coord(&sm->plant, m->bodies[mu->joint_body[q]].joint_name);
-      if (c < 0) {
-        snprintf(err, errlen, "%s: muscle %s crosses %s, which has no free coordinate",
-                 m->name, mu->name, m->bodies[mu->joint_body[q]].joint_name);
-        return -1;
-      }
-      int row = -1;
-      for (int r = 0; r < L->n; r++)
-        if (L->coord[r] == c)
-          row = r;
-      if (row < 0) {
-        if (L->n >= MS_MAX_JOINTS) {
-          snprintf(err, errlen, "%s: too many joints on one leg", m->name);
-          return -1;
-        }
-        row = L->n++;
-        L->coord[row] = c;
-      }
-    }
+    group[k] = g;
   }
-  /* arms, now that the rows are known (row-major n x m) */
-  int i = 0;
-  for (int k = 0; k < m->nmuscle; k++) {
-    const gm_muscle *mu = &m->muscles[k];
-    if (mu->side != want)
-      continue;
-    for (int q = 0; q < mu->njoint; q++) {
-      const int c = rt_plant_coord(&sm->plant, m->bodies[mu->joint_body[q]].joint_name);
-      for (int r = 0; r < L->n; r++)
-        if (L->coord[r] == c)
-          L->arm[r * L->m + i] += mu->arm[q];
-    }
-    i++;
-  }
-  if (L->m == 0)
-    return 0;
-  ms_def d = ms_default_def();
-  d.njoint = L->n;
-  d.nmuscle = L->m;
-  d.arm = L->arm;
-  d.pcsa = L->pcsa;
-  d.p = 3.0;
-  d.method = MS_EXACT;
-  L->pb = ms_new(&d, err, errlen);
-  if (!L->pb)
-    return -1;
-  ms_fatigue_init(&L->fa, L->m, L->pcsa, 3.0, MS_STRESS_MPA);
   return 0;
 }
 
@@ -390,11 +329,12 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
   so.progress = 0;
   rt_sim_result *r = calloc(1, sizeof *r);
   rt_plant_out *po = malloc(sizeof *po);
-  leg_mus *legs = calloc(2, sizeof *legs);
-  if (!r || !po || !legs) {
+  rt_musc *mus = calloc(1, sizeof *mus);
+  int mus_ok = 0;
+  if (!r || !po || !mus) {
     free(r);
     free(po);
-    free(legs);
+    free(mus);
     snprintf(err, errlen, "out of memory");
     return -1;
   }
@@ -418,9 +358,15 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
   /* muscles first (group count) */
   study_walker tmpw;
   memset(&tmpw, 0, sizeof tmpw);
-  for (int s = 0; s < 2; s++)
-    if (build_leg(m, sm, s, &legs[s], &tmpw, err, errlen))
+  int group[GM_MAX_MUSCLES];
+  if (muscle_groups(m, &tmpw, group, err, errlen))
+    goto done;
+  {
+    rt_musc_def md = rt_musc_default_def();
+    if (rt_musc_init(mus, m, &md, plant_column, (void *)sm, err, errlen))
       goto done;
+    mus_ok = 1;
+  }
   if (study_walker_alloc(w, r->nsamp, p->nbody, nseg, sm->nq - 3, tmpw.nmus)) {
     snprintf(err, errlen, "%s: out of memory or too many bodies", m->name);
     goto done;
@@ -467,9 +413,6 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
   static const double trq_sign[3] = {-1.0, 1.0, -1.0}; /* model -> extensor-positive */
   const double R2D = 57.29577951308232;
   const double h = 1e-6;
-  ms_stats st[2];
-  for (int s = 0; s < 2; s++)
-    ms_stats_init(&st[s], legs[s].n);
   for (int k = 0; k < r->nsamp; k++) {
     const rt_sim_sample *smp = &r->s[k];
     w->t[k] = smp->t;
@@ -529,25 +472,18 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
       w->jqd[(size_t)k * w->nj + (i - 3)] = smp->qd[i];
     }
     /* muscles */
-    for (int s = 0; s < 2; s++) {
-      leg_mus *L = &legs[s];
-      if (!L->pb) {
-        w->frate[s][k] = 0.0;
-        continue;
+    {
+      double F[GM_MAX_MUSCLES], rate[RT_MUSC_NLEG];
+      rt_musc_sample(mus, smp->t, smp->tau, F, rate);
+      for (int s = 0; s < RT_MUSC_NLEG; s++) {
+        w->frate[s][k] = rate[s];
+        const rt_musc_leg *L = &mus->leg[s];
+        for (int i = 0; L->pb && i < L->m; i++)
+          w->force[s][group[L->muscle[i]]][k] = F[L->muscle[i]];
       }
-      double tau[MS_MAX_JOINTS], F[MS_MAX_MUSCLES];
-      for (int rr = 0; rr < L->n; rr++)
-        tau[rr] = smp->tau[L->coord[rr]];
-      ms_info info;
-      ms_solve(L->pb, tau, F, &info);
-      ms_stats_add(&st[s], smp->t, tau, &info);
-      for (int i = 0; i < L->m; i++)
-        w->force[s][L->group[i]][k] = F[i];
-      w->frate[s][k] = ms_fatigue_rate(L->m, F, L->pcsa, 3.0, MS_STRESS_MPA, NULL);
-      ms_fatigue_add(&L->fa, smp->t, F);
     }
   }
-  w->muscle_bad = ms_stats_nbad(&st[0]) + ms_stats_nbad(&st[1]);
+  w->muscle_bad = rt_musc_failures(mus);
   w->muscles_ok = w->muscle_bad == 0;
   if (w->muscles_ok)
     snprintf(w->muscle_msg, sizeof w->muscle_msg,
@@ -557,20 +493,22 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
              "%ld of %d leg-samples not solved (infeasible or failed); they are left out of "
              "the fatigue integral",
              w->muscle_bad, 2 * w->n);
-  w->fatigue_total = 0;
-  for (int s = 0; s < 2; s++) {
-    w->fatigue_total += legs[s].fa.total;
-    for (int i = 0; i < legs[s].m; i++) {
-      w->fatigue_group[legs[s].group[i]] += legs[s].fa.share_int[i];
-      w->fatigue_group_sigp[legs[s].group[i]] += legs[s].fa.sigp_int[i];
+  w->fatigue_total = rt_musc_fatigue(mus);
+  {
+    double share[GM_MAX_MUSCLES], sigp[GM_MAX_MUSCLES];
+    rt_musc_breakdown(mus, 1, share);
+    rt_musc_breakdown(mus, 0, sigp);
+    for (int k = 0; k < m->nmuscle; k++) {
+      w->fatigue_group[group[k]] += share[k];
+      w->fatigue_group_sigp[group[k]] += sigp[k];
     }
   }
   w->distance = r->s[r->nsamp - 1].trunk_x - r->s[0].trunk_x;
   rc = 0;
 done:
-  for (int s = 0; s < 2; s++)
-    ms_free(legs[s].pb);
-  free(legs);
+  if (mus_ok)
+    rt_musc_free(mus);
+  free(mus);
   free(po);
   rt_sim_result_free(r);
   free(r);
