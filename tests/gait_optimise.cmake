@@ -5,7 +5,8 @@
 if(TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_optimise.c)
   add_executable(test_gait_opt_drv ${CMAKE_CURRENT_LIST_DIR}/test_gait_opt_drv.c
                  ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_optimise.c
-                 ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_tune_gains.c)
+                 ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_tune_gains.c
+                 ${PROJECT_SOURCE_DIR}/runtime/cli/opt_backend.c)
   target_include_directories(test_gait_opt_drv PRIVATE ${PROJECT_SOURCE_DIR}/runtime/cli)
   if(TARGET gait_opt_mpi)
     # libmpi first on the link line (optimise/CMakeLists.txt: MUMPS's stub MPI)

@@ -1,76 +1,12 @@
 /* cmd_tune_gains.c — `gait tune-gains`: controller gain tuning by pattern search
- * (thesis 6.3.2); the driver is optimise/gait_opt_cli.c, this file supplies the
- * search back end (threads, and MPI ranks when launched by mpirun). */
-#include <stdio.h>
-#include <stdlib.h>
-
+ * (thesis 6.3.2); the driver is optimise/gait_opt_cli.c, the search back end
+ * (threads, and MPI ranks under mpirun) is opt_backend.c. */
 #include "gait_cli.h"
 #include "gait_opt_cli.h"
-#ifdef GAIT_HAVE_MPI
-#include "opt_mpi.h"
-#endif
-
-static int mpi_on;
-
-/* MPI only when a launcher started this process (the variables Open MPI,
- * MPICH and PMIx set), so a plain run needs no MPI runtime. */
-static int launched_by_mpirun(void)
-{
-  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK",
-                                     "MPI_LOCALNRANKS", NULL};
-  for (int i = 0; vars[i]; i++)
-    if (getenv(vars[i]))
-      return 1;
-  return 0;
-}
-
-static int be_start(int threads, int *rank, char *err, int errlen)
-{
-  *rank = 0;
-  mpi_on = 0;
-  (void)threads;
-  (void)err;
-  (void)errlen;
-#ifdef GAIT_HAVE_MPI
-  if (launched_by_mpirun()) {
-    int prov = 0;
-    if (MPI_Init_thread(NULL, NULL, threads > 1 ? MPI_THREAD_FUNNELED : MPI_THREAD_SINGLE,
-                        &prov) != MPI_SUCCESS) {
-      snprintf(err, (size_t)errlen, "MPI_Init_thread failed");
-      return -1;
-    }
-    mpi_on = 1;
-    MPI_Comm_rank(MPI_COMM_WORLD, rank);
-  }
-#else
-  (void)launched_by_mpirun;
-#endif
-  return 0;
-}
-
-static opt_status be_search(const opt_problem *p, const opt_settings *s, double *x,
-                            opt_result *r)
-{
-#ifdef GAIT_HAVE_MPI
-  if (mpi_on)
-    return opt_mpi_search(p, s, MPI_COMM_WORLD, x, r);
-#endif
-  return opt_search(p, s, x, r);
-}
-
-static void be_stop(void)
-{
-#ifdef GAIT_HAVE_MPI
-  if (mpi_on)
-    MPI_Finalize();
-#endif
-  mpi_on = 0;
-}
 
 static int run(int argc, char **argv)
 {
-  const gopt_backend be = {be_start, be_search, be_stop};
-  return gopt_cli_main(1, argc, argv, &be);
+  return gopt_cli_main(1, argc, argv, gait_opt_backend());
 }
 
 const gait_command gait_cmd_tune_gains = {

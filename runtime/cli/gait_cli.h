@@ -19,6 +19,11 @@ typedef struct gait_command {
   int (*run)(int argc, char **argv); /* argv[0] is the command name */
 } gait_command;
 
+/* The search back end shared by `gait optimise` and `gait tune-gains`
+ * (opt_backend.c; the type is in optimise/gait_opt_cli.h). */
+struct gopt_backend;
+const struct gopt_backend *gait_opt_backend(void);
+
 #define GAIT_EXIT_OK 0
 #define GAIT_EXIT_FAIL 1
 #define GAIT_EXIT_USAGE 2

@@ -1,0 +1,76 @@
+/* opt_backend.c — the search back end of `gait optimise` and `gait tune-gains`:
+ * threads, and MPI ranks when the process was launched by mpirun.  It lives in
+ * the tool (not in gait_opt) because only the `gait` executable links MPI, and
+ * it must link libmpi before Ipopt's MUMPS, which ships stand-in MPI symbols
+ * (docs/optimise.md). */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "gait_cli.h"
+#include "gait_opt_cli.h"
+#ifdef GAIT_HAVE_MPI
+#include "opt_mpi.h"
+#endif
+
+static int mpi_on;
+
+/* MPI only when a launcher started this process (the variables Open MPI,
+ * MPICH and PMIx set), so a plain run needs no MPI runtime. */
+static int launched_by_mpirun(void)
+{
+  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK",
+                                     "MPI_LOCALNRANKS", NULL};
+  for (int i = 0; vars[i]; i++)
+    if (getenv(vars[i]))
+      return 1;
+  return 0;
+}
+
+static int be_start(int threads, int *rank, char *err, int errlen)
+{
+  *rank = 0;
+  mpi_on = 0;
+  (void)threads;
+  (void)err;
+  (void)errlen;
+#ifdef GAIT_HAVE_MPI
+  if (launched_by_mpirun()) {
+    int prov = 0;
+    if (MPI_Init_thread(NULL, NULL, threads > 1 ? MPI_THREAD_FUNNELED : MPI_THREAD_SINGLE,
+                        &prov) != MPI_SUCCESS) {
+      snprintf(err, (size_t)errlen, "MPI_Init_thread failed");
+      return -1;
+    }
+    mpi_on = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, rank);
+  }
+#else
+  (void)launched_by_mpirun;
+#endif
+  return 0;
+}
+
+static opt_status be_search(const opt_problem *p, const opt_settings *s, double *x,
+                            opt_result *r)
+{
+#ifdef GAIT_HAVE_MPI
+  if (mpi_on)
+    return opt_mpi_search(p, s, MPI_COMM_WORLD, x, r);
+#endif
+  return opt_search(p, s, x, r);
+}
+
+static void be_stop(void)
+{
+#ifdef GAIT_HAVE_MPI
+  if (mpi_on)
+    MPI_Finalize();
+#endif
+  mpi_on = 0;
+}
+
+const gopt_backend *gait_opt_backend(void)
+{
+  static const gopt_backend be = {be_start, be_search, be_stop};
+  return &be;
+}
