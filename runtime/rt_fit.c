@@ -514,7 +514,7 @@ void rt_fit_ik_free(rt_fit_ik *ik)
 static double ang_down(double dx, double dy) { return atan2(dx, -dy); }
 
 int rt_fit_ik_solve(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
-                    rt_fit_ik *ik, char *err, size_t errlen)
+                    rt_fit_ikmode mode, rt_fit_ik *ik, char *err, size_t errlen)
 {
   memset(ik, 0, sizeof *ik);
   int i0 = -1, i1 = -1;
@@ -606,9 +606,21 @@ int rt_fit_ik_solve(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fi
     double ca = (L1 * L1 + dd * dd - L2 * L2) / (2.0 * L1 * dd);
     ca = ca > 1.0 ? 1.0 : ca < -1.0 ? -1.0 : ca;
     const double line = ang_down(ax - hx, ay - hy);
-    const double th_k = line + acos(ca); /* direction hip -> knee */
-    const double kx = hx + L1 * sin(th_k), ky = hy - L1 * cos(th_k);
-    const double th_a = ang_down(ax - kx, ay - ky); /* direction knee -> ankle */
+    double th_k = line + acos(ca); /* direction hip -> knee */
+    double kx = hx + L1 * sin(th_k), ky = hy - L1 * cos(th_k);
+    double th_a = ang_down(ax - kx, ay - ky); /* direction knee -> ankle */
+    if (mode == RT_FIT_IK_DIRECTION) {
+      /* knee from the marker lines; the chain's hip->ankle line along the
+       * markers' */
+      const double mk = ang_down(m->x[RT_FIT_MK_ANKLE][i] - m->x[RT_FIT_MK_KNEE][i],
+                                 m->y[RT_FIT_MK_ANKLE][i] - m->y[RT_FIT_MK_KNEE][i]) -
+                        ang_down(m->x[RT_FIT_MK_KNEE][i] - m->x[RT_FIT_MK_HIP][i],
+                                 m->y[RT_FIT_MK_KNEE][i] - m->y[RT_FIT_MK_HIP][i]);
+      /* hip->ankle of our chain in the thigh-axis frame: angle from the thigh */
+      const double rel = atan2(L2 * sin(mk), L1 + L2 * cos(mk));
+      th_k = line - rel;
+      th_a = th_k + mk;
+    }
     const double thigh = th_k - off1, shank = th_a - off2;
     const double foot =
       atan2(m->y[RT_FIT_MK_TOE][i] - m->y[RT_FIT_MK_HEEL][i],
@@ -630,11 +642,11 @@ int rt_fit_ik_solve(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fi
 }
 
 int rt_fit_ik_table(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
-                    int nh, rt_traj out[3], double rms[3], int *nsamples, rt_fit_ik *ikout,
+                    rt_fit_ikmode mode, int nh, rt_traj out[3], double rms[3], int *nsamples, rt_fit_ik *ikout,
                     char *err, size_t errlen)
 {
   rt_fit_ik ik;
-  int st = rt_fit_ik_solve(m, s, leg, &ik, err, errlen);
+  int st = rt_fit_ik_solve(m, s, leg, mode, &ik, err, errlen);
   if (st != RT_FIT_OK)
     return st;
   const int n = ik.n;

@@ -150,8 +150,19 @@ typedef struct rt_fit_ik {
                             longest) */
 } rt_fit_ik;
 
+/* How the thigh and knee are found (the foot is the same in both). */
+typedef enum rt_fit_ikmode {
+  RT_FIT_IK_DISTANCE = 0, /* two-link IK on the scaled hip-ankle marker distance:
+                             the chain reproduces the scaled hip and ankle points */
+  RT_FIT_IK_DIRECTION     /* knee = the angle between Winter's thigh (hip->knee)
+                             and shank (knee->ankle) marker lines; thigh turned
+                             so that our hip->ankle line points along Winter's
+                             hip->ankle marker line (the distance follows from
+                             our segment lengths) */
+} rt_fit_ikmode;
+
 int rt_fit_ik_solve(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
-                    rt_fit_ik *ik, char *err, size_t errlen);
+                    rt_fit_ikmode mode, rt_fit_ik *ik, char *err, size_t errlen);
 void rt_fit_ik_free(rt_fit_ik *ik);
 
 /* rt_fit_ik_solve, then Eq. A.1 fitted to the IK angles in the THESIS
@@ -159,7 +170,7 @@ void rt_fit_ik_free(rt_fit_ik *ik);
  * -thigh, knee + = flexion = -knee, ankle + = dorsiflexion), as rt_fit_table.
  * ik may be NULL (not returned). */
 int rt_fit_ik_table(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fit_leg *leg,
-                    int nh, rt_traj out[3], double rms[3], int *nsamples, rt_fit_ik *ik,
+                    rt_fit_ikmode mode, int nh, rt_traj out[3], double rms[3], int *nsamples, rt_fit_ik *ik,
                     char *err, size_t errlen);
 
 #endif

@@ -60,7 +60,7 @@ int main(int argc, char **argv)
   const rt_fit_stride s = rt_fit_stride_default();
   const rt_fit_leg leg = rt_fit_leg_default();
   rt_fit_ik ik;
-  st = rt_fit_ik_solve(&mk, &s, &leg, &ik, err, sizeof err);
+  st = rt_fit_ik_solve(&mk, &s, &leg, RT_FIT_IK_DISTANCE, &ik, err, sizeof err);
   CHECK(st == RT_FIT_OK, "ik: %s", err);
   if (st != RT_FIT_OK)
     return 1;
@@ -94,7 +94,7 @@ int main(int argc, char **argv)
   rt_traj tr[3];
   double rms[3];
   int ns = 0;
-  st = rt_fit_ik_table(&mk, &s, &leg, 5, tr, rms, &ns, NULL, err, sizeof err);
+  st = rt_fit_ik_table(&mk, &s, &leg, RT_FIT_IK_DISTANCE, 5, tr, rms, &ns, NULL, err, sizeof err);
   CHECK(st == RT_FIT_OK && ns == 70, "ik table: %s", err);
   printf("IK fit RMS (rad): hip %.5f knee %.5f ankle %.5f\n", rms[0], rms[1], rms[2]);
   /* Measured 0.0252, 0.0544, 0.0415 rad: a 5-harmonic series through the
@@ -154,6 +154,42 @@ int main(int argc, char **argv)
   /* what holds: the right foot is down for 0.5-0.7 of the stride */
   CHECK(ron > 0.5 * N && ron < 0.7 * N, "right foot down %.3f", (double)ron / N);
 
+  /* direction mode: knee = the marker lines' angle, our hip->ankle line along
+   * the markers' hip->ankle line, foot as before */
+  {
+    rt_fit_ik id;
+    st = rt_fit_ik_solve(&mk, &s, &leg, RT_FIT_IK_DIRECTION, &id, err, sizeof err);
+    CHECK(st == RT_FIT_OK && id.n == 70, "direction ik: %s", err);
+    double ek = 0.0, ed = 0.0, ef = 0.0;
+    for (int i = 0; i < id.n && st == RT_FIT_OK; i++) {
+      const int r = 27 + i;
+      const double *X = NULL;
+      (void)X;
+      const double t1 = atan2(mk.x[RT_FIT_MK_KNEE][r] - mk.x[RT_FIT_MK_HIP][r],
+                              -(mk.y[RT_FIT_MK_KNEE][r] - mk.y[RT_FIT_MK_HIP][r]));
+      const double t2 = atan2(mk.x[RT_FIT_MK_ANKLE][r] - mk.x[RT_FIT_MK_KNEE][r],
+                              -(mk.y[RT_FIT_MK_ANKLE][r] - mk.y[RT_FIT_MK_KNEE][r]));
+      ek = fmax(ek, fabs(id.knee[i] - (t2 - t1)));
+      const double line = atan2(mk.x[RT_FIT_MK_ANKLE][r] - mk.x[RT_FIT_MK_HIP][r],
+                                -(mk.y[RT_FIT_MK_ANKLE][r] - mk.y[RT_FIT_MK_HIP][r]));
+      const double sh = id.thigh[i] + id.knee[i];
+      const double cx = 0.44 * sin(id.thigh[i]) + 0.376 * sin(sh);
+      const double cy = -0.44 * cos(id.thigh[i]) - 0.376 * cos(sh);
+      ed = fmax(ed, fabs(atan2(cx, -cy) - line));
+      ef = fmax(ef, fabs(id.foot[i] - ik.foot[i]));
+    }
+    CHECK(ek < 1e-12 && ed < 1e-12 && ef < 1e-15, "direction ik: knee %.1e, line %.1e, foot %.1e",
+          ek, ed, ef);
+    rt_traj td[3];
+    double rd[3];
+    st = rt_fit_ik_table(&mk, &s, &leg, RT_FIT_IK_DIRECTION, 5, td, rd, &ns, NULL, err, sizeof err);
+    printf("direction IK fit RMS (rad): hip %.5f knee %.5f ankle %.5f\n", rd[0], rd[1], rd[2]);
+    /* measured 0.0081, 0.0194, 0.0312 */
+    CHECK(st == RT_FIT_OK && rd[0] < 0.01 && rd[1] < 0.025 && rd[2] < 0.035,
+          "direction fit RMS %.4f %.4f %.4f", rd[0], rd[1], rd[2]);
+    rt_fit_ik_free(&id);
+  }
+
   /* bad input */
   rt_fit_markers bad;
   CHECK(rt_fit_read_markers("/nonexistent/markers.txt", &bad, err, sizeof err) == RT_FIT_EINPUT,
@@ -161,13 +197,13 @@ int main(int argc, char **argv)
   rt_fit_stride s2 = s;
   s2.frame_last = 500;
   rt_fit_ik ik2;
-  CHECK(rt_fit_ik_solve(&mk, &s2, &leg, &ik2, err, sizeof err) == RT_FIT_EINPUT &&
+  CHECK(rt_fit_ik_solve(&mk, &s2, &leg, RT_FIT_IK_DISTANCE, &ik2, err, sizeof err) == RT_FIT_EINPUT &&
           strstr(err, "500"),
         "frame out of range: %s", err);
   rt_fit_leg l0 = leg;
   l0.toe[0] = l0.heel[0];
   l0.toe[1] = l0.heel[1];
-  CHECK(rt_fit_ik_solve(&mk, &s, &l0, &ik2, err, sizeof err) == RT_FIT_EARG, "degenerate foot");
+  CHECK(rt_fit_ik_solve(&mk, &s, &l0, RT_FIT_IK_DISTANCE, &ik2, err, sizeof err) == RT_FIT_EARG, "degenerate foot");
   rt_fit_ik_free(&ik);
   rt_fit_markers_free(&mk);
   printf("%s\n", fails ? "FAILED" : "ok");

@@ -23,7 +23,7 @@ static void usage(FILE *f)
 {
   fprintf(f,
           "usage: gait fit [--data FILE] [--joint-def thesis|winter|thigh-absolute|ik]\n"
-          "                [--markers FILE] [--model FILE.yaml]\n"
+          "                [--ik distance|direction] [--markers FILE] [--model FILE.yaml]\n"
           "                [--harmonics N] [--frames FIRST:LAST] [--period T]\n"
           "                [--time column|rate|grid] [--rate HZ] [--out FILE.csv|FILE.yaml]\n"
           "\n"
@@ -55,6 +55,12 @@ static void usage(FILE *f)
           "                                       from a two-link IK, the foot from the\n"
           "                                       heel-toe marker line; thesis signs\n"
           "                                       (docs/trajectories.md)\n"
+          "  --ik MODE          ik thigh and knee (default distance):\n"
+          "                       distance   two-link IK on the scaled hip-ankle marker\n"
+          "                                  distance (the chain hits the scaled points)\n"
+          "                       direction  knee = angle of Winter's thigh and shank\n"
+          "                                  marker lines, thigh so that our hip-ankle\n"
+          "                                  line points along Winter's\n"
           "  --markers FILE     Winter's raw marker table (ik).  Default:\n"
           "                     $GAIT_DATA_DIR/" MARKER_FILE "\n"
           "  --model FILE       model file whose right leg gives the IK geometry (knee,\n"
@@ -207,8 +213,8 @@ static int leg_from_model(const char *path, rt_fit_leg *leg)
   return 0;
 }
 
-static int run_ik(const char *markers, const char *model, const char *out, int yaml,
-                  const rt_fit_stride *s, int nh)
+static int run_ik(const char *markers, const char *model, rt_fit_ikmode mode, const char *out,
+                  int yaml, const rt_fit_stride *s, int nh)
 {
   char defpath[1024];
   if (!markers) {
@@ -229,7 +235,7 @@ static int run_ik(const char *markers, const char *model, const char *out, int y
   double rms[3];
   int nsamples = 0;
   rt_fit_ik ik;
-  int st = rt_fit_ik_table(&mk, s, &leg, nh, tr, rms, &nsamples, &ik, err, sizeof err);
+  int st = rt_fit_ik_table(&mk, s, &leg, mode, nh, tr, rms, &nsamples, &ik, err, sizeof err);
   rt_fit_markers_free(&mk);
   if (st != RT_FIT_OK) {
     fprintf(stderr, "gait fit: %s\n", err);
@@ -239,7 +245,8 @@ static int run_ik(const char *markers, const char *model, const char *out, int y
   double derr = 0.0;
   for (int i = 0; i < ik.n; i++)
     derr = fmax(derr, fabs(ik.d_ik[i] - ik.d_target[i]));
-  printf("gait fit: thesis Eq. A.1, %d harmonics, joint-def ik\n", nh);
+  printf("gait fit: thesis Eq. A.1, %d harmonics, joint-def ik (%s)\n", nh,
+         mode == RT_FIT_IK_DIRECTION ? "direction" : "distance");
   printf("markers: %s, frames %d..%d (%d samples), period %.6g s\n", markers, s->frame_first,
          s->frame_last, nsamples, s->period);
   printf("leg: %s; thigh %.4f m, shank %.4f m, heel (%.4f, %.4f), toe (%.4f, %.4f)\n",
@@ -264,7 +271,8 @@ static int run_ik(const char *markers, const char *model, const char *out, int y
          "ankle %.5f rad (%.3f deg)\n",
          rms[0], rms[0] * R, rms[1], rms[1] * R, rms[2], rms[2] * R);
   if (out) {
-    int rc = write_out(out, yaml, tr, rms, markers, s, "ik", nh, nsamples);
+    int rc = write_out(out, yaml, tr, rms, markers, s,
+                       mode == RT_FIT_IK_DIRECTION ? "ik --ik direction" : "ik", nh, nsamples);
     if (rc != GAIT_EXIT_OK)
       return rc;
     printf("wrote %s\n", out);
@@ -277,6 +285,7 @@ static int run(int argc, char **argv)
   const char *data = NULL, *out = NULL, *def_name = "thesis";
   const char *markers = NULL, *model = NULL;
   int use_ik = 0;
+  rt_fit_ikmode ikmode = RT_FIT_IK_DISTANCE;
   rt_fit_jointdef def = RT_FIT_THESIS;
   long nh = 5;
   rt_fit_stride s = rt_fit_stride_default();
@@ -292,7 +301,7 @@ static int run(int argc, char **argv)
     int takes = !strcmp(a, "--data") || !strcmp(a, "--joint-def") || !strcmp(a, "--harmonics") ||
                 !strcmp(a, "--out") || !strcmp(a, "--frames") || !strcmp(a, "--period") ||
                 !strcmp(a, "--time") || !strcmp(a, "--rate") ||
-                !strcmp(a, "--markers") || !strcmp(a, "--model");
+                !strcmp(a, "--markers") || !strcmp(a, "--model") || !strcmp(a, "--ik");
     if (!takes) {
       fprintf(stderr, "gait fit: unknown option '%s' (see 'gait fit --help')\n", a);
       return GAIT_EXIT_USAGE;
@@ -308,6 +317,15 @@ static int run(int argc, char **argv)
       markers = v;
     } else if (!strcmp(a, "--model")) {
       model = v;
+    } else if (!strcmp(a, "--ik")) {
+      if (!strcmp(v, "distance"))
+        ikmode = RT_FIT_IK_DISTANCE;
+      else if (!strcmp(v, "direction"))
+        ikmode = RT_FIT_IK_DIRECTION;
+      else {
+        fprintf(stderr, "gait fit: --ik: '%s' is not distance or direction\n", v);
+        return GAIT_EXIT_USAGE;
+      }
     } else if (!strcmp(a, "--out")) {
       out = v;
     } else if (!strcmp(a, "--joint-def")) {
@@ -373,7 +391,7 @@ static int run(int argc, char **argv)
     }
   }
   if (use_ik)
-    return run_ik(markers, model, out, yaml, &s, (int)nh);
+    return run_ik(markers, model, ikmode, out, yaml, &s, (int)nh);
   if (!data) {
     const char *dir = getenv("GAIT_DATA_DIR");
     snprintf(defpath, sizeof defpath, "%s/%s", dir && *dir ? dir : "data", DATA_FILE);
