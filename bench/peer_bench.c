@@ -4,10 +4,16 @@
  *    plant rt_crba, and the generated code when built in), MuJoCo and
  *    Simbody, in our coordinates; worst relative difference must be <= 1e-9
  *    or no timing is printed.
- * 2. Dynamics timing: ns per call, medians of batches with min-max.
+ * 2. Dynamics timing: ns per call, interleaved rounds (every kind once per
+ *    round), median and min of wall and thread CPU time; ratios against the
+ *    targets from the same run.
  * 3. Whole simulation, same forces: our contact law and controller
  *    (rt_sim_eval) applied in every engine; error against a tight-tolerance
- *    reference versus wall time (work-precision).
+ *    reference versus wall time (work-precision).  Ours and IDA get the
+ *    simulation's analytic Newton matrix (rt_sim_jac), CVODE the explicit
+ *    df/dy derived from it (sim_rhs_jac); the difference-quotient variants
+ *    run as extra rows.  The Jacobians are checked against central
+ *    differences, the reference against IDA at the same tolerance.
  * 4. The driven pendulum of thesis 3.1.2 (bench_pendulum.c).
  */
 #include "peer_bench.h"
@@ -19,6 +25,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/utsname.h>
+#include <time.h>
 
 #include "bdf.h"
 #include "gm_model.h"
@@ -41,7 +48,11 @@
 
 #define NAGREE 100
 #define AGREE_TOL 1e-9
+#define JAC_TOL 1e-4    /* analytic Jacobians vs central differences */
 #define NTSTATE 64
+#define MJ_LOG "MUJOCO_LOG.TXT"   /* MuJoCo's default log file, current directory */
+#define TREP 61        /* timing rounds */
+#define TBATCH 0.004   /* s, wall time of one timing batch */
 
 /* ---- small helpers ------------------------------------------------------ */
 
@@ -265,23 +276,56 @@ static int run_agreement(bench *b, agree *res, int *nres)
 
 /* ---- 2. dynamics timing ---------------------------------------------------- */
 
-typedef struct timed {
+/* Kinds of evaluation timed; the order is the table's. */
+enum {
+  K_FWD, K_FWD_BAKED, K_PLANT, K_PLANT_BAKED, K_NEWTON, K_NEWTON_BAKED, K_MASS, K_NUM,
+  K_MJ_FWD, K_MJ_M, K_MJ_CRB, K_MJ_STEP, K_SB_ACC, K_SB_M, NKIND
+};
+
+typedef struct tkind {
   const char *name;
-  tstat t;
-  int ran;
-} timed;
+  int ok;            /* can run in this build */
+  long ncall;        /* calls per batch (calibrated) */
+  double wall[TREP], cpu[TREP]; /* per call, s, one per round */
+  tstat w, c;        /* wall and thread-CPU statistics */
+} tkind;
 
 static double g_sink;
 
-/* one batch of ncall evaluations of kind `what`; returns seconds */
-static double time_batch(bench *b, int what, const double *qs, const double *qds,
-                         const double *Qs, long ncall)
+static double thread_cpu(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Output buffers of the generated plant() (shapes in gen_desc.h). */
+typedef struct plant_buf {
+  double M[PEER_MAXQ * PEER_MAXQ], bias[PEER_MAXQ];
+  double pos[2 * GM_MAX_CONTACTS], vel[2 * GM_MAX_CONTACTS];
+  double J[2 * GM_MAX_CONTACTS * PEER_MAXQ], D[2 * GM_MAX_CONTACTS * PEER_MAXQ];
+  double X[3 * GM_MAX_BODIES], V[3 * GM_MAX_BODIES], c[4], E[2];
+} plant_buf;
+
+/* One batch of ncall evaluations of kind `what`, cycling through NTSTATE
+ * states; wall and thread-CPU seconds of the batch.  Returns 0, or -1 when
+ * the engine cannot run it. */
+static int time_batch(bench *b, int what, const double *qs, const double *qds,
+                      const double *Qs, long ncall, double *wall, double *cpu)
 {
   const int n = b->nq;
-  double t0 = gu_now(), acc = 0;
-  double M[PEER_MAXQ * PEER_MAXQ], A[PEER_MAXQ * PEER_MAXQ], qdd[PEER_MAXQ];
+  static plant_buf pb;
+  double acc = 0, A[PEER_MAXQ * PEER_MAXQ], qdd[PEER_MAXQ];
+  double f[2 * GM_MAX_CONTACTS] = {0};
+  int bad = 0;
+  const double w0 = gu_now(), c0 = thread_cpu();
+#ifdef GAIT_HAVE_GENERATED
+  const gen_desc *g = b->gd;
+  if (what == K_FWD_BAKED || what == K_PLANT_BAKED || what == K_NEWTON_BAKED)
+    g = b->gdb;
+#endif
   switch (what) {
-  case 0: /* numeric plant: eval + LU solve */
+  case K_NUM: /* numeric plant: eval + LU solve */
     for (long k = 0; k < ncall; k++) {
       int s = (int)(k % NTSTATE);
       b->num.eval(&b->num, qs + s * n, qds + s * n, &b->po);
@@ -293,139 +337,196 @@ static double time_batch(bench *b, int what, const double *qs, const double *qds
     }
     break;
 #ifdef GAIT_HAVE_GENERATED
-  case 1: { /* generated fwd */
-    double f[2 * GM_MAX_CONTACTS] = {0};
+  case K_FWD:
+  case K_FWD_BAKED:
     for (long k = 0; k < ncall; k++) {
       int s = (int)(k % NTSTATE);
-      b->gd->fwd(qs + s * n, qds + s * n, b->p, Qs + s * n, f, qdd);
+      g->fwd(qs + s * n, qds + s * n, b->p, Qs + s * n, f, qdd);
       acc += qdd[0];
     }
     break;
-  }
-  case 2: { /* generated residual + Jacobians + M (newton) */
-    double f[2 * GM_MAX_CONTACTS] = {0}, R[PEER_MAXQ];
-    double dq[PEER_MAXQ * PEER_MAXQ], dqd[PEER_MAXQ * PEER_MAXQ];
+  case K_PLANT:
+  case K_PLANT_BAKED:
     for (long k = 0; k < ncall; k++) {
       int s = (int)(k % NTSTATE);
-      b->gd->newton(qs + s * n, qds + s * n, qds + ((s + 1) % NTSTATE) * n, b->p,
-                    Qs + s * n, f, R, dq, dqd, M);
-      acc += R[0] + M[0];
+      g->plant(qs + s * n, qds + s * n, b->p, pb.M, pb.bias, pb.pos, pb.vel, pb.J, pb.D, pb.X,
+               pb.V, pb.c, pb.E);
+      acc += pb.M[0] + pb.bias[0];
+    }
+    break;
+  case K_NEWTON:
+  case K_NEWTON_BAKED: {
+    double R[PEER_MAXQ];
+    for (long k = 0; k < ncall; k++) {
+      int s = (int)(k % NTSTATE);
+      g->newton(qs + s * n, qds + s * n, qds + ((s + 1) % NTSTATE) * n, b->p, Qs + s * n, f, R,
+                pb.J, pb.D, pb.M);
+      acc += R[0] + pb.M[0];
     }
     break;
   }
-  case 4: { /* baked generated fwd */
-    double f[2 * GM_MAX_CONTACTS] = {0};
+  case K_MASS:
     for (long k = 0; k < ncall; k++) {
       int s = (int)(k % NTSTATE);
-      b->gdb->fwd(qs + s * n, qds + s * n, NULL, Qs + s * n, f, qdd);
-      acc += qdd[0];
-    }
-    break;
-  }
-  case 3: /* generated M alone */
-    for (long k = 0; k < ncall; k++) {
-      int s = (int)(k % NTSTATE);
-      b->gd->mass(qs + s * n, b->p, M);
-      acc += M[0];
+      b->gd->mass(qs + s * n, b->p, pb.M);
+      acc += pb.M[0];
     }
     break;
 #endif
-  case 10: case 11: case 12: case 13:
-    return peer_mj_time(b->mj, what - 10, qs, qds, NTSTATE, ncall);
-  case 20: case 21:
-    return peer_sb_time(b->sb, what - 20, qs, qds, NTSTATE, ncall);
+  case K_MJ_FWD: case K_MJ_M: case K_MJ_CRB: case K_MJ_STEP:
+    bad = peer_mj_time(b->mj, what - K_MJ_FWD, qs, qds, NTSTATE, ncall) < 0;
+    break;
+  case K_SB_ACC: case K_SB_M:
+    bad = peer_sb_time(b->sb, what - K_SB_ACC, qs, qds, NTSTATE, ncall) < 0;
+    break;
   default:
+    bad = 1;
     break;
   }
+  *cpu = thread_cpu() - c0;
+  *wall = gu_now() - w0;
   g_sink += acc;
-  (void)M;
-  return gu_now() - t0;
+  return bad ? -1 : 0;
 }
 
-static tstat time_kind(bench *b, int what, const double *qs, const double *qds,
-                       const double *Qs)
+/* Calls per batch for about TBATCH seconds of wall time. */
+static long calibrate(bench *b, int what, const double *qs, const double *qds,
+                      const double *Qs)
 {
-  /* calibrate: a batch of about 20 ms, 15 batches */
-  long ncall = 64;
+  long ncall = 16;
   for (;;) {
-    double t = time_batch(b, what, qs, qds, Qs, ncall);
-    if (t < 0) {
-      tstat bad = {-1, -1, -1};
-      return bad;
-    }
-    if (t > 0.01 || ncall > (1L << 26))
-      break;
+    double w, c;
+    if (time_batch(b, what, qs, qds, Qs, ncall, &w, &c))
+      return -1;
+    if (w > TBATCH || ncall > (1L << 26))
+      return ncall;
     ncall *= 2;
   }
-  double v[15];
-  for (int r = 0; r < 15; r++)
-    v[r] = time_batch(b, what, qs, qds, Qs, ncall) / (double)ncall;
-  return stats_of(v, 15);
 }
 
 static void run_timing(bench *b)
 {
   const int n = b->nq;
   static double qs[NTSTATE * PEER_MAXQ], qds[NTSTATE * PEER_MAXQ], Qs[NTSTATE * PEER_MAXQ];
+  static tkind K[NKIND];
   g_rng = 777;
   for (int s = 0; s < NTSTATE; s++)
     random_state(n, qs + s * n, qds + s * n, Qs + s * n);
-  struct {
-    int what;
+  const int gen = b->have_gen >= 1, baked = b->have_gen >= 2;
+  const struct {
     const char *name;
     int ok;
-  } kinds[] = {
-    {1, "ours: generated fwd (qdd)", b->have_gen},
-    {2, "ours: generated residual+Jacobians+M", b->have_gen},
-    {3, "ours: generated M(q)", b->have_gen},
-    {4, "ours: baked generated fwd (qdd)", b->have_gen > 1},
-    {0, "ours: numeric plant + LU (qdd)", 1},
-    {10, "MuJoCo mj_forward", b->mj != NULL},
-    {11, "MuJoCo mj_fwdPosition+mj_fullM", b->mj != NULL},
-    {12, "MuJoCo kinematics+comPos+crb+fullM", b->mj != NULL},
-    {13, "MuJoCo mj_step (Euler)", b->mj != NULL},
-    {20, "Simbody realize(Acceleration)", b->sb != NULL},
-    {21, "Simbody realize(Position)+calcM", b->sb != NULL},
+  } kinds[NKIND] = {
+    [K_FWD] = {"ours: fwd (qdd), symbolic p", gen},
+    [K_FWD_BAKED] = {"ours: fwd (qdd), baked", baked},
+    [K_PLANT] = {"ours: plant() (M,bias,contacts,...), symb.", gen},
+    [K_PLANT_BAKED] = {"ours: plant(), baked", baked},
+    [K_NEWTON] = {"ours: newton (R, dR/dq, dR/dqd, M), symb.", gen},
+    [K_NEWTON_BAKED] = {"ours: newton, baked", baked},
+    [K_MASS] = {"ours: M(q), symbolic p", gen},
+    [K_NUM] = {"ours: numeric plant + LU (qdd)", 1},
+    [K_MJ_FWD] = {"MuJoCo mj_forward", b->mj != NULL},
+    [K_MJ_M] = {"MuJoCo mj_fwdPosition+mj_fullM", b->mj != NULL},
+    [K_MJ_CRB] = {"MuJoCo kinematics+comPos+crb+fullM", b->mj != NULL},
+    [K_MJ_STEP] = {"MuJoCo mj_step (Euler)", b->mj != NULL},
+    [K_SB_ACC] = {"Simbody realize(Acceleration)", b->sb != NULL},
+    [K_SB_M] = {"Simbody realize(Position)+calcM", b->sb != NULL},
   };
-  const int nk = (int)(sizeof kinds / sizeof kinds[0]);
-  tstat t[16];
-  printf("\n2. Dynamics evaluation, per call (median of 15 batches, min-max), same 64\n"
-         "   random states cycled in every engine, setting the state included:\n\n");
-  printf("   %-40s %10s %18s\n", "evaluation", "median", "min - max");
-  for (int k = 0; k < nk; k++) {
-    if (!kinds[k].ok) {
-      printf("   %-40s %10s\n", kinds[k].name, "n/a");
-      t[k].med = -1;
+  double load0[3] = {-1, -1, -1};
+  FILE *la = fopen("/proc/loadavg", "r");
+  if (la) {
+    if (fscanf(la, "%lf %lf %lf", &load0[0], &load0[1], &load0[2]) != 3)
+      load0[0] = -1;
+    fclose(la);
+  }
+  for (int k = 0; k < NKIND; k++) {
+    K[k].name = kinds[k].name;
+    K[k].ok = kinds[k].ok;
+    if (K[k].ok && (K[k].ncall = calibrate(b, k, qs, qds, Qs)) < 0)
+      K[k].ok = 0;
+  }
+  /* rounds: every kind once per round, so a change in the machine's load
+     hits all engines alike */
+  for (int r = 0; r < TREP; r++)
+    for (int k = 0; k < NKIND; k++) {
+      if (!K[k].ok)
+        continue;
+      double w, c;
+      if (time_batch(b, k, qs, qds, Qs, K[k].ncall, &w, &c)) {
+        K[k].ok = 0;
+        continue;
+      }
+      K[k].wall[r] = w / (double)K[k].ncall;
+      K[k].cpu[r] = c / (double)K[k].ncall;
+    }
+  printf("\n2. Dynamics evaluation, ns per call: %d rounds, each timing every kind once\n"
+         "   (a batch of ~%.0f ms), 64 random states cycled in every engine, setting the\n"
+         "   state included; median and min over the rounds of wall time and of the\n"
+         "   thread's CPU time (CLOCK_THREAD_CPUTIME_ID); load average %.2f at the start:\n\n",
+         TREP, TBATCH * 1e3, load0[0]);
+  printf("   %-44s %9s %9s %9s %9s\n", "evaluation", "wall med", "wall min", "CPU med",
+         "CPU min");
+  for (int k = 0; k < NKIND; k++) {
+    if (!K[k].ok) {
+      printf("   %-44s %9s\n", K[k].name, "n/a");
+      K[k].w.med = K[k].c.med = -1;
       continue;
     }
-    t[k] = time_kind(b, kinds[k].what, qs, qds, Qs);
-    printf("   %-40s %8.0f ns %8.0f - %-8.0f\n", kinds[k].name, t[k].med * 1e9,
-           t[k].min * 1e9, t[k].max * 1e9);
-    csv_row(b, "dynamics", kinds[k].name, "per call", "median", t[k].med * 1e9, "ns");
-    csv_row(b, "dynamics", kinds[k].name, "per call", "min", t[k].min * 1e9, "ns");
-    csv_row(b, "dynamics", kinds[k].name, "per call", "max", t[k].max * 1e9, "ns");
+    K[k].w = stats_of(K[k].wall, TREP);
+    K[k].c = stats_of(K[k].cpu, TREP);
+    printf("   %-44s %9.0f %9.0f %9.0f %9.0f\n", K[k].name, K[k].w.med * 1e9, K[k].w.min * 1e9,
+           K[k].c.med * 1e9, K[k].c.min * 1e9);
+    csv_row(b, "dynamics", K[k].name, "per call", "wall_median", K[k].w.med * 1e9, "ns");
+    csv_row(b, "dynamics", K[k].name, "per call", "wall_min", K[k].w.min * 1e9, "ns");
+    csv_row(b, "dynamics", K[k].name, "per call", "cpu_median", K[k].c.med * 1e9, "ns");
+    csv_row(b, "dynamics", K[k].name, "per call", "cpu_min", K[k].c.min * 1e9, "ns");
   }
-  /* ratios against the targets: ours = generated fwd, else numeric */
-  const double ours = t[0].med > 0 ? t[0].med : t[4].med;
-  const char *ours_name = t[0].med > 0 ? "generated fwd" : "numeric plant (no generated code)";
-  printf("\n   Ratios (same run), ours = %s:\n", ours_name);
-  if (t[5].med > 0) {
-    printf("   mj_forward / ours                  %7.1fx   (target >= 10x)  %s\n",
-           t[5].med / ours, t[5].med / ours >= 10 ? "met" : "NOT met");
-    csv_row(b, "ratio", "MuJoCo", "mj_forward/ours", "ratio", t[5].med / ours, "x");
+  la = fopen("/proc/loadavg", "r");
+  if (la) {
+    double l1;
+    if (fscanf(la, "%lf", &l1) == 1)
+      printf("   load average %.2f at the end\n", l1);
+    fclose(la);
   }
-  if (t[9].med > 0) {
-    printf("   Simbody realize(Acc) / ours        %7.1fx   (target >= 50x)  %s\n",
-           t[9].med / ours, t[9].med / ours >= 50 ? "met" : "NOT met");
-    csv_row(b, "ratio", "Simbody", "realize(Acceleration)/ours", "ratio", t[9].med / ours,
-            "x");
+  csv_row(b, "dynamics", "machine", "start", "loadavg_1min", load0[0], "1");
+  /* ratios against the targets: ours = the faster generated fwd (by median
+     CPU time), else the numeric plant */
+  int ours = K_NUM;
+  if (K[K_FWD].ok)
+    ours = K_FWD;
+  if (K[K_FWD_BAKED].ok && K[K_FWD_BAKED].c.med < K[ours].c.med)
+    ours = K_FWD_BAKED;
+  printf("\n   Ratios in this run, ours = %s; by median CPU time (by min wall time):\n",
+         K[ours].name + (strncmp(K[ours].name, "ours: ", 6) ? 0 : 6));
+  const struct {
+    int peer;
+    const char *label, *csvname;
+    double target;
+  } R[] = {
+    {K_MJ_FWD, "mj_forward / ours", "mj_forward/ours", 10},
+    {K_SB_ACC, "Simbody realize(Acc) / ours", "realize(Acceleration)/ours", 50},
+  };
+  for (int i = 0; i < 2; i++) {
+    const tkind *P = &K[R[i].peer];
+    if (!P->ok)
+      continue;
+    const double rc = P->c.med / K[ours].c.med, rw = P->w.min / K[ours].w.min;
+    printf("   %-30s %7.1fx (%5.1fx)  target >= %.0fx: %s\n", R[i].label, rc, rw, R[i].target,
+           rc >= R[i].target ? "met" : "NOT met");
+    csv_row(b, "ratio", R[i].peer == K_MJ_FWD ? "MuJoCo" : "Simbody", R[i].csvname,
+            "cpu_median_ratio", rc, "x");
+    csv_row(b, "ratio", R[i].peer == K_MJ_FWD ? "MuJoCo" : "Simbody", R[i].csvname,
+            "wall_min_ratio", rw, "x");
+    if (ours != K_FWD && K[K_FWD].ok)
+      printf("   %-30s %7.1fx (%5.1fx)  (symbolic fwd)\n", "", P->c.med / K[K_FWD].c.med,
+             P->w.min / K[K_FWD].w.min);
   }
-  if (t[6].med > 0 && t[2].med > 0)
-    printf("   MuJoCo M (fwdPosition+fullM) / ours M  %7.1fx\n", t[6].med / t[2].med);
-  if (t[3].med > 0 && t[5].med > 0)
-    printf("   mj_forward / ours baked            %7.1fx\n", t[5].med / t[3].med);
-  printf("   For scale, before our code existed: mj_forward ~3.1 us, mj_step 3.3 us,\n"
-         "   Simbody realize(Acceleration) ~12 us.\n");
+  if (K[K_MJ_M].ok && K[K_MASS].ok)
+    printf("   MuJoCo M (fwdPosition+fullM) / ours M    %7.1fx\n",
+           K[K_MJ_M].c.med / K[K_MASS].c.med);
+  if (K[K_MJ_FWD].ok && K[K_PLANT].ok)
+    printf("   mj_forward / ours plant() (symbolic)    %7.1fx\n",
+           K[K_MJ_FWD].c.med / K[K_PLANT].c.med);
 }
 
 /* ---- 3. whole simulation --------------------------------------------------- */
@@ -469,9 +570,93 @@ static int sim_res(double t, const double *y, const double *yd, double *F, void 
   return rt_sim_residual(&b->sm, &b->sd, t, y, yd, F);
 }
 
+/* The Newton matrix every implicit solver gets (IDA and ours): the
+ * simulation's analytic J = dF/dy + cj dF/dyd (rt_sim_jac), dense
+ * column-major. */
+static int sim_res_jac(double t, const double *y, const double *yd, double cj, double *J,
+                       void *user)
+{
+  bench *b = user;
+  return rt_sim_jac(&b->sm, &b->sd, 0, t, y, yd, cj, NULL, NULL, J);
+}
+
+/* CVODE's explicit-form Jacobian df/dy for yd = f(y), from the same pieces:
+ * F(y, f(y)) = 0 gives dF/dy + dF/dyd df/dy = 0, and dF/dyd = diag(I, M, I)
+ * (only F_v = M yd_v + ... depends on yd, linearly), so
+ *     df/dy = -diag(I, M^-1, I) dF/dy,
+ * with dF/dy = rt_sim_jac at alpha = 0 evaluated at yd = fy (dR/dq contains
+ * dM/dq qdd, so it needs qdd = f_v(y)).  M from the same evaluation, one LU
+ * (partial pivoting) for the 2 nq + nz columns. */
+static int sim_rhs_jac(double t, const double *y, const double *fy, double *J, void *user)
+{
+  bench *b = user;
+  const int n = b->nq, ny = b->sm.ny;
+  if (rt_sim_jac(&b->sm, &b->sd, 0, t, y, fy, 0.0, NULL, NULL, J))
+    return 1;
+  double A[PEER_MAXQ * PEER_MAXQ];
+  int piv[PEER_MAXQ];
+  memcpy(A, b->sd.po.M, sizeof(double) * (size_t)(n * n));
+  for (int k = 0; k < n; k++) { /* LU with partial pivoting, A row-major */
+    int p = k;
+    for (int i = k + 1; i < n; i++)
+      if (fabs(A[i * n + k]) > fabs(A[p * n + k]))
+        p = i;
+    piv[k] = p;
+    if (!(fabs(A[p * n + k]) > 0))
+      return 1;
+    if (p != k)
+      for (int j = 0; j < n; j++) {
+        double tmp = A[k * n + j];
+        A[k * n + j] = A[p * n + j];
+        A[p * n + j] = tmp;
+      }
+    for (int i = k + 1; i < n; i++) {
+      A[i * n + k] /= A[k * n + k];
+      for (int j = k + 1; j < n; j++)
+        A[i * n + j] -= A[i * n + k] * A[k * n + j];
+    }
+  }
+  for (int j = 0; j < ny; j++) {
+    double *col = J + (size_t)j * (size_t)ny;
+    for (int i = 0; i < n; i++)
+      col[i] = -col[i];
+    for (int i = 2 * n; i < ny; i++)
+      col[i] = -col[i];
+    double *v = col + n; /* M x = -v */
+    for (int k = 0; k < n; k++) {
+      if (piv[k] != k) {
+        double tmp = v[k];
+        v[k] = v[piv[k]];
+        v[piv[k]] = tmp;
+      }
+    }
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < i; k++)
+        v[i] -= A[i * n + k] * v[k];
+    for (int i = n - 1; i >= 0; i--) {
+      double sum = v[i];
+      for (int k = i + 1; k < n; k++)
+        sum -= A[i * n + k] * v[k];
+      v[i] = sum / A[i * n + i];
+    }
+    for (int i = 0; i < n; i++)
+      v[i] = -v[i];
+  }
+  for (int k = 0; k < ny * ny; k++)
+    if (!isfinite(J[k]))
+      return 1;
+  return 0;
+}
+
+/* Newton-matrix choice of a run */
+enum { JAC_DQ = 0, JAC_DENSE = 1, JAC_KLU = 2 };
+
 typedef struct ours_ctx {
   bench *b;
   rt_sim_data d;
+  int cp[RT_SIM_MAXY + 3];
+  int ri[RT_SIM_JAC_MAXNNZ];
+  int sparse;
 } ours_ctx;
 
 static int ours_res(double t, const double *y, const double *yd, double *F, void *user)
@@ -480,9 +665,19 @@ static int ours_res(double t, const double *y, const double *yd, double *F, void
   return rt_sim_residual(&c->b->sm, &c->d, t, y, yd, F);
 }
 
-/* Our BDF stepper on the implicit form; qout [nout*nq]. */
-static int run_ours(bench *b, double rtol, double atol, double t_end, int nout, double dt_out,
-                    const double *y0, double *qout, peer_run_stats *st)
+static int ours_jac(double t, const double *y, const double *yd, double alpha, double *J,
+                    void *user)
+{
+  ours_ctx *c = user;
+  return rt_sim_jac(&c->b->sm, &c->d, 0, t, y, yd, alpha, c->sparse ? c->cp : NULL,
+                    c->sparse ? c->ri : NULL, J);
+}
+
+/* Our BDF stepper on the implicit form; qout [nout*nq].  jac: JAC_DQ
+ * (the stepper's dense difference quotients), JAC_DENSE (rt_sim_jac, dense
+ * LU) or JAC_KLU (rt_sim_jac on its CSC pattern, KLU). */
+static int run_ours(bench *b, int jac, double rtol, double atol, double t_end, int nout,
+                    double dt_out, const double *y0, double *qout, peer_run_stats *st)
 {
   memset(st, 0, sizeof *st);
   static ours_ctx c;
@@ -494,6 +689,15 @@ static int run_ours(bench *b, double rtol, double atol, double t_end, int nout, 
   cfg.n = ny;
   cfg.residual = ours_res;
   cfg.user = &c;
+  c.sparse = jac == JAC_KLU;
+  if (jac != JAC_DQ)
+    cfg.jacobian = ours_jac;
+  if (jac == JAC_KLU) {
+    cfg.linsol = BDF_LINSOL_KLU;
+    cfg.nnz = rt_sim_jac_pattern(&b->sm, 0, c.cp, c.ri);
+    cfg.col_ptr = c.cp;
+    cfg.row_idx = c.ri;
+  }
   cfg.rtol = rtol;
   cfg.atol = atol;
   cfg.h_max = dt_out;
@@ -525,6 +729,7 @@ static int run_ours(bench *b, double rtol, double atol, double t_end, int nout, 
   bdf_stats_get(s, &S);
   st->steps = S.steps;
   st->force_evals = S.res_evals;
+  st->jac_evals = S.jac_evals;
   st->t_reached = t;
   bdf_free(s);
   return st->failed;
@@ -550,13 +755,155 @@ static double traj_error(const double *q, const double *qref, const double *rang
 typedef struct wp_point {
   char engine[40];
   char setting[32];
+  int id;              /* engine id (EN_*) */
   double param;        /* tolerance or step */
   double err, wall, wall_engine; /* wall_engine: minus our force evaluations */
-  long steps, nforce;
-  int failed;
+  double cpu;          /* thread CPU time of the run, s */
+  long steps, nforce, njac;
+  int failed, ext_force;
+  char message[160];
 } wp_point;
 
-#define MAXWP 96
+#define MAXWP 128
+#define HH_REPEAT 4   /* extra runs of the head-to-head settings */
+
+/* The engines of the work-precision sweep, in the table's order. */
+enum {
+  EN_OURS_ANA, EN_OURS_KLU, EN_OURS_DQ, EN_CVODE_ANA, EN_CVODE_DQ, EN_IDA_ANA, EN_IDA_DQ,
+  EN_MJ_EULER, EN_MJ_RK4, EN_SB_RKM, EN_SB_RK3, EN_SB_SEE, EN_COUNT
+};
+
+typedef struct engine_def {
+  int id;
+  const char *name;
+  int avail;
+  int sub;             /* ours/SUNDIALS: JAC_*; MuJoCo, Simbody: integrator */
+  const double *par;
+  int cnt;
+  const char *pname;
+} engine_def;
+
+/* One run of engine E at setting par; qrun [nout*nq]. */
+static void run_engine(bench *b, const engine_def *E, double par, double T, int nout,
+                       double dt_out, const double *y0, force_ctx *fc, double *qrun,
+                       double *yrun, peer_run_stats *st)
+{
+  const int n = b->nq, ny = b->sm.ny;
+  switch (E->id) {
+  case EN_OURS_ANA:
+  case EN_OURS_KLU:
+  case EN_OURS_DQ:
+    run_ours(b, E->sub, par, 0.1 * par, T, nout, dt_out, y0, qrun, st);
+    break;
+  case EN_CVODE_ANA:
+  case EN_CVODE_DQ:
+  case EN_IDA_ANA:
+  case EN_IDA_DQ: {
+    peer_sun_opts so = {par, 0.1 * par, dt_out, T, nout, dt_out, ny};
+    double yd0[RT_SIM_MAXY];
+    rt_sim_deriv(&b->sm, &b->sd, 0.0, y0, yd0);
+    if (E->id == EN_CVODE_ANA || E->id == EN_CVODE_DQ)
+      peer_cvode_run(ny, sim_rhs, E->sub == JAC_DQ ? NULL : sim_rhs_jac, b, y0, &so, yrun, st);
+    else
+      peer_ida_run(ny, sim_res, E->sub == JAC_DQ ? NULL : sim_res_jac, b, y0, yd0, &so, yrun,
+                   st);
+    for (int k = 0; k < nout; k++)
+      memcpy(qrun + k * n, yrun + (size_t)k * (size_t)ny, sizeof(double) * (size_t)n);
+    break;
+  }
+  case EN_MJ_EULER:
+  case EN_MJ_RK4:
+    peer_mj_simulate(b->mj, E->sub, par, T, y0, y0 + n, our_forces, fc, nout, dt_out, qrun, st);
+    break;
+  default:
+    peer_sb_simulate(b->sb, E->sub, par, T, y0, y0 + n, our_forces, fc, nout, dt_out, qrun, st);
+    break;
+  }
+}
+
+/* Largest |A - B| over the largest |B| (dense, nn entries). */
+static double mat_rel_diff(const double *A, const double *B, int nn)
+{
+  double d = 0, s = 0;
+  for (int k = 0; k < nn; k++) {
+    const double e = fabs(A[k] - B[k]);
+    if (!(e <= d))
+      d = isnan(e) ? INFINITY : e;
+    s = fmax(s, fabs(B[k]));
+  }
+  return s > 0 ? d / s : d;
+}
+
+/* The Jacobians the solvers get, against central differences of the
+ * functions they differentiate (rt_sim_deriv for CVODE's df/dy,
+ * rt_sim_residual for the Newton matrix at cj), at y0 and at a perturbed
+ * state.  Prints and returns the worst relative difference. */
+static double check_jacobians(bench *b, const double *y0)
+{
+  const int ny = b->sm.ny;
+  static double Ja[RT_SIM_MAXY * RT_SIM_MAXY], Jd[RT_SIM_MAXY * RT_SIM_MAXY];
+  double worst_f = 0, worst_F = 0;
+  g_rng = 4242;
+  for (int s = 0; s < 2; s++) {
+    double y[RT_SIM_MAXY], fy[RT_SIM_MAXY], yp[RT_SIM_MAXY], ym[RT_SIM_MAXY];
+    double fp[RT_SIM_MAXY], fm[RT_SIM_MAXY];
+    memcpy(y, y0, sizeof(double) * (size_t)ny);
+    if (s == 1)
+      for (int i = 0; i < 2 * b->nq; i++)
+        y[i] += urand(-1e-3, 1e-3);
+    const double t = 0.01 * s;
+    if (rt_sim_deriv(&b->sm, &b->sd, t, y, fy) || sim_rhs_jac(t, y, fy, Ja, b))
+      return INFINITY;
+    for (int j = 0; j < ny; j++) {
+      const double h = 1e-6 * (1.0 + fabs(y[j]));
+      memcpy(yp, y, sizeof(double) * (size_t)ny);
+      memcpy(ym, y, sizeof(double) * (size_t)ny);
+      yp[j] += h;
+      ym[j] -= h;
+      if (rt_sim_deriv(&b->sm, &b->sd, t, yp, fp) || rt_sim_deriv(&b->sm, &b->sd, t, ym, fm))
+        return INFINITY;
+      for (int i = 0; i < ny; i++)
+        Jd[i + j * ny] = (fp[i] - fm[i]) / (2 * h);
+    }
+    worst_f = fmax(worst_f, mat_rel_diff(Ja, Jd, ny * ny));
+    /* Newton matrix at cj = 1/(1 ms), at a yd that is not f(y) */
+    const double cj = 1e3;
+    double yd[RT_SIM_MAXY], Fp[RT_SIM_MAXY], Fm[RT_SIM_MAXY];
+    for (int i = 0; i < ny; i++)
+      yd[i] = fy[i] + urand(-1, 1);
+    if (sim_res_jac(t, y, yd, cj, Ja, b))
+      return INFINITY;
+    for (int j = 0; j < ny; j++) {
+      const double h = 1e-6 * (1.0 + fabs(y[j])), hd = 1e-6 * (1.0 + fabs(yd[j]));
+      memcpy(yp, y, sizeof(double) * (size_t)ny);
+      memcpy(ym, y, sizeof(double) * (size_t)ny);
+      yp[j] += h;
+      ym[j] -= h;
+      if (sim_res(t, yp, yd, Fp, b) || sim_res(t, ym, yd, Fm, b))
+        return INFINITY;
+      for (int i = 0; i < ny; i++)
+        Jd[i + j * ny] = (Fp[i] - Fm[i]) / (2 * h);
+      double ydp[RT_SIM_MAXY], ydm[RT_SIM_MAXY];
+      memcpy(ydp, yd, sizeof(double) * (size_t)ny);
+      memcpy(ydm, yd, sizeof(double) * (size_t)ny);
+      ydp[j] += hd;
+      ydm[j] -= hd;
+      if (sim_res(t, y, ydp, Fp, b) || sim_res(t, y, ydm, Fm, b))
+        return INFINITY;
+      for (int i = 0; i < ny; i++)
+        Jd[i + j * ny] += cj * (Fp[i] - Fm[i]) / (2 * hd);
+    }
+    worst_F = fmax(worst_F, mat_rel_diff(Ja, Jd, ny * ny));
+  }
+  printf("   Jacobian check against central differences (2 states): CVODE's df/dy %.1e,\n"
+         "   Newton matrix dF/dy + cj dF/dyd (cj = 1e3) %.1e (largest entry error over\n"
+         "   largest entry)\n",
+         worst_f, worst_F);
+  csv_row(b, "simulation", "jacobian", "df/dy vs central differences", "rel_diff", worst_f, "1");
+  csv_row(b, "simulation", "jacobian", "newton vs central differences", "rel_diff", worst_F,
+          "1");
+  return fmax(worst_f, worst_F);
+}
 
 static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_out)
 {
@@ -572,7 +919,8 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   peer_run_stats st;
   int np = 0, ok = 1;
   /* reference: ours at rtol 1e-10 */
-  run_ours(b, 1e-10, 1e-11, T, nout, dt_out, y0, qref, &st);
+  run_ours(b, b->sm.plant.gen.desc ? JAC_DENSE : JAC_DQ, 1e-10, 1e-11, T, nout, dt_out, y0, qref,
+           &st);
   if (st.failed && !quick) {
     /* fall back to the horizon the reference reaches */
     T = floor(st.t_reached * 10) / 10 - 0.1;
@@ -582,7 +930,8 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
       free(qref), free(qrun), free(yrun);
       return 0;
     }
-    run_ours(b, 1e-10, 1e-11, T, nout, dt_out, y0, qref, &st);
+    run_ours(b, b->sm.plant.gen.desc ? JAC_DENSE : JAC_DQ, 1e-10, 1e-11, T, nout, dt_out, y0, qref,
+           &st);
   }
   /* does it walk?  trunk height at the end */
   double ymin = 1e9;
@@ -620,9 +969,66 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   printf("   our force evaluation (rt_sim_eval, %s plant): %.0f ns per call\n",
          b->sm.plant.kind, tf * 1e9);
   csv_row(b, "simulation", "ours", "rt_sim_eval", "force_eval", tf * 1e9, "ns");
+  if (b->sm.plant.gen.desc) {
+    const double jd = check_jacobians(b, y0);
+    if (!(jd <= JAC_TOL)) {
+      printf("   Jacobian check FAILED (> %.0e)\n", JAC_TOL);
+      ok = 0;
+    }
+    if (!quick) {
+      /* cost of one Newton matrix: analytic, and the ny residuals a dense
+         difference-quotient build needs */
+      static double Jb[RT_SIM_MAXY * RT_SIM_MAXY];
+      double yd0[RT_SIM_MAXY], F[RT_SIM_MAXY], fy[RT_SIM_MAXY];
+      rt_sim_deriv(&b->sm, &b->sd, 0.0, y0, yd0);
+      const int nc = 2000;
+      double c0 = thread_cpu();
+      for (int k = 0; k < nc; k++)
+        sim_res_jac(0.0, y0, yd0, 100.0, Jb, b);
+      const double tj = (thread_cpu() - c0) / nc;
+      c0 = thread_cpu();
+      for (int k = 0; k < nc; k++)
+        sim_rhs_jac(0.0, y0, yd0, Jb, b);
+      const double tjf = (thread_cpu() - c0) / nc;
+      c0 = thread_cpu();
+      for (int k = 0; k < nc; k++)
+        sim_res(0.0, y0, yd0, F, b);
+      const double tr = (thread_cpu() - c0) / nc;
+      c0 = thread_cpu();
+      for (int k = 0; k < nc; k++)
+        sim_rhs(0.0, y0, fy, b);
+      const double tfx = (thread_cpu() - c0) / nc;
+      printf("   thread CPU per call: residual %.2f us, rhs %.2f us; analytic Newton matrix\n"
+             "   %.1f us, CVODE's df/dy %.1f us (a dense difference-quotient build: %d\n"
+             "   residuals, ~%.1f us)\n",
+             tr * 1e6, tfx * 1e6, tj * 1e6, tjf * 1e6, ny, ny * tr * 1e6);
+      csv_row(b, "simulation", "ours", "rt_sim_residual", "cpu_per_call", tr * 1e6, "us");
+      csv_row(b, "simulation", "ours", "rt_sim_deriv", "cpu_per_call", tfx * 1e6, "us");
+      csv_row(b, "simulation", "ours", "rt_sim_jac (Newton matrix)", "cpu_per_call", tj * 1e6,
+              "us");
+      csv_row(b, "simulation", "CVODE", "df/dy from rt_sim_jac", "cpu_per_call", tjf * 1e6,
+              "us");
+    }
+  }
+  if (peer_sun_available() && b->sm.plant.gen.desc) {
+    /* the reference against a second solver at the same tolerance */
+    peer_sun_opts so = {1e-10, 1e-11, dt_out, T, nout, dt_out, ny};
+    double yd0[RT_SIM_MAXY];
+    rt_sim_deriv(&b->sm, &b->sd, 0.0, y0, yd0);
+    peer_ida_run(ny, sim_res, sim_res_jac, b, y0, yd0, &so, yrun, &st);
+    for (int k = 0; k < nout; k++)
+      memcpy(qrun + k * n, yrun + (size_t)k * (size_t)ny, sizeof(double) * (size_t)n);
+    const double e = traj_error(qrun, qref, range, nout, n, st.failed ? 0 : nout);
+    printf("   reference check: IDA at rtol 1e-10 differs from the reference by %.1e\n", e);
+    csv_row(b, "simulation", "IDA", "rtol 1e-10", "error_vs_reference", e, "1");
+    if (!(e <= 1e-6)) {
+      printf("   reference check FAILED (> 1e-6)\n");
+      ok = 0;
+    }
+  }
 
   /* the sweeps */
-  static const double tol_full[] = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
+  static const double tol_full[] = {1e-3, 1e-4, 1e-5, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8};
   static const double tol_quick[] = {1e-4, 1e-7};
   static const double dte_full[] = {1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5};
   static const double dte_quick[] = {2e-4, 2e-5};
@@ -632,150 +1038,203 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   static const double acc_quick[] = {1e-3, 1e-6};
   static const double dts_full[] = {1e-3, 2e-4, 5e-5};
   const double *tol = quick ? tol_quick : tol_full;
-  const int ntol = quick ? 2 : 6;
+  const int ntol = quick ? 2 : 8;
   const double *dte = quick ? dte_quick : dte_full;
   const int ndte = quick ? 2 : 7;
   const double *dtr = quick ? dtr_quick : dtr_full;
   const int ndtr = quick ? 2 : 6;
   const double *acc = quick ? acc_quick : acc_full;
   const int nacc = quick ? 2 : 5;
-
-  for (int engine = 0; engine < 8; engine++) {
-    int cnt = 0;
-    const double *par = tol;
-    const char *ename = "", *pname = "rtol";
-    switch (engine) {
-    case 0: ename = "ours BDF"; par = tol; cnt = ntol; break;
-    case 1: ename = "CVODE BDF"; par = tol; cnt = peer_sun_available() ? ntol : 0; break;
-    case 2: ename = "IDA"; par = tol; cnt = peer_sun_available() ? ntol : 0; break;
-    case 3: ename = "MuJoCo Euler"; par = dte; cnt = b->mj ? ndte : 0; pname = "dt"; break;
-    case 4: ename = "MuJoCo RK4"; par = dtr; cnt = b->mj ? ndtr : 0; pname = "dt"; break;
-    case 5: ename = "Simbody RK-Merson"; par = acc; cnt = b->sb ? nacc : 0; pname = "accuracy"; break;
-    case 6: ename = "Simbody RK3"; par = acc; cnt = b->sb && !quick ? nacc : 0; pname = "accuracy"; break;
-    case 7: ename = "Simbody semi-expl. Euler"; par = dts_full; cnt = b->sb && !quick ? 3 : 0; pname = "dt"; break;
-    }
-    for (int j = 0; j < cnt && np < MAXWP; j++) {
+  const int sun = peer_sun_available(), mj = b->mj != NULL, sb = b->sb != NULL;
+  const int ana = b->sm.plant.gen.desc != NULL; /* rt_sim_jac needs the generated plant */
+  const engine_def E[] = {
+    {EN_OURS_ANA, "ours BDF (analytic, dense)", ana, JAC_DENSE, tol, ntol, "rtol"},
+    {EN_OURS_KLU, "ours BDF (analytic, KLU)", ana, JAC_KLU, tol, ntol, "rtol"},
+    {EN_OURS_DQ, "ours BDF (DQ Newton matrix)", 1, JAC_DQ, tol, ntol, "rtol"},
+    {EN_CVODE_ANA, "CVODE BDF (analytic df/dy)", sun && ana, JAC_DENSE, tol, ntol, "rtol"},
+    {EN_CVODE_DQ, "CVODE BDF (DQ Jacobian)", sun, JAC_DQ, tol, ntol, "rtol"},
+    {EN_IDA_ANA, "IDA (analytic Newton matrix)", sun && ana, JAC_DENSE, tol, ntol, "rtol"},
+    {EN_IDA_DQ, "IDA (DQ Jacobian)", sun, JAC_DQ, tol, ntol, "rtol"},
+    {EN_MJ_EULER, "MuJoCo Euler", mj, 0, dte, ndte, "dt"},
+    {EN_MJ_RK4, "MuJoCo RK4", mj, 1, dtr, ndtr, "dt"},
+    {EN_SB_RKM, "Simbody RK-Merson", sb, 0, acc, nacc, "accuracy"},
+    {EN_SB_RK3, "Simbody RK3", sb && !quick, 1, acc, nacc, "accuracy"},
+    {EN_SB_SEE, "Simbody semi-expl. Euler", sb && !quick, 2, dts_full, 3, "dt"},
+  };
+  const int ne = (int)(sizeof E / sizeof E[0]);
+  if (sb)
+    printf("   Simbody's error-controlled peers are Runge-Kutta-Merson and Runge-Kutta 3:\n"
+           "   its CPodes (BDF) integrator aborts the process in Debian's Simbody 3.7\n"
+           "   (nvector_SimTK.h:84, assertion '!treatAsConst').\n");
+  if (ana)
+    printf("   Jacobians: ours and IDA get the simulation's analytic Newton matrix\n"
+           "   (rt_sim_jac, dF/dy + cj dF/dyd), CVODE df/dy = -diag(I, M^-1, I) dF/dy from\n"
+           "   the same call; the DQ rows use each solver's own difference quotients.\n");
+  for (int e = 0; e < ne; e++) {
+    if (!E[e].avail)
+      continue;
+    for (int j = 0; j < E[e].cnt && np < MAXWP; j++) {
       wp_point *w = &wp[np];
+      const double par = E[e].par[j];
       memset(w, 0, sizeof *w);
-      snprintf(w->engine, sizeof w->engine, "%s", ename);
-      snprintf(w->setting, sizeof w->setting, "%s %.0e", pname, par[j]);
-      w->param = par[j];
+      snprintf(w->engine, sizeof w->engine, "%s", E[e].name);
+      snprintf(w->setting, sizeof w->setting, "%s %.0e", E[e].pname, par);
+      w->id = E[e].id;
+      w->param = par;
       fc.n = 0;
-      int nvalid = nout;
-      peer_sun_opts so = {par[j], 0.1 * par[j], dt_out, T, nout, dt_out, 0};
-      switch (engine) {
-      case 0:
-        run_ours(b, par[j], 0.1 * par[j], T, nout, dt_out, y0, qrun, &st);
-        break;
-      case 1:
-      case 2: {
-        so.nsave = ny;
-        double yd0[RT_SIM_MAXY];
-        rt_sim_deriv(&b->sm, &b->sd, 0.0, y0, yd0);
-        if (engine == 1)
-          peer_cvode_run(ny, sim_rhs, b, y0, &so, yrun, &st);
-        else
-          peer_ida_run(ny, sim_res, b, y0, yd0, &so, yrun, &st);
-        for (int k = 0; k < nout; k++)
-          memcpy(qrun + k * n, yrun + (size_t)k * (size_t)ny, sizeof(double) * (size_t)n);
-        break;
-      }
-      case 3:
-      case 4:
-        peer_mj_simulate(b->mj, engine == 4, par[j], T, y0, y0 + n, our_forces, &fc, nout,
-                         dt_out, qrun, &st);
-        break;
-      default:
-        peer_sb_simulate(b->sb, engine - 5, par[j], T, y0, y0 + n, our_forces, &fc, nout,
-                         dt_out, qrun, &st);
-        break;
-      }
-      if (st.failed)
-        nvalid = 0;
+      const double c0 = thread_cpu();
+      run_engine(b, &E[e], par, T, nout, dt_out, y0, &fc, qrun, yrun, &st);
+      w->cpu = thread_cpu() - c0;
       w->failed = st.failed;
-      w->err = traj_error(qrun, qref, range, nout, n, nvalid);
+      w->err = traj_error(qrun, qref, range, nout, n, st.failed ? 0 : nout);
       w->wall = st.wall;
       w->steps = st.steps;
-      w->nforce = engine >= 3 ? fc.n : st.force_evals;
-      w->wall_engine = engine >= 3 ? st.wall - (double)fc.n * tf : st.wall;
+      w->njac = st.jac_evals;
+      w->ext_force = E[e].id >= EN_MJ_EULER;
+      w->nforce = w->ext_force ? fc.n : st.force_evals;
+      w->wall_engine = w->ext_force ? st.wall - (double)fc.n * tf : st.wall;
+      snprintf(w->message, sizeof w->message, "%s", st.failed ? st.message : "");
       np++;
     }
   }
   *nwp = np;
-  printf("\n   %-26s %-15s %11s %10s %10s %10s %9s\n", "engine", "setting", "error", "wall s",
-         "engine s", "steps", "forces");
+  printf("\n   %-28s %-15s %10s %8s %8s %8s %8s %9s %7s\n", "engine", "setting", "error",
+         "wall s", "CPU s", "engine s", "steps", "forces", "Jacs");
   for (int i = 0; i < np; i++) {
     wp_point *w = &wp[i];
     if (w->failed || !isfinite(w->err))
-      printf("   %-26s %-15s %11s %10.3f %10s %10ld %9ld  unstable/failed\n", w->engine,
-             w->setting, "-", w->wall, "-", w->steps, w->nforce);
+      printf("   %-28s %-15s %10s %8.3f %8.3f %8s %8ld %9ld %7ld  failed: %.60s\n", w->engine,
+             w->setting, "-", w->wall, w->cpu, "-", w->steps, w->nforce, w->njac,
+             w->message[0] ? w->message : "unstable");
     else
-      printf("   %-26s %-15s %11.3e %10.3f %10.3f %10ld %9ld\n", w->engine, w->setting, w->err,
-             w->wall, w->wall_engine, w->steps, w->nforce);
+      printf("   %-28s %-15s %10.3e %8.3f %8.3f %8.3f %8ld %9ld %7ld\n", w->engine, w->setting,
+             w->err, w->wall, w->cpu, w->wall_engine, w->steps, w->nforce, w->njac);
     csv_row(b, "work_precision", w->engine, w->setting, "error", w->err, "1");
     csv_row(b, "work_precision", w->engine, w->setting, "wall", w->wall, "s");
+    csv_row(b, "work_precision", w->engine, w->setting, "cpu", w->cpu, "s");
     csv_row(b, "work_precision", w->engine, w->setting, "wall_engine", w->wall_engine, "s");
     csv_row(b, "work_precision", w->engine, w->setting, "steps", (double)w->steps, "1");
+    csv_row(b, "work_precision", w->engine, w->setting, "jacobians", (double)w->njac, "1");
   }
   /* convergence check per engine: finest setting closer than coarsest, and
      the finest of the tolerance-driven ones close to the reference */
   printf("\n   Convergence toward the reference as the tolerance / step shrinks:\n");
   for (int i = 0; i < np;) {
     int j = i;
-    while (j < np && !strcmp(wp[j].engine, wp[i].engine))
+    while (j < np && wp[j].id == wp[i].id)
       j++;
     double e0 = wp[i].err, e1 = wp[j - 1].err;
     int conv = isfinite(e1) && (e1 < e0 || !isfinite(e0)) && e1 < 1e-2;
-    printf("   %-26s %s -> %s: %.2e -> %.2e  %s\n", wp[i].engine, wp[i].setting,
+    printf("   %-28s %s -> %s: %.2e -> %.2e  %s\n", wp[i].engine, wp[i].setting,
            wp[j - 1].setting, e0, e1, conv ? "converges" : "DOES NOT CONVERGE");
     ok &= conv;
-    /* stability limit */
     for (int k = i; k < j; k++)
-      if (wp[k].failed || !isfinite(wp[k].err)) {
-        printf("   %-26s   unstable at %s\n", "", wp[k].setting);
-      }
+      if (wp[k].failed || !isfinite(wp[k].err))
+        printf("   %-28s   unstable/failed at %s\n", "", wp[k].setting);
     i = j;
   }
   /* time to reach 1e-6 */
   printf("\n   Wall time to reach error <= 1e-6 (cheapest setting that does):\n");
-  double best_ours = -1, best_cvode = -1, best_peer = -1;
-  for (int i = 0; i < np;) {
-    int j = i;
-    double best = -1;
-    const char *bs = "";
-    while (j < np && !strcmp(wp[j].engine, wp[i].engine)) {
-      if (wp[j].err <= 1e-6 && (best < 0 || wp[j].wall < best)) {
-        best = wp[j].wall;
-        bs = wp[j].setting;
-      }
-      j++;
-    }
-    if (best >= 0)
-      printf("   %-26s %8.3f s  (%s)\n", wp[i].engine, best, bs);
+  int best[EN_COUNT];
+  for (int e = 0; e < EN_COUNT; e++)
+    best[e] = -1;
+  for (int i = 0; i < np; i++)
+    if (wp[i].err <= 1e-6 && (best[wp[i].id] < 0 || wp[i].wall < wp[best[wp[i].id]].wall))
+      best[wp[i].id] = i;
+  for (int e = 0; e < ne; e++) {
+    if (!E[e].avail)
+      continue;
+    const int i = best[E[e].id];
+    if (i >= 0)
+      printf("   %-28s %8.3f s wall %8.3f s CPU  (%s, error %.1e)\n", E[e].name, wp[i].wall,
+             wp[i].cpu, wp[i].setting, wp[i].err);
     else
-      printf("   %-26s   not reached\n", wp[i].engine);
-    if (!strcmp(wp[i].engine, "ours BDF"))
-      best_ours = best;
-    else if (!strcmp(wp[i].engine, "CVODE BDF"))
-      best_cvode = best;
-    else if (strstr(wp[i].engine, "MuJoCo") || strstr(wp[i].engine, "Simbody"))
-      if (best >= 0 && (best_peer < 0 || best < best_peer))
-        best_peer = best;
-    i = j;
+      printf("   %-28s   not reached\n", E[e].name);
+    csv_row(b, "reach_1e-6", E[e].name, i >= 0 ? wp[i].setting : "not reached", "wall",
+            i >= 0 ? wp[i].wall : -1, "s");
   }
-  if (best_ours > 0) {
-    if (best_cvode > 0)
-      printf("   CVODE / ours            %6.2fx  (target > 1x)   %s\n", best_cvode / best_ours,
-             best_cvode > best_ours ? "met" : "NOT met");
-    if (best_peer > 0)
-      printf("   best MuJoCo/Simbody / ours %6.2fx  (target >= 10x) %s\n",
-             best_peer / best_ours, best_peer >= 10 * best_ours ? "met" : "NOT met");
-    else
+  /* head to head at the settings that reach 1e-6: ours and CVODE with the
+     same analytic Jacobian (plus IDA), each run REPEAT more times, rounds
+     interleaved, min and median of wall and CPU time */
+  const int hh[3] = {EN_OURS_ANA, EN_CVODE_ANA, EN_IDA_ANA};
+  double hw[3][HH_REPEAT + 1], hc[3][HH_REPEAT + 1];
+  int hn = quick ? 0 : HH_REPEAT;
+  for (int r = 0; r < hn; r++)
+    for (int h = 0; h < 3; h++) {
+      const int i = best[hh[h]];
+      if (i < 0)
+        continue;
+      for (int e = 0; e < ne; e++)
+        if (E[e].id == hh[h]) {
+          fc.n = 0;
+          const double c0 = thread_cpu();
+          run_engine(b, &E[e], wp[i].param, T, nout, dt_out, y0, &fc, qrun, yrun, &st);
+          hc[h][r] = thread_cpu() - c0;
+          hw[h][r] = st.wall;
+        }
+    }
+  double hbest[3] = {-1, -1, -1}, hcpu[3] = {-1, -1, -1};
+  for (int h = 0; h < 3; h++) {
+    const int i = best[hh[h]];
+    if (i < 0)
+      continue;
+    hw[h][hn] = wp[i].wall;
+    hc[h][hn] = wp[i].cpu;
+    tstat sw = stats_of(hw[h], hn + 1), sc = stats_of(hc[h], hn + 1);
+    hbest[h] = sw.min;
+    hcpu[h] = sc.min;
+    if (hn > 0) {
+      printf("   %-28s %d runs at %s: wall min %.3f median %.3f s, CPU min %.3f median %.3f s\n",
+             wp[i].engine, hn + 1, wp[i].setting, sw.min, sw.med, sc.min, sc.med);
+      csv_row(b, "head_to_head", wp[i].engine, wp[i].setting, "wall_min", sw.min, "s");
+      csv_row(b, "head_to_head", wp[i].engine, wp[i].setting, "wall_median", sw.med, "s");
+      csv_row(b, "head_to_head", wp[i].engine, wp[i].setting, "cpu_min", sc.min, "s");
+      csv_row(b, "head_to_head", wp[i].engine, wp[i].setting, "cpu_median", sc.med, "s");
+    }
+  }
+  if (quick) {
+    /* --quick: no timing verdicts (0.2 s runs are too short to time) */
+  } else if (hbest[0] > 0 && hbest[1] > 0) {
+    const double r = hbest[1] / hbest[0], rc = hcpu[1] / hcpu[0];
+    printf("   CVODE / ours, same analytic Jacobian: %.2fx wall (%.2fx CPU)  target > 1x: %s\n",
+           r, rc, r > 1 ? "met" : "NOT met");
+    csv_row(b, "ratio", "CVODE", "analytic: wall(CVODE)/wall(ours) at 1e-6", "wall_min_ratio", r,
+            "x");
+  } else {
+    printf("   CVODE / ours with the analytic Jacobian: n/a (one of them did not reach 1e-6)\n");
+  }
+  if (!quick && hbest[0] > 0 && hbest[2] > 0)
+    printf("   IDA / ours, same Newton matrix:       %.2fx wall (%.2fx CPU)\n",
+           hbest[2] / hbest[0], hcpu[2] / hcpu[0]);
+  if (!quick && best[EN_OURS_DQ] >= 0 && best[EN_CVODE_DQ] >= 0)
+    printf("   CVODE / ours, both difference quotients: %.2fx wall (single runs)\n",
+           wp[best[EN_CVODE_DQ]].wall / wp[best[EN_OURS_DQ]].wall);
+  int bp = -1, bo = best[EN_OURS_ANA] >= 0 ? best[EN_OURS_ANA] : best[EN_OURS_DQ];
+  for (int e = EN_MJ_EULER; e <= EN_SB_SEE; e++)
+    if (best[e] >= 0 && (bp < 0 || wp[best[e]].wall < wp[bp].wall))
+      bp = best[e];
+  if (bo >= 0 && !quick) {
+    if (bp >= 0) {
+      const double r = wp[bp].wall / wp[bo].wall;
+      printf("   best MuJoCo/Simbody (%s) / ours %.1fx  target >= 10x: %s\n", wp[bp].engine, r,
+             r >= 10 ? "met" : "NOT met");
+      csv_row(b, "ratio", wp[bp].engine, "wall at 1e-6 / ours", "wall_ratio", r, "x");
+    } else {
       printf("   no MuJoCo or Simbody setting reached 1e-6\n");
+    }
   }
   if (b->max_zdot > 0)
     printf("   note: controller states changed (|zdot| up to %.3g); the peers held them fixed\n",
            b->max_zdot);
+  if (mj) {
+    char w1[200], w2[200];
+    long nw = peer_mj_warnings(w1, w2, sizeof w1);
+    if (nw > 0)
+      printf("   MuJoCo warnings (routed here, not to MUJOCO_LOG.TXT): %ld; first: %s\n", nw, w1);
+    else
+      printf("   MuJoCo warnings: none\n");
+    csv_row(b, "simulation", "MuJoCo", "all runs", "warnings", (double)nw, "1");
+  }
   free(qref), free(qrun), free(yrun);
   return ok;
 }
@@ -896,10 +1355,20 @@ int peer_bench_run(const peer_bench_opts *o)
   printf("ours: %s\n", b->have_gen ? "generated code (gait_generated) and numeric plant"
                                    : "numeric plant only (no generated code built in)");
   int missing = 0;
+  /* MuJoCo's default message handler appends to MUJOCO_LOG.TXT in the
+     current directory; ours routes the messages into this report
+     (peer_mj_warnings), checked at the end */
+  struct stat log0;
+  const int log0_exists = stat(MJ_LOG, &log0) == 0;
   b->mj = peer_mj_new(&b->chain, b->xml, err, sizeof err);
   if (!b->mj) {
     printf("MuJoCo: %s\n", err);
     missing = 1;
+  }
+  int hook_ok = 1;
+  if (b->mj && !peer_mj_hook_check()) {
+    printf("MuJoCo: its warnings are NOT routed to this report (mju_user_warning)\n");
+    hook_ok = 0;
   }
 #ifdef GAIT_HAVE_SIMBODY
   b->sb = peer_sb_new(&b->chain, err, sizeof err);
@@ -923,7 +1392,7 @@ int peer_bench_run(const peer_bench_opts *o)
   agree ag[4];
   int nag = 0;
   int agree_ok = run_agreement(b, ag, &nag);
-  int rc = 0;
+  int rc = hook_ok ? 0 : 1;
   if (!agree_ok) {
     printf("\nThe engines DISAGREE: no timings are printed.\n");
     rc = 1;
@@ -980,6 +1449,16 @@ int peer_bench_run(const peer_bench_opts *o)
     }
   }
   peer_mj_free(b->mj);
+  {
+    struct stat log1;
+    const int log1_exists = stat(MJ_LOG, &log1) == 0;
+    if (log1_exists && (!log0_exists || log1.st_size != log0.st_size ||
+                        log1.st_mtime != log0.st_mtime)) {
+      printf("MuJoCo wrote %s into the current directory: its messages escaped the hook\n",
+             MJ_LOG);
+      rc = 1;
+    }
+  }
 #ifdef GAIT_HAVE_SIMBODY
   peer_sb_free(b->sb);
 #endif

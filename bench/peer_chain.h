@@ -56,7 +56,8 @@ typedef int (*peer_force_fn)(double t, const double *q, const double *qd, double
 /* Trajectory recording shared by the engines' simulate functions. */
 typedef struct peer_run_stats {
   long steps;         /* integrator steps taken */
-  long force_evals;   /* calls of the force callback */
+  long force_evals;   /* calls of the force callback (or residual / rhs) */
+  long jac_evals;     /* Jacobian / Newton-matrix evaluations (implicit solvers) */
   double wall;        /* s, whole run */
   double t_reached;   /* s */
   int failed;         /* 1: blew up (non-finite state) or integrator error */

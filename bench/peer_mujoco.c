@@ -30,8 +30,52 @@ int peer_mj_available(void) { return 1; }
 
 const char *peer_mj_version(void) { return mj_versionString(); }
 
+/* MuJoCo's message hooks are process-wide function pointers; so is what they
+ * record (one benchmark per process). */
+static long g_nwarn;
+static char g_warn_first[200], g_warn_last[200];
+
+static void warn_hook(const char *msg)
+{
+  if (g_nwarn++ == 0)
+    snprintf(g_warn_first, sizeof g_warn_first, "%s", msg);
+  snprintf(g_warn_last, sizeof g_warn_last, "%s", msg);
+}
+
+static void error_hook(const char *msg)
+{
+  fprintf(stderr, "gait bench: MuJoCo error: %s\n", msg);
+  fflush(NULL);
+  exit(1);
+}
+
+long peer_mj_warnings(char *first, char *last, size_t len)
+{
+  if (first && len)
+    snprintf(first, len, "%s", g_warn_first);
+  if (last && len)
+    snprintf(last, len, "%s", g_warn_last);
+  return g_nwarn;
+}
+
+int peer_mj_hook_check(void)
+{
+  const long n0 = g_nwarn;
+  char f0[sizeof g_warn_first], l0[sizeof g_warn_last];
+  memcpy(f0, g_warn_first, sizeof f0);
+  memcpy(l0, g_warn_last, sizeof l0);
+  mju_warning("gait bench: probe of the warning hook");
+  const int ok = g_nwarn == n0 + 1 && strstr(g_warn_last, "probe of the warning hook") != NULL;
+  g_nwarn = n0;
+  memcpy(g_warn_first, f0, sizeof f0);
+  memcpy(g_warn_last, l0, sizeof l0);
+  return ok;
+}
+
 peer_mj *peer_mj_new(const peer_chain *c, const char *xml, char *err, size_t errlen)
 {
+  mju_user_warning = warn_hook;
+  mju_user_error = error_hook;
   mjVFS *vfs = calloc(1, sizeof *vfs);
   peer_mj *p = calloc(1, sizeof *p);
   if (!vfs || !p) {
@@ -205,6 +249,7 @@ int peer_mj_simulate(peer_mj *p, int integrator, double dt, double t_end, const 
   g_run = p;
   mjfGeneric old = mjcb_passive;
   mjcb_passive = passive_cb;
+  const long nwarn0 = g_nwarn;
   const long per_out = lround(dt_out / dt);
   const long nstep = lround(t_end / dt);
   double t0 = gu_now();
@@ -215,7 +260,8 @@ int peer_mj_simulate(peer_mj *p, int integrator, double dt, double t_end, const 
     if (p->force_failed || d->warning[mjWARN_BADQACC].number > 0 ||
         d->warning[mjWARN_BADQPOS].number > 0 || d->warning[mjWARN_BADQVEL].number > 0) {
       st->failed = 1;
-      snprintf(st->message, sizeof st->message, "unstable at t = %.4g s", s * dt);
+      snprintf(st->message, sizeof st->message, "unstable at t = %.4g s%s%.100s", s * dt,
+               g_nwarn > nwarn0 ? "; MuJoCo: " : "", g_nwarn > nwarn0 ? g_warn_last : "");
       break;
     }
     if (s % per_out == 0 && k < nout) {
@@ -239,6 +285,15 @@ int peer_mj_simulate(peer_mj *p, int integrator, double dt, double t_end, const 
 
 int peer_mj_available(void) { return 0; }
 const char *peer_mj_version(void) { return "missing"; }
+int peer_mj_hook_check(void) { return 0; }
+long peer_mj_warnings(char *first, char *last, size_t len)
+{
+  if (first && len)
+    first[0] = 0;
+  if (last && len)
+    last[0] = 0;
+  return 0;
+}
 peer_mj *peer_mj_new(const peer_chain *c, const char *xml, char *err, size_t errlen)
 {
   (void)c;

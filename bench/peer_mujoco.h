@@ -13,6 +13,18 @@ typedef struct peer_mj peer_mj;
 int peer_mj_available(void);           /* 1 when built with MuJoCo */
 const char *peer_mj_version(void);     /* "2.2.2" or "missing" */
 
+/* MuJoCo's warnings and errors are routed here instead of MuJoCo's default
+ * (printing and appending to MUJOCO_LOG.TXT in the current directory): the
+ * hooks mju_user_warning / mju_user_error are installed by peer_mj_new.
+ * Warnings are counted and the first and last kept for the report; an error
+ * is fatal in MuJoCo (its handler must not return), so the hook prints it to
+ * stderr naming MuJoCo and exits with status 1.  Returns the number of
+ * warnings so far; first/last (may be NULL) get their text. */
+long peer_mj_warnings(char *first, char *last, size_t len);
+/* Calls mju_warning once and checks that the hook saw it (not counted).
+ * 1 routed, 0 not (or MuJoCo missing). */
+int peer_mj_hook_check(void);
+
 /* Load the MJCF text (peer_mjcf_write of c).  NULL with a message on error. */
 peer_mj *peer_mj_new(const peer_chain *c, const char *xml, char *err, size_t errlen);
 void peer_mj_free(peer_mj *p);

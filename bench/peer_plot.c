@@ -27,35 +27,58 @@ int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
   }
   x0 = floor(x0), x1 = ceil(x1) + (x1 == ceil(x1));
   y0 = floor(y0), y1 = ceil(y1) + (y1 == ceil(y1));
+  /* 12 distinguishable colours (palette entries 1..12), a marker per
+     series, dashed lines for difference-quotient variants; the legend in
+     a column right of the axes */
+  static const unsigned char rgb[12][3] = {
+    {214, 39, 40}, {31, 119, 180}, {44, 160, 44}, {255, 127, 14}, {148, 103, 189},
+    {140, 86, 75}, {227, 119, 194}, {23, 190, 207}, {188, 189, 34}, {127, 127, 127},
+    {0, 0, 128}, {128, 0, 0}};
+  static const int marker[] = {4, 6, 7, 12, 13, 5, 2, 3, 11, 14, 16, 17};
   plsdev("pngcairo");
   plsfnam(png);
-  plspage(0, 0, 1000, 700, 0, 0);
+  plspage(0, 0, 1200, 750, 0, 0);
   plscolbg(255, 255, 255);
   plinit();
+  for (int c = 0; c < 12; c++)
+    plscol0(c + 1, rgb[c][0], rgb[c][1], rgb[c][2]);
   plscol0(15, 0, 0, 0);
   plcol0(15);
-  plenv(x0, x1, y0, y1, 0, 30);
+  pladv(0);
+  plvpor(0.08, 0.64, 0.1, 0.9);
+  plwind(x0, x1, y0, y1);
+  plbox("bcnstl", 0, 0, "bcnstvl", 0, 0);
   pllab(xlabel, ylabel, title);
-  static const int colors[] = {1, 3, 9, 2, 4, 8, 10, 11, 12, 13};
-  PLFLT lx[2], ly[2];
   for (int i = 0; i < ns; i++) {
     PLFLT xs[PEER_PLOT_MAXP], ys[PEER_PLOT_MAXP];
     for (int k = 0; k < s[i].n; k++) {
       xs[k] = log10(s[i].x[k]);
       ys[k] = log10(s[i].y[k]);
     }
-    plcol0(colors[i % 10]);
+    plcol0(1 + i % 12);
     plwidth(2.0);
+    pllsty(strstr(s[i].name, "DQ") ? 3 : 1);
     if (s[i].n > 1)
       plline(s[i].n, xs, ys);
-    plpoin(s[i].n, xs, ys, 9);
-    /* legend entry, top right */
-    lx[0] = x1 - 0.45 * (x1 - x0);
-    lx[1] = lx[0] + 0.04 * (x1 - x0);
-    ly[0] = ly[1] = y1 - (0.05 + 0.05 * i) * (y1 - y0);
+    pllsty(1);
+    plpoin(s[i].n, xs, ys, marker[i % 12]);
+  }
+  /* legend */
+  plvpor(0.66, 0.99, 0.1, 0.9);
+  plwind(0, 1, 0, 1);
+  plschr(0, 0.8);
+  for (int i = 0; i < ns; i++) {
+    PLFLT lx[2] = {0.02, 0.12}, ly[2];
+    ly[0] = ly[1] = 0.97 - 0.055 * i;
+    PLFLT mx = 0.07, my = ly[0];
+    plcol0(1 + i % 12);
+    plwidth(2.0);
+    pllsty(strstr(s[i].name, "DQ") ? 3 : 1);
     plline(2, lx, ly);
+    pllsty(1);
+    plpoin(1, &mx, &my, marker[i % 12]);
     plcol0(15);
-    plptex(lx[1] + 0.01 * (x1 - x0), ly[0], 1, 0, 0, s[i].name);
+    plptex(0.15, ly[0], 1, 0, 0, s[i].name);
   }
   plend();
   (void)err, (void)errlen;

@@ -29,6 +29,8 @@ const char *peer_sun_version(void)
 typedef struct cb_ctx {
   peer_rhs_fn f;
   peer_res_fn F;
+  peer_rhs_jac_fn fjac;
+  peer_res_jac_fn Fjac;
   void *user;
   long n;
 } cb_ctx;
@@ -50,6 +52,30 @@ static int ida_res(sunrealtype t, N_Vector y, N_Vector yd, N_Vector r, void *ud)
              : 0;
 }
 
+/* Dense SUNMatrix data are column-major with leading dimension ny, the
+ * storage our callbacks write. */
+static int cv_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
+                  N_Vector t2, N_Vector t3)
+{
+  cb_ctx *c = ud;
+  (void)t1, (void)t2, (void)t3;
+  return c->fjac(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), SUNDenseMatrix_Data(J),
+                 c->user)
+             ? 1
+             : 0;
+}
+
+static int ida_jac(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yd, N_Vector r,
+                   SUNMatrix J, void *ud, N_Vector t1, N_Vector t2, N_Vector t3)
+{
+  cb_ctx *c = ud;
+  (void)r, (void)t1, (void)t2, (void)t3;
+  return c->Fjac(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), cj, SUNDenseMatrix_Data(J),
+                 c->user)
+             ? 1
+             : 0;
+}
+
 static void silent_err(int code, const char *module, const char *fn, char *msg, void *ud)
 {
   peer_run_stats *st = ud;
@@ -57,7 +83,7 @@ static void silent_err(int code, const char *module, const char *fn, char *msg, 
   snprintf(st->message, sizeof st->message, "%s %s: %.100s", module, fn, msg);
 }
 
-int peer_cvode_run(int ny, peer_rhs_fn f, void *user, const double *y0,
+int peer_cvode_run(int ny, peer_rhs_fn f, peer_rhs_jac_fn jac, void *user, const double *y0,
                    const peer_sun_opts *o, double *yout, peer_run_stats *st)
 {
   memset(st, 0, sizeof *st);
@@ -67,7 +93,7 @@ int peer_cvode_run(int ny, peer_rhs_fn f, void *user, const double *y0,
     snprintf(st->message, sizeof st->message, "SUNContext_Create failed");
     return 1;
   }
-  cb_ctx cb = {f, NULL, user, 0};
+  cb_ctx cb = {f, NULL, jac, NULL, user, 0};
   N_Vector y = N_VNew_Serial(ny, ctx);
   memcpy(N_VGetArrayPointer(y), y0, sizeof(double) * (size_t)ny);
   void *mem = CVodeCreate(CV_BDF, ctx);
@@ -77,6 +103,8 @@ int peer_cvode_run(int ny, peer_rhs_fn f, void *user, const double *y0,
   rc |= CVodeSStolerances(mem, o->rtol, o->atol);
   rc |= CVodeSetUserData(mem, &cb);
   rc |= CVodeSetLinearSolver(mem, LS, A);
+  if (jac)
+    rc |= CVodeSetJacFn(mem, cv_jac);
   rc |= CVodeSetMaxNumSteps(mem, 10000000);
   rc |= CVodeSetErrHandlerFn(mem, silent_err, st);
   if (o->h_max > 0)
@@ -103,6 +131,8 @@ int peer_cvode_run(int ny, peer_rhs_fn f, void *user, const double *y0,
   long ns = 0;
   CVodeGetNumSteps(mem, &ns);
   st->steps = ns;
+  CVodeGetNumJacEvals(mem, &ns);
+  st->jac_evals = ns;
   st->force_evals = cb.n;
   st->t_reached = t;
   CVodeFree(&mem);
@@ -113,8 +143,9 @@ int peer_cvode_run(int ny, peer_rhs_fn f, void *user, const double *y0,
   return st->failed;
 }
 
-int peer_ida_run(int ny, peer_res_fn F, void *user, const double *y0, const double *yd0,
-                 const peer_sun_opts *o, double *yout, peer_run_stats *st)
+int peer_ida_run(int ny, peer_res_fn F, peer_res_jac_fn jac, void *user, const double *y0,
+                 const double *yd0, const peer_sun_opts *o, double *yout,
+                 peer_run_stats *st)
 {
   memset(st, 0, sizeof *st);
   SUNContext ctx;
@@ -122,7 +153,7 @@ int peer_ida_run(int ny, peer_res_fn F, void *user, const double *y0, const doub
     st->failed = 1;
     return 1;
   }
-  cb_ctx cb = {NULL, F, user, 0};
+  cb_ctx cb = {NULL, F, NULL, jac, user, 0};
   N_Vector y = N_VNew_Serial(ny, ctx), yd = N_VNew_Serial(ny, ctx);
   memcpy(N_VGetArrayPointer(y), y0, sizeof(double) * (size_t)ny);
   memcpy(N_VGetArrayPointer(yd), yd0, sizeof(double) * (size_t)ny);
@@ -133,6 +164,8 @@ int peer_ida_run(int ny, peer_res_fn F, void *user, const double *y0, const doub
   rc |= IDASStolerances(mem, o->rtol, o->atol);
   rc |= IDASetUserData(mem, &cb);
   rc |= IDASetLinearSolver(mem, LS, A);
+  if (jac)
+    rc |= IDASetJacFn(mem, ida_jac);
   rc |= IDASetMaxNumSteps(mem, 10000000);
   rc |= IDASetErrHandlerFn(mem, silent_err, st);
   if (o->h_max > 0)
@@ -159,6 +192,8 @@ int peer_ida_run(int ny, peer_res_fn F, void *user, const double *y0, const doub
   long ns = 0;
   IDAGetNumSteps(mem, &ns);
   st->steps = ns;
+  IDAGetNumJacEvals(mem, &ns);
+  st->jac_evals = ns;
   st->force_evals = cb.n;
   st->t_reached = t;
   IDAFree(&mem);
@@ -174,19 +209,20 @@ int peer_ida_run(int ny, peer_res_fn F, void *user, const double *y0, const doub
 
 int peer_sun_available(void) { return 0; }
 const char *peer_sun_version(void) { return "missing"; }
-int peer_cvode_run(int ny, peer_rhs_fn f, void *user, const double *y0,
+int peer_cvode_run(int ny, peer_rhs_fn f, peer_rhs_jac_fn jac, void *user, const double *y0,
                    const peer_sun_opts *o, double *yout, peer_run_stats *st)
 {
-  (void)ny, (void)f, (void)user, (void)y0, (void)o, (void)yout;
+  (void)ny, (void)f, (void)jac, (void)user, (void)y0, (void)o, (void)yout;
   memset(st, 0, sizeof *st);
   st->failed = 1;
   snprintf(st->message, sizeof st->message, "SUNDIALS was not found when gait was built");
   return 1;
 }
-int peer_ida_run(int ny, peer_res_fn F, void *user, const double *y0, const double *yd0,
-                 const peer_sun_opts *o, double *yout, peer_run_stats *st)
+int peer_ida_run(int ny, peer_res_fn F, peer_res_jac_fn jac, void *user, const double *y0,
+                 const double *yd0, const peer_sun_opts *o, double *yout,
+                 peer_run_stats *st)
 {
-  (void)ny, (void)F, (void)user, (void)y0, (void)yd0, (void)o, (void)yout;
+  (void)ny, (void)F, (void)jac, (void)user, (void)y0, (void)yd0, (void)o, (void)yout;
   memset(st, 0, sizeof *st);
   st->failed = 1;
   snprintf(st->message, sizeof st->message, "SUNDIALS was not found when gait was built");
