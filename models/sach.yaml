@@ -185,44 +185,46 @@ contact_law:
   floor_y: 0.0       # m; assumption: floor at world y = 0
 
 # ---------------------------------------------------------------------------
-# Joint trajectories, thesis Eq. 3.5, coefficients of thesis Table A.2 (rad, in
-# the thesis's angle convention), fitted to Winter's stride with t = 0 at
-# right heel contact.  The left leg runs half a period later (Eq. 3.6).
-# Thesis angles: hip + = extension (Winter's flexion-positive hip negated, data
-# README), knee + = flexion, ankle + = dorsiflexion (Winter).  Model coordinate
-# q = sign*theta + offset: hip sign -1 (extension-positive -> flexion-positive),
-# knee sign -1 (flexion-positive -> extension-positive), ankle sign +1.
-# Offsets 0: Winter's zero angles (upright, foot at right angles to the shank)
-# are the model's zero pose.
-# Two printed coefficients do not fit the data: a least-squares fit of Eq. A.1 to
-# data/winter2009_appendixA_joint_angles_grf.csv frames 28-97 reproduces every
-# other coefficient of Table A.2 to 1e-4 rad but gives hip A2 = 0.0351 (printed
-# 0.0035, a dropped digit) and knee C0 = 0.3927 (printed 0.4177; Winter's mean
-# knee flexion over the stride is 22.5 deg = 0.393 rad).  The fitted values are used.
+# Joint trajectories, thesis Eq. 3.5 (rad, in the thesis's angle convention),
+# t = 0 at right heel contact; the left leg runs half a period later (Eq. 3.6).
+# Thesis angles: hip + = extension, knee + = flexion, ankle + = dorsiflexion.
+# Model coordinate q = sign*theta + offset: hip sign -1, knee sign -1, ankle +1.
+#
+# Deviation from Table A.2 (docs/model-notes.md, "Fourth attempt"): Table A.2 is
+# Winter's joint angles, which on this model's segment lengths (thigh 0.44 m,
+# shank 0.376 m, the gait2d foot) give an inconsistent kinematic walk (2 %
+# double support, heel strike from 1.8 cm).  These coefficients are produced by
+#   gait fit --joint-def ik --ik direction --consistent --model models/normal.yaml
+# (runtime/rt_fit, docs/trajectories.md): inverse kinematics of Winter's raw
+# markers (data/raw/WinterTableA1_BMClab.txt, frames 28-97) on this leg — knee =
+# the angle between the thigh and shank marker lines, thigh turned so the
+# hip->ankle line lies along Winter's, foot along the heel-toe marker line —
+# then a least-squares refit of the 33 coefficients against those angles plus
+# kinematic-walk residuals for Winter's events (double support 0-0.109, stance
+# foot flat 0.08-0.35, 1.5 cm swing clearance).  Residual RMS against the IK
+# angles: hip 0.039, knee 0.042, ankle 0.043 rad.  Kinematic walk
+# (bench_sim_probe MODEL kin): heel contact 0.995, toe-off 0.60, double support
+# 2 x 0.105, flat 0.09-0.365, stride 1.226 m (1.243 m/s at clock rate 1).
+# Offsets 0: the foot's zero is the heel-toe line level (the model's two contact
+# points are level), so no ankle shift is needed.  The hip pattern is the
+# thigh's absolute angle (controller.balance.hip_absolute).  No ankle pattern:
+# the ankle is prosthetic (same hip and knee as models/normal.yaml).
 trajectories:
   period: 0.987      # s; Winter's stride, data/winter2009_appendixA_stride_summary.csv
   left_phase: 0.5    # fraction of the period, thesis Eq. 3.6 (k pi shift)
   joints:
-    # Hip: deviation from Table A.2 (docs/model-notes.md).  Winter's hip angle is
-    # relative to his HAT segment, which swings through the stride; applied to
-    # one rigid upright trunk it tilts the stance foot and the trunk.  These are
-    # a 5-harmonic fit of the THIGH'S ABSOLUTE angle (Winter thigh_seg_deg - 90,
-    # thesis sign + = extension; rt_fit RT_FIT_THIGH_ABS, frames 28-96, rms
-    # 0.0036 rad), tracked in world angles (controller.balance.hip_absolute).
-    # Table A.2 printed: c0 -0.1256, A 0.1175 0.0035 -0.0356 0.0017 0.0045,
-    # B -0.1851 0.0679 0.0153 0.0027 0.0114.
     hip:
       sign: -1
       offset: 0.0
-      c0: -0.1139
-      a: [0.1196, 0.0167, -0.0299, -0.0005, 0.0022]
-      b: [-0.3294, 0.0854, 0.0050, 0.0045, 0.0046]
+      c0: -0.101071
+      a: [0.093521, 0.026162, -0.013649, 0.003043, 0.001582]
+      b: [-0.318584, 0.057771, 0.015530, 0.015039, 0.005215]
     knee:
       sign: -1
       offset: 0.0
-      c0: 0.3927                                        # fitted, printed 0.4177
-      a: [-0.3847, 0.1891, 0.0729, 0.0134, 0.0079]
-      b: [-0.1410, -0.2619, 0.0056, -0.0174, -0.0039]
+      c0: 0.372681
+      a: [-0.328257, 0.152589, 0.089001, 0.024681, -0.005892]
+      b: [-0.098131, -0.227584, -0.009053, 0.003618, 0.000419]
 
 # ---------------------------------------------------------------------------
 # Controller, thesis 6.3.

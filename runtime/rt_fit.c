@@ -678,3 +678,240 @@ int rt_fit_ik_table(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fi
     rt_fit_ik_free(&ik);
   return st;
 }
+
+/* ---- contact-consistent refit -------------------------------------------- */
+
+rt_fit_events rt_fit_events_default(void)
+{
+  rt_fit_events e;
+  e.tol = 0.109;      /* Winter: TOR at frame 70 = 0.609, so TOL = 0.109 */
+  e.flat = 0.08;
+  e.heel_off = 0.35;
+  e.clearance = 0.015;
+  e.w_contact = 30.0; /* 10: 1.1 cm residuals, heel bounce at 0.055; 100: 3 deg angle RMS, toe clearance 1.3 mm */
+  return e;
+}
+
+#define CF_NGRID 100
+#define CF_MAXP (3 * (2 * RT_TRAJ_MAX_HARMONICS + 1))
+
+static void rot(double a, const double p[2], double o[2])
+{
+  o[0] = p[0] * cos(a) - p[1] * sin(a);
+  o[1] = p[0] * sin(a) + p[1] * cos(a);
+}
+
+/* heel and toe of one leg relative to the hip, thesis angles th[3] */
+static void cf_foot(const rt_fit_leg *l, const double th[3], double heel[2], double toe[2])
+{
+  const double a1 = -th[0], a2 = a1 - th[1], a3 = a2 + th[2];
+  double k[2], a[2], h[2], t[2];
+  rot(a1, l->knee, k);
+  rot(a2, l->ankle, a);
+  rot(a3, l->heel, h);
+  rot(a3, l->toe, t);
+  heel[0] = k[0] + a[0] + h[0];
+  heel[1] = k[1] + a[1] + h[1];
+  toe[0] = k[0] + a[0] + t[0];
+  toe[1] = k[1] + a[1] + t[1];
+}
+
+static void cf_unpack(const double *x, int nh, double period, rt_traj tr[3])
+{
+  const int m = 2 * nh + 1;
+  for (int j = 0; j < 3; j++) {
+    rt_traj_init(&tr[j], nh, period, x[j * m], NULL, NULL);
+    for (int k = 0; k < nh; k++) {
+      tr[j].a[k] = x[j * m + 1 + 2 * k];
+      tr[j].b[k] = x[j * m + 2 + 2 * k];
+    }
+  }
+}
+
+static double hinge(double v) { return v < 0.0 ? v : 0.0; }
+
+/* residual vector; returns its length (r may be NULL to count); cmax = the
+ * largest contact residual (m) */
+static int cf_resid(const double *x, int nh, double period, const rt_fit_leg *leg,
+                    const rt_fit_events *ev, int n, const double *t, const double *const y[3],
+                    double *r, double *cmax)
+{
+  rt_traj tr[3];
+  cf_unpack(x, nh, period, tr);
+  int k = 0;
+  for (int j = 0; j < 3; j++)
+    for (int i = 0; i < n; i++) {
+      double th[3];
+      rt_traj_eval(&tr[j], t[i], th);
+      if (r)
+        r[k] = th[0] - y[j][i];
+      k++;
+    }
+  const double w = ev->w_contact;
+  double dx0 = 0.0, dxp = 0.0, cm = 0.0;
+  for (int g = 0; g < CF_NGRID; g++) {
+    const double p = 0.5 * g / CF_NGRID;
+    double ar[3], al[3], rh[2], rt[2], lh[2], lt[2];
+    for (int j = 0; j < 3; j++) {
+      double th[3];
+      rt_traj_eval(&tr[j], p * period, th);
+      ar[j] = th[0];
+      rt_traj_eval(&tr[j], (p + 0.5) * period, th);
+      al[j] = th[0];
+    }
+    cf_foot(leg, ar, rh, rt);
+    cf_foot(leg, al, lh, lt);
+    const double floor_y = p < ev->heel_off ? rh[1] : rt[1];
+    double e[6];
+    int ne = 0;
+    /* double support: heel and opposite toe level and not sliding apart */
+    if (p <= ev->tol) {
+      e[ne++] = rh[1] - lt[1];
+      const double dx = rh[0] - lt[0];
+      if (g == 0)
+        dx0 = dx;
+      e[ne++] = g == 0 ? 0.0 : dx - dxp;
+      dxp = dx;
+      (void)dx0;
+      e[ne++] = hinge(rt[1] - floor_y);
+      e[ne++] = hinge(lh[1] - floor_y);
+    } else {
+      const double c = (p > ev->tol + 0.05 && p < 0.45) ? ev->clearance : 0.0;
+      e[ne++] = hinge(fmin(lh[1], lt[1]) - floor_y - c);
+      e[ne++] = p < ev->heel_off ? hinge(rt[1] - floor_y) : hinge(rh[1] - floor_y);
+    }
+    if (p >= ev->flat && p <= ev->heel_off)
+      e[ne++] = rh[1] - rt[1];
+    else if (p < ev->flat)
+      e[ne++] = hinge(rt[1] - rh[1]);
+    for (int q = 0; q < ne; q++) {
+      cm = fmax(cm, fabs(e[q]));
+      if (r)
+        r[k] = w * e[q];
+      k++;
+    }
+  }
+  /* pad to a fixed length (the branch counts are fixed by the grid) */
+  if (cmax)
+    *cmax = cm;
+  return k;
+}
+
+int rt_fit_consistent(const rt_fit_leg *leg, const rt_fit_events *ev, int n, const double *t,
+                      const double *const yref[3], const rt_traj in[3], rt_traj out[3],
+                      double stats[2])
+{
+  const int nh = in[0].nh;
+  const double period = in[0].period;
+  if (nh < 1 || in[1].nh != nh || in[2].nh != nh || n < 1)
+    return RT_FIT_EARG;
+  const int m = 2 * nh + 1, np = 3 * m;
+  double x[CF_MAXP], xn[CF_MAXP];
+  for (int j = 0; j < 3; j++) {
+    x[j * m] = in[j].c0;
+    for (int k = 0; k < nh; k++) {
+      x[j * m + 1 + 2 * k] = in[j].a[k];
+      x[j * m + 2 + 2 * k] = in[j].b[k];
+    }
+  }
+  const int M = cf_resid(x, nh, period, leg, ev, n, t, yref, NULL, NULL);
+  double *r = malloc(sizeof(double) * (size_t)M * (size_t)(np + 2));
+  if (!r)
+    return RT_FIT_ENOMEM;
+  double *rn = r + M, *J = r + 2 * (size_t)M;
+  double A[CF_MAXP * CF_MAXP], gv[CF_MAXP], d[CF_MAXP];
+  double lam = 1e-3, cmax = 0.0;
+  cf_resid(x, nh, period, leg, ev, n, t, yref, r, &cmax);
+  double f = 0.0;
+  for (int i = 0; i < M; i++)
+    f += r[i] * r[i];
+  for (int it = 0; it < 200; it++) {
+    for (int c = 0; c < np; c++) {
+      memcpy(xn, x, sizeof(double) * (size_t)np);
+      const double h = 1e-7;
+      xn[c] += h;
+      cf_resid(xn, nh, period, leg, ev, n, t, yref, J + (size_t)c * M, NULL);
+      for (int i = 0; i < M; i++)
+        J[(size_t)c * M + i] = (J[(size_t)c * M + i] - r[i]) / h;
+    }
+    for (int a = 0; a < np; a++) {
+      double s = 0.0;
+      for (int i = 0; i < M; i++)
+        s += J[(size_t)a * M + i] * r[i];
+      gv[a] = s;
+      for (int b = 0; b <= a; b++) {
+        double q = 0.0;
+        for (int i = 0; i < M; i++)
+          q += J[(size_t)a * M + i] * J[(size_t)b * M + i];
+        A[a * np + b] = A[b * np + a] = q;
+      }
+    }
+    int improved = 0;
+    for (int tries = 0; tries < 20 && !improved; tries++) {
+      /* (A + lam diag A) d = -g, Cholesky */
+      double L[CF_MAXP * CF_MAXP];
+      int ok = 1;
+      for (int a = 0; a < np && ok; a++)
+        for (int b = 0; b <= a; b++) {
+          double s = A[a * np + b] + (a == b ? lam * (A[a * np + a] + 1e-12) : 0.0);
+          for (int c = 0; c < b; c++)
+            s -= L[a * np + c] * L[b * np + c];
+          if (a == b) {
+            if (!(s > 0.0)) {
+              ok = 0;
+              break;
+            }
+            L[a * np + a] = sqrt(s);
+          } else {
+            L[a * np + b] = s / L[b * np + b];
+          }
+        }
+      if (!ok) {
+        lam *= 10.0;
+        continue;
+      }
+      for (int a = 0; a < np; a++) {
+        double s = -gv[a];
+        for (int c = 0; c < a; c++)
+          s -= L[a * np + c] * d[c];
+        d[a] = s / L[a * np + a];
+      }
+      for (int a = np - 1; a >= 0; a--) {
+        double s = d[a];
+        for (int c = a + 1; c < np; c++)
+          s -= L[c * np + a] * d[c];
+        d[a] = s / L[a * np + a];
+      }
+      for (int a = 0; a < np; a++)
+        xn[a] = x[a] + d[a];
+      double cm2 = 0.0;
+      cf_resid(xn, nh, period, leg, ev, n, t, yref, rn, &cm2);
+      double fn = 0.0;
+      for (int i = 0; i < M; i++)
+        fn += rn[i] * rn[i];
+      if (fn < f) {
+        const double rel = (f - fn) / f;
+        memcpy(x, xn, sizeof(double) * (size_t)np);
+        memcpy(r, rn, sizeof(double) * (size_t)M);
+        f = fn;
+        cmax = cm2;
+        lam = fmax(lam / 3.0, 1e-9);
+        improved = rel > 1e-10 ? 1 : 2;
+      } else {
+        lam *= 4.0;
+      }
+    }
+    if (improved != 1)
+      break;
+  }
+  cf_unpack(x, nh, period, out);
+  if (stats) {
+    double sa = 0.0;
+    for (int i = 0; i < 3 * n; i++)
+      sa += r[i] * r[i];
+    stats[0] = sqrt(sa / (3 * n));
+    stats[1] = cmax;
+  }
+  free(r);
+  return RT_FIT_OK;
+}

@@ -173,4 +173,35 @@ int rt_fit_ik_table(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fi
                     rt_fit_ikmode mode, int nh, rt_traj out[3], double rms[3], int *nsamples, rt_fit_ik *ik,
                     char *err, size_t errlen);
 
+/* ---- contact-consistent refit -------------------------------------------- */
+
+/* Gait events (fractions of the stride, right heel contact at 0; the left leg
+ * half a period later) that the kinematic walk of the pattern must show:
+ * trunk upright, lowest foot point on the floor. */
+typedef struct rt_fit_events {
+  double tol;        /* opposite toe-off: double support is [0, tol] (Winter 0.109) */
+  double flat;       /* stance foot flat from here ... (Winter ~0.08) */
+  double heel_off;   /* ... to heel-off; then rolling on the toe to 0.5 + tol */
+  double clearance;  /* m, swing foot above the floor in mid-swing */
+  double w_contact;  /* weight of a contact residual per m against 1 per rad of angle */
+} rt_fit_events;
+
+rt_fit_events rt_fit_events_default(void);
+
+/* Refit three 5-harmonic (any nh) patterns, thesis convention (out[0] hip =
+ * -thigh absolute, out[1] knee flexion, out[2] ankle dorsiflexion), starting
+ * from in[]: Levenberg-Marquardt on the coefficients, minimising the angle
+ * residuals against the samples (t[i], yref[j][i]) plus w_contact times the
+ * kinematic-walk residuals on a 100-point grid of phases in [0, 0.5):
+ *   double support [0, tol]: leading heel and trailing toe at one height and
+ *     a constant distance apart (neither slides);
+ *   flat [flat, heel_off]: stance heel and toe at one height;
+ *   every other foot point at or above the support (floor); the swing foot's
+ *     lowest point >= clearance above it from tol + 0.05 to 0.45.
+ * Fills stats[0] = angle RMS (rad, all joints), stats[1] = largest contact
+ * residual (m) (NULL allowed). */
+int rt_fit_consistent(const rt_fit_leg *leg, const rt_fit_events *ev, int n, const double *t,
+                      const double *const yref[3], const rt_traj in[3], rt_traj out[3],
+                      double stats[2]);
+
 #endif

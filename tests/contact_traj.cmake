@@ -29,7 +29,7 @@ if(TARGET gait_rt)
   if(EXISTS "${GAIT_WINTER_MARKERS}")
     add_executable(test_fit_ik ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_ik.c)
     target_link_libraries(test_fit_ik PRIVATE gait_rt)
-    add_test(NAME fit_ik COMMAND test_fit_ik "${GAIT_WINTER_MARKERS}")
+    add_test(NAME fit_ik COMMAND test_fit_ik "${GAIT_WINTER_MARKERS}" "${PROJECT_SOURCE_DIR}/models")
   endif()
 
   # `gait fit` through its gait_command entry point (independent of the table

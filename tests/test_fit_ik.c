@@ -1,6 +1,7 @@
 /* test_fit_ik.c — inverse kinematics of Winter's raw markers on our leg
  * (rt_fit_ik_solve / rt_fit_ik_table, `gait fit --joint-def ik`).
- * argv[1]: data/raw/WinterTableA1_BMClab.txt.
+ * argv[1]: data/raw/WinterTableA1_BMClab.txt; argv[2] (optional): the model
+ * files' directory, whose trajectories must be this refit (6 decimals).
  *
  * Asserts: the scale (our |knee + ankle| over Winter's longest hip-ankle
  * marker distance in frames 28..97), the IK chain reproducing the scaled
@@ -16,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gm_model.h"
 #include "rt_fit.h"
 
 static int fails = 0;
@@ -40,6 +42,47 @@ static void foot_pts(const rt_fit_leg *l, double th, double kn, double an, doubl
   (void)ax;
   y[0] = ay + l->heel[0] * sin(ft) + l->heel[1] * cos(ft);
   y[1] = ay + l->toe[0] * sin(ft) + l->toe[1] * cos(ft);
+}
+
+
+/* Kinematic walk of a pattern (thesis angles): right leg at phase p, left at
+ * p + 0.5, lowest of the four points on the floor; a point is down within
+ * 2 mm.  out: [0] right foot down (fraction), [1] both feet down, [2] right
+ * foot flat (heel and toe within 3 mm), [3] phase of the right heel's last
+ * touchdown, [4] phase of the right foot's last lift-off. */
+static void kinwalk(const rt_fit_leg *leg, const rt_traj tr[3], double period, double out[5])
+{
+  const int N = 400;
+  int ron = 0, ds = 0, rflat = 0, prev_on = -1;
+  double hs = -1.0, to = -1.0;
+  for (int i = 0; i <= N; i++) {
+    double y[2][2];
+    for (int f = 0; f < 2; f++) {
+      const double t = fmod((double)i / N + 0.5 * f, 1.0) * period;
+      double a[3][3];
+      for (int j = 0; j < 3; j++)
+        rt_traj_eval(&tr[j], t, a[j]);
+      foot_pts(leg, -a[0][0], -a[1][0], a[2][0], y[f]);
+    }
+    const double lo = fmin(fmin(y[0][0], y[0][1]), fmin(y[1][0], y[1][1]));
+    const int r = fmin(y[0][0], y[0][1]) - lo < 0.002;
+    const int l = fmin(y[1][0], y[1][1]) - lo < 0.002;
+    if (i < N) {
+      ron += r;
+      ds += r && l;
+      rflat += (y[0][0] - lo < 0.003 && y[0][1] - lo < 0.003);
+    }
+    if (prev_on >= 0 && r && !prev_on && y[0][0] - lo < 0.002)
+      hs = (double)i / N;
+    if (prev_on > 0 && !r)
+      to = (double)i / N;
+    prev_on = r;
+  }
+  out[0] = (double)ron / N;
+  out[1] = (double)ds / N;
+  out[2] = (double)rflat / N;
+  out[3] = hs;
+  out[4] = to;
 }
 
 int main(int argc, char **argv)
@@ -116,43 +159,12 @@ int main(int argc, char **argv)
       CHECK(fabs(sqrt(se[j] / ik.n) - rms[j]) < 1e-12, "rms %d", j);
   }
 
-  /* Kinematic walk of the fitted pattern: right leg at phase p, left at
-   * p + 0.5, lowest of the four points on the floor; a point is down within
-   * 2 mm. */
-  const int N = 400;
-  int ron = 0, ds = 0, rflat = 0;
-  double hs = -1.0, to = -1.0;
-  int prev_on = -1, first_on = -1;
-  for (int i = 0; i <= N; i++) {
-    double y[2][2];
-    for (int f = 0; f < 2; f++) {
-      const double t = fmod((double)i / N + 0.5 * f, 1.0) * s.period;
-      double a[3][3];
-      for (int j = 0; j < 3; j++)
-        rt_traj_eval(&tr[j], t, a[j]);
-      foot_pts(&leg, -a[0][0], -a[1][0], a[2][0], y[f]);
-    }
-    const double lo = fmin(fmin(y[0][0], y[0][1]), fmin(y[1][0], y[1][1]));
-    const int r = fmin(y[0][0], y[0][1]) - lo < 0.002;
-    const int l = fmin(y[1][0], y[1][1]) - lo < 0.002;
-    if (i < N) {
-      ron += r;
-      ds += r && l;
-      rflat += (y[0][0] - lo < 0.003 && y[0][1] - lo < 0.003);
-    }
-    if (first_on < 0)
-      first_on = r;
-    if (prev_on >= 0 && r && !prev_on && y[0][0] - lo < 0.002)
-      hs = (double)i / N;
-    if (prev_on > 0 && !r)
-      to = (double)i / N;
-    prev_on = r;
-  }
-  printf("kinematic walk of the IK pattern: right foot down %.3f of the stride, double "
-         "support %.3f, flat %.3f; last heel touchdown at phase %.3f, last lift-off %.3f\n",
-         (double)ron / N, (double)ds / N, (double)rflat / N, hs, to);
+  double kw[5];
+  kinwalk(&leg, tr, s.period, kw);
+  printf("kinematic walk of the distance-IK pattern: right foot down %.3f, double support %.3f, "
+         "flat %.3f, heel touchdown %.3f, lift-off %.3f\n", kw[0], kw[1], kw[2], kw[3], kw[4]);
   /* what holds: the right foot is down for 0.5-0.7 of the stride */
-  CHECK(ron > 0.5 * N && ron < 0.7 * N, "right foot down %.3f", (double)ron / N);
+  CHECK(kw[0] > 0.5 && kw[0] < 0.7, "right foot down %.3f", kw[0]);
 
   /* direction mode: knee = the marker lines' angle, our hip->ankle line along
    * the markers' hip->ankle line, foot as before */
@@ -187,6 +199,64 @@ int main(int argc, char **argv)
     /* measured 0.0081, 0.0194, 0.0312 */
     CHECK(st == RT_FIT_OK && rd[0] < 0.01 && rd[1] < 0.025 && rd[2] < 0.035,
           "direction fit RMS %.4f %.4f %.4f", rd[0], rd[1], rd[2]);
+
+    /* contact-consistent refit of the direction pattern (gait fit --joint-def ik
+     * --ik direction --consistent, the shipped pattern) */
+    double *yv = malloc(sizeof(double) * 3 * (size_t)id.n);
+    for (int i = 0; i < id.n; i++) {
+      yv[i] = -id.thigh[i];
+      yv[id.n + i] = -id.knee[i];
+      yv[2 * id.n + i] = id.ankle[i];
+    }
+    const double *yr[3] = {yv, yv + id.n, yv + 2 * id.n};
+    const rt_fit_events ev = rt_fit_events_default();
+    rt_traj tc[3];
+    double stc[2];
+    st = rt_fit_consistent(&leg, &ev, id.n, id.t, yr, td, tc, stc);
+    CHECK(st == RT_FIT_OK, "consistent refit status %d", st);
+    kinwalk(&leg, tc, s.period, kw);
+    printf("consistent refit: angle RMS %.4f rad, largest contact residual %.4f m; kinematic "
+           "walk: right foot down %.3f (heel touchdown %.3f, lift-off %.3f), double support "
+           "%.3f, flat %.3f\n",
+           stc[0], stc[1], kw[0], kw[3], kw[4], kw[1], kw[2]);
+    /* Winter: stance 0.61, double support 2 x 0.109, heel contact at 0; the
+     * measured values are 0.605, 0.21, 0.995 (flat 0.27) */
+    CHECK(stc[0] < 0.05 && stc[1] < 0.006, "refit residuals %.4f rad, %.4f m", stc[0], stc[1]);
+    CHECK(kw[0] > 0.58 && kw[0] < 0.64, "stance fraction %.3f (Winter 0.61)", kw[0]);
+    CHECK(kw[1] > 0.17 && kw[1] < 0.25, "double support %.3f (Winter 0.22)", kw[1]);
+    CHECK(kw[2] > 0.22, "flat foot %.3f", kw[2]);
+    CHECK(kw[3] > 0.98 || kw[3] < 0.02, "heel contact at %.3f (Winter 0)", kw[3]);
+    CHECK(fabs(kw[4] - 0.609) < 0.02, "toe-off at %.3f (Winter 0.609)", kw[4]);
+    /* the shipped model files hold exactly this pattern (written with 6
+     * decimals by gait fit --out) */
+    if (argc > 2) {
+      const char *const mf[3] = {"normal.yaml", "sach.yaml", "flexible-ankle.yaml"};
+      for (int f = 0; f < 3; f++) {
+        static gm_model md;
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%s", argv[2], mf[f]);
+        int lst = gm_model_load(path, &md, err, sizeof err);
+        CHECK(lst == 0, "%s: %s", path, err);
+        if (lst != 0)
+          continue;
+        const char *const jn[3] = {"hip", "knee", "ankle"};
+        for (int j = 0; j < 3; j++) {
+          int k = gm_model_traj(&md, jn[j]);
+          if (k < 0) {
+            CHECK(j == 2 && f > 0, "%s: no %s trajectory", path, jn[j]);
+            continue;
+          }
+          const gm_trajectory *g = &md.traj[k];
+          double dmx = fabs(g->c0 - tc[j].c0);
+          CHECK(g->nharm == 5, "%s: %s harmonics", path, jn[j]);
+          for (int h = 0; h < 5 && h < g->nharm; h++)
+            dmx = fmax(dmx, fmax(fabs(g->a[h] - tc[j].a[h]), fabs(g->b[h] - tc[j].b[h])));
+          CHECK(dmx <= 5.1e-7 && g->offset == 0.0, "%s: %s coefficients differ from the refit by %.2e",
+                path, jn[j], dmx);
+        }
+      }
+    }
+    free(yv);
     rt_fit_ik_free(&id);
   }
 

@@ -362,8 +362,18 @@ static void check_trajectories(const gm_model *m, const char *data) {
       n++;
     }
     double rms = sqrt(se / n);
-    CHECK(n == 70 && rms < 1.0 * DEG && emax < 2.5 * DEG, "%s: %s trajectory vs Winter: rms %.2f deg, max %.2f deg",
-          m->name, J[j].joint, rms / DEG, emax / DEG);
+    /* The pattern is not a fit of Winter's angles but of the inverse kinematics
+       of his markers on this model's leg, refitted for a consistent kinematic
+       walk (gait fit --joint-def ik --ik direction --consistent; reproduced
+       exactly by tests/test_fit_ik.c; docs/model-notes.md, "Fourth attempt").
+       It stays near Winter's angles: measured rms 2.02 / 3.98 / 7.23 deg, max
+       5.42 / 11.03 / 10.45 deg (hip, knee, ankle).  The ankle differs most: its
+       zero is our heel-toe line level, Winter's the foot at right angles to the
+       shank (the old pattern needed +4.3 deg of offset for a flat foot). */
+    const double rms_max[3] = {2.5, 4.5, 8.0}, e_max[3] = {6.0, 12.0, 11.0};
+    CHECK(n == 70 && rms < rms_max[j] * DEG && emax < e_max[j] * DEG,
+          "%s: %s trajectory vs Winter: rms %.2f deg, max %.2f deg", m->name, J[j].joint, rms / DEG,
+          emax / DEG);
   }
   csv_free(w);
 }
@@ -377,9 +387,10 @@ static void check_numbers(const gm_model *m) {
         m->contact.mu == 0.4 && m->contact.v_slip == 0.01, "%s: contact law", m->name);
   {
     int ta = gm_model_traj(m, "ankle");
-    /* ankle zero +0.075 rad: the stance foot flat in mid-stance with the
-       thigh-absolute hip (docs/model-notes.md); other offsets 0 */
-    if (ta >= 0) CHECK(m->traj[ta].offset == 0.075, "%s: ankle offset", m->name);
+    /* offsets 0: the IK pattern's ankle zero is the model foot's heel-toe
+       line along Winter's heel-toe marker line (docs/model-notes.md, "Fourth
+       attempt"; the Table A.2-based pattern needed +0.075 rad) */
+    if (ta >= 0) CHECK(m->traj[ta].offset == 0.0, "%s: ankle offset", m->name);
     int th = gm_model_traj(m, "hip"), tk = gm_model_traj(m, "knee");
     CHECK(th >= 0 && tk >= 0 && m->traj[th].offset == 0 && m->traj[tk].offset == 0, "%s: hip, knee offsets", m->name);
   }

@@ -61,6 +61,10 @@ static void usage(FILE *f)
           "                       direction  knee = angle of Winter's thigh and shank\n"
           "                                  marker lines, thigh so that our hip-ankle\n"
           "                                  line points along Winter's\n"
+          "  --consistent       ik: refit so that the kinematic walk (trunk upright, lowest\n"
+          "                     foot point on the floor) has Winter's events: double\n"
+          "                     support 0-0.109, flat foot 0.08-0.35, 1.5 cm swing\n"
+          "                     clearance (rt_fit_consistent)\n"
           "  --markers FILE     Winter's raw marker table (ik).  Default:\n"
           "                     $GAIT_DATA_DIR/" MARKER_FILE "\n"
           "  --model FILE       model file whose right leg gives the IK geometry (knee,\n"
@@ -213,8 +217,8 @@ static int leg_from_model(const char *path, rt_fit_leg *leg)
   return 0;
 }
 
-static int run_ik(const char *markers, const char *model, rt_fit_ikmode mode, const char *out,
-                  int yaml, const rt_fit_stride *s, int nh)
+static int run_ik(const char *markers, const char *model, rt_fit_ikmode mode, int consistent,
+                  const char *out, int yaml, const rt_fit_stride *s, int nh)
 {
   char defpath[1024];
   if (!markers) {
@@ -259,6 +263,46 @@ static int run_ik(const char *markers, const char *model, rt_fit_ikmode mode, co
   for (int i = 0; i < ik.n; i += 3)
     printf("  %5d %5.3f %6.1f %6.1f %6.1f %6.1f\n", s->frame_first + i, ik.t[i], ik.thigh[i] * R,
            ik.knee[i] * R, ik.ankle[i] * R, ik.foot[i] * R);
+  if (consistent) {
+    /* refit against the IK angles with the kinematic-walk contact residuals */
+    double *yv = malloc(sizeof(double) * (size_t)ik.n * 3);
+    if (!yv) {
+      rt_fit_ik_free(&ik);
+      fprintf(stderr, "gait fit: out of memory\n");
+      return GAIT_EXIT_USAGE;
+    }
+    for (int i = 0; i < ik.n; i++) {
+      yv[i] = -ik.thigh[i];
+      yv[ik.n + i] = -ik.knee[i];
+      yv[2 * ik.n + i] = ik.ankle[i];
+    }
+    const double *yr[3] = {yv, yv + ik.n, yv + 2 * ik.n};
+    rt_fit_events ev = rt_fit_events_default();
+    rt_traj t2[3];
+    double stats[2];
+    st = rt_fit_consistent(&leg, &ev, ik.n, ik.t, yr, tr, t2, stats);
+    if (st == RT_FIT_OK) {
+      for (int j = 0; j < 3; j++) {
+        double se = 0.0;
+        for (int i = 0; i < ik.n; i++) {
+          double th[3];
+          rt_traj_eval(&t2[j], ik.t[i], th);
+          se += (th[0] - yr[j][i]) * (th[0] - yr[j][i]);
+        }
+        rms[j] = sqrt(se / ik.n);
+        tr[j] = t2[j];
+      }
+      printf("\nconsistent refit (events: double support 0-%.3f, flat %.3f-%.3f, swing "
+             "clearance %.3f m, w %.0f/m): largest contact residual %.2e m\n",
+             ev.tol, ev.flat, ev.heel_off, ev.clearance, ev.w_contact, stats[1]);
+    }
+    free(yv);
+    if (st != RT_FIT_OK) {
+      rt_fit_ik_free(&ik);
+      fprintf(stderr, "gait fit: consistent refit failed (status %d)\n", st);
+      return GAIT_EXIT_USAGE;
+    }
+  }
   rt_fit_ik_free(&ik);
   printf("\ncoefficients (rad, thesis convention: hip + extension, knee + flexion, ankle +\n"
          "dorsiflexion)\n%-5s %9s %9s %9s\n", "coef", "hip", "knee", "ankle");
@@ -272,7 +316,9 @@ static int run_ik(const char *markers, const char *model, rt_fit_ikmode mode, co
          rms[0], rms[0] * R, rms[1], rms[1] * R, rms[2], rms[2] * R);
   if (out) {
     int rc = write_out(out, yaml, tr, rms, markers, s,
-                       mode == RT_FIT_IK_DIRECTION ? "ik --ik direction" : "ik", nh, nsamples);
+                       consistent ? (mode == RT_FIT_IK_DIRECTION ? "ik --ik direction --consistent" : "ik --consistent")
+                                  : (mode == RT_FIT_IK_DIRECTION ? "ik --ik direction" : "ik"),
+                       nh, nsamples);
     if (rc != GAIT_EXIT_OK)
       return rc;
     printf("wrote %s\n", out);
@@ -286,6 +332,7 @@ static int run(int argc, char **argv)
   const char *markers = NULL, *model = NULL;
   int use_ik = 0;
   rt_fit_ikmode ikmode = RT_FIT_IK_DISTANCE;
+  int consistent = 0;
   rt_fit_jointdef def = RT_FIT_THESIS;
   long nh = 5;
   rt_fit_stride s = rt_fit_stride_default();
@@ -296,6 +343,10 @@ static int run(int argc, char **argv)
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
       usage(stdout);
       return GAIT_EXIT_OK;
+    }
+    if (!strcmp(a, "--consistent")) {
+      consistent = 1;
+      continue;
     }
     const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
     int takes = !strcmp(a, "--data") || !strcmp(a, "--joint-def") || !strcmp(a, "--harmonics") ||
@@ -391,7 +442,7 @@ static int run(int argc, char **argv)
     }
   }
   if (use_ik)
-    return run_ik(markers, model, ikmode, out, yaml, &s, (int)nh);
+    return run_ik(markers, model, ikmode, consistent, out, yaml, &s, (int)nh);
   if (!data) {
     const char *dir = getenv("GAIT_DATA_DIR");
     snprintf(defpath, sizeof defpath, "%s/%s", dir && *dir ? dir : "data", DATA_FILE);
