@@ -957,16 +957,17 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   /* force evaluation cost (charged to the peers' wall time; subtracted in
      the "engine" column) */
   force_ctx fc = {b, {y0[2 * n], y0[2 * n + 1], y0[2 * n + 2]}, 0};
-  double tf;
-  {
+  double tf = INFINITY;
+  for (int r = 0; r < 9; r++) { /* min over batches: robust to a loaded machine */
     double Q[PEER_MAXQ];
-    long nc = 20000;
+    const long nc = 3000;
     double t0 = gu_now();
     for (long k = 0; k < nc; k++)
       our_forces(0.001 * (double)(k % 100), y0, y0 + n, Q, &fc);
-    tf = (gu_now() - t0) / (double)nc;
+    tf = fmin(tf, (gu_now() - t0) / (double)nc);
   }
-  printf("   our force evaluation (rt_sim_eval, %s plant): %.0f ns per call\n",
+  printf("   our force evaluation (rt_sim_eval, %s plant): %.0f ns per call (min of 9\n"
+         "   batches; subtracted per call from the peers' wall time in \"engine s\")\n",
          b->sm.plant.kind, tf * 1e9);
   csv_row(b, "simulation", "ours", "rt_sim_eval", "force_eval", tf * 1e9, "ns");
   if (b->sm.plant.gen.desc) {

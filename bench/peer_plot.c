@@ -45,7 +45,7 @@ int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
   plscol0(15, 0, 0, 0);
   plcol0(15);
   pladv(0);
-  plvpor(0.08, 0.64, 0.1, 0.9);
+  plvpor(0.11, 0.65, 0.1, 0.9);
   plwind(x0, x1, y0, y1);
   plbox("bcnstl", 0, 0, "bcnstvl", 0, 0);
   pllab(xlabel, ylabel, title);
