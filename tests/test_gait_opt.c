@@ -383,6 +383,11 @@ static void case_penalty(void)
   char p[600], err[512];
   snprintf(p, sizeof p, "%s/sach.yaml", mdir);
   CHECK(gm_model_load(p, &m, err, sizeof err) == 0, "%s", err);
+  /* A walker that certainly falls early, whatever the shipped controller
+     achieves: joint gains at a tenth, so the legs fold under the body. */
+  m.ctrl.gain_scale *= 0.1;
+  for (int i = 0; i < 3; i++)
+    m.ctrl.kp_stance[i] *= 0.1, m.ctrl.kd_stance[i] *= 0.1;
   static gobj_problem P, P2;
   gobj_def d = gobj_default_def();
   d.t_end = 2.5;
@@ -395,7 +400,7 @@ static void case_penalty(void)
   gobj_evaluate(&P2, c2, P2.x0, MS_EXACT, &e2);
   fprintf(stderr, "sach 2.5 s: %s, t_final %.3f, f %.6g, P_stab %.3f\n",
           rt_sim_status_str(e.sim_status), e.t_final, e.f, e.p_stab);
-  CHECK(e.sim_status != RT_SIM_DONE, "sach was expected to fall within 2.5 s");
+  CHECK(e.sim_status != RT_SIM_DONE, "the weakened sach walker was expected to fall within 2.5 s");
   CHECK(e.status == OPT_EVAL_PENALISED, "a fall is a penalised value");
   CHECK(fabs(e.p_stab - (2.5 - e.t_final)) < 1e-12, "P_stab = t_end - t_fall");
   CHECK(e.f >= GOBJ_W_STAB * e.p_stab && isfinite(e.f), "f >= 10000 P_stab");
