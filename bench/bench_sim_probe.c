@@ -41,7 +41,7 @@ static int set(rt_sim_model *sm, rt_sim_opts *o, const char *kv)
   }
   F(v_des) F(kp_vel) F(ki_vel) F(kp_pitch) F(ki_pitch) F(theta1_nom) F(pitch_sign)
   F(tofs_tau) F(tofs_max) F(kp_trunk) F(kd_trunk) F(pitch_des) F(c_v) F(c_d) F(d_nom)
-  F(k_lean) F(k_clock) F(rate_max) F(blend) F(lean_max) F(phase_hs) F(resync_rate)
+  F(k_lean) F(k_clock) F(rate_max) F(blend) F(stance_end) F(lean_max) F(phase_hs) F(resync_rate)
   F(handover) F(min_swing)
 #undef F
   if (!strcmp(key, "balance")) { p->balance = (int)v; return 0; }
@@ -196,11 +196,14 @@ int main(int argc, char **argv)
   rt_sim_opts o = rt_sim_opts_default(&m);
   o.rtol = 1e-6;
   int do_kin = 0, quiet = 0;
+  double trace0 = -1.0, trace1 = -1.0;
   for (int i = 2; i < argc; i++) {
     if (!strcmp(argv[i], "kin"))
       do_kin = 1;
     else if (!strcmp(argv[i], "quiet"))
       quiet = 1;
+    else if (!strncmp(argv[i], "trace=", 6)) /* trace=T0,T1: samples in [T0, T1] */
+      sscanf(argv[i] + 6, "%lf,%lf", &trace0, &trace1);
     else if (set(&sm, &o, argv[i])) {
       fprintf(stderr, "unknown override '%s'\n", argv[i]);
       return 2;
@@ -249,6 +252,21 @@ int main(int argc, char **argv)
       printf("%6.3f  %s  %6.3f   %6.3f(%6.3f)   %6.3f(%6.3f)   %6.3f  %5.2f  %5.0f %5.0f %5.0f  %6.3f\n",
              th, f ? "L" : "R", step, thl, s->q_des[f][0], tht, s->q_des[1 - f][0], s->trunk_v,
              fy / r.body_weight, tq[0], tq[1], tq[2], s->t_ofs);
+    }
+  }
+  if (trace1 > trace0) {
+    printf("   t     phase_R phase_L  Fy_R/BW Fy_L/BW  heelR_y toeR_y heelL_y toeL_y  thighR(tgt) thighL(tgt) tau_hipR tau_hipL\n");
+    for (int k = 0; k < r.nsamp; k++) {
+      const rt_sim_sample *s = &r.s[k];
+      if (s->t < trace0 || s->t > trace1)
+        continue;
+      const int hr = sm.ctrl.coord[0][0], hl = sm.ctrl.coord[1][0];
+      printf("%6.3f  %6.3f %6.3f  %6.2f %6.2f  %7.4f %7.4f %7.4f %7.4f  %6.3f(%6.3f) %6.3f(%6.3f) %7.1f %7.1f\n",
+             s->t, rt_ctrl_phase(&sm.ctrl, s->t, s->t_ofs, RT_RIGHT),
+             rt_ctrl_phase(&sm.ctrl, s->t, s->t_ofs, RT_LEFT), s->foot_f[0][1] / r.body_weight,
+             s->foot_f[1][1] / r.body_weight, s->cpos[0][1], s->cpos[1][1], s->cpos[2][1],
+             s->cpos[3][1], s->q[2] + s->q[hr], s->q_des[0][0], s->q[2] + s->q[hl],
+             s->q_des[1][0], s->tau[hr], s->tau[hl]);
     }
   }
   printf("%s: %s at %.2f s, %d contact switches\n", m.name, rt_sim_status_str(r.status),

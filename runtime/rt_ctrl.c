@@ -92,20 +92,38 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
      in the first half of the stride (from its heel strike on). */
   const double ph_r = rt_ctrl_phase(c, in->t, t_ofs, RT_RIGHT);
   int st = ph_r < 0.5 ? RT_RIGHT : RT_LEFT;
-  /* stance weight w[s] of each leg (1: stance, 0: swing) */
-  double w[2];
+  /* Stance weight sg[s] of each leg (1: stance law and gains, 0: swing law)
+     and its share a[s] of the trunk servo (a[0] + a[1] = 1).  Without
+     contact switching both come from the pattern phase: a leg is stance from
+     its heel strike (phase 0, ramped in over `blend`) until stance_end (its
+     toe-off, ramped out over `blend`), so both legs are stance in double
+     support; the trunk servo passes from the trailing to the leading hip
+     over [0.5, stance_end + blend] of the trailing leg's phase (C1).  With
+     stance_end 0.5 both reduce to the single handover of `blend`. */
+  double sg[2], a[2];
   if (p->contact_switch) {
     st = z[3] > 0.5 ? RT_LEFT : RT_RIGHT;
-    w[st] = p->handover > 0.0 ? rt_ctrl_smoothstep((in->t - z[5]) / p->handover) : 1.0;
-    w[1 - st] = 1.0 - w[st];
+    a[st] = p->handover > 0.0 ? rt_ctrl_smoothstep((in->t - z[5]) / p->handover) : 1.0;
+    a[1 - st] = 1.0 - a[st];
+    sg[0] = a[0];
+    sg[1] = a[1];
   } else {
-    double u = p->blend > 0.0 ? ph_r / p->blend : (ph_r < 0.5 ? 1e9 : -1e9);
-    double v = p->blend > 0.0 ? (ph_r - 0.5) / p->blend : 0.0;
-    if (ph_r < 0.5)
-      w[RT_RIGHT] = rt_ctrl_smoothstep(u);
+    const double te = p->stance_end > 0.5 ? p->stance_end : 0.5;
+    const double b = p->blend > 0.0 ? p->blend : 0.0;
+    const double D = te + b - 0.5; /* trunk-servo transfer window */
+    for (int s = 0; s < 2; s++) {
+      const double ph = s == RT_RIGHT ? ph_r : rt_ctrl_phase(c, in->t, t_ofs, RT_LEFT);
+      if (ph < 0.5)
+        sg[s] = b > 0.0 ? rt_ctrl_smoothstep(ph / b) : 1.0;
+      else
+        sg[s] = b > 0.0 ? 1.0 - rt_ctrl_smoothstep((ph - te) / b) : (ph < te ? 1.0 : 0.0);
+    }
+    if (D > 0.0)
+      a[RT_RIGHT] = ph_r < 0.5 ? rt_ctrl_smoothstep(ph_r / D)
+                               : 1.0 - rt_ctrl_smoothstep((ph_r - 0.5) / D);
     else
-      w[RT_RIGHT] = p->blend > 0.0 ? 1.0 - rt_ctrl_smoothstep(v) : 0.0;
-    w[RT_LEFT] = 1.0 - w[RT_RIGHT];
+      a[RT_RIGHT] = ph_r < 0.5 ? 1.0 : 0.0;
+    a[RT_LEFT] = 1.0 - a[RT_RIGHT];
   }
   out->stance = st;
 
@@ -115,8 +133,8 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
       const int k = c->coord[s][j];
       if (k < 0)
         continue;
-      const double kp = p->kp_st[j] > 0.0 ? p->kp[j] + w[s] * (p->kp_st[j] - p->kp[j]) : p->kp[j];
-      const double kd = p->kd_st[j] > 0.0 ? p->kd[j] + w[s] * (p->kd_st[j] - p->kd[j]) : p->kd[j];
+      const double kp = p->kp_st[j] > 0.0 ? p->kp[j] + sg[s] * (p->kp_st[j] - p->kp[j]) : p->kp[j];
+      const double kd = p->kd_st[j] > 0.0 ? p->kd[j] + sg[s] * (p->kd_st[j] - p->kd[j]) : p->kd[j];
       out->tau[k] = kp * (out->q_des[s][j] - in->q[k]) + kd * (out->qd_des[s][j] - in->qd[k]);
     }
   /* Hips. */
@@ -132,8 +150,8 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     return;
   }
   /* Trunk servo through the stance hip; swing thigh in world angles.  The
-     stance role passes from one hip to the other over `blend` of the period
-     after each heel strike (double support): weight w_s of leg s. */
+     swing law of leg s acts with weight 1 - sg[s]; the stance hips carry
+     what the trunk needs beyond it, shared by a[s]. */
   double pdes = p->pitch_des;
   if (p->k_lean != 0.0 && p->lean_max > 0.0)
     pdes += p->lean_max * tanh(p->k_lean * (in->v_com - p->v_des) / p->lean_max);
@@ -143,12 +161,12 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     const int o = 1 - s; /* the other leg is the stance leg while s swings */
     double tgt = out->q_des[s][RT_HIP] + (p->hip_absolute ? 0.0 : p->pitch_des);
     const double d = in->com_x - in->ankle_x[o];
-    tgt += (1.0 - w[s]) * (p->c_v * (in->v_com - p->v_des) + p->c_d * (d - p->d_nom));
+    tgt += (1.0 - sg[s]) * (p->c_v * (in->v_com - p->v_des) + p->c_d * (d - p->d_nom));
     trk[s] = p->kp[RT_HIP] * (tgt - in->thigh[s]) +
              p->kd[RT_HIP] * (out->qd_des[s][RT_HIP] - in->thigh_rate[s]);
-    rest -= (1.0 - w[s]) * trk[s];
+    rest -= (1.0 - sg[s]) * trk[s];
   }
   for (int s = 0; s < 2; s++)
     if (kh[s] >= 0)
-      out->tau[kh[s]] = (1.0 - w[s]) * trk[s] + w[s] * rest;
+      out->tau[kh[s]] = (1.0 - sg[s]) * trk[s] + a[s] * rest;
 }
