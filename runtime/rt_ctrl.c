@@ -92,14 +92,17 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
      in the first half of the stride (from its heel strike on). */
   const double ph_r = rt_ctrl_phase(c, in->t, t_ofs, RT_RIGHT);
   int st = ph_r < 0.5 ? RT_RIGHT : RT_LEFT;
-  /* Stance weight sg[s] of each leg (1: stance law and gains, 0: swing law)
-     and its share a[s] of the trunk servo (a[0] + a[1] = 1).  Without
-     contact switching both come from the pattern phase: a leg is stance from
+  /* Stance weight sg[s] of each leg for the knee and ankle gains (1: stance
+     gains) and the weight a[s] of its hip's stance law (a[0] + a[1] = 1; the
+     swing law acts with 1 - a[s]).  Without contact switching both come from
+     the pattern phase: the knee and ankle of a leg take the stance gains from
      its heel strike (phase 0, ramped in over `blend`) until stance_end (its
-     toe-off, ramped out over `blend`), so both legs are stance in double
-     support; the trunk servo passes from the trailing to the leading hip
-     over [0.5, stance_end + blend] of the trailing leg's phase (C1).  With
-     stance_end 0.5 both reduce to the single handover of `blend`. */
+     toe-off, ramped out over `blend`), so both legs have them in double
+     support; the hips hand the stance law (the trunk servo) from the
+     trailing to the leading leg over [0.5, stance_end + blend] of the
+     trailing leg's phase (C1), so the trailing hip's swing law ramps in
+     across double support instead of switching on.  With stance_end 0.5
+     both reduce to the single handover of `blend`. */
   double sg[2], a[2];
   if (p->contact_switch) {
     st = z[3] > 0.5 ? RT_LEFT : RT_RIGHT;
@@ -150,8 +153,8 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     return;
   }
   /* Trunk servo through the stance hip; swing thigh in world angles.  The
-     swing law of leg s acts with weight 1 - sg[s]; the stance hips carry
-     what the trunk needs beyond it, shared by a[s]. */
+     swing law of leg s acts with weight 1 - a[s]; the stance law (what the
+     trunk needs beyond the swing laws) with a[s]. */
   double pdes = p->pitch_des;
   if (p->k_lean != 0.0 && p->lean_max > 0.0)
     pdes += p->lean_max * tanh(p->k_lean * (in->v_com - p->v_des) / p->lean_max);
@@ -161,12 +164,12 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     const int o = 1 - s; /* the other leg is the stance leg while s swings */
     double tgt = out->q_des[s][RT_HIP] + (p->hip_absolute ? 0.0 : p->pitch_des);
     const double d = in->com_x - in->ankle_x[o];
-    tgt += (1.0 - sg[s]) * (p->c_v * (in->v_com - p->v_des) + p->c_d * (d - p->d_nom));
+    tgt += (1.0 - a[s]) * (p->c_v * (in->v_com - p->v_des) + p->c_d * (d - p->d_nom));
     trk[s] = p->kp[RT_HIP] * (tgt - in->thigh[s]) +
              p->kd[RT_HIP] * (out->qd_des[s][RT_HIP] - in->thigh_rate[s]);
-    rest -= (1.0 - sg[s]) * trk[s];
+    rest -= (1.0 - a[s]) * trk[s];
   }
   for (int s = 0; s < 2; s++)
     if (kh[s] >= 0)
-      out->tau[kh[s]] = (1.0 - sg[s]) * trk[s] + a[s] * rest;
+      out->tau[kh[s]] = (1.0 - a[s]) * trk[s] + a[s] * rest;
 }

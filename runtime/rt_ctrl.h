@@ -71,9 +71,10 @@ typedef struct rt_ctrl_params {
   double blend;           /* fraction of the period over which the hip laws hand
                              the stance role over after each heel strike (0: switch) */
   double stance_end;      /* pattern phase (>= 0.5) until which the trailing leg keeps
-                             the stance role and gains (its toe-off); the trunk servo
-                             passes from the trailing to the leading hip over
-                             [0.5, stance_end + blend]; 0.5: hand over at 0.5 */
+                             its stance knee/ankle gains (its toe-off); the hips hand
+                             the stance law (trunk servo) from the trailing to the
+                             leading leg over [0.5, stance_end + blend] (C1 blend of
+                             the two laws); 0.5: hand over at 0.5 */
   double lean_max;        /* rad, |lean| limit of that term (tanh), > 0 */
   int contact_switch;     /* 1: stance role from contact events (z[3..5]) */
   double phase_hs;        /* pattern phase of a leg at its heel strike */
