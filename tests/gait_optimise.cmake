@@ -37,8 +37,10 @@ if(TARGET test_gait_opt_drv)
              COMMAND test_gait_opt mpi $<TARGET_FILE:test_gait_opt_drv>
                      ${PROJECT_SOURCE_DIR}/models ${_gopt_scratch}/mpi
                      ${MPIEXEC_EXECUTABLE} ${_gopt_mpi_flags} ${MPIEXEC_NUMPROC_FLAG} 2)
-    # OpenMPI's own allocations at MPI_Init/Finalize: lsan-mpi.supp (tests/optimise.cmake)
+    # OpenMPI's own allocations at MPI_Init/Finalize: lsan-mpi.supp, with the
+    # same settings as tests/optimise.cmake (slow unwinding so the suppressions
+    # see OpenMPI's frames; components kept loaded so their frames have names).
     set_tests_properties(gait_opt_mpi PROPERTIES LABELS "optimise;gait_opt" TIMEOUT 300
-      ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/lsan-mpi.supp")
+      ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/lsan-mpi.supp:print_suppressions=0:fast_unwind_on_malloc=0;OMPI_MCA_mca_base_component_disable_dlclose=1;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_rmaps_base_oversubscribe=1")
   endif()
 endif()
