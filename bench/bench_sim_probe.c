@@ -41,7 +41,7 @@ static int set(rt_sim_model *sm, rt_sim_opts *o, const char *kv)
   }
   F(v_des) F(kp_vel) F(ki_vel) F(kp_pitch) F(ki_pitch) F(theta1_nom) F(pitch_sign)
   F(tofs_tau) F(tofs_max) F(kp_trunk) F(kd_trunk) F(pitch_des) F(c_v) F(c_d) F(d_nom)
-  F(k_lean) F(k_clock) F(rate_max) F(blend) F(stance_end) F(lean_max) F(phase_hs) F(resync_rate)
+  F(k_lean) F(k_clock) F(rate_max) F(blend) F(stance_end) F(swing_tau_max) F(lean_max) F(phase_hs) F(resync_rate)
   F(handover) F(min_swing)
 #undef F
   if (!strcmp(key, "balance")) { p->balance = (int)v; return 0; }

@@ -373,6 +373,7 @@ static const gm_field BAL_FIELDS[] = {
   {"rate_max", offsetof(gm_model, ctrl.rate_max), 0, 0, 0.25, {0.0, 0.3, 1, 0}},
   {"blend", offsetof(gm_model, ctrl.blend), 0, 0, 0, {0.0, 0.25, 0, 0}},
   {"stance_end", offsetof(gm_model, ctrl.stance_end), 0, 0, 0.5, {0.5, 0.75, 0, 0}},
+  {"swing_tau_max", offsetof(gm_model, ctrl.swing_tau_max), 0, 0, 0, R_NONNEG},
   {"gain_scale", offsetof(gm_model, ctrl.gain_scale), 0, 0, 1.0, R_POS},
   {"contact_switch", offsetof(gm_model, ctrl.contact_switch), 1, 0, 0, R_ANY},
   {"phase_hs", offsetof(gm_model, ctrl.phase_hs), 0, 0, 0, {0.0, 0.5, 0, 0}},

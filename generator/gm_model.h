@@ -154,7 +154,8 @@ typedef struct gm_controller {
   double k_clock;      /* 1/(m/s), legs' clock rate from the speed error (loops off) */
   double rate_max;     /* clock-rate deviation limit (default 0.25) */
   double blend;        /* fraction of the period for the stance-role handover */
-  double stance_end;   /* pattern phase until which the trailing leg keeps the stance role (default 0.5) */
+  double stance_end;   /* pattern phase until which the trailing leg keeps the stance gains (default 0.5) */
+  double swing_tau_max; /* N m, saturation (tanh) of the swing hip law (0: none) */
   double gain_scale;   /* factor on every controller.joints gain (default 1) */
   int contact_switch;  /* 1: stance role switches on the swing foot's contact and
                           the pattern's phase is re-synchronised there */

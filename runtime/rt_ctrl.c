@@ -167,6 +167,8 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
     tgt += (1.0 - a[s]) * (p->c_v * (in->v_com - p->v_des) + p->c_d * (d - p->d_nom));
     trk[s] = p->kp[RT_HIP] * (tgt - in->thigh[s]) +
              p->kd[RT_HIP] * (out->qd_des[s][RT_HIP] - in->thigh_rate[s]);
+    if (p->swing_tau_max > 0.0)
+      trk[s] = p->swing_tau_max * tanh(trk[s] / p->swing_tau_max);
     rest -= (1.0 - a[s]) * trk[s];
   }
   for (int s = 0; s < 2; s++)

@@ -75,6 +75,8 @@ typedef struct rt_ctrl_params {
                              the stance law (trunk servo) from the trailing to the
                              leading leg over [0.5, stance_end + blend] (C1 blend of
                              the two laws); 0.5: hand over at 0.5 */
+  double swing_tau_max;   /* N m, the swing hip law saturates at this torque
+                             (T tanh(tau / T)); 0: no limit */
   double lean_max;        /* rad, |lean| limit of that term (tanh), > 0 */
   int contact_switch;     /* 1: stance role from contact events (z[3..5]) */
   double phase_hs;        /* pattern phase of a leg at its heel strike */

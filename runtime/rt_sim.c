@@ -138,6 +138,7 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
   cp->rate_max = mc->rate_max > 0.0 ? mc->rate_max : 0.25;
   cp->blend = mc->blend;
   cp->stance_end = mc->stance_end >= 0.5 ? mc->stance_end : 0.5;
+  cp->swing_tau_max = mc->swing_tau_max;
   cp->contact_switch = mc->contact_switch;
   cp->phase_hs = mc->phase_hs;
   cp->resync_rate = mc->resync_rate > 0.0 ? mc->resync_rate : 0.2;

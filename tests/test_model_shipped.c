@@ -467,7 +467,7 @@ static void check_agree(const gm_model *n, const gm_model *p) {
         n->ctrl.d_nom == p->ctrl.d_nom && n->ctrl.k_lean == p->ctrl.k_lean &&
         n->ctrl.lean_max == p->ctrl.lean_max && n->ctrl.k_clock == p->ctrl.k_clock &&
         n->ctrl.rate_max == p->ctrl.rate_max && n->ctrl.blend == p->ctrl.blend &&
-        n->ctrl.stance_end == p->ctrl.stance_end &&
+        n->ctrl.stance_end == p->ctrl.stance_end && n->ctrl.swing_tau_max == p->ctrl.swing_tau_max &&
         n->ctrl.gain_scale == p->ctrl.gain_scale,
         "%s: balance controller differs", p->name);
 }
