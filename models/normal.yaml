@@ -184,9 +184,9 @@ contact_law:
   # body weights.  The thesis tuned its contact constants to Winter's force
   # plate data, so k is a tuned parameter here too: 4.0e7 sinks one loaded
   # point 5 mm, between the two readings.
-  k: 4.0e7           # N/m^e; tuned (printed 2.0e6, see above)
+  k: 1.0e7           # N/m^e; tuned (printed 2.0e6, see above); 4.0e7 until the fifth attempt (docs/model-notes.md)
   e: 2.2             # Table 4.1 spring exponent
-  cmax: 1500.0       # N s/m; Table 4.1 max damping coefficient
+  cmax: 350.0        # N s/m; tuned with the walking controller (Table 4.1 prints 1500; docs/model-notes.md, fifth attempt)
   dmax: 0.001        # m; Table 4.1 "1mm" penetration at full damping
   mu: 0.4            # Table 4.1 friction coefficient
   v_slip: 0.01       # m/s; assumption: the thesis uses sgn(xdot); smoothing keeps the stiff stepper's Jacobian bounded.  0.1 m/s let the stance foot creep (friction only half of mu N at 0.05 m/s); 0.01 m/s does not
@@ -247,13 +247,13 @@ controller:
   # starting point) gives Kp = 1000, Kd = 10 in SI, and these values are that
   # design tuned, with plausible torques (2625 N m/rad x 0.05 rad = 131 N m).
   # Read per degree they would be 57.3 times larger.
-  # The walker uses 0.3 x these (balance.gain_scale): at full gain the legs
-  # are rigid and every contact-timing error becomes an impact; 0.3 was the
-  # most robust of 0.3 / 0.6 / 1.0 (docs/model-notes.md).
+  # The walker's gains below are tuned on the contact-consistent pattern
+  # (docs/model-notes.md, "Fifth attempt"); the printed Table 6.2 values are in
+  # the comments (until the fifth attempt the walker used 0.3 x those).
   joints:
-    hip:   {kp: 2625.0, kd: 19.4}   # printed 2625 N m/deg, 19.4 N m/(deg s)
-    knee:  {kp: 1984.0, kd: 12.5}   # printed 1984, 12.5
-    ankle: {kp: 1996.0, kd: 27.5}   # printed 1996, 27.5
+    hip:   {kp: 6000.0, kd: 75.0}   # Table 6.2 prints 2625 N m/deg, 19.4 N m/(deg s)
+    knee:  {kp: 1100.0, kd: 30.0}   # printed 1984, 12.5
+    ankle: {kp: 598.8, kd: 8.25}    # printed 1996, 27.5 (0.3 x those, the swing ankle)
   # Balance loops, Eq. 6.2-6.3, thesis Table 6.1, converted from the printed
   # per-degree units to radians (1 deg = pi/180 rad); the runtime work revisits them.
   # Every key after theta1_nom is this project's (docs/model-notes.md,
@@ -269,17 +269,23 @@ controller:
     pitch_sign: 1.0       # sign of Eq. 6.3 (both tried, docs/model-notes.md)
     tofs_tau: 0.05        # s; t_ofs follows its command through this lag (breaks the theta_1 -> t_ofs loop)
     tofs_max: 0.5         # s; |t_ofs command| limit (tanh)
-    gain_scale: 0.3       # x every controller.joints gain (above)
+    gain_scale: 1.0       # x every controller.joints gain (above; 0.3 of Table 6.2 until the fifth attempt)
     hip_absolute: true    # the hip trajectory is the thigh's absolute angle (trajectories.joints.hip)
     trunk_servo: true     # Pratt's decomposition (thesis 2.5): the stance hip holds the trunk upright
     kp_trunk: 1500.0      # N m/rad; stiff enough to keep pitch within 2 deg in the walk
-    kd_trunk: 100.0       # N m s/rad
-    pitch_des: 0.0        # rad; upright trunk (Winter's HAT is near vertical)
+    kd_trunk: 60.0        # N m s/rad (100 until the fifth attempt: peak force 1.63 BW)
+    pitch_des: 0.05       # rad; 2.9 deg back (0: 1.32 m/s, 1.88 BW, not alternating; Winter's HAT is near vertical)
     c_v: 0.15             # rad per (m/s); SIMBICON foot placement on the COM speed error (0 and 0.5 fall)
     c_d: 0.0              # rad per m; placement on the COM position (0.3 falls)
     d_nom: 0.0            # m
     k_lean: 0.0           # rad per (m/s); lean target from the speed error (0.1-0.4 tried: no slower gait)
     lean_max: 0.3         # rad
-    k_clock: 0.0          # legs' clock from the speed error (0.3 reaches 1.23 m/s but 26 BW impacts)
+    k_clock: 0.4          # legs' clock from the speed error (clock rate 0.96 in the walk; 0: 1.43 m/s)
     rate_max: 0.25        # clock-rate deviation limit, inside the verdict's 0.7-1.3
-    blend: 0.0            # stance-role handover over this fraction of the period (0.05-0.1: no better)
+    blend: 0.01           # stance-role handover over this fraction of the period (0 also walks; 0.02: 1.65 BW)
+    stance_end: 0.5       # trailing leg keeps its stance gains until this phase (0.55: falls at 6.3 s)
+    swing_tau_max: 145.0  # N m; swing hip law saturation (without it: hip 260 N m against the 204 limit)
+    kp_stance_knee: 450.0  # N m/rad, stance knee (soft: the loading peak)
+    kd_stance_knee: 60.0
+    kp_stance_ankle: 2500.0
+    kd_stance_ankle: 35.0

@@ -382,8 +382,9 @@ static void check_numbers(const gm_model *m) {
   /* Table 4.1 */
   /* k tuned (printed 2.0e6: 2 cm static sinking, the swing toe catches; the
      mm reading 7.96e9 gives rigid 10-20 BW impacts), v_slip 0.01 (0.1 lets
-     the stance foot creep): docs/model-notes.md */
-  CHECK(m->contact.k == 4.0e7 && m->contact.e == 2.2 && m->contact.cmax == 1500 && m->contact.dmax == 0.001 &&
+     the stance foot creep): docs/model-notes.md; k 1.0e7 and cmax 350
+     (printed 1500) tuned with the walking controller of the fifth attempt */
+  CHECK(m->contact.k == 1.0e7 && m->contact.e == 2.2 && m->contact.cmax == 350 && m->contact.dmax == 0.001 &&
         m->contact.mu == 0.4 && m->contact.v_slip == 0.01, "%s: contact law", m->name);
   {
     int ta = gm_model_traj(m, "ankle");
@@ -394,8 +395,11 @@ static void check_numbers(const gm_model *m) {
     int th = gm_model_traj(m, "hip"), tk = gm_model_traj(m, "knee");
     CHECK(th >= 0 && tk >= 0 && m->traj[th].offset == 0 && m->traj[tk].offset == 0, "%s: hip, knee offsets", m->name);
   }
-  /* Table 6.2 read per radian */
-  const struct { const char *j; double kp, kd; } G[] = {{"hip", 2625, 19.4}, {"knee", 1984, 12.5}, {"ankle", 1996, 27.5}};
+  /* The walking gains of the fifth attempt (docs/model-notes.md; Table 6.2
+     read per radian, 2625/19.4, 1984/12.5, 1996/27.5 at gain_scale 0.3, did
+     not walk on the contact-consistent pattern); the swing ankle keeps 0.3 x
+     Table 6.2 */
+  const struct { const char *j; double kp, kd; } G[] = {{"hip", 6000, 75}, {"knee", 1100, 30}, {"ankle", 598.8, 8.25}};
   for (int i = 0; i < 3; i++) {
     int t = gm_model_traj(m, G[i].j);
     if (t >= 0) CHECK(m->ctrl.kp[t] == G[i].kp && m->ctrl.kd[t] == G[i].kd, "%s: %s gains", m->name, G[i].j);
@@ -404,8 +408,8 @@ static void check_numbers(const gm_model *m) {
   /* the loops of Eq. 6.2-6.3 are off (they destabilise at every gain tried,
      docs/model-notes.md); their gains stay the thesis's for the optimiser */
   CHECK(m->ctrl.enabled == 0 && m->ctrl.v_des == 1.2, "%s: balance off, v_des", m->name);
-  CHECK(m->ctrl.gain_scale == 0.3 && m->ctrl.hip_absolute == 1 && m->ctrl.trunk_servo == 1,
-        "%s: walking extensions (gain_scale 0.3, hip_absolute, trunk_servo)", m->name);
+  CHECK(m->ctrl.gain_scale == 1.0 && m->ctrl.hip_absolute == 1 && m->ctrl.trunk_servo == 1,
+        "%s: walking extensions (gain_scale 1, hip_absolute, trunk_servo)", m->name);
   CHECK(NEAR(m->ctrl.kp_pitch, 0.01 / DEG, 1e-6) && NEAR(m->ctrl.ki_pitch, 2.65 / DEG, 1e-4) &&
         NEAR(m->ctrl.kp_vel, 3.75 * DEG, 1e-8) && NEAR(m->ctrl.ki_vel, 0.27 * DEG, 1e-9),
         "%s: Table 6.1 gains in SI", m->name);
@@ -468,7 +472,9 @@ static void check_agree(const gm_model *n, const gm_model *p) {
         n->ctrl.lean_max == p->ctrl.lean_max && n->ctrl.k_clock == p->ctrl.k_clock &&
         n->ctrl.rate_max == p->ctrl.rate_max && n->ctrl.blend == p->ctrl.blend &&
         n->ctrl.stance_end == p->ctrl.stance_end && n->ctrl.swing_tau_max == p->ctrl.swing_tau_max &&
-        n->ctrl.gain_scale == p->ctrl.gain_scale,
+        n->ctrl.gain_scale == p->ctrl.gain_scale &&
+        !memcmp(n->ctrl.kp_stance, p->ctrl.kp_stance, sizeof n->ctrl.kp_stance) &&
+        !memcmp(n->ctrl.kd_stance, p->ctrl.kd_stance, sizeof n->ctrl.kd_stance),
         "%s: balance controller differs", p->name);
 }
 

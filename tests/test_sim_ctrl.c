@@ -79,7 +79,9 @@ int main(void)
     for (int j = 3; j < RT_CTRL_NZ; j++)
       CHECK(d.co.zdot[j] == 0.0, "zdot[%d] %.3g", j, d.co.zdot[j]);
   }
-  /* t_ofs slews toward its target at a bounded rate */
+  /* t_ofs slews toward its target at a bounded rate (the re-synchronisation
+     alone: the shipped k_clock term, bounded by rate_max, is switched off) */
+  sm.ctrl.p.k_clock = 0.0;
   z[4] = z[2] + 1.0;
   rt_sim_eval(&sm, &d, 0.0, y);
   CHECK(d.co.zdot[2] > 0.0 && d.co.zdot[2] <= c->p.resync_rate + 1e-12, "rate %.6g",
@@ -91,6 +93,7 @@ int main(void)
   rt_sim_model_init(&sm2, &m, NULL, err, sizeof err);
   sm2.ctrl.p.contact_switch = 1;
   sm2.ctrl.p.phase_hs = 0.055;
+  sm2.ctrl.p.k_clock = 0.0; /* the slew bound below is the re-synchronisation's */
   rt_sim_opts o = rt_sim_opts_default(&m);
   o.t_end = 2.0;
   o.rtol = 1e-6;

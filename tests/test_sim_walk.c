@@ -1,9 +1,10 @@
 /* test_sim_walk.c — the normal walker (models/normal.yaml as shipped) for 10 s.
- * Asserts the parts of the walking verdict (rt_verdict.h) the walker meets
- * today: no fall for 10 s, at least 16 heel strikes, stance fraction per foot
- * in [0.55, 0.72].  The full verdict (speed 1.2 +- 0.15 m/s, <= 1.6 BW,
- * torques, strict alternation) is printed and not yet asserted:
- * docs/model-notes.md, "Status". */
+ * Asserts the full walking verdict (rt_verdict.h): no fall for 10 s, >= 16
+ * heel strikes alternating left/right, stance fraction per foot in
+ * [0.55, 0.72], mean speed 1.2 +- 0.15 m/s, clock rate 0.7-1.3, <= 1.6 BW per
+ * foot, joint torques within 3 x Winter's peaks (docs/model-notes.md, "Fifth
+ * attempt"); and, separately, the parts that carry the verdict, so a failure
+ * says which. */
 #include <stdio.h>
 
 #include "rt_verdict.h"
@@ -42,6 +43,15 @@ int main(void)
       printf("FAIL stance fraction %d: %.3f\n", f, v.stance_frac[f]);
       fails++;
     }
+  for (int i = 0; i < v.ncheck; i++)
+    if (!v.c[i].pass) {
+      printf("FAIL verdict check %s: %s\n", v.c[i].name, v.c[i].detail);
+      fails++;
+    }
+  if (!v.walks) {
+    printf("FAIL verdict: does not walk\n");
+    fails++;
+  }
   rt_sim_result_free(&r);
   printf("%s\n", fails ? "FAILED" : "ok");
   return fails ? 1 : 0;
