@@ -269,6 +269,24 @@ int main(int argc, char **argv)
              s->q_des[1][0], s->tau[hr], s->tau[hl]);
     }
   }
+  {
+    /* ankle: peak |torque| and angle range over the verdict's window (the
+       flexible-ankle stiffness of thesis 4.1.5.1 is their ratio) */
+    double tmax = 0, qlo = 1e9, qhi = -1e9;
+    const double t0 = r.t_final - 7.0 > 0 ? r.t_final - 7.0 : 0.0;
+    for (int k = 0; k < r.nsamp; k++)
+      for (int sd = 0; sd < 2; sd++) {
+        const int cc = sm.ctrl.coord[sd][RT_ANKLE];
+        if (cc < 0 || r.s[k].t < t0)
+          continue;
+        tmax = fmax(tmax, fabs(r.s[k].tau[cc]));
+        qlo = fmin(qlo, r.s[k].q[cc]);
+        qhi = fmax(qhi, r.s[k].q[cc]);
+      }
+    if (qhi >= qlo)
+      printf("ankle over %.1f-%.1f s: peak |torque| %.1f N m, angle %.4f .. %.4f rad (range %.4f; "
+             "ratio %.1f N m/rad)\n", t0, r.t_final, tmax, qlo, qhi, qhi - qlo, tmax / (qhi - qlo));
+  }
   printf("%s: %s at %.2f s, %d contact switches\n", m.name, rt_sim_status_str(r.status),
          r.t_final, r.nswitch);
   for (int k = 0; k < v.ncheck; k++)

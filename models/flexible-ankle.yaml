@@ -110,22 +110,21 @@ legs:
       com: [0.07855, -0.03665]
       # Passive prosthetic ankle, thesis 4.1.5.1.  The thesis sets the initial
       # stiffness to the normal model's peak ankle torque / peak ankle deflection
-      # and then optimises it.  Placeholder until the simulation provides the
-      # normal model's torque (assumption): Winter's peak plantarflexor moment
-      # 89.8 N m (data/winter2009_appendixA_joint_moments_every3rd.csv, frame 61)
-      # over Winter's stride ankle range 6.9 - (-20.5) = 27.4 deg = 0.47822 rad
-      # (data/winter2009_appendixA_joint_angles_grf.csv, frames 28-97):
-      # k = 89.8 / 0.47822 = 187.8 N m/rad.  (Winter's subject weighs 56.7 kg,
-      # the model 71.0 kg; scaled by mass k would be 235 N m/rad.)
+      # and then optimises it.  From the normal walker (models/normal.yaml, fifth
+      # attempt; `bench_sim_probe models/normal.yaml`, 100 Hz samples over
+      # 3-10 s): peak |ankle torque| 119.5 N m over the ankle's range
+      # -0.2793 .. 0.2866 rad = 0.5660 rad: k = 211.1 N m/rad.  (Until the fifth
+      # attempt: Winter's peak plantarflexor moment 89.8 N m over his stride
+      # ankle range 27.4 deg = 0.47822 rad, 187.8 N m/rad.)
       joint:
         name: ankle
         type: passive
         pos: [0.0, -0.376]        # shank length below the knee
-        k: 187.8                  # N m/rad, placeholder above
+        k: 211.1                  # N m/rad, from the normal walker (above)
         # assumption: damping ratio 0.1 for the foot swinging about the ankle,
         # c = 2 x 0.1 x sqrt(k I), I = Izz + m |com|^2 = 0.02396 kg m^2.
-        c: 0.424                  # N m s/rad
-        rest: 0.0                 # rad; assumption: neutral foot (Winter's ankle angle is -0.4 deg at heel contact)
+        c: 0.450                  # N m s/rad
+        rest: 0.12                # rad; the shipped pattern's ankle angle averaged over its flat-foot phase 0.09-0.365: the foot is flat in mid-stance at rest (0 until the fifth attempt)
 
   contacts:                       # data/foot_contact_points.csv, row A_gait2d_scaled_to_0.22m
     - {name: heel, body: foot, pos: [-0.0629, -0.0733]}

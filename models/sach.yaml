@@ -114,7 +114,7 @@ legs:
         name: ankle
         type: weld
         pos: [0.0, -0.376]        # shank length below the knee
-        angle: 0.0                # rad; assumption: neutral foot, at right angles to the shank
+        angle: 0.12               # rad; the shipped pattern's ankle angle averaged over its flat-foot phase 0.09-0.365 (0.122): the foot is flat in mid-stance (docs/model-notes.md, fifth attempt; 0 until then)
         reaction: true            # keep the foot separate and emit the weld torque
 
   contacts:                       # data/foot_contact_points.csv, row A_gait2d_scaled_to_0.22m

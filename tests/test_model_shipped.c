@@ -478,7 +478,11 @@ static void check_agree(const gm_model *n, const gm_model *p) {
         "%s: balance controller differs", p->name);
 }
 
-/* Thesis 4.1.5.1: peak ankle torque / peak deflection, from Winter's data. */
+/* Thesis 4.1.5.1: peak ankle torque / peak deflection.  Since the fifth
+ * attempt from the normal walker (119.5 N m over 0.5660 rad, docs/model-notes.md;
+ * re-measured by bench_sim_probe), no longer from Winter's data (89.8 N m over
+ * 27.4 deg, 187.8 N m/rad), which is still computed and reported.  Rest angle:
+ * the pattern's ankle angle over its flat-foot phase (0.12). */
 static void check_flexible_ankle(const gm_model *m, const char *data) {
   csv *mo = csv_read(data, "winter2009_appendixA_joint_moments_every3rd.csv");
   double peak = 0;
@@ -496,8 +500,10 @@ static void check_flexible_ankle(const gm_model *m, const char *data) {
   double k = peak / ((hi - lo) * DEG);
   for (int s = 0; s < 2; s++) {
     const gm_body *b = body(m, s ? "l_foot" : "r_foot");
-    CHECK(b->joint == GM_JOINT_PASSIVE && NEAR(b->spring_k, k, 0.05) && b->spring_c >= 0,
-          "flexible ankle stiffness %g, Winter peak moment / range = %g", b->spring_k, k);
+    CHECK(b->joint == GM_JOINT_PASSIVE && b->spring_k == 211.1 && b->spring_rest == 0.12 &&
+          b->spring_c >= 0,
+          "flexible ankle stiffness %g (the normal walker's 211.1; Winter peak moment / range = %g), rest %g",
+          b->spring_k, k, b->spring_rest);
   }
   CHECK(gm_model_ncoord(m) == 9 && m->ntraj == 2, "flexible ankle: 9 coordinates, 2 trajectories");
 }
@@ -572,7 +578,8 @@ int main(int argc, char **argv) {
   check_flexible_ankle(fa, data);
   for (int s = 0; s < 2; s++) {
     const gm_body *b = body(sa, s ? "l_foot" : "r_foot");
-    CHECK(b->joint == GM_JOINT_WELD && b->weld_reaction == 1 && b->weld_angle == 0, "sach: ankle welded, reaction kept");
+    CHECK(b->joint == GM_JOINT_WELD && b->weld_reaction == 1 && b->weld_angle == 0.12,
+          "sach: ankle welded at 0.12 (foot flat in mid-stance), reaction kept");
   }
   check_pendulums(src);
   free(n);
