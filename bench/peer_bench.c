@@ -1301,6 +1301,12 @@ int peer_bench_run(const peer_bench_opts *o)
     fprintf(stderr, "gait bench: %s\n", err);
     return 2;
   }
+  /* The peers integrate q and qd only, so every engine gets a force law of
+     (t, q, qd) alone: the controller's integrated states must stay constant.
+     The speed -> clock-rate loop is such a state; it is switched off here
+     (k_clock = 0) for all engines alike, ours included, and the report says so. */
+  const double k_clock_file = b->m.ctrl.k_clock;
+  b->m.ctrl.k_clock = 0.0;
   if (rt_plant_numeric(&b->num, &b->m, err, sizeof err) ||
       peer_chain_from_model(&b->m, &b->chain, err, sizeof err) ||
       rt_sim_model_init(&b->sm, &b->m, NULL, err, sizeof err)) {
@@ -1309,6 +1315,10 @@ int peer_bench_run(const peer_bench_opts *o)
   }
   rt_sim_walking_profile(&b->sm, NULL, 0);
   b->nq = b->num.nq;
+  if (k_clock_file != 0.0)
+    printf("note: the same-force comparison runs with the legs' clock loop off (k_clock %g -> 0 "
+           "for every engine): the peers integrate q and qd only\n",
+           k_clock_file);
 #ifdef GAIT_HAVE_GENERATED
   b->gd = gen_builtin_find_name(b->m.name);
   if (b->gd && b->gd->np <= (int)(sizeof b->p / sizeof b->p[0]) &&
