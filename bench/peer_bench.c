@@ -63,41 +63,6 @@ static double urand(double lo, double hi)
   return lo + (hi - lo) * ((double)(g_rng >> 11) / 9007199254740992.0);
 }
 
-static int lu_solve(double *A, int n, double *b)
-{
-  for (int k = 0; k < n; k++) {
-    int piv = k;
-    for (int i = k + 1; i < n; i++)
-      if (fabs(A[i * n + k]) > fabs(A[piv * n + k]))
-        piv = i;
-    if (!(fabs(A[piv * n + k]) > 0))
-      return 1;
-    if (piv != k) {
-      for (int j = 0; j < n; j++) {
-        double t = A[k * n + j];
-        A[k * n + j] = A[piv * n + j];
-        A[piv * n + j] = t;
-      }
-      double t = b[k];
-      b[k] = b[piv];
-      b[piv] = t;
-    }
-    for (int i = k + 1; i < n; i++) {
-      double l = A[i * n + k] / A[k * n + k];
-      for (int j = k + 1; j < n; j++)
-        A[i * n + j] -= l * A[k * n + j];
-      b[i] -= l * b[k];
-    }
-  }
-  for (int i = n - 1; i >= 0; i--) {
-    double s = b[i];
-    for (int j = i + 1; j < n; j++)
-      s -= A[i * n + j] * b[j];
-    b[i] = s / A[i * n + i];
-  }
-  return 0;
-}
-
 static double rel_diff(const double *a, const double *b, int n)
 {
   double d = 0, s = 0;
@@ -169,7 +134,7 @@ static void ours_num(bench *b, const double *q, const double *qd, const double *
     memcpy(A, b->po.M, sizeof(double) * (size_t)(n * n));
     for (int i = 0; i < n; i++)
       qdd[i] = Q[i] - b->po.bias[i];
-    lu_solve(A, n, qdd);
+    rt_dense_solve(A, n, qdd);
   }
 }
 
@@ -332,7 +297,7 @@ static int time_batch(bench *b, int what, const double *qs, const double *qds,
       memcpy(A, b->po.M, sizeof(double) * (size_t)(n * n));
       for (int i = 0; i < n; i++)
         qdd[i] = Qs[s * n + i] - b->po.bias[i];
-      lu_solve(A, n, qdd);
+      rt_dense_solve(A, n, qdd);
       acc += qdd[0];
     }
     break;
@@ -1313,7 +1278,6 @@ int peer_bench_run(const peer_bench_opts *o)
     fprintf(stderr, "gait bench: %s\n", err);
     return 2;
   }
-  rt_sim_walking_profile(&b->sm, NULL, 0);
   b->nq = b->num.nq;
   if (k_clock_file != 0.0)
     printf("note: the same-force comparison runs with the legs' clock loop off (k_clock %g -> 0 "

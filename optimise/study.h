@@ -33,7 +33,6 @@ typedef struct study_opts {
   double t_end;        /* s, simulated time (thesis 7.4: about 10 s) */
   double t_skip;       /* s, transient left out of every average and the Chapter 2 table */
   double phase0;       /* initial pattern phase of the right leg */
-  int walking_profile; /* 1: rt_sim_walking_profile (docs/model-notes.md), 0: file values */
   int cycle_def;       /* CYCLE_PATTERN (thesis 7.1.1, default) or CYCLE_EVENTS */
   double snap_dt;      /* s, stick-figure snapshot spacing (Fig. 7.2: 0.1 s) */
   int nsnap;           /* snapshots (Fig. 7.2: 15) */
@@ -59,7 +58,7 @@ typedef struct study_opt_out {
 } study_opt_out;
 
 /* The optimisation hook: given a walker's model and its simulation model
- * (walking profile applied), run the pattern search over the trajectory
+ * (the model file's values), run the pattern search over the trajectory
  * coefficients and fill out.  Returns 0 when it ran, 1 when no optimisation
  * is available (out->ran = 0, out->message says why), -1 on failure. */
 typedef int (*study_optimise_fn)(const gm_model *m, const rt_sim_model *sm,
@@ -145,8 +144,7 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
 int study_write_all(const char *dir, study_walker *const *w, int nw, const study_opts *o,
                     const char *data_dir, FILE *log);
 
-/* Run one model file for the study: load it, build the simulation (walking
- * profile per o), call the optimisation hook (NULL: study_optimise_unavailable)
+/* Run one model file for the study: load it, build the simulation, call the optimisation hook (NULL: study_optimise_unavailable)
  * and simulate the optimised coefficients when it ran, else the initial gait.
  * w->opt receives the hook's answer.  Returns 0 or -1 (message in err). */
 int study_run_model(const char *path, const study_opts *o, study_optimise_fn hook, void *user,

@@ -20,8 +20,6 @@ int study_run_model(const char *path, const study_opts *o, study_optimise_fn hoo
     goto out;
   if (rt_sim_model_init(sm, m, o->plant, err, errlen))
     goto out;
-  if (o->walking_profile)
-    rt_sim_walking_profile(sm, NULL, 0);
   const int hr = (hook ? hook : study_optimise_unavailable)(m, sm, o, user, op);
   if (hr < 0) {
     snprintf(err, errlen, "%s: optimisation failed: %s", path, op->message);

@@ -19,7 +19,6 @@ study_opts study_default_opts(void)
   o.t_end = 10.0;
   o.t_skip = 2.0;
   o.phase0 = 0.25;
-  o.walking_profile = 1;
   o.cycle_def = CYCLE_PATTERN;
   o.snap_dt = 0.1;
   o.nsnap = 15;
@@ -529,8 +528,6 @@ int study_walker_run(const char *path, const study_opts *o, const double *coef, 
     goto out;
   if (rt_sim_model_init(sm, m, o->plant, err, errlen))
     goto out;
-  if (o->walking_profile)
-    rt_sim_walking_profile(sm, NULL, 0);
   if (coef && study_coef_set(sm, coef, ncoef)) {
     snprintf(err, errlen, "%s: %d coefficients do not fit its %d trajectories", path, ncoef,
              study_coef_get(sm, (double[STUDY_MAXCOEF]){0}));

@@ -157,7 +157,7 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
 }
 
 /* Small dense LU with partial pivoting, in place (row-major n x n). */
-static int lu_solve(double *A, int n, double *b)
+int rt_dense_solve(double *A, int n, double *b)
 {
   for (int k = 0; k < n; k++) {
     int piv = k;
@@ -281,7 +281,7 @@ int rt_sim_deriv(const rt_sim_model *sm, rt_sim_data *d, double t, const double 
     return 1;
   memcpy(d->lu, d->po.M, sizeof(double) * (size_t)(n * n));
   memcpy(d->qdd, d->rhs, sizeof(double) * (size_t)n);
-  if (lu_solve(d->lu, n, d->qdd))
+  if (rt_dense_solve(d->lu, n, d->qdd))
     return 1;
   memcpy(yd, y + n, sizeof(double) * (size_t)n);
   memcpy(yd + n, d->qdd, sizeof(double) * (size_t)n);
@@ -367,12 +367,3 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, 
   }
 }
 
-void rt_sim_walking_profile(rt_sim_model *sm, char *log, size_t loglen)
-{
-  /* The values this function used to apply now live in the model files
-     (controller.balance runtime keys, contact_law, trajectories): nothing
-     left to replace. */
-  (void)sm;
-  if (log && loglen)
-    log[0] = 0;
-}

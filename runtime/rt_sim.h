@@ -100,9 +100,8 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase,
                           double *y);
 
 
-/* Formerly the walking profile (values replacing the model file's); those
- * values are now in the model files, so this replaces nothing.  Kept for
- * callers; log gets an empty string. */
-void rt_sim_walking_profile(rt_sim_model *sm, char *log, size_t loglen);
+/* Solve A x = b in place (A row-major n x n, destroyed; b becomes x) by LU with
+ * partial pivoting.  Returns 0, or 1 when A is singular. */
+int rt_dense_solve(double *A, int n, double *b);
 
 #endif

@@ -136,7 +136,6 @@ static void test_energy(void)
 static void test_impulse(void)
 {
   rt_sim_model w = sm;
-  rt_sim_walking_profile(&w, NULL, 0);
   rt_sim_opts o = rt_sim_opts_default(&model);
   o.t_end = 2.0;
   o.rtol = 1e-6;

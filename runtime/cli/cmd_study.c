@@ -28,7 +28,7 @@ static void usage(FILE *f)
           "  --skip T           transient left out of averages, s (default 2, quick 0.7)\n"
           "  --cycle C          pattern (default: t = 0 at the expected heel contact of\n"
           "                     the kinematics, thesis 7.1.1) | events (simulated strikes)\n"
-          "  --profile P        walking (default, docs/model-notes.md) | file\n\n"
+          "\n"
           "  --optimise         optimise each walker first (default, except with --quick)\n"
           "  --no-optimise      show the initial gaits (no pattern search)\n"
           "  --opt-evals N      evaluation budget of each walker's pattern search\n"
@@ -44,7 +44,7 @@ static void usage(FILE *f)
 static int run(int argc, char **argv)
 {
   const char *out = "out/study", *models = "normal,flexible-ankle,sach", *mdir = "models",
-             *data = "data", *cyc = "pattern", *profile = "walking";
+             *data = "data", *cyc = "pattern";
   int quick = 0, no_opt = -1; /* -1: optimise unless --quick */
   long opt_evals = 0, opt_threads = 1;
   double t_end = -1, skip = -1;
@@ -85,8 +85,6 @@ static int run(int argc, char **argv)
       data = v;
     else if (!strcmp(a, "--cycle"))
       cyc = v;
-    else if (!strcmp(a, "--profile"))
-      profile = v;
     else if (!strcmp(a, "--time") || !strcmp(a, "--skip")) {
       double *d = a[2] == 't' ? &t_end : &skip;
       if (gu_parse_double(v, d) || !(*d >= 0) || (d == &t_end && !(*d > 0))) {
@@ -114,12 +112,6 @@ static int run(int argc, char **argv)
     o.cycle_def = CYCLE_EVENTS;
   else {
     fprintf(stderr, "gait study: --cycle: '%s' is not pattern or events\n", cyc);
-    return GAIT_EXIT_USAGE;
-  }
-  if (!strcmp(profile, "walking") || !strcmp(profile, "file"))
-    o.walking_profile = !strcmp(profile, "walking");
-  else {
-    fprintf(stderr, "gait study: --profile: '%s' is not walking or file\n", profile);
     return GAIT_EXIT_USAGE;
   }
   /* models */
