@@ -23,11 +23,9 @@ static int gen_eval(const rt_plant *p, const double *q, const double *qd, rt_pla
   double pos[2 * RT_PLANT_MAXC], vel[2 * RT_PLANT_MAXC];
   double J[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ], D[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ];
   double X[3 * RT_PLANT_MAXB], V[3 * RT_PLANT_MAXB], c[4], E[2];
-  d->mass(q, g->p, M);
+  /* one call: the trigonometry and kinematics are shared by every output */
+  d->plant(q, qd, g->p, M, o->bias, pos, vel, J, D, X, V, c, E);
   memcpy(o->M, M, sizeof(double) * (size_t)(n * n));
-  d->bias(q, qd, g->p, o->bias);
-  if (nc)
-    d->contact_all(q, qd, g->p, pos, vel, J, D);
   for (int k = 0; k < nc; k++) {
     const int gk = g->contact[k];
     for (int a = 0; a < 2; a++) {
@@ -37,7 +35,6 @@ static int gen_eval(const rt_plant *p, const double *q, const double *qd, rt_pla
       memcpy(o->cD[k][a], D + (size_t)(2 * gk + a) * n, sizeof(double) * (size_t)n);
     }
   }
-  d->bodies(q, qd, g->p, X, V);
   for (int e = 0; e < nb; e++) {
     const int ge = g->body[e];
     o->body_com[e][0] = X[3 * ge];
@@ -51,12 +48,10 @@ static int gen_eval(const rt_plant *p, const double *q, const double *qd, rt_pla
       o->trunk_comv[1] = V[3 * ge + 1];
     }
   }
-  d->com(q, qd, g->p, c);
   o->com[0] = c[0];
   o->com[1] = c[1];
   o->comv[0] = c[2];
   o->comv[1] = c[3];
-  d->energy(q, qd, g->p, E);
   o->ke = E[0];
   o->pe = E[1];
   o->has_dvel = 1;
