@@ -28,8 +28,47 @@ double rt_ctrl_resync_target(const rt_ctrl *c, double t, int side, double t_ofs_
   return v;
 }
 
+void rt_ctrl_targets_eval(const rt_ctrl *c, double t, double t_ofs, rt_ctrl_targets *tg)
+{
+  tg->t = t;
+  tg->t_ofs = t_ofs;
+  int nh = 0, shared = 1;
+  for (int j = 0; j < 3; j++)
+    if (c->have[j]) {
+      if (c->traj[j].nh > nh)
+        nh = c->traj[j].nh;
+      if (c->traj[j].period != c->traj[0].period || !c->have[0])
+        shared = 0;
+    }
+  for (int s = 0; s < 2; s++) {
+    const double ts = t + t_ofs + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
+    rt_traj_basis b;
+    if (shared)
+      rt_traj_basis_set(&b, c->traj[0].period, nh, ts);
+    for (int j = 0; j < 3; j++) {
+      double qq[3] = {0, 0, 0};
+      if (c->have[j]) {
+        if (shared)
+          rt_traj_q_basis(&c->traj[j], &b, qq);
+        else
+          rt_traj_q(&c->traj[j], ts, 0, qq);
+      }
+      tg->q_des[s][j] = qq[0];
+      tg->qd_des[s][j] = qq[1];
+    }
+  }
+}
+
 void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,
                   rt_ctrl_out *out)
+{
+  rt_ctrl_targets tg;
+  rt_ctrl_targets_eval(c, in->t, z[2], &tg);
+  rt_ctrl_eval_targets(c, nq, in, z, &tg, out);
+}
+
+void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,
+                          const rt_ctrl_targets *tg, rt_ctrl_out *out)
 {
   const rt_ctrl_params *p = &c->p;
   memset(out->tau, 0, sizeof(double) * (size_t)nq);
@@ -46,13 +85,9 @@ void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *
   /* Targets at the pattern time; the derivative uses the clock rate. */
   double th_hip_kin[2] = {0, 0};
   for (int s = 0; s < 2; s++) {
-    const double ts = in->t + t_ofs + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
     for (int j = 0; j < 3; j++) {
-      double qq[3] = {0, 0, 0};
-      if (c->have[j])
-        rt_traj_q(&c->traj[j], ts, 0, qq);
-      out->q_des[s][j] = qq[0];
-      out->qd_des[s][j] = qq[1];
+      out->q_des[s][j] = tg->q_des[s][j];
+      out->qd_des[s][j] = tg->qd_des[s][j];
     }
     th_hip_kin[s] = out->q_des[s][RT_HIP];
   }

@@ -135,4 +135,20 @@ double rt_ctrl_resync_target(const rt_ctrl *c, double t, int side, double t_ofs_
 void rt_ctrl_eval(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,
                   rt_ctrl_out *out);
 
+/* The pattern targets at time t with offset t_ofs (what rt_ctrl_eval reads
+ * from the trajectories): they depend on (t, t_ofs) only, so a caller that
+ * varies q, qd or the measurements (the Newton matrix's differences) computes
+ * them once.  qd_des is the pattern's rate before the clock-rate factor. */
+typedef struct rt_ctrl_targets {
+  double t, t_ofs;
+  double q_des[2][3], qd_des[2][3];
+} rt_ctrl_targets;
+
+void rt_ctrl_targets_eval(const rt_ctrl *c, double t, double t_ofs, rt_ctrl_targets *tg);
+
+/* rt_ctrl_eval with the targets given (tg from rt_ctrl_targets_eval at in->t
+ * and z[2]); the same result bit for bit. */
+void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const double *z,
+                          const rt_ctrl_targets *tg, rt_ctrl_out *out);
+
 #endif

@@ -56,6 +56,46 @@ static void eval(const rt_traj *tr, double t, int alt, double out[3])
   out[2] = d2;
 }
 
+void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t)
+{
+  b->nh = nh < 0 ? 0 : nh > RT_TRAJ_MAX_HARMONICS ? RT_TRAJ_MAX_HARMONICS : nh;
+  b->period = period;
+  b->w = 2.0 * RT_TRAJ_PI / period;
+  /* the same phase reduction and rotation recurrence as eval() */
+  double ph = fmod(t / period, 1.0);
+  if (ph < 0.0)
+    ph += 1.0;
+  const double x = 2.0 * RT_TRAJ_PI * ph;
+  const double s1 = sin(x), c1 = cos(x);
+  double sk = 0.0, ck = 1.0;
+  for (int k = 0; k < b->nh; k++) {
+    const double sn = sk * c1 + ck * s1;
+    const double cn = ck * c1 - sk * s1;
+    sk = sn;
+    ck = cn;
+    b->s[k] = sk;
+    b->c[k] = ck;
+  }
+}
+
+void rt_traj_q_basis(const rt_traj *tr, const rt_traj_basis *b, double q[3])
+{
+  const double w = b->w;
+  double th = tr->c0, d1 = 0.0, d2 = 0.0;
+  const int nh = tr->nh < b->nh ? tr->nh : b->nh;
+  for (int k = 1; k <= nh; k++) {
+    const double sk = b->s[k - 1], ck = b->c[k - 1];
+    const double a = tr->a[k - 1], bb = tr->b[k - 1];
+    const double kw = k * w;
+    th += a * sk + bb * ck;
+    d1 += kw * (a * ck - bb * sk);
+    d2 -= kw * kw * (a * sk + bb * ck);
+  }
+  q[0] = tr->sign * th + tr->offset;
+  q[1] = tr->sign * d1;
+  q[2] = tr->sign * d2;
+}
+
 void rt_traj_eval(const rt_traj *tr, double t, double out[3])
 {
   eval(tr, t, 0, out);

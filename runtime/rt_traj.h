@@ -47,4 +47,17 @@ void rt_traj_eval_opposite(const rt_traj *tr, double t, double out[3]);
  * opposite = 0: this leg (Eq. 3.5); 1: the other leg (Eq. 3.6). */
 void rt_traj_q(const rt_traj *tr, double t, int opposite, double q[3]);
 
+/* Harmonic basis sin(k x), cos(k x), k = 1..nh, of one phase, shared by every
+ * trajectory with the same period evaluated at the same time (one sin and cos
+ * for all of them).  rt_traj_q_basis gives what rt_traj_q(tr, t, 0, q) gives,
+ * bit for bit, when tr->period == b->period and tr->nh <= b->nh. */
+typedef struct rt_traj_basis {
+  int nh;
+  double period, w;
+  double s[RT_TRAJ_MAX_HARMONICS], c[RT_TRAJ_MAX_HARMONICS];
+} rt_traj_basis;
+
+void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t);
+void rt_traj_q_basis(const rt_traj *tr, const rt_traj_basis *b, double q[3]);
+
 #endif
