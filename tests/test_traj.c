@@ -1,7 +1,8 @@
 /* test_traj.c — Fourier joint trajectories (runtime/rt_traj.c).
  * Oracles: central finite differences, periodicity, the two forms of the
  * opposite-leg trajectory (Eq. 3.6 phase k pi vs a half-period time shift),
- * and direct evaluation of Eq. 3.5 term by term with sin/cos. */
+ * and direct evaluation of Eq. 3.5 term by term with sin/cos; the shared
+ * harmonic basis against the single-trajectory evaluation. */
 #include <math.h>
 #include <stdio.h>
 
@@ -139,6 +140,31 @@ static void test_model_map(void)
   CHECK(th[0] == 0.3 && th[1] == 0.0 && th[2] == 0.0, "constant trajectory");
 }
 
+/* A shared basis (one sin/cos for several trajectories) against rt_traj_q:
+   the same numbers bit for bit, for trajectories with fewer harmonics than
+   the basis too, and at large and negative times. */
+static void test_basis(const rt_traj *many, const rt_traj *hip)
+{
+  int diff = 0;
+  for (int i = -50; i <= 400; i++) {
+    const double t = 0.0371 * i;
+    rt_traj_basis b;
+    rt_traj_basis_set(&b, many->period, many->nh, t);
+    double q1[3], q2[3];
+    rt_traj_q(many, t, 0, q1);
+    rt_traj_q_basis(many, &b, q2);
+    diff += q1[0] != q2[0] || q1[1] != q2[1] || q1[2] != q2[2];
+    rt_traj h5 = *hip;
+    h5.period = many->period; /* 5 harmonics on the 32-harmonic basis */
+    h5.sign = -1.0;
+    h5.offset = 0.1;
+    rt_traj_q(&h5, t, 0, q1);
+    rt_traj_q_basis(&h5, &b, q2);
+    diff += q1[0] != q2[0] || q1[1] != q2[1] || q1[2] != q2[2];
+  }
+  CHECK(diff == 0, "shared basis differs from rt_traj_q at %d of 902 points", diff);
+}
+
 int main(void)
 {
   rt_traj hip;
@@ -163,6 +189,7 @@ int main(void)
   test_periodic_and_opposite(&many, "32 harmonics");
 
   test_model_map();
+  test_basis(&many, &hip);
   if (fails) {
     printf("%d check(s) failed\n", fails);
     return 1;
