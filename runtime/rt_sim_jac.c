@@ -135,12 +135,14 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
   for (int m = 0; m < nz; m++)
     AT(2 * n + m, 2 * n + m) += alpha;
   if (sm->ctrl_on) {
-    /* measurements u(q, qd) and their partials by central differences of
-       the generated kinematics */
+    /* measurements u(q, qd) and their partials by one-sided differences of
+       the generated kinematics: the velocity measurements are linear in qd,
+       so a unit step in qd is exact up to rounding; in q the step is 1e-6
+       (relative), truncation O(1e-6), plenty for a Newton matrix */
     rt_plant_out ko;
     rt_ctrl_in in0, in;
     rt_sim_ctrl_in(sm, &d->po, t, q, qd, &in0);
-    double u0[NU], up[NU], um[NU];
+    double u0[NU], up[NU];
     u_get(&in0, u0);
     double duq[NU][RT_PLANT_MAXQ], duv[NU][RT_PLANT_MAXQ];
     double qq[RT_PLANT_MAXQ], vv[RT_PLANT_MAXQ];
@@ -149,23 +151,24 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
     for (int side = 0; side < 2; side++)
       for (int j = 0; j < n; j++) {
         double *x = side ? &vv[j] : &qq[j];
-        const double x0 = *x, h = 1e-6 * (1.0 + fabs(x0));
+        const double x0 = *x, h = (side ? 1.0 : 1e-6) * (1.0 + fabs(x0));
         *x = x0 + h;
+        const double hh = *x - x0; /* the step actually taken */
         rt_plant_gen_kin(p, qq, vv, &ko);
         rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
         u_get(&in, up);
-        *x = x0 - h;
-        rt_plant_gen_kin(p, qq, vv, &ko);
-        rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
-        u_get(&in, um);
         *x = x0;
         for (int k = 0; k < NU; k++)
-          (side ? duv : duq)[k][j] = (up[k] - um[k]) / (2.0 * h);
+          (side ? duv : duq)[k][j] = (up[k] - u0[k]) / hh;
       }
     /* controller sensitivities by central differences of rt_ctrl_eval */
     rt_ctrl_out cp, cm;
     double zz[RT_CTRL_NZ];
     memcpy(zz, z, sizeof zz);
+    /* the pattern targets depend on (t, t_ofs = z[2]) only: once for every
+       difference but those in z[2] */
+    rt_ctrl_targets tg0;
+    rt_ctrl_targets_eval(&sm->ctrl, t, z[2], &tg0);
     double Tq[RT_PLANT_MAXQ][RT_PLANT_MAXQ], Tv[RT_PLANT_MAXQ][RT_PLANT_MAXQ];
     double Zq[RT_CTRL_NZ][RT_PLANT_MAXQ], Zv[RT_CTRL_NZ][RT_PLANT_MAXQ];
     double Tz[RT_PLANT_MAXQ][RT_CTRL_NZ], Zz[RT_CTRL_NZ][RT_CTRL_NZ];
@@ -182,9 +185,9 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
         in.q = qq;
         in.qd = vv;
         *x = x0 + h;
-        rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
+        rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cp);
         *x = x0 - h;
-        rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
+        rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
         *x = x0;
         for (int i = 0; i < n; i++)
           (side ? Tv : Tq)[i][j] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
@@ -199,10 +202,10 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
       in = in0;
       uu[k] = u0[k] + h;
       u_set(&in, uu);
-      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
+      rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cp);
       uu[k] = u0[k] - h;
       u_set(&in, uu);
-      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
+      rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
       double dt[RT_PLANT_MAXQ], dzd[RT_CTRL_NZ];
       int any = 0;
       for (int i = 0; i < n; i++) {
@@ -234,9 +237,15 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
       const double z0 = zz[m2], h = 1e-6 * (1.0 + fabs(z0));
       in = in0;
       zz[m2] = z0 + h;
-      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
+      if (m2 == 2)
+        rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
+      else
+        rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cp);
       zz[m2] = z0 - h;
-      rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
+      if (m2 == 2)
+        rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
+      else
+        rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
       zz[m2] = z0;
       for (int i = 0; i < n; i++)
         Tz[i][m2] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
