@@ -37,6 +37,7 @@ struct bdf {
     double *F;               /* [n] residual                                  */
     double *tmp;             /* [n] scratch                                   */
     double *J;               /* [jsize] Newton matrix                         */
+    double *JA, *JB;         /* [jsize] dF/dy, dF/dyd (jacobian_parts only)   */
     bdf_linsol ls;
 
     /* method coefficients (IDA notation) */
@@ -58,6 +59,8 @@ struct bdf {
     long nst_setup;          /* nst at the last Newton-matrix setup           */
     int jac_valid;           /* a factorised Newton matrix exists             */
     int jcur;                /* the matrix was built in this Newton solve     */
+    int parts_valid;         /* JA, JB hold the parts at some earlier state    */
+    long nst_parts;          /* nst when JA, JB were evaluated                 */
     int initialized;
     int h_chosen;            /* initial step already chosen                   */
     int worst;               /* component with the largest weighted error    */
@@ -159,6 +162,7 @@ bdf_config bdf_config_default(void)
     c.max_conv_fails = 10;
     c.max_err_fails = 10;
     c.jac_rebuild_steps = 20;
+    c.jac_eval_steps = 50;
     c.alpha_change_max = 0.25;
     c.newton_tol = 0.33;
     return c;
@@ -199,6 +203,8 @@ bdf_status bdf_config_check(const bdf_config *c, char *msg, size_t size)
     if (c->residual && c->rhs_jacobian)
         return bad(msg, size, "rhs_jacobian", "only with rhs");
     if (c->rhs && c->jacobian) return bad(msg, size, "jacobian", "only with residual");
+    if (c->jacobian_parts && (c->rhs || c->jacobian))
+        return bad(msg, size, "jacobian_parts", "only with residual, and not with jacobian");
     if (!(c->rtol > 0.0) || !isfinite(c->rtol))
         return bad(msg, size, "rtol", "must be finite and > 0");
     if (c->atol_vec) {
@@ -222,6 +228,8 @@ bdf_status bdf_config_check(const bdf_config *c, char *msg, size_t size)
     if (c->max_conv_fails <= 0) return bad(msg, size, "max_conv_fails", "must be > 0");
     if (c->max_err_fails <= 0) return bad(msg, size, "max_err_fails", "must be > 0");
     if (c->jac_rebuild_steps <= 0) return bad(msg, size, "jac_rebuild_steps", "must be > 0");
+    if (c->jacobian_parts && c->jac_eval_steps <= 0)
+        return bad(msg, size, "jac_eval_steps", "must be > 0");
     if (!(c->alpha_change_max > 0.0 && c->alpha_change_max < 1.0))
         return bad(msg, size, "alpha_change_max", "must be in (0, 1)");
     if (!(c->newton_tol > 0.0) || !isfinite(c->newton_tol))
@@ -232,7 +240,7 @@ bdf_status bdf_config_check(const bdf_config *c, char *msg, size_t size)
         if (c->nnz <= 0) return bad(msg, size, "nnz", "must be > 0 with a pattern");
         bdf_status st = check_pattern(c, msg, size);
         if (st != BDF_OK) return st;
-        if (c->residual && !c->jacobian)
+        if (c->residual && !c->jacobian && !c->jacobian_parts)
             return bad(msg, size, "jacobian", "required with a CSC pattern");
         if (c->rhs && !c->rhs_jacobian)
             return bad(msg, size, "rhs_jacobian", "required with a CSC pattern");
@@ -275,6 +283,8 @@ void bdf_free(bdf *s)
     s_free(&a, s->F);
     s_free(&a, s->tmp);
     s_free(&a, s->J);
+    s_free(&a, s->JA);
+    s_free(&a, s->JB);
     s_free(&a, s);
 }
 
@@ -353,8 +363,13 @@ bdf *bdf_new(const bdf_config *cfg, bdf_status *status, char *msg, size_t msg_si
     s->F = alloc_vec(s, n);
     s->tmp = alloc_vec(s, n);
     s->J = alloc_vec(s, s->jsize);
+    if (cfg->jacobian_parts) {
+        s->JA = alloc_vec(s, s->jsize);
+        s->JB = alloc_vec(s, s->jsize);
+    }
     if (!s->atol || !s->ewt || !s->phi || !s->yy || !s->yp || !s->ee ||
-        !s->delta || !s->F || !s->tmp || !s->J)
+        !s->delta || !s->F || !s->tmp || !s->J ||
+        (cfg->jacobian_parts && (!s->JA || !s->JB)))
         return new_fail(s, status, BDF_ERR_ALLOC, msg, msg_size, oom);
     for (int i = 0; i < n; i++)
         s->atol[i] = cfg->atol_vec ? cfg->atol_vec[i] : cfg->atol;
@@ -415,11 +430,40 @@ static int dq_jacobian(bdf *s)
     return 0;
 }
 
-static int eval_jac(bdf *s)
+/* J = JA + cj JB. */
+static void form_from_parts(bdf *s)
+{
+    const double cj = s->cj;
+    for (size_t p = 0; p < s->jsize; p++) s->J[p] = s->JA[p] + cj * s->JB[p];
+}
+
+/* The Newton matrix at cj.  With jacobian_parts the parts are evaluated at
+ * (tn, yy, yp) only when `fresh` asks for it or they are missing or older
+ * than jac_eval_steps; otherwise J is re-formed from the kept parts. */
+static int eval_jac(bdf *s, int fresh)
 {
     int rc;
+    if (s->cfg.jacobian_parts) {
+        if (fresh || !s->parts_valid || s->nst >= s->nst_parts + s->cfg.jac_eval_steps) {
+            memset(s->JA, 0, s->jsize * sizeof(double));
+            memset(s->JB, 0, s->jsize * sizeof(double));
+            s->st.jac_evals++;
+            s->parts_valid = 0;
+            rc = s->cfg.jacobian_parts(s->tn, s->yy, s->yp, s->JA, s->JB, s->cfg.user);
+            if (rc == 0 && (!all_finite(s->JA, s->jsize) || !all_finite(s->JB, s->jsize)))
+                rc = 1;
+            if (rc > 0) s->st.recoverable_cb_fails++;
+            if (rc) return rc;
+            s->parts_valid = 1;
+            s->nst_parts = s->nst;
+            s->jcur = 1;
+        }
+        form_from_parts(s);
+        return 0;
+    }
     memset(s->J, 0, s->jsize * sizeof(double));
     s->st.jac_evals++;
+    s->jcur = 1;
     if (s->cfg.jacobian) {
         rc = s->cfg.jacobian(s->tn, s->yy, s->yp, s->cj, s->J, s->cfg.user);
     } else if (s->cfg.rhs_jacobian) {
@@ -453,6 +497,7 @@ static void reset_method(bdf *s, double t0)
     s->cj = s->cjlast = s->cjold = 0.0;
     s->cjratio = 1.0;
     s->jac_valid = 0;
+    s->parts_valid = 0;
     s->h_chosen = 0;
     s->hh = 0.0;
     s->worst = -1;
@@ -646,9 +691,9 @@ static void restore(bdf *s, double saved_t)
 
 /* Build and factorise the Newton matrix at (tn, yy, yp) (s->F holds the
  * residual there).  0 ok, > 0 recoverable, < 0 fatal (status in *fatal). */
-static int newton_setup(bdf *s, bdf_status *fatal)
+static int newton_setup(bdf *s, int fresh, bdf_status *fatal)
 {
-    int rc = eval_jac(s);
+    int rc = eval_jac(s, fresh);
     if (rc < 0) { *fatal = BDF_ERR_JAC_FATAL; return -1; }
     if (rc > 0) return 1;
     s->st.factorizations++;
@@ -662,7 +707,6 @@ static int newton_setup(bdf *s, bdf_status *fatal)
     s->cjratio = 1.0;
     s->ss = 20.0;
     s->nst_setup = s->nst;
-    s->jcur = 1;
     return 0;
 }
 
@@ -684,7 +728,7 @@ static int newton_solve(bdf *s, bdf_status *fatal)
         if (rc < 0) { *fatal = BDF_ERR_RES_FATAL; return -1; }
         if (rc > 0) return 1;
         if (call_setup) {
-            rc = newton_setup(s, fatal);
+            rc = newton_setup(s, call_setup > 1, fatal);
             if (rc) return rc;
         }
         double oldnrm = 0.0;
@@ -719,9 +763,10 @@ static int newton_solve(bdf *s, bdf_status *fatal)
             if (rc < 0) { *fatal = BDF_ERR_RES_FATAL; return -1; }
             if (rc > 0) return 1;
         }
-        /* not converged: with a stale matrix, rebuild it and try again */
+        /* not converged: with a stale matrix (or stale parts), evaluate the
+           Jacobian afresh and try again */
         if (s->jcur) return 1;
-        call_setup = 1;
+        call_setup = 2;
         for (int i = 0; i < n; i++) {
             s->yy[i] -= s->ee[i];
             s->yp[i] -= s->cj * s->ee[i];

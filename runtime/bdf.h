@@ -80,6 +80,13 @@ typedef int (*bdf_residual_fn)(double t, const double *y, const double *yd,
 typedef int (*bdf_jacobian_fn)(double t, const double *y, const double *yd,
                                double alpha, double *J, void *user);
 
+/* The Newton matrix in two parts, J = A + alpha B with A = dF/dy and
+ * B = dF/dyd at (t, y, yd), same storage as bdf_jacobian_fn (both zeroed
+ * before the call).  The stepper keeps A and B and re-forms J for a new
+ * alpha without calling back (CVODE's reuse of J across gamma changes). */
+typedef int (*bdf_jacobian_parts_fn)(double t, const double *y, const double *yd,
+                                     double *A, double *B, void *user);
+
 /* Explicit form: ydot = f(t, y).  y, ydot: [n]. */
 typedef int (*bdf_rhs_fn)(double t, const double *y, double *ydot, void *user);
 
@@ -132,6 +139,8 @@ typedef struct bdf_config {
     /* problem: set residual (implicit) OR rhs (explicit), not both */
     bdf_residual_fn residual;
     bdf_jacobian_fn jacobian;    /* NULL: dense difference quotients (dense only) */
+    bdf_jacobian_parts_fn jacobian_parts; /* instead of jacobian: A and B kept
+                                    and re-formed for each new alpha          */
     bdf_rhs_fn rhs;
     bdf_rhs_jac_fn rhs_jacobian; /* NULL: dense difference quotients (dense only) */
     void *user;                  /* passed to every callback                    */
@@ -161,6 +170,11 @@ typedef struct bdf_config {
     int max_conv_fails;          /* Newton failures per step (10)               */
     int max_err_fails;           /* error test failures per step (10)           */
     int jac_rebuild_steps;       /* rebuild the Newton matrix at least every ... steps (20) */
+    int jac_eval_steps;          /* with jacobian_parts: evaluate A, B again at
+                                    the first Newton-matrix rebuild this many
+                                    steps after the last evaluation (50), and
+                                    after a Newton failure with parts not
+                                    evaluated in that solve                  */
     double alpha_change_max;     /* rebuild when alpha/alpha_used is outside
                                     [(1-x)/(1+x), (1+x)/(1-x)], x default 0.25   */
     double newton_tol;           /* Newton tolerance in the error norm (0.33)   */
@@ -219,7 +233,9 @@ typedef struct bdf_stats {
     long res_evals;              /* residual (or rhs) calls, including the ones
                                     for difference-quotient Jacobians          */
     long res_evals_dq;           /* ... of which for difference quotients       */
-    long jac_evals;              /* Newton-matrix builds                         */
+    long jac_evals;              /* Jacobian evaluations (callback or difference
+                                    quotients); with jacobian_parts fewer than
+                                    the Newton-matrix builds (factorizations)  */
     long factorizations;         /* linear-solver setups                         */
     long full_factorizations;    /* KLU: klu_factor calls (others refactor)      */
     long newton_iters;

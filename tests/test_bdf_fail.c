@@ -212,6 +212,15 @@ static int dummy_csc_jac(double t, const double *y, double *J, void *u)
     return 0;
 }
 
+static int dummy_parts(double t, const double *y, const double *yd, double *A, double *B,
+                       void *u)
+{
+    (void)t; (void)y; (void)yd; (void)u;
+    A[0] = 0.0;
+    B[0] = 1.0;
+    return 0;
+}
+
 static void expect_bad_config(bdf_config cfg, const char *what)
 {
     char msg[200] = "";
@@ -243,6 +252,9 @@ static void test_bad_input(void)
     c = good; c.rhs = NULL; expect_bad_config(c, "no residual or rhs");
     c = good; c.residual = dummy_res; expect_bad_config(c, "both residual and rhs");
     c = good; c.linsol = BDF_LINSOL_KLU; expect_bad_config(c, "KLU without a pattern");
+    c = good; c.jacobian_parts = dummy_parts; expect_bad_config(c, "parts with rhs");
+    c = good; c.rhs = NULL; c.residual = dummy_res; c.jacobian_parts = dummy_parts;
+    c.jac_eval_steps = 0; expect_bad_config(c, "jac_eval_steps = 0");
     int cp_nodiag[3] = {0, 1, 2}, ri_nodiag[2] = {1, 0};
     c = good; c.n = 2; c.rhs_jacobian = dummy_csc_jac; c.nnz = 2; c.col_ptr = cp_nodiag;
     c.row_idx = ri_nodiag;

@@ -12,7 +12,9 @@
  * tolerances bound the local error, and on HIRES our global error measures
  * 8-30 times the tolerance (limit 50), on ROBER and VDPOL 2-9 (limit 10/30).
  * Also: Robertson conservation y1+y2+y3 = 1 at
- * every output, and the error scaling with the tolerance on HIRES. */
+ * every output, and the error scaling with the tolerance on HIRES.  Robertson
+ * runs twice: Newton matrix by callback, and as the parts dF/dy, dF/dyd
+ * (bdf jacobian_parts: the same answer with fewer Jacobian evaluations). */
 #include "bdf.h"
 
 #include <math.h>
@@ -55,6 +57,15 @@ static int rober_jac(double t, const double *y, const double *yd, double a,
     J[0 + 2 * 3] = -1e4 * y[1];
     J[1 + 2 * 3] = 1e4 * y[1];
     J[2 + 2 * 3] = a;
+    return 0;
+}
+
+/* The same Newton matrix in parts: A = dF/dy, B = dF/dyd = I. */
+static int rober_parts(double t, const double *y, const double *yd, double *A, double *B,
+                       void *u)
+{
+    rober_jac(t, y, yd, 0.0, A, u);
+    B[0] = B[4] = B[8] = 1.0;
     return 0;
 }
 
@@ -111,7 +122,7 @@ static double mixed_err(int n, const double *y, const double *ref, double rtol,
     return e;
 }
 
-static void print_stats(const char *name, const bdf *s)
+static void print_stats(const char *name, const bdf *s, int parts)
 {
     bdf_stats st;
     bdf_stats_get(s, &st);
@@ -124,11 +135,19 @@ static void print_stats(const char *name, const bdf *s)
            st.steps_at_order[4], st.steps_at_order[5]);
     /* Jacobian reuse: rebuilt on a schedule (at least every 20 steps) and on
      * alpha changes, so between steps/20 and a fraction of the steps */
-    CHECK(st.jac_evals >= st.steps / 20 && st.jac_evals < st.steps / 3,
-          "%s: %ld Newton matrices for %ld steps", name, st.jac_evals, st.steps);
+    CHECK(st.factorizations >= st.steps / 20 && st.factorizations < st.steps / 3,
+          "%s: %ld Newton matrices for %ld steps", name, st.factorizations, st.steps);
+    if (parts) /* evaluated at the first setup 50 steps after the last
+                  evaluation (setups are at most 20 apart), re-formed between */
+        CHECK(st.jac_evals >= st.steps / 70 && st.jac_evals < st.factorizations,
+              "%s: %ld Jacobian evaluations for %ld steps, %ld matrices", name,
+              st.jac_evals, st.steps, st.factorizations);
+    else
+        CHECK(st.jac_evals == st.factorizations, "%s: %ld Jacobians, %ld matrices", name,
+              st.jac_evals, st.factorizations);
 }
 
-static void test_robertson(void)
+static void test_robertson(int parts)
 {
     static const double ref[3] = {0.2083340149701255e-7, 0.8333360770334713e-13,
                                   0.9999999791665050};
@@ -137,7 +156,10 @@ static void test_robertson(void)
     bdf_config cfg = bdf_config_default();
     cfg.n = 3;
     cfg.residual = rober_res;
-    cfg.jacobian = rober_jac;
+    if (parts)
+        cfg.jacobian_parts = rober_parts;
+    else
+        cfg.jacobian = rober_jac;
     cfg.rtol = rtol;
     cfg.atol_vec = atol;
     bdf_status st;
@@ -156,9 +178,10 @@ static void test_robertson(void)
         worst_mass = fmax(worst_mass, fabs(y[0] + y[1] + y[2] - 1.0));
     }
     double err = mixed_err(3, y, ref, rtol, atol);
-    printf("Robertson t=1e11: y = %.10e %.10e %.13f, error %.2f x tol, "
-           "|sum-1| max %.1e\n", y[0], y[1], y[2], err, worst_mass);
-    print_stats("robertson", s);
+    printf("Robertson t=1e11 (%s): y = %.10e %.10e %.13f, error %.2f x tol, "
+           "|sum-1| max %.1e\n", parts ? "Jacobian in parts" : "Newton matrix callback",
+           y[0], y[1], y[2], err, worst_mass);
+    print_stats("robertson", s, parts);
     CHECK(err < 10.0, "Robertson error %.2f x tolerance", err);
     CHECK(worst_mass < 1e-12, "Robertson mass drift %.2e", worst_mass);
     bdf_free(s);
@@ -186,7 +209,7 @@ static double run_vdpol(double rtol, int verbose)
     if (verbose) {
         printf("van der Pol eps=1e-6 t=2 rtol=%g: y = %.12f %.12f, error %.2f x tol\n",
                rtol, y[0], y[1], err);
-        print_stats("vdpol", s);
+        print_stats("vdpol", s, 0);
     }
     bdf_free(s);
     return err;
@@ -224,7 +247,7 @@ static double run_hires(double rtol, double atol, double *abs_err, int verbose)
     if (verbose) {
         printf("HIRES t=321.8122 rtol=%g atol=%g: max abs error %.2e, error %.2f x tol\n",
                rtol, atol, *abs_err, err);
-        print_stats("hires", s);
+        print_stats("hires", s, 0);
     }
     bdf_free(s);
     return err;
@@ -232,7 +255,8 @@ static double run_hires(double rtol, double atol, double *abs_err, int verbose)
 
 int main(void)
 {
-    test_robertson();
+    test_robertson(0);
+    test_robertson(1);
 
     double ev = run_vdpol(1e-7, 1);
     CHECK(ev < 30.0, "van der Pol error %.2f x tolerance", ev);
