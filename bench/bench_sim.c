@@ -3,6 +3,8 @@
  * factorisations, for each Newton-matrix / linear-solver combination:
  *   generated plant, analytic Newton matrix, dense LU
  *   generated plant, analytic Newton matrix, KLU (CSC pattern)
+ *   generated plant, analytic Newton matrix evaluated at every rebuild
+ *     (no reuse of dF/dy, dF/dyd across step-size changes), dense LU
  *   generated plant, difference quotients, dense LU
  *   numeric plant,   difference quotients, dense LU
  * usage: bench_sim [model file] */
@@ -17,7 +19,8 @@ static int cmp(const void *a, const void *b)
   return x < y ? -1 : x > y;
 }
 
-static void one(const gm_model *m, const char *plant, int newton, int klu, const char *label)
+static void one(const gm_model *m, const char *plant, int newton, int klu, int reuse,
+                const char *label)
 {
   static rt_sim_model sm;
   static rt_sim_result r;
@@ -31,6 +34,7 @@ static void one(const gm_model *m, const char *plant, int newton, int klu, const
   o.rtol = 1e-6;
   o.newton = newton;
   o.klu = klu;
+  o.jac_reuse = reuse;
   double w[5];
   for (int k = 0; k < 5; k++) {
     rt_sim_run(&sm, &o, &r);
@@ -55,9 +59,10 @@ int main(int argc, char **argv)
     return 2;
   }
   printf("%s, 10 s, rtol 1e-6 (median of 5)\n", path);
-  one(&m, "generated", 2, 0, "generated, analytic Newton, dense");
-  one(&m, "generated", 2, 1, "generated, analytic Newton, KLU");
-  one(&m, "generated", 1, 0, "generated, difference quotients, dense");
-  one(&m, "numeric", 1, 0, "numeric, difference quotients, dense");
+  one(&m, "generated", 2, 0, 1, "generated, analytic Newton, dense");
+  one(&m, "generated", 2, 1, 1, "generated, analytic Newton, KLU");
+  one(&m, "generated", 2, 0, 0, "generated, analytic, no J reuse, dense");
+  one(&m, "generated", 1, 0, 0, "generated, difference quotients, dense");
+  one(&m, "numeric", 1, 0, 0, "numeric, difference quotients, dense");
   return 0;
 }

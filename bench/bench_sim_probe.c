@@ -12,8 +12,8 @@
  *              previous heel strike.
  * Overrides (applied after the model file): controller parameters by their
  * rt_ctrl_params name (c_v, c_d, kp_trunk, k_clock, ...), kp.hip / kd.knee
- * ..., contact cmax dmax k, off.<joint> (trajectory offset), amp.<joint>
- * (scale of the harmonics), t_end, phase, rtol, spring_k, spring_rest.
+ * ..., contact cmax dmax k v_slip n_smooth, off.<joint> (trajectory offset), amp.<joint>
+ * (scale of the harmonics), t_end, phase, rtol, atol, spring_k, spring_rest.
  */
 #include <math.h>
 #include <stdio.h>
@@ -72,6 +72,9 @@ static int set(rt_sim_model *sm, rt_sim_opts *o, const char *kv)
   if (!strcmp(key, "cmax")) { sm->contact.cmax = v; return 0; }
   if (!strcmp(key, "dmax")) { sm->contact.dmax = v; return 0; }
   if (!strcmp(key, "k")) { sm->contact.k = v; return 0; }
+  if (!strcmp(key, "v_slip")) { sm->contact.v_slip = v; return 0; }
+  if (!strcmp(key, "n_smooth")) { sm->contact.n_smooth = v; return 0; }
+  if (!strcmp(key, "atol")) { o->atol = v; return 0; }
   if (!strcmp(key, "t_end")) { o->t_end = v; return 0; }
   if (!strcmp(key, "phase")) { o->phase0 = v; return 0; }
   if (!strcmp(key, "rtol")) { o->rtol = v; return 0; }
@@ -292,6 +295,8 @@ int main(int argc, char **argv)
   for (int k = 0; k < v.ncheck; k++)
     printf("  [%s] %-20s %s\n", v.c[k].pass ? "pass" : "FAIL", v.c[k].name, v.c[k].detail);
   printf("verdict: %s\n", v.walks ? "WALKS" : "does not walk");
+  printf("stepper: %ld steps, %ld residuals, %ld Newton matrices, %.1f ms\n", r.steps,
+         r.res_evals, r.jac_evals, 1e3 * r.wall);
   rt_sim_result_free(&r);
   return v.walks ? 0 : 1;
 }

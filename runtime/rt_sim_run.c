@@ -33,6 +33,7 @@ rt_sim_opts rt_sim_opts_default(const gm_model *m)
   o.out_rate = m && m->sim.out_rate > 0 ? m->sim.out_rate : 100.0;
   o.phase0 = 0.25;
   o.h_max = 0.01;
+  o.jac_reuse = 1;
   o.fall_height = 0.7;
   o.fall_pitch = 0.8;
   return o;
@@ -71,6 +72,37 @@ static int run_jac(double t, const double *y, const double *yd, double alpha, do
   return rt_sim_jac(c->sm, &c->d, 2, t, y, yd, alpha, c->col_ptr, c->row_idx, J);
 }
 
+/* The Newton matrix in parts: A = dF/dy (rt_sim_jac at alpha 0) and
+   B = dF/dyd = diag(I, M, I, I) (see rt_sim_jac.c's row list). */
+static int run_jac_parts(double t, const double *y, const double *yd, double *A, double *B,
+                         void *user)
+{
+  run_ctx *c = user;
+  const rt_sim_model *sm = c->sm;
+  const int n = sm->nq, ny = sm->ny, N = ny + 2;
+  if (rt_sim_jac(sm, &c->d, 2, t, y, yd, 0.0, c->col_ptr, c->row_idx, A))
+    return 1;
+  const double *M = c->d.po.M;
+  if (!c->col_ptr) {
+    for (int i = 0; i < N; i++)
+      if (i < n || i >= 2 * n)
+        B[i + (size_t)i * N] = 1.0;
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++)
+        B[(n + i) + (size_t)(n + j) * N] = M[i * n + j];
+  } else {
+    for (int j = 0; j < N; j++)
+      for (int k = c->col_ptr[j]; k < c->col_ptr[j + 1]; k++) {
+        const int i = c->row_idx[k];
+        if (i == j && (i < n || i >= 2 * n))
+          B[k] = 1.0;
+        else if (i >= n && i < 2 * n && j >= n && j < 2 * n)
+          B[k] = M[(i - n) * n + (j - n)];
+      }
+  }
+  return 0;
+}
+
 static void body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
 {
   const double *cm = sm->plant.num.com[e];
@@ -83,7 +115,11 @@ static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const 
                         rt_sim_sample *s)
 {
   const int n = sm->nq;
-  rt_sim_deriv(sm, d, t, y, (double[RT_SIM_MAXY]){0});
+  /* the accelerations only for the weld reaction torques */
+  if (sm->plant.nheld > 0)
+    rt_sim_deriv(sm, d, t, y, (double[RT_SIM_MAXY]){0});
+  else
+    rt_sim_eval(sm, d, t, y);
   memset(s, 0, sizeof *s);
   s->t = t;
   memcpy(s->q, y, sizeof(double) * (size_t)n);
@@ -226,7 +262,10 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     return r->status;
   }
   if (analytic) {
-    cfg.jacobian = run_jac;
+    if (o->jac_reuse)
+      cfg.jacobian_parts = run_jac_parts;
+    else
+      cfg.jacobian = run_jac;
     if (o->klu) {
       cfg.nnz = rt_sim_jac_pattern(sm, 2, ctx->cp, ctx->ri);
       cfg.col_ptr = ctx->col_ptr = ctx->cp;

@@ -33,6 +33,10 @@ typedef struct rt_sim_opts {
   int newton;            /* Newton matrix: 0 analytic when the plant is generated,
                             else difference quotients; 1 difference quotients;
                             2 analytic (generated plant required) */
+  int jac_reuse;         /* analytic Newton matrix: 1 (default) keeps dF/dy and
+                            dF/dyd and re-forms J for a new step size without
+                            re-evaluating them (bdf jacobian_parts); 0 builds J
+                            at every setup */
   double h_max;          /* s, 0 = none */
   double h_min;          /* s, minimum step (0 = roundoff) */
   double fall_height;    /* m, trunk COM height limit */
