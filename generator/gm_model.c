@@ -329,6 +329,7 @@ static const gm_field SIM_FIELDS[] = {
   {"atol", offsetof(gm_model, sim.atol), 0, 1, 0, R_POS},
   {"out_rate", offsetof(gm_model, sim.out_rate), 0, 1, 0, R_POS},
   {"gravity", offsetof(gm_model, sim.gravity), 0, 1, 0, R_POS},
+  {"settle", offsetof(gm_model, sim.settle), 0, 0, 0.0, R_NONNEG},
 };
 
 static const gm_field LAW_FIELDS[] = {

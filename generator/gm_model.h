@@ -177,6 +177,9 @@ typedef struct gm_sim {
   double gravity;      /* m/s^2, > 0, acting along -y */
   double left_phase;   /* fraction of the period by which the left leg's
                           trajectories are shifted, [0, 1) */
+  double settle;       /* s, >= 0: unrecorded settling run before the recorded
+                          one, which starts on the walker's limit cycle (0: from
+                          the pattern start); optional, default 0 */
 } gm_sim;
 
 typedef struct gm_model {

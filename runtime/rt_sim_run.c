@@ -34,6 +34,7 @@ rt_sim_opts rt_sim_opts_default(const gm_model *m)
   o.phase0 = 0.25;
   o.h_max = 0.01;
   o.jac_reuse = 1;
+  o.settle = m && m->sim.settle > 0 ? m->sim.settle : 0.0;
   o.fall_height = 0.7;
   o.fall_pitch = 0.8;
   return o;
@@ -182,6 +183,48 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
   }
   rt_sim_initial_state(sm, d, o->phase0, y0);
   free(d);
+  if (!(o->settle >= 0.0) || !isfinite(o->settle)) {
+    memset(r, 0, sizeof *r);
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "bad run options: settle must be finite and >= 0");
+    return r->status;
+  }
+  if (o->settle > 0.0) {
+    /* settling run: unrecorded (10 Hz samples), then restart from its state
+       at the last pass of phase0, time shifted to 0 (the pattern clock
+       t + t_ofs keeps its value), the hip back at the start's x */
+    rt_sim_opts so = *o;
+    so.t_end = o->settle;
+    so.settle = 0.0;
+    so.progress = 0;
+    so.out_rate = 10.0;
+    rt_sim_status st = rt_sim_run_from(sm, &so, y0, r);
+    if (st != RT_SIM_DONE || !r->have_capture) {
+      char m[sizeof r->message];
+      snprintf(m, sizeof m, "while settling (%.2f of %.2f s): %.180s", r->t_final, o->settle,
+               st != RT_SIM_DONE ? r->message : "the pattern phase never came round");
+      const rt_sim_status keep = st != RT_SIM_DONE ? st : RT_SIM_STEP_FAIL;
+      rt_sim_result_free(r);
+      memset(r, 0, sizeof *r);
+      r->status = keep;
+      r->settled = o->settle;
+      snprintf(r->message, sizeof r->message, "%s", m);
+      return r->status;
+    }
+    const int n = sm->nq;
+    const double tc = r->t_capture, sw = r->wall;
+    double ys[RT_SIM_MAXY];
+    memcpy(ys, r->y_capture, sizeof(double) * (size_t)sm->ny);
+    rt_sim_result_free(r);
+    ys[0] = y0[0];
+    ys[2 * n + 2] += tc; /* t_ofs */
+    ys[2 * n + 4] += tc; /* t_ofs target */
+    ys[2 * n + 5] -= tc; /* time of the last stance switch */
+    st = rt_sim_run_from(sm, o, ys, r);
+    r->settled = o->settle;
+    r->settle_wall = sw;
+    return st;
+  }
   return rt_sim_run_from(sm, o, y0, r);
 }
 
@@ -308,6 +351,8 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   const double dt_out = 1.0 / o->out_rate;
   int iout = 1;
   double t = 0.0, next_prog = 0.5;
+  const int have_clock = sm->ctrl.period > 0.0;
+  double ph_prev = have_clock ? rt_ctrl_phase(&sm->ctrl, 0.0, y0[2 * n + 2], RT_RIGHT) : 0.0;
   int shank[2] = {-1, -1};
   for (int e = 1; e < sm->plant.nbody; e++)
     for (int s = 0; s < 2; s++)
@@ -325,6 +370,11 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       break;
     }
     const double *yn = bdf_y(b);
+    if (getenv("TRACE")) { bdf_stats bs_; bdf_stats_get(b, &bs_); static FILE *tf; if (!tf) tf = fopen(getenv("TRACE"), "w");
+      fprintf(tf, "%.6f %.3e %d %ld %ld %ld %ld", t, bs_.h_last, bs_.order_last, bs_.jac_evals, bs_.newton_conv_fails, bs_.err_test_fails, bs_.res_evals);
+      rt_sim_eval(sm, ev, t, yn); for (int c_ = 0; c_ < sm->plant.ncontact; c_++) fprintf(tf, " %.3e %.3e", -ev->po.cpos[c_][1], ev->po.cvel[c_][0]);
+      fprintf(tf, " %.4f %.4f %ld", rt_ctrl_phase(&sm->ctrl, t, yn[2*n+2], 0), yn[2*n+2], bs_.factorizations);
+      for (int i_ = 0; i_ < 2 * n; i_++) { fprintf(tf, " %.6e", yn[i_]); } fprintf(tf, "\n"); }
     /* samples inside the step */
     while (iout * dt_out <= t + 1e-12 && r->nsamp < r->cap) {
       double ys[RT_SIM_MAXY + 2];
@@ -349,6 +399,20 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       if (!now && on[f] && r->nto[f] < RT_SIM_MAXEV)
         r->to[f][r->nto[f]++] = t;
       on[f] = now;
+    }
+    /* the pattern phase of the right leg passing phase0: capture */
+    if (have_clock) {
+      const double ph = rt_ctrl_phase(&sm->ctrl, t, yn[2 * n + 2], RT_RIGHT);
+      const double p0 = o->phase0 - floor(o->phase0);
+      double a = ph_prev, bph = ph;
+      if (bph < a)
+        bph += 1.0; /* wrapped through 0 */
+      if ((a < p0 && p0 <= bph) || (a < p0 + 1.0 && p0 + 1.0 <= bph)) {
+        r->have_capture = 1;
+        r->t_capture = t;
+        memcpy(r->y_capture, yn, sizeof(double) * (size_t)ny);
+      }
+      ph_prev = ph;
     }
     /* contact switching: the swing foot's touchdown hands it the stance
        role and re-synchronises the pattern (rt_ctrl.h); the state jumps in

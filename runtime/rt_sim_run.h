@@ -42,6 +42,11 @@ typedef struct rt_sim_opts {
   double fall_height;    /* m, trunk COM height limit */
   double fall_pitch;     /* rad, |pitch| limit */
   int progress;          /* print a progress line to stderr */
+  double settle;         /* s, >= 0: rt_sim_run first simulates this long from the
+                            pattern start (unrecorded) and starts the recorded run
+                            from the state at the settling run's last pass of the
+                            right leg through phase0: on the walker's limit cycle
+                            rather than at the pattern's start (0: no settling) */
 } rt_sim_opts;
 
 rt_sim_opts rt_sim_opts_default(const gm_model *m);
@@ -86,6 +91,13 @@ typedef struct rt_sim_result {
   /* stepper counters */
   long steps, res_evals, jac_evals, factorizations;
   double wall;                   /* s */
+  /* the state at the last accepted step end where the right leg's pattern
+     phase passed opts.phase0 (what settling starts from) */
+  int have_capture;
+  double t_capture;
+  double y_capture[RT_SIM_MAXY];
+  double settled;                /* s of settling before this run (opts.settle) */
+  double settle_wall;            /* s, wall time of the settling run (not in wall) */
 } rt_sim_result;
 
 /* Run.  Returns the status (also in r->status); never aborts. */

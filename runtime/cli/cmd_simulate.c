@@ -28,6 +28,10 @@ static void usage(FILE *f)
           "  --newton KIND       analytic | differences (default: analytic on the\n"
           "                      generated plant)\n"
           "  --phase P           initial pattern phase of the right leg (default 0.25)\n"
+          "  --settle T          walk T s unrecorded first and start the recorded run\n"
+          "                      from that run's state at the start phase (on the\n"
+          "                      limit cycle); 0 = from the pattern (default: the\n"
+          "                      file's simulation.settle)\n"
           "  --muscle-solver S   exact (default) | ipopt: muscle force distribution\n"
           "  --no-muscles        skip the muscle force distribution and fatigue\n"
           "  --quiet             print only the verdict line\n"
@@ -177,6 +181,7 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
   fprintf(o.f, "{\n  \"model\": \"%s\",\n  \"plant\": \"%s\",\n", m->name, sm->plant.kind);
   fprintf(o.f, "  \"status\": \"%s\",\n  \"message\": \"%s\",\n  \"t_final\": %.6f,\n",
           rt_sim_status_str(r->status), r->message, r->t_final);
+  fprintf(o.f, "  \"settled_s\": %.6f,\n", r->settled);
   fprintf(o.f, "  \"walks\": %s,\n  \"distance_m\": %.6f,\n  \"mean_speed_mps\": %.6f,\n",
           v->walks ? "true" : "false", v->distance, v->mean_speed);
   fprintf(o.f, "  \"stance_fraction\": {\"right\": %.4f, \"left\": %.4f},\n",
@@ -221,7 +226,7 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
 static int run(int argc, char **argv)
 {
   const char *model = NULL, *out = NULL, *plant = NULL, *newton = NULL;
-  double t_end = -1, rtol = -1, atol = -1, phase = 0.25;
+  double t_end = -1, rtol = -1, atol = -1, phase = 0.25, settle = -1;
   int quiet = 0, klu = 0, muscles = 1;
   ms_method msolver = MS_EXACT;
   for (int i = 1; i < argc; i++) {
@@ -272,6 +277,13 @@ static int run(int argc, char **argv)
       dst = &atol;
     else if (!strcmp(a, "--phase"))
       dst = &phase;
+    else if (!strcmp(a, "--settle")) {
+      if (gu_parse_double(val, &settle) || !(settle >= 0.0) || !isfinite(settle)) {
+        fprintf(stderr, "gait simulate: --settle: '%s' is not a valid value (a finite number >= 0)\n",
+                val);
+        return GAIT_EXIT_USAGE;
+      }
+    }
     else {
       fprintf(stderr, "gait simulate: unknown option '%s' (see --help)\n", a);
       return GAIT_EXIT_USAGE;
@@ -310,6 +322,8 @@ static int run(int argc, char **argv)
   if (atol > 0)
     o.atol = atol;
   o.phase0 = phase;
+  if (settle >= 0.0)
+    o.settle = settle;
   o.klu = klu;
   o.newton = !newton ? 0 : !strcmp(newton, "analytic") ? 2 : 1;
   o.progress = !quiet && gu_stderr_is_tty();
@@ -332,6 +346,9 @@ static int run(int argc, char **argv)
   if (!quiet) {
     printf("%s (%s plant): %s at t = %.3f s, distance %.2f m\n", m.name, sm.plant.kind,
            rt_sim_status_str(r.status), r.t_final, v.distance);
+    if (r.settled > 0)
+      printf("  started on the limit cycle: after %.1f s of settling from the pattern start "
+             "(%.2f s wall)\n", r.settled, r.settle_wall);
     for (int i = 0; i < v.ncheck; i++)
       printf("  [%s] %-20s %s\n", v.c[i].pass ? "pass" : "FAIL", v.c[i].name, v.c[i].detail);
     printf("  stepper: %ld steps, %ld residuals, %ld Jacobians, %ld factorisations, %.2f s wall\n",
