@@ -12,8 +12,10 @@
 # ankle + = dorsiflexion.
 #
 # Sources: see models/normal.yaml, whose comments explain every shared number.
-# This file repeats every number of normal.yaml except the ankle;
-# tests/test_model_shipped.c checks that they agree.
+# This file repeats every number of normal.yaml except the ankle, the
+# controller values tuned for this walker and the settling time (marked
+# "tuned for this walker"; docs/model-notes.md, seventh attempt);
+# tests/test_model_shipped.c checks that the rest agrees.
 
 name: flexible_ankle
 
@@ -23,6 +25,7 @@ simulation:
   atol: 1.0e-6       # assumption: absolute floor one decade under rtol (angles ~1 rad, lengths ~1 m)
   out_rate: 100.0    # Hz; thesis Table A.1 time step 0.01 s
   gravity: 9.81      # m/s^2; thesis 3.1.2
+  settle: 10.0       # s; the recorded run starts on this walker's limit cycle after 10 s of walking from the pattern start (docs/model-notes.md, seventh attempt: from the pattern start, at the normal walker's speed, the first strides reach 2-3 body weights)
 
 # ---------------------------------------------------------------------------
 # Bodies that are not part of a leg.  The five upper-body segments of thesis
@@ -120,11 +123,16 @@ legs:
         name: ankle
         type: passive
         pos: [0.0, -0.376]        # shank length below the knee
-        k: 211.1                  # N m/rad, from the normal walker (above)
-        # assumption: damping ratio 0.1 for the foot swinging about the ankle,
-        # c = 2 x 0.1 x sqrt(k I), I = Izz + m |com|^2 = 0.02396 kg m^2.
+        # The rule's 211.1 N m/rad (rest 0.12) does not walk with any controller
+        # values tried (docs/model-notes.md, sixth and seventh attempts); the
+        # shipped stiffness and rest angle were tuned with this walker's
+        # controller values (seventh attempt).  The optimiser varies all three.
+        k: 818.8                  # N m/rad; tuned for this walker (the rule above: 211.1)
+        # assumption: damping ratio 0.1 for the foot swinging about the ankle at
+        # the rule's stiffness, c = 2 x 0.1 x sqrt(k I), I = Izz + m |com|^2 =
+        # 0.02396 kg m^2, k = 211.1 (ratio 0.05 at the shipped k).
         c: 0.450                  # N m s/rad
-        rest: 0.12                # rad; the shipped pattern's ankle angle averaged over its flat-foot phase 0.09-0.365: the foot is flat in mid-stance at rest (0 until the fifth attempt)
+        rest: 0.1433              # rad; tuned for this walker (0.12 until the seventh attempt: the shipped pattern's ankle angle averaged over its flat-foot phase 0.09-0.365)
 
   contacts:                       # data/foot_contact_points.csv, row A_gait2d_scaled_to_0.22m
     - {name: heel, body: foot, pos: [-0.0629, -0.0733]}
@@ -248,14 +256,14 @@ controller:
   # the comments (until the fifth attempt the walker used 0.3 x those).
   joints:
     hip:   {kp: 6000.0, kd: 75.0}   # Table 6.2 prints 2625 N m/deg, 19.4 N m/(deg s)
-    knee:  {kp: 1100.0, kd: 30.0}   # printed 1984, 12.5
+    knee:  {kp: 932.0, kd: 43.62}    # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml 1100, 30; printed 1984, 12.5
   # Balance loops, Eq. 6.2-6.3, thesis Table 6.1, converted from the printed
   # per-degree units to radians (1 deg = pi/180 rad); the runtime work revisits them.
   # Every key after theta1_nom is this project's (docs/model-notes.md,
   # "Extensions"), internal joint torques only (no external support, 6.2.2).
   balance:
     enabled: false        # the loops of Eq. 6.2-6.3 destabilise at every gain tried (docs/model-notes.md); gains kept for the optimiser
-    v_des: 1.2            # m/s; thesis 6.3.2.2 "V_des = 1.2 m/s"
+    v_des: 1.117            # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 1.2
     kp_pitch: 0.5729578   # s/rad;  printed 0.01 s/degree  x 180/pi
     ki_pitch: 151.83380   # 1/rad;  printed 2.65 s/(s degree) x 180/pi
     kp_vel: 0.06544985    # rad s/m; printed 3.75 degree s/m x pi/180
@@ -267,20 +275,20 @@ controller:
     gain_scale: 1.0       # x every controller.joints gain (above; 0.3 of Table 6.2 until the fifth attempt)
     hip_absolute: true    # the hip trajectory is the thigh's absolute angle (trajectories.joints.hip)
     trunk_servo: true     # Pratt's decomposition (thesis 2.5): the stance hip holds the trunk upright
-    kp_trunk: 1500.0      # N m/rad; stiff enough to keep pitch within 2 deg in the walk
-    kd_trunk: 60.0        # N m s/rad (100 until the fifth attempt: peak force 1.63 BW)
-    pitch_des: 0.05       # rad; 2.9 deg back (0: 1.32 m/s, 1.88 BW, not alternating; Winter's HAT is near vertical)
-    c_v: 0.15             # rad per (m/s); SIMBICON foot placement on the COM speed error (0 and 0.5 fall)
+    kp_trunk: 3000.0        # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 1500
+    kd_trunk: 89.54         # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 60
+    pitch_des: -0.0321      # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.05 (forward lean)
+    c_v: 0.1302             # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.15
     c_d: 0.0              # rad per m; placement on the COM position (0.3 falls)
     d_nom: 0.0            # m
     k_lean: 0.0           # rad per (m/s); lean target from the speed error (0.1-0.4 tried: no slower gait)
     lean_max: 0.3         # rad
-    k_clock: 0.4          # legs' clock from the speed error (clock rate 0.96 in the walk; 0: 1.43 m/s)
-    rate_max: 0.25        # clock-rate deviation limit, inside the verdict's 0.7-1.3
+    k_clock: 0.9823         # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.4
+    rate_max: 0.095         # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.25
     blend: 0.01           # stance-role handover over this fraction of the period (0 also walks; 0.02: 1.65 BW)
-    stance_end: 0.5       # trailing leg keeps its stance gains until this phase (0.55: falls at 6.3 s)
-    swing_tau_max: 145.0  # N m; swing hip law saturation (without it: hip 260 N m against the 204 limit)
-    kp_stance_knee: 450.0  # N m/rad, stance knee (soft: the loading peak)
-    kd_stance_knee: 60.0
+    stance_end: 0.62        # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.5 (later handover of the stance gains)
+    swing_tau_max: 141.4    # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 145
+    kp_stance_knee: 321.1   # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 450
+    kd_stance_knee: 28.48   # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 60
     kp_stance_ankle: 2500.0
     kd_stance_ankle: 35.0

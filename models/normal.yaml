@@ -16,7 +16,9 @@
 # its own source header).  A value chosen here is marked "assumption:".
 #
 # models/flexible-ankle.yaml and models/sach.yaml repeat every number of this
-# file except the ankle; tests/test_model_shipped.c checks that they agree.
+# file except the ankle, their own tuned controller values and their settling
+# time (docs/model-notes.md, seventh attempt); tests/test_model_shipped.c
+# checks that the rest agrees.
 
 name: normal
 

@@ -23,5 +23,5 @@ if(TARGET gait_rt AND TARGET gait_model)
   target_compile_definitions(test_sim_walk PRIVATE
     GAIT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   add_test(NAME sim_walk COMMAND test_sim_walk)
-  set_tests_properties(sim_walk PROPERTIES LABELS slow)
+  set_tests_properties(sim_walk PROPERTIES LABELS sim)
 endif()
