@@ -58,6 +58,10 @@ typedef struct ms_def {
   int warm_start;      /* 1 (default): start from the previous sample's answer */
   int max_iter;        /* Newton iterations (exact) / Ipopt iterations; 0 = default */
   double ipopt_tol;    /* Ipopt 'tol' (default 1e-13; mu_min = 1e-3 of it) */
+  int fallback;        /* exact method: 1 (default) solves a sample the dual
+                          Newton does not (MS_FAILED) again with Ipopt, and
+                          flags it in ms_info.fallback; certified infeasible
+                          samples stay infeasible.  0: the exact method alone */
 } ms_def;
 
 ms_def ms_default_def(void);
@@ -71,6 +75,7 @@ typedef struct ms_info {
   double residual;     /* ||A F - tau||_inf, N m (NaN when F is NaN) */
   double objective;    /* sum_i (F_i / PCSA_i)^p, Pa^p */
   double lambda[MS_MAX_JOINTS]; /* dual multipliers (exact method; normalised) */
+  int fallback;        /* 1: the exact method failed and Ipopt solved the sample */
 } ms_info;
 
 typedef struct ms_problem ms_problem;
@@ -119,6 +124,7 @@ typedef struct ms_stats {
   long ninfeasible, nfailed, nbad;
   long iters;        /* total solver iterations */
   long nretry;       /* cold restarts */
+  long nfallback;    /* samples the exact method left to its Ipopt fallback (in nok) */
   double max_residual; /* N m, over solved samples */
   int njoint;
   int nkept;         /* failures kept in fail[] (first MS_FAIL_KEEP) */
@@ -188,7 +194,8 @@ struct ms_problem {
   double what[MS_MAX_MUSCLES];
   double lam[MS_MAX_JOINTS]; /* warm start of the exact method (normalised) */
   int have_lam;
-  struct ms_ipopt *ip;       /* NULL unless method == MS_IPOPT */
+  struct ms_ipopt *ip;       /* method MS_IPOPT, or the exact method's fallback; else NULL */
+  int fallback;
 };
 int ms_exact_solve_(ms_problem *pb, const double *tau_hat, double tol_hat, double *x,
                     ms_info *info);

@@ -19,6 +19,7 @@ ms_def ms_default_def(void)
   d.warm_start = 1;
   d.max_iter = 0;
   d.ipopt_tol = 1e-13;
+  d.fallback = 1;
   return d;
 }
 
@@ -97,7 +98,8 @@ ms_problem *ms_new(const ms_def *def, char *err, size_t errlen)
     pb->ahat[k] = pb->arm[k] / amax;
   for (int i = 0; i < m; i++)
     pb->what[i] = pow(pmax / pb->pcsa[i], pb->p);
-  if (pb->method == MS_IPOPT) {
+  pb->fallback = def->fallback && def->method == MS_EXACT;
+  if (pb->method == MS_IPOPT || pb->fallback) {
     pb->ip = ms_ipopt_new_(pb, err, errlen);
     if (!pb->ip) {
       free(pb);
@@ -211,6 +213,16 @@ int ms_solve(ms_problem *pb, const double *tau, double *F, ms_info *info)
     st = ms_ipopt_solve_(pb, th, ts, x, info);
   else
     st = ms_exact_solve_(pb, th, pb->tol / ts, x, info);
+  if (st == MS_FAILED && pb->fallback) {
+    /* the dual Newton stalls on some degenerate samples (a muscle at the
+       edge of the active set with a near-zero multiplier): Ipopt solves the
+       same sample from scratch */
+    const int it = info->iters;
+    memset(info, 0, sizeof *info);
+    st = ms_ipopt_solve_(pb, th, ts, x, info);
+    info->iters += it;
+    info->fallback = 1;
+  }
   if (st == MS_OK) {
     double s = ts / pb->arm_scale;
     for (int i = 0; i < m; i++)
@@ -402,6 +414,7 @@ void ms_stats_add(ms_stats *st, double t, const double *tau, const ms_info *info
   st->nsample++;
   st->iters += info->iters;
   st->nretry += info->retried;
+  st->nfallback += info->status == MS_OK && info->fallback;
   switch (info->status) {
   case MS_OK: {
     st->nok++;
@@ -450,7 +463,10 @@ void ms_stats_print(const ms_stats *st, FILE *f, const char *label)
     fprintf(f, "%s: ... %ld more failed samples not listed\n", label, nb - st->nkept);
   fprintf(f,
           "%s: %ld samples: %ld solved (%ld zero torque), %ld infeasible, %ld failed, "
-          "%ld bad input; max residual %.3g N m; %ld iterations, %ld restarts\n",
+          "%ld bad input; max residual %.3g N m; %ld iterations, %ld restarts",
           label, st->nsample, st->nok, st->nzero, st->ninfeasible, st->nfailed, st->nbad,
           st->max_residual, st->iters, st->nretry);
+  if (st->nfallback)
+    fprintf(f, "; %ld solved by the Ipopt fallback", st->nfallback);
+  fputc('\n', f);
 }

@@ -194,6 +194,7 @@ static ms_problem *make(int n, int m, const double *A, const double *pcsa, doubl
   d.p = p;
   d.method = method;
   d.fmax = fmax;
+  d.fallback = 0; /* the exact method alone: what these tests measure */
   char err[256];
   ms_problem *pb = ms_new(&d, err, sizeof err);
   if (!pb) {

@@ -197,6 +197,56 @@ int main(int argc, char **argv)
   printf("gait muscles: %d rows; max |F - library on Table 5.1| %.3g N; model-sign/exact vs "
          "extensor-sign/ipopt %.3g N\n", n, dmax, d12);
 
+  /* A degenerate sample met in a walk (hip flexion 112.08, knee extension
+     52.6907, plantarflexion 0.0170507 N m, model convention; here thesis
+     convention): the dual Newton alone stalls on it (a muscle at the edge of
+     the active set); with the default fallback Ipopt solves it, and the
+     answer is Ipopt's own. */
+  {
+    const double tau[3] = {-112.08, -52.6907, 0.0170507};
+    double Fe[9], Fi[9];
+    ms_info ie, ii;
+    ms_def de = d;
+    de.fallback = 0;
+    ms_problem *pe = ms_new(&de, err, sizeof err);
+    ms_def di = d;
+    di.method = MS_IPOPT;
+    ms_problem *pi = ms_new(&di, err, sizeof err);
+    ms_problem *pf = ms_new(&d, err, sizeof err);
+    CHECK(pe && pi && pf, "problems: %s", err);
+    if (pe && pi && pf) {
+      const int se = ms_solve(pe, tau, Fe, &ie);
+      const int si = ms_solve(pi, tau, Fi, &ii);
+      double Ff[9];
+      ms_info inf;
+      const int sf = ms_solve(pf, tau, Ff, &inf);
+      printf("degenerate sample: exact alone %s; Ipopt %s; exact with fallback %s "
+             "(fallback %d)\n", ms_status_name(se), ms_status_name(si), ms_status_name(sf),
+             inf.fallback);
+      CHECK(si == MS_OK, "Ipopt on the degenerate sample: %s", ms_status_name(si));
+      CHECK(sf == MS_OK, "exact + fallback on the degenerate sample: %s", ms_status_name(sf));
+      CHECK(se == MS_OK || inf.fallback == 1,
+            "the fallback flag: exact alone %s, fallback %d", ms_status_name(se), inf.fallback);
+      double rf = 0.0, ri = 0.0;
+      for (int j = 0; j < 3; j++) {
+        double a = -tau[j], b = -tau[j];
+        for (int i = 0; i < 9; i++) {
+          a += A[j * 9 + i] * Ff[i];
+          b += A[j * 9 + i] * Fi[i];
+        }
+        rf = fmax(rf, fabs(a));
+        ri = fmax(ri, fabs(b));
+      }
+      CHECK(rf < 1e-9 && ri < 1e-9, "residuals %g %g N m", rf, ri);
+      for (int i = 0; i < 9; i++)
+        CHECK(fabs(Ff[i] - Fi[i]) <= 1e-6 * (Fi[i] + 1.0), "muscle %d: %.9g vs Ipopt %.9g", i,
+              Ff[i], Fi[i]);
+    }
+    ms_free(pe);
+    ms_free(pi);
+    ms_free(pf);
+  }
+
   /* Bad input: a non-numeric cell, a missing column; exit 2, FILE:LINE, no output. */
   snprintf(path, sizeof path, "%s/muscle_cli_bad.csv", work);
   f = fopen(path, "w");
