@@ -48,14 +48,31 @@ typedef struct run_ctx {
   const int *col_ptr, *row_idx; /* Newton-matrix pattern, NULL: dense */
   int cp[RT_SIM_MAXY + 3];
   int ri[RT_SIM_JAC_MAXNNZ];
+  /* the point d was last evaluated at (by a residual or Newton-matrix call) */
+  int last_ok;
+  double last_t;
+  double last_y[RT_SIM_MAXY + 2], last_yd[RT_SIM_MAXY + 2];
 } run_ctx;
+
+static void note_last(run_ctx *c, int ok, double t, const double *y, const double *yd)
+{
+  c->last_ok = ok;
+  if (!ok)
+    return;
+  c->last_t = t;
+  memcpy(c->last_y, y, sizeof(double) * (size_t)c->sm->ny);
+  memcpy(c->last_yd, yd, sizeof(double) * (size_t)c->sm->ny);
+}
 
 static int run_res(double t, const double *y, const double *yd, double *F, void *user)
 {
   run_ctx *c = user;
   const int ny = c->sm->ny;
-  if (rt_sim_residual(c->sm, &c->d, t, y, yd, F))
+  if (rt_sim_residual(c->sm, &c->d, t, y, yd, F)) {
+    c->last_ok = 0;
     return 1;
+  }
+  note_last(c, 1, t, y, yd);
   double fx = 0, fy = 0;
   for (int k = 0; k < c->sm->plant.ncontact; k++) {
     fx += c->d.f[k][0];
@@ -70,7 +87,9 @@ static int run_jac(double t, const double *y, const double *yd, double alpha, do
                    void *user)
 {
   run_ctx *c = user;
-  return rt_sim_jac(c->sm, &c->d, 2, t, y, yd, alpha, c->col_ptr, c->row_idx, J);
+  const int rc = rt_sim_jac(c->sm, &c->d, 2, t, y, yd, alpha, c->col_ptr, c->row_idx, J);
+  note_last(c, rc == 0, t, y, yd);
+  return rc;
 }
 
 /* The Newton matrix in parts: A = dF/dy (rt_sim_jac at alpha 0) and
@@ -81,8 +100,11 @@ static int run_jac_parts(double t, const double *y, const double *yd, double *A,
   run_ctx *c = user;
   const rt_sim_model *sm = c->sm;
   const int n = sm->nq, ny = sm->ny, N = ny + 2;
-  if (rt_sim_jac(sm, &c->d, 2, t, y, yd, 0.0, c->col_ptr, c->row_idx, A))
+  if (rt_sim_jac(sm, &c->d, 2, t, y, yd, 0.0, c->col_ptr, c->row_idx, A)) {
+    c->last_ok = 0;
     return 1;
+  }
+  note_last(c, 1, t, y, yd);
   const double *M = c->d.po.M;
   if (!c->col_ptr) {
     for (int i = 0; i < N; i++)
@@ -112,15 +134,12 @@ static void body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, do
   out[1] = o->body_com[e][1] - (sin(ph) * cm[0] + cos(ph) * cm[1]);
 }
 
-static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
-                        rt_sim_sample *s)
+/* A sample from d as evaluated at (t, y); qdd: the accelerations (for the
+   weld reaction torques). */
+static void sample_of(const rt_sim_model *sm, const rt_sim_data *d, double t, const double *y,
+                      const double *qdd, rt_sim_sample *s)
 {
   const int n = sm->nq;
-  /* the accelerations only for the weld reaction torques */
-  if (sm->plant.nheld > 0)
-    rt_sim_deriv(sm, d, t, y, (double[RT_SIM_MAXY]){0});
-  else
-    rt_sim_eval(sm, d, t, y);
   memset(s, 0, sizeof *s);
   s->t = t;
   memcpy(s->q, y, sizeof(double) * (size_t)n);
@@ -131,7 +150,7 @@ static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const 
   s->theta1_des = d->co.theta1_des;
   memcpy(s->tau, d->tau, sizeof(double) * (size_t)n);
   for (int h = 0; h < sm->plant.nheld; h++)
-    s->weld[h] = rt_plant_weld_torque(&sm->plant, &d->po, h, d->qdd,
+    s->weld[h] = rt_plant_weld_torque(&sm->plant, &d->po, h, qdd,
                                       (const double (*)[2])d->f);
   for (int c = 0; c < sm->plant.ncontact; c++) {
     s->f[c][0] = d->f[c][0];
@@ -147,6 +166,18 @@ static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const 
   s->trunk_x = d->po.trunk_com[0];
   s->trunk_v = d->po.trunk_comv[0];
   s->pitch = y[2];
+}
+
+/* Evaluate at (t, y) and take the sample. */
+static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
+                        rt_sim_sample *s)
+{
+  /* the accelerations only for the weld reaction torques */
+  if (sm->plant.nheld > 0)
+    rt_sim_deriv(sm, d, t, y, (double[RT_SIM_MAXY]){0});
+  else
+    rt_sim_eval(sm, d, t, y);
+  sample_of(sm, d, t, y, d->qdd, s);
 }
 
 static void track_peaks(const rt_sim_model *sm, const rt_sim_sample *s, rt_sim_result *r)
@@ -370,11 +401,22 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       break;
     }
     const double *yn = bdf_y(b);
-    if (getenv("TRACE")) { bdf_stats bs_; bdf_stats_get(b, &bs_); static FILE *tf; if (!tf) tf = fopen(getenv("TRACE"), "w");
-      fprintf(tf, "%.6f %.3e %d %ld %ld %ld %ld", t, bs_.h_last, bs_.order_last, bs_.jac_evals, bs_.newton_conv_fails, bs_.err_test_fails, bs_.res_evals);
-      rt_sim_eval(sm, ev, t, yn); for (int c_ = 0; c_ < sm->plant.ncontact; c_++) fprintf(tf, " %.3e %.3e", -ev->po.cpos[c_][1], ev->po.cvel[c_][0]);
-      fprintf(tf, " %.4f %.4f %ld", rt_ctrl_phase(&sm->ctrl, t, yn[2*n+2], 0), yn[2*n+2], bs_.factorizations);
-      for (int i_ = 0; i_ < 2 * n; i_++) { fprintf(tf, " %.6e", yn[i_]); } fprintf(tf, "\n"); }
+    /* the step end: the sample of the last evaluation of the step when it
+       was at t (its point is the accepted y_n or the Newton iterate before
+       the last correction, within the Newton tolerance of it), else an
+       evaluation at y_n; the fall measures come from the same evaluation */
+    if (ctx->last_ok && ctx->last_t == t)
+      sample_of(sm, ev, t, ctx->last_y, ctx->last_yd + n, &smp);
+    else
+      fill_sample(sm, ev, t, yn, &smp);
+    const double th = ev->po.trunk_com[1] - sm->contact.floor_y;
+    double knee_y[2] = {INFINITY, INFINITY};
+    for (int s = 0; s < 2; s++)
+      if (shank[s] >= 0) {
+        double k[2];
+        body_origin(sm, &ev->po, shank[s], k);
+        knee_y[s] = k[1];
+      }
     /* samples inside the step */
     while (iout * dt_out <= t + 1e-12 && r->nsamp < r->cap) {
       double ys[RT_SIM_MAXY + 2];
@@ -388,7 +430,6 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       iout++;
     }
     /* events and falls at the step end */
-    fill_sample(sm, ev, t, yn, &smp);
     track_peaks(sm, &smp, r);
     for (int f = 0; f < 2; f++) {
       int now = smp.foot_f[f][1] > RT_SIM_CONTACT_N;
@@ -444,7 +485,6 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
         fill_sample(sm, ev, t, yn, &smp);
       }
     }
-    const double th = ev->po.trunk_com[1] - sm->contact.floor_y;
     if (th < o->fall_height) {
       r->status = RT_SIM_FELL_LOW;
       snprintf(r->message, sizeof r->message,
@@ -459,9 +499,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       for (int s = 0; s < 2; s++) {
         if (shank[s] < 0)
           continue;
-        double k[2];
-        body_origin(sm, &ev->po, shank[s], k);
-        if (k[1] < sm->contact.floor_y + 0.03) {
+        if (knee_y[s] < sm->contact.floor_y + 0.03) {
           r->status = RT_SIM_FELL_TOUCH;
           snprintf(r->message, sizeof r->message, "%s knee at the floor at t = %.3f s",
                    s == 0 ? "right" : "left", t);
