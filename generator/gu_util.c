@@ -109,6 +109,12 @@ double gu_now(void)
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+int gu_ncpu(void)
+{
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n >= 1 ? (n > 1024 ? 1024 : (int)n) : 1;
+}
+
 int gu_stderr_is_tty(void) { return isatty(2); }
 
 int gu_parse_double(const char *s, double *out)

@@ -29,6 +29,9 @@ char *gu_read_file(const char *path, size_t *len);
 /* Monotonic wall clock in seconds. */
 double gu_now(void);
 
+/* Processors online (at least 1). */
+int gu_ncpu(void);
+
 /* 1 when stderr is a terminal (progress lines are shown only then). */
 int gu_stderr_is_tty(void);
 

@@ -57,7 +57,7 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   d.t_end = cfg->quick ? 3.0 : o->t_end;
   d.phase0 = o->phase0;
   d.plant = o->plant;
-  d.use_spring = 0; /* the hook returns trajectory coefficients only */
+  d.use_spring = 1; /* a passive ankle's k, c and rest angle too (thesis 4.1.5.1) */
   gobj_problem *P = malloc(sizeof *P);
   if (!P) {
     snprintf(out->message, sizeof out->message, "optimisation not run: out of memory");
@@ -108,12 +108,19 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
       for (int h = 0; h < 5; h++)
         out->coef[k++] = T && h < T->nharm ? T->b[h] : 0.0;
     }
+    if (P->ankle_body[0] >= 0) {
+      const gm_body *B = &mo->bodies[P->ankle_body[0]];
+      out->have_spring = 1;
+      out->spring[0] = B->spring_k;
+      out->spring[1] = B->spring_c;
+      out->spring[2] = B->spring_rest;
+    }
     free(mo);
     out->ncoef = k;
     out->ran = 1;
   }
   snprintf(out->message, sizeof out->message,
-           "%spattern search over %d coefficients (%.3g s runs, delta 0.25 -> %.4g): %s, %ld "
+           "%spattern search over %d variables (%.3g s runs, delta 0.25 -> %.4g): %s, %ld "
            "evaluations, %ld polls, %ld accepted; f %.6g -> %.6g%s",
            ok ? "" : "optimisation not used: ", P->n, d.t_end, s.delta_min, opt_status_name(st),
            r.evals, r.polls, r.accepted, out->obj0, out->obj1,

@@ -53,6 +53,8 @@ typedef struct study_opt_out {
   double hist_obj[STUDY_MAXHIST]; /* Phi (fatigue / m) of evaluation k */
   long hist_eval[STUDY_MAXHIST];  /* evaluation number */
   long hist_poll[STUDY_MAXHIST];  /* poll number */
+  int have_spring;                /* 1: spring holds a passive ankle's optimised values */
+  double spring[3];               /* k (N m/rad), c (N m s/rad), rest (rad), both legs */
   double obj0, obj1;              /* objective at start / at the optimum */
   char message[256];              /* what happened, for the report */
 } study_opt_out;

@@ -32,6 +32,13 @@ int study_run_model(const char *path, const study_opts *o, study_optimise_fn hoo
                op->ncoef, study_coef_get(sm, (double[STUDY_MAXCOEF]){0}));
       goto out;
     }
+    if (op->have_spring)
+      for (int i = 0; i < sm->nq; i++)
+        if (sm->plant.ckind[i] == RT_COORD_PASSIVE) {
+          sm->spring_k[i] = op->spring[0];
+          sm->spring_c[i] = op->spring[1];
+          sm->spring_rest[i] = op->spring[2];
+        }
     optimised = 1;
   } else {
     op->ran = 0;

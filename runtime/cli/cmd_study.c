@@ -33,7 +33,8 @@ static void usage(FILE *f)
           "  --no-optimise      show the initial gaits (no pattern search)\n"
           "  --opt-evals N      evaluation budget of each walker's pattern search\n"
           "                     (default: none; quick: the start and one poll)\n"
-          "  --opt-threads N    evaluation threads of the search (default 1)\n\n"
+          "  --opt-threads N    evaluation threads of the search (default: the\n"
+          "                     processors online; the answer does not depend on it)\n\n"
           "With --optimise each walker is optimised from its model file first (gait\n"
           "optimise's search over the trajectory coefficients; with --quick: delta-min\n"
           "0.0625, 3 s runs); only a search that converged or improved is labelled\n"
@@ -46,7 +47,7 @@ static int run(int argc, char **argv)
   const char *out = "out/study", *models = "normal,flexible-ankle,sach", *mdir = "models",
              *data = "data", *cyc = "pattern";
   int quick = 0, no_opt = -1; /* -1: optimise unless --quick */
-  long opt_evals = 0, opt_threads = 1;
+  long opt_evals = 0, opt_threads = gu_ncpu();
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
