@@ -228,6 +228,8 @@ bdf_status bdf_config_check(const bdf_config *c, char *msg, size_t size)
     if (c->max_conv_fails <= 0) return bad(msg, size, "max_conv_fails", "must be > 0");
     if (c->max_err_fails <= 0) return bad(msg, size, "max_err_fails", "must be > 0");
     if (c->jac_rebuild_steps <= 0) return bad(msg, size, "jac_rebuild_steps", "must be > 0");
+    if (c->kinematic_rows < 0 || 2 * c->kinematic_rows > c->n)
+        return bad(msg, size, "kinematic_rows", "must be in 0..n/2");
     if (c->jacobian_parts && c->jac_eval_steps <= 0)
         return bad(msg, size, "jac_eval_steps", "must be > 0");
     if (!(c->alpha_change_max > 0.0 && c->alpha_change_max < 1.0))
@@ -376,7 +378,8 @@ bdf *bdf_new(const bdf_config *cfg, bdf_status *status, char *msg, size_t msg_si
     s->cfg.atol_vec = s->atol;
     int rc = cfg->linsol == BDF_LINSOL_KLU
                  ? bdf_linsol_klu_init(&s->ls, n, s->col_ptr, s->row_idx, &s->a)
-                 : bdf_linsol_dense_init(&s->ls, n, s->col_ptr, s->row_idx, &s->a);
+                 : bdf_linsol_dense_init_k(&s->ls, n, s->col_ptr, s->row_idx, &s->a,
+                                           cfg->kinematic_rows);
     if (rc) return new_fail(s, status, BDF_ERR_ALLOC, msg, msg_size,
                             "bdf: linear solver setup failed (out of memory or bad pattern)");
     s->t_stop = cfg->t_stop;
@@ -697,9 +700,10 @@ static int newton_setup(bdf *s, int fresh, bdf_status *fatal)
     if (rc < 0) { *fatal = BDF_ERR_JAC_FATAL; return -1; }
     if (rc > 0) return 1;
     s->st.factorizations++;
-    long full = s->ls.n_full;
+    long full = s->ls.n_full, red = s->ls.n_reduced;
     rc = s->ls.setup(&s->ls, s->J);
     s->st.full_factorizations += s->ls.n_full - full;
+    s->st.reduced_factorizations += s->ls.n_reduced - red;
     if (rc < 0) { *fatal = BDF_ERR_LINSOL; return -1; }
     s->jac_valid = rc == 0;
     if (rc > 0) return 1;

@@ -121,6 +121,7 @@ typedef struct bdf_linsol {
     void *impl;
     long n_setups;             /* factorisations (full or refactor)           */
     long n_full;               /* full factorisations (KLU: klu_factor calls) */
+    long n_reduced;            /* dense with kinematic rows: setups that eliminated them */
 } bdf_linsol;
 
 /* Create a solver for an n x n matrix; col_ptr/row_idx: CSC pattern ([n+1],
@@ -130,6 +131,13 @@ int bdf_linsol_dense_init(bdf_linsol *ls, int n, const int *col_ptr,
                           const int *row_idx, const bdf_allocator *a);
 int bdf_linsol_klu_init(bdf_linsol *ls, int n, const int *col_ptr,
                         const int *row_idx, const bdf_allocator *a);
+/* The dense LU with nk kinematic rows (bdf_config.kinematic_rows): when rows
+ * i < nk of the matrix are exactly alpha e_i - e_{nk+i} (residual rows
+ * F_i = yd_i - y_{nk+i}, a second-order system's q' = v), they are eliminated
+ * (x_i = (b_i + x_{nk+i}) / alpha) and the (n-nk)-square Schur complement is
+ * factorised; a matrix without that form is factorised whole.  2 nk <= n. */
+int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
+                            const int *row_idx, const bdf_allocator *a, int nk);
 void bdf_linsol_destroy(bdf_linsol *ls);
 
 /* ---- configuration ------------------------------------------------------- */
@@ -150,6 +158,10 @@ typedef struct bdf_config {
     int nnz;                     /* entries of the CSC pattern                  */
     const int *col_ptr;          /* [n+1] or NULL (dense storage); copied       */
     const int *row_idx;          /* [nnz], sorted or not, no duplicates; copied */
+    int kinematic_rows;          /* dense solver: rows i < this of F are
+                                    yd_i - y_{k+i} (k = this), eliminated in
+                                    the linear solve (bdf_linsol_dense_init_k);
+                                    0 (default): none                          */
 
     /* error control: weight_i = 1 / (rtol |y_i| + atol_i) */
     double rtol;                 /* > 0, default 1e-6                           */
@@ -238,6 +250,7 @@ typedef struct bdf_stats {
                                     the Newton-matrix builds (factorizations)  */
     long factorizations;         /* linear-solver setups                         */
     long full_factorizations;    /* KLU: klu_factor calls (others refactor)      */
+    long reduced_factorizations; /* kinematic rows eliminated (kinematic_rows)   */
     long newton_iters;
     long newton_conv_fails;      /* failed Newton solves (incl. recoverable
                                     callback failures)                          */

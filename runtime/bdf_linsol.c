@@ -34,6 +34,14 @@ typedef struct dense_impl {
     int *row_idx;     /* [nnz]                                             */
     double *lu;       /* [n*n] column-major factors, L unit lower, U upper */
     int *piv;         /* [n] row swapped with row k at step k              */
+    /* kinematic rows (bdf_config.kinematic_rows = nk > 0): rows i < nk of J
+       are cj e_i - e_{nk+i} (F_i = yd_i - y_{nk+i}); they are eliminated and
+       the (n-nk) x (n-nk) Schur complement S is factorised instead */
+    int nk;
+    int reduced;      /* the last setup used S (the rows had the form)     */
+    double cj;
+    double *s;        /* [(n-nk)^2] factors of S                           */
+    int *spiv;        /* [n-nk]                                            */
 } dense_impl;
 
 /* In-place LU with partial pivoting of the column-major n x n matrix A.
@@ -103,13 +111,58 @@ static int dense_setup(bdf_linsol *ls, const double *J)
     }
     ls->n_setups++;
     ls->n_full++;
+    d->reduced = 0;
+    const int n = d->n, nk = d->nk;
+    if (nk > 0) {
+        /* do rows i < nk read cj e_i - e_{nk+i}? */
+        const double *A = d->lu;
+        const double cj = A[0];
+        int ok = cj != 0.0 && isfinite(cj);
+        for (int i = 0; ok && i < nk; i++)
+            for (int j = 0; ok && j < n; j++) {
+                const double v = A[(size_t)j * n + i];
+                ok = v == (j == i ? cj : j == nk + i ? -1.0 : 0.0);
+            }
+        if (ok) {
+            /* x_q = (b_q + x_v) / cj; S = J[r, r] + J[r, q] / cj on the v
+               columns, r = nk..n-1 */
+            const int m = n - nk;
+            for (int jj = 0; jj < m; jj++) {
+                const int j = nk + jj;
+                double *col = d->s + (size_t)jj * m;
+                const double *aj = A + (size_t)j * n;
+                const double *aq = j < 2 * nk ? A + (size_t)(j - nk) * n : NULL;
+                for (int ii = 0; ii < m; ii++)
+                    col[ii] = aj[nk + ii] + (aq ? aq[nk + ii] / cj : 0.0);
+            }
+            d->reduced = 1;
+            d->cj = cj;
+            ls->n_reduced++;
+            return dense_lu(d->s, m, d->spiv) ? 1 : 0;
+        }
+    }
     return dense_lu(d->lu, d->n, d->piv) ? 1 : 0;
 }
 
 static int dense_solve(bdf_linsol *ls, double *b)
 {
     dense_impl *d = ls->impl;
-    dense_lu_solve(d->lu, d->n, d->piv, b);
+    if (!d->reduced) {
+        dense_lu_solve(d->lu, d->n, d->piv, b);
+        return 0;
+    }
+    const int n = d->n, nk = d->nk, m = n - nk;
+    const double cj = d->cj;
+    const double *A = d->lu; /* the unfactorised J */
+    double *br = b + nk;
+    for (int k = 0; k < nk; k++) {
+        const double bk = b[k] / cj;
+        if (bk == 0.0) continue;
+        const double *aq = A + (size_t)k * n + nk;
+        for (int i = 0; i < m; i++) br[i] -= aq[i] * bk;
+    }
+    dense_lu_solve(d->s, m, d->spiv, br);
+    for (int k = 0; k < nk; k++) b[k] = (b[k] + b[nk + k]) / cj;
     return 0;
 }
 
@@ -122,6 +175,8 @@ static void dense_destroy(bdf_linsol *ls)
     ls_free(&a, d->row_idx);
     ls_free(&a, d->lu);
     ls_free(&a, d->piv);
+    ls_free(&a, d->s);
+    ls_free(&a, d->spiv);
     ls_free(&a, d);
     ls->impl = NULL;
 }
@@ -129,8 +184,14 @@ static void dense_destroy(bdf_linsol *ls)
 int bdf_linsol_dense_init(bdf_linsol *ls, int n, const int *col_ptr,
                           const int *row_idx, const bdf_allocator *a)
 {
+    return bdf_linsol_dense_init_k(ls, n, col_ptr, row_idx, a, 0);
+}
+
+int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
+                            const int *row_idx, const bdf_allocator *a, int nk)
+{
     memset(ls, 0, sizeof *ls);
-    if (n <= 0) return -1;
+    if (n <= 0 || nk < 0 || 2 * nk > n) return -1;
     dense_impl *d = ls_alloc(a, sizeof *d);
     if (!d) return -1;
     memset(d, 0, sizeof *d);
@@ -144,6 +205,13 @@ int bdf_linsol_dense_init(bdf_linsol *ls, int n, const int *col_ptr,
     d->lu = ls_alloc(a, (size_t)n * n * sizeof(double));
     d->piv = ls_alloc(a, (size_t)n * sizeof(int));
     if (!d->lu || !d->piv) goto fail;
+    d->nk = nk;
+    if (nk > 0) {
+        ls->name = "dense (kinematic rows eliminated)";
+        d->s = ls_alloc(a, (size_t)(n - nk) * (n - nk) * sizeof(double));
+        d->spiv = ls_alloc(a, (size_t)(n - nk) * sizeof(int));
+        if (!d->s || !d->spiv) goto fail;
+    }
     if (col_ptr) {
         if (!row_idx) goto fail;
         d->nnz = col_ptr[n];

@@ -353,6 +353,8 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   cfg.atol_vec = atolv;
   cfg.h_max = o->h_max;
   cfg.h_min = o->h_min;
+  /* F_q = yd_q - qd: the dense solver eliminates those rows */
+  cfg.kinematic_rows = n;
   cfg.max_steps = 1000000;
   char msg[256];
   bdf_status st;
