@@ -593,6 +593,71 @@ static void table71(outctx *c, study_walker *const *w, int nw)
   free(t);
 }
 
+/* Table 7.2's ratios and ordering beside the thesis's, and, when our
+   ordering differs, what in our walkers makes it differ (numbers from the
+   runs themselves). */
+static void ratio_notes(study_table *t, study_walker *const *w, int nw)
+{
+  const study_walker *wn = NULL, *wf = NULL, *ws = NULL;
+  for (int i = 0; i < nw; i++) {
+    const int col = thesis_col(w[i]);
+    if (col == 0)
+      wn = w[i];
+    else if (col == 1)
+      wf = w[i];
+    else if (col == 2)
+      ws = w[i];
+  }
+  if (!wn || !wf || !ws || !(wn->distance > 0) || !(wf->distance > 0) || !(ws->distance > 0))
+    return;
+  const double pn = wn->fatigue_total / wn->distance, pf = wf->fatigue_total / wf->distance,
+               ps = ws->fatigue_total / ws->distance;
+  char line[1024];
+  snprintf(line, sizeof line,
+           "Fatigue / distance relative to the normal walker: ours 1 : %.2f : %.2f (%.3f : %.3f : "
+           "%.3f); thesis 1 : %.2f : %.2f (0.13 : 0.23 : 0.50).",
+           pf / pn, ps / pn, pn, pf, ps, T72[2][1] / T72[2][0], T72[2][2] / T72[2][0]);
+  stab_note(t, line);
+  const int same = pn < pf && pf < ps;
+  const char *nm[3] = {"normal", "flexible", "SACH"};
+  double v[3] = {pn, pf, ps};
+  int o[3] = {0, 1, 2};
+  for (int a = 0; a < 3; a++)
+    for (int b = a + 1; b < 3; b++)
+      if (v[o[b]] < v[o[a]]) {
+        const int k = o[a];
+        o[a] = o[b];
+        o[b] = k;
+      }
+  snprintf(line, sizeof line, "Ordering: ours %s < %s < %s; thesis normal < flexible < SACH (%s).",
+           nm[o[0]], nm[o[1]], nm[o[2]], same ? "reproduced" : "not reproduced");
+  stab_note(t, line);
+  if (same)
+    return;
+  /* the normal walker's ankle muscles: a prosthetic walker has none */
+  double ankle = 0.0;
+  for (int g = 0; g < wn->nmus; g++)
+    if (!strcmp(wn->mus[g], "gastroc") || !strcmp(wn->mus[g], "soleus") ||
+        !strcmp(wn->mus[g], "tibialis_anterior"))
+      ankle += wn->fatigue_group[g];
+  const double share = wn->fatigue_total > 0 ? ankle / wn->fatigue_total : 0.0;
+  const double T = wn->n > 1 ? wn->t[wn->n - 1] - wn->t[0] : 0.0;
+  snprintf(line, sizeof line,
+           "Why we think ours differs: (1) a prosthetic walker has no ankle muscles: the spring "
+           "(flexible ankle) or the weld (SACH) carries the ankle torque at no fatigue cost, "
+           "while the normal walker's gastrocnemius, soleus and tibialis anterior carry %.0f %% "
+           "of its fatigue (without them its fatigue per metre would be %.3f); (2) our "
+           "controller balances through a trunk servo at the stance hip, and each prosthetic "
+           "walker has its own tuned controller values (docs/model-notes.md, seventh attempt), "
+           "where the thesis's one time-offset controller made the prosthetic walkers' hip and "
+           "knee muscles work harder; (3) mean speeds differ (normal %.2f, flexible %.2f, SACH "
+           "%.2f m/s; the thesis: 1.54, 1.52, 0.97 m/s over its 10 s). We did not tune the "
+           "model toward the thesis's numbers.",
+           100.0 * share, (wn->fatigue_total - ankle) / wn->distance, T > 0 ? wn->distance / T : 0.0,
+           T > 0 ? wf->distance / T : 0.0, T > 0 ? ws->distance / T : 0.0);
+  stab_note(t, line);
+}
+
 static void table72(outctx *c, study_walker *const *w, int nw)
 {
   study_table *t = calloc(1, sizeof *t);
@@ -630,6 +695,7 @@ static void table72(outctx *c, study_walker *const *w, int nw)
            nw ? w[0]->t[w[0]->n - 1] : 0.0);
   stab_note(t, line);
   stab_note(t, "Thesis: published values of thesis Table 7.2 (optimised gaits, about 10 s).");
+  ratio_notes(t, w, nw);
   for (int i = 0; i < nw; i++) {
     snprintf(line, sizeof line, "%s: %s, simulation %s%s%s; walking verdict: %s; muscles: %s",
              display_name(w[i]), w[i]->gait, w[i]->sim_status, w[i]->sim_message[0] ? " - " : "",
