@@ -4,18 +4,23 @@
  * -np 2` (the program re-launches itself), with the parallel efficiency and a
  * hash of each final point (they must agree).
  *
- *   bench_gait_opt [--model models/normal.yaml] [--time 10] [--evals 67]
+ *   bench_gait_opt [--model models/normal.yaml] [--time 10] [--evals 67] [--study]
  *
+ * --study also times the full study (gait study's default run, in process,
+ * outputs into a temporary directory; run from the source directory).
  * The budget 67 is the start point and one complete poll of the 33
  * coefficients.  Targets (docs/optimise.md): >= 50 evaluations/s per core,
  * efficiency >= 85 % at 2 workers. */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "gait_obj.h"
+#include "gait_obj_study.h"
 #include "gu_util.h"
+#include "study.h"
 #ifdef GAIT_HAVE_MPI
 #include "opt_mpi.h"
 #endif
@@ -69,12 +74,61 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
   return 0;
 }
 
+/* The full study (`gait study`'s default: the three walkers optimised with
+ * every processor, all outputs written into a temporary directory), timed. */
+static int full_study(const char *mdir, const char *data)
+{
+  static const char *const names[3] = {"normal", "flexible-ankle", "sach"};
+  study_opts o = study_default_opts();
+  gobj_study_cfg cfg = gobj_study_default_cfg(0);
+  cfg.threads = gu_ncpu();
+  study_walker *w[3] = {0};
+  const double t0 = gu_now();
+  int rc = 0, nw = 0;
+  for (int i = 0; i < 3 && !rc; i++) {
+    char path[1024], err[1024];
+    snprintf(path, sizeof path, "%s/%s.yaml", mdir, names[i]);
+    const double ti = gu_now();
+    w[i] = calloc(1, sizeof *w[i]);
+    if (!w[i] || study_run_model(path, &o, gobj_study_optimise, &cfg, w[i], err, sizeof err)) {
+      fprintf(stderr, "%s: %s\n", path, w[i] ? err : "out of memory");
+      rc = 1;
+      break;
+    }
+    nw++;
+    printf("  %-15s %6.1f s: %s, Phi %.4f -> %.4f per m\n", names[i], gu_now() - ti,
+           w[i]->gait, w[i]->opt ? w[i]->opt->obj0 : NAN,
+           w[i]->distance > 0 ? w[i]->fatigue_total / w[i]->distance : NAN);
+  }
+  if (!rc) {
+    char dir[] = "/tmp/bench_study_XXXXXX";
+    if (!mkdtemp(dir)) {
+      rc = 1;
+    } else {
+      FILE *quiet = fopen("/dev/null", "w");
+      const int nfail = study_write_all(dir, w, nw, &o, data, quiet ? quiet : stderr);
+      if (quiet)
+        fclose(quiet);
+      printf("  outputs into %s: %s\n", dir, nfail ? "some missing" : "all written");
+      rc = nfail != 0;
+    }
+  }
+  printf("full study (3 walkers optimised, %d threads, outputs written): %.1f s wall "
+         "(target <= 600 s)\n", cfg.threads, gu_now() - t0);
+  for (int i = 0; i < 3; i++)
+    if (w[i]) {
+      study_walker_free(w[i]);
+      free(w[i]);
+    }
+  return rc;
+}
+
 int main(int argc, char **argv)
 {
   const char *model = "models/normal.yaml";
   double t_end = 10.0;
   long evals = 67;
-  int child = 0;
+  int child = 0, study = 0;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--mpi-child"))
       child = 1;
@@ -84,8 +138,10 @@ int main(int argc, char **argv)
       t_end = atof(argv[++i]);
     else if (i + 1 < argc && !strcmp(argv[i], "--evals"))
       evals = atol(argv[++i]);
+    else if (!strcmp(argv[i], "--study"))
+      study = 1;
     else {
-      fprintf(stderr, "usage: bench_gait_opt [--model FILE] [--time T] [--evals N]\n");
+      fprintf(stderr, "usage: bench_gait_opt [--model FILE] [--time T] [--evals N] [--study]\n");
       return 2;
     }
   }
@@ -145,5 +201,7 @@ int main(int argc, char **argv)
   printf("  mpirun -np 2: not built with MPI\n");
 #endif
   printf("  targets: >= 50 evaluations/s per core, efficiency >= 85 %% at 2 workers\n");
+  if (study)
+    return full_study("models", "data");
   return 0;
 }

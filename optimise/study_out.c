@@ -612,7 +612,7 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw)
     return;
   const double pn = wn->fatigue_total / wn->distance, pf = wf->fatigue_total / wf->distance,
                ps = ws->fatigue_total / ws->distance;
-  char line[1024];
+  char line[2048];
   snprintf(line, sizeof line,
            "Fatigue / distance relative to the normal walker: ours 1 : %.2f : %.2f (%.3f : %.3f : "
            "%.3f); thesis 1 : %.2f : %.2f (0.13 : 0.23 : 0.50).",
@@ -642,19 +642,33 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw)
       ankle += wn->fatigue_group[g];
   const double share = wn->fatigue_total > 0 ? ankle / wn->fatigue_total : 0.0;
   const double T = wn->n > 1 ? wn->t[wn->n - 1] - wn->t[0] : 0.0;
+  /* the hip flexors (iliacus, rectus femoris) per metre */
+  double hf[3] = {0, 0, 0};
+  const study_walker *ww[3] = {wn, wf, ws};
+  for (int k = 0; k < 3; k++) {
+    for (int g = 0; g < ww[k]->nmus; g++)
+      if (!strcmp(ww[k]->mus[g], "iliacus") || !strcmp(ww[k]->mus[g], "rectus_femoris"))
+        hf[k] += ww[k]->fatigue_group[g];
+    hf[k] /= ww[k]->distance;
+  }
   snprintf(line, sizeof line,
-           "Why we think ours differs: (1) a prosthetic walker has no ankle muscles: the spring "
-           "(flexible ankle) or the weld (SACH) carries the ankle torque at no fatigue cost, "
-           "while the normal walker's gastrocnemius, soleus and tibialis anterior carry %.0f %% "
-           "of its fatigue (without them its fatigue per metre would be %.3f); (2) our "
-           "controller balances through a trunk servo at the stance hip, and each prosthetic "
-           "walker has its own tuned controller values (docs/model-notes.md, seventh attempt), "
-           "where the thesis's one time-offset controller made the prosthetic walkers' hip and "
-           "knee muscles work harder; (3) mean speeds differ (normal %.2f, flexible %.2f, SACH "
-           "%.2f m/s; the thesis: 1.54, 1.52, 0.97 m/s over its 10 s). We did not tune the "
-           "model toward the thesis's numbers.",
-           100.0 * share, (wn->fatigue_total - ankle) / wn->distance, T > 0 ? wn->distance / T : 0.0,
-           T > 0 ? wf->distance / T : 0.0, T > 0 ? ws->distance / T : 0.0);
+           "Why we think ours differs: (1) the hip flexors (iliacus, rectus femoris) carry most "
+           "of it: %.3f, %.3f, %.3f per metre (normal, flexible, SACH); their work is the swing "
+           "hip's torque, which in our controller is a swing-thigh servo saturating at "
+           "swing_tau_max, tuned per walker, not the thesis's pattern-tracking joint PD; (2) a "
+           "prosthetic walker has no ankle muscles: the spring (flexible ankle) or the weld "
+           "(SACH) carries the ankle torque at no fatigue cost, while the normal walker's "
+           "gastrocnemius, soleus and tibialis anterior carry %.0f %% of its fatigue (without "
+           "them its fatigue per metre would be %.3f); (3) our controller balances through a "
+           "trunk servo at the stance hip, and each prosthetic walker has its own tuned "
+           "controller values (docs/model-notes.md, seventh attempt), where the thesis's one "
+           "time-offset controller made the prosthetic walkers' hip and knee muscles work "
+           "harder; (4) mean speeds differ (normal %.2f, flexible %.2f, SACH %.2f m/s; the "
+           "thesis: 1.54, 1.52, 0.97 m/s over its 10 s). We did not tune the model toward the "
+           "thesis's numbers.",
+           hf[0], hf[1], hf[2], 100.0 * share, (wn->fatigue_total - ankle) / wn->distance,
+           T > 0 ? wn->distance / T : 0.0, T > 0 ? wf->distance / T : 0.0,
+           T > 0 ? ws->distance / T : 0.0);
   stab_note(t, line);
 }
 
