@@ -9,7 +9,10 @@
  * --study also times the full study (gait study's default run, in process,
  * outputs into a temporary directory; run from the source directory).
  * The budget 67 is the start point and one complete poll of the 33
- * coefficients.  Targets (docs/optimise.md): >= 50 evaluations/s per core,
+ * coefficients, at a poll step of 0.0039 rad (the thesis schedule's last,
+ * --delta0): small enough that the candidates walk the whole run, so the
+ * rate is that of full evaluations (a first poll at 0.25 rad is mostly
+ * early falls, which cost little).  Targets (docs/optimise.md): >= 50 evaluations/s per core,
  * efficiency >= 85 % at 2 workers. */
 #include <math.h>
 #include <stdint.h>
@@ -28,9 +31,12 @@
 typedef struct run_out {
   double rate, seconds;
   long evals;
+  long full;       /* evaluations that walked the whole run (not penalised) */
   uint64_t hash;
   double f;
 } run_out;
+
+static double g_delta0 = 0.00390625; /* the thesis schedule's last poll (0.25 / 2^6) */
 
 static int run(const char *model, double t_end, long evals, int threads, int mpi, run_out *o)
 {
@@ -51,6 +57,8 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
   opt_settings s = opt_default_settings();
   s.threads = threads;
   s.max_evals = evals;
+  s.delta0 = g_delta0;
+  s.delta_min = g_delta0 < 0.0025 ? g_delta0 : 0.0025;
   s.progress = 0;
   double x[GOBJ_MAXVAR];
   opt_result r;
@@ -71,6 +79,7 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
   o->rate = r.seconds > 0 ? r.session_evals / r.seconds : 0;
   o->hash = gu_fnv1a(14695981039346656037ULL, x, sizeof(double) * (size_t)P.n);
   o->f = r.f;
+  o->full = r.session_evals - r.failures;
   return 0;
 }
 
@@ -140,6 +149,8 @@ int main(int argc, char **argv)
       evals = atol(argv[++i]);
     else if (!strcmp(argv[i], "--study"))
       study = 1;
+    else if (i + 1 < argc && !strcmp(argv[i], "--delta0"))
+      g_delta0 = atof(argv[++i]);
     else {
       fprintf(stderr, "usage: bench_gait_opt [--model FILE] [--time T] [--evals N] [--study]\n");
       return 2;
@@ -162,12 +173,14 @@ int main(int argc, char **argv)
   if (child)
     return 2;
 #endif
-  printf("bench_gait_opt: %s, %.3g s runs, budget %ld evaluations\n", model, t_end, evals);
+  printf("bench_gait_opt: %s, %.3g s runs, budget %ld evaluations, poll step %.4g rad\n",
+         model, t_end, evals, g_delta0);
   run_out o1, o2;
   if (run(model, t_end, evals, 1, 0, &o1) || run(model, t_end, evals, 2, 0, &o2))
     return 1;
-  printf("  1 thread : %6.2f evaluations/s (%ld in %.2f s), point %016llx, f %.10g\n", o1.rate,
-         o1.evals, o1.seconds, (unsigned long long)o1.hash, o1.f);
+  printf("  1 thread : %6.2f evaluations/s (%ld in %.2f s, %ld of them walked the whole run), "
+         "point %016llx, f %.10g\n", o1.rate, o1.evals, o1.seconds, o1.full,
+         (unsigned long long)o1.hash, o1.f);
   printf("  2 threads: %6.2f evaluations/s (%ld in %.2f s), point %016llx, efficiency %.1f %%\n",
          o2.rate, o2.evals, o2.seconds, (unsigned long long)o2.hash,
          100.0 * o2.rate / (2.0 * o1.rate));
