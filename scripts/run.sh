@@ -4,8 +4,10 @@
 #   1. regenerate each walker's equations of motion       -> out/generated/
 #   2. simulate each walker for 10 s: walking verdict, muscle fatigue and Phi
 #                                                          -> out/simulate/<model>/
-#   3. the study's figures, tables and report.html (initial gaits, short runs)
-#                                                          -> out/study/
+#   3. the study: each walker's gait optimised (pattern search, every
+#      processor), then the figures, tables and report.html of thesis
+#      Chapter 7 (about 4 minutes on 2 cores; QUICK=1: initial gaits, short
+#      runs, seconds)                                      -> out/study/
 # Results go to out/ (override with OUT=dir).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,6 +24,11 @@ for m in normal flexible-ankle sach; do
   # exit 1 means the run finished but the walker did not pass the walking verdict
   ./build/gait simulate --model "models/$m.yaml" --out "$out/simulate/$m" || [ $? -eq 1 ]
 done
-echo "== gait study --quick"
-./build/gait study --quick --out "$out/study"
+if [ "${QUICK:-0}" = 1 ]; then
+  echo "== gait study --quick"
+  ./build/gait study --quick --out "$out/study"
+else
+  echo "== gait study (optimises the three walkers first)"
+  ./build/gait study --out "$out/study"
+fi
 echo "main job done: results in $out/ (open $out/study/report.html)"

@@ -158,7 +158,7 @@ static int run(int argc, char **argv)
     printf("%s: %s, simulated %.2f s (%s), distance %.2f m, fatigue %.4g MPa s\n", w[nw]->name,
            w[nw]->gait, w[nw]->t[w[nw]->n - 1], w[nw]->sim_status, w[nw]->distance,
            w[nw]->fatigue_total);
-    if (w[nw]->opt && !w[nw]->opt->ran)
+    if (w[nw]->opt && w[nw]->opt->message[0])
       printf("  %s\n", w[nw]->opt->message);
     nw++;
   }
