@@ -34,6 +34,7 @@ rt_sim_opts rt_sim_opts_default(const gm_model *m)
   o.phase0 = 0.25;
   o.h_max = 0.01;
   o.jac_reuse = 1;
+  o.vel_atol_scale = 10.0;
   o.settle = m && m->sim.settle > 0 ? m->sim.settle : 0.0;
   o.fall_height = 0.7;
   o.fall_pitch = 0.8;
@@ -315,8 +316,12 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   r->e0 = ctx->d.po.ke + ctx->d.po.pe;
 
   double atolv[RT_SIM_MAXY + 2];
+  /* velocities: vel_atol_scale x atol (a velocity error e moves a position
+     by about e / w over the motion's time scale 1 / w; docs/model-notes.md,
+     "Stepper work", measures the outputs at 1, 10 and 30) */
+  const double vs = o->vel_atol_scale > 0 ? o->vel_atol_scale : 1.0;
   for (int i = 0; i < nrun; i++)
-    atolv[i] = o->atol;
+    atolv[i] = i >= n && i < 2 * n ? vs * o->atol : o->atol;
   atolv[ny] = atolv[ny + 1] = 1e3 * o->atol; /* impulses, N s */
   bdf_config cfg = bdf_config_default();
   cfg.n = nrun;

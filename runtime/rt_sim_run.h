@@ -26,7 +26,9 @@ const char *rt_sim_status_str(rt_sim_status s);
 
 typedef struct rt_sim_opts {
   double t_end;          /* s, > 0 */
-  double rtol, atol;     /* > 0 */
+  double rtol, atol;     /* > 0; atol for positions, angles and controller states */
+  double vel_atol_scale; /* velocities' absolute tolerance = this x atol (default 10:
+                            a characteristic frequency of 10 rad/s; <= 0: 1) */
   double out_rate;       /* Hz, > 0 */
   double phase0;         /* initial pattern phase of the right leg */
   int klu;               /* 1: KLU linear solver (needs the analytic Newton matrix), 0: dense */
