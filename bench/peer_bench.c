@@ -630,15 +630,18 @@ static int ours_res(double t, const double *y, const double *yd, double *F, void
   return rt_sim_residual(&c->b->sm, &c->d, t, y, yd, F);
 }
 
-static int ours_jac(double t, const double *y, const double *yd, double alpha, double *J,
-                    void *user)
+static int ours_jac_parts(double t, const double *y, const double *yd, double *A, double *B,
+                          void *user)
 {
   ours_ctx *c = user;
-  return rt_sim_jac(&c->b->sm, &c->d, 0, t, y, yd, alpha, c->sparse ? c->cp : NULL,
-                    c->sparse ? c->ri : NULL, J);
+  return rt_sim_jac_parts(&c->b->sm, &c->d, 0, t, y, yd, c->sparse ? c->cp : NULL,
+                          c->sparse ? c->ri : NULL, A, B);
 }
 
-/* Our BDF stepper on the implicit form; qout [nout*nq].  jac: JAC_DQ
+/* Our BDF stepper on the implicit form, configured as the walker's runs are
+ * (rt_sim_run: Newton matrix kept in parts, kinematic rows eliminated by the
+ * dense solver; the same absolute tolerance on every component as the peers
+ * get); qout [nout*nq].  jac: JAC_DQ
  * (the stepper's dense difference quotients), JAC_DENSE (rt_sim_jac, dense
  * LU) or JAC_KLU (rt_sim_jac on its CSC pattern, KLU). */
 static int run_ours(bench *b, int jac, double rtol, double atol, double t_end, int nout,
@@ -656,7 +659,8 @@ static int run_ours(bench *b, int jac, double rtol, double atol, double t_end, i
   cfg.user = &c;
   c.sparse = jac == JAC_KLU;
   if (jac != JAC_DQ)
-    cfg.jacobian = ours_jac;
+    cfg.jacobian_parts = ours_jac_parts;
+  cfg.kinematic_rows = n;
   if (jac == JAC_KLU) {
     cfg.linsol = BDF_LINSOL_KLU;
     cfg.nnz = rt_sim_jac_pattern(&b->sm, 0, c.cp, c.ri);

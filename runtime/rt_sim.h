@@ -83,6 +83,14 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
                const double *yd, double alpha, const int *col_ptr, const int *row_idx,
                double *J);
 
+/* The same Newton matrix in two parts for bdf's jacobian_parts: A = dF/dy
+ * (rt_sim_jac at alpha 0) and B = dF/dyd (I on the q, z and quadrature rows,
+ * M on the velocity rows), same storage (both zeroed by the caller).
+ * Returns 0, 1 on failure. */
+int rt_sim_jac_parts(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t,
+                     const double *y, const double *yd, const int *col_ptr, const int *row_idx,
+                     double *A, double *B);
+
 /* Explicit derivative yd (after rt_sim_eval's work).  Returns as rt_sim_eval. */
 int rt_sim_deriv(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
                  double *yd);

@@ -284,3 +284,33 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
       return 1;
   return 0;
 }
+
+int rt_sim_jac_parts(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t,
+                     const double *y, const double *yd, const int *col_ptr, const int *row_idx,
+                     double *A, double *B)
+{
+  const int n = sm->nq, N = sm->ny + nextra;
+  if (rt_sim_jac(sm, d, nextra, t, y, yd, 0.0, col_ptr, row_idx, A))
+    return 1;
+  /* B = dF/dyd: I on the q, z and quadrature rows, M on the v rows (the
+     alpha terms of rt_sim_jac's row list) */
+  const double *M = d->po.M;
+  if (!col_ptr) {
+    for (int i = 0; i < N; i++)
+      if (i < n || i >= 2 * n)
+        B[i + (size_t)i * N] = 1.0;
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++)
+        B[(n + i) + (size_t)(n + j) * N] = M[i * n + j];
+  } else {
+    for (int j = 0; j < N; j++)
+      for (int k = col_ptr[j]; k < col_ptr[j + 1]; k++) {
+        const int i = row_idx[k];
+        if (i == j && (i < n || i >= 2 * n))
+          B[k] = 1.0;
+        else if (i >= n && i < 2 * n && j >= n && j < 2 * n)
+          B[k] = M[(i - n) * n + (j - n)];
+      }
+  }
+  return 0;
+}

@@ -93,37 +93,16 @@ static int run_jac(double t, const double *y, const double *yd, double alpha, do
   return rc;
 }
 
-/* The Newton matrix in parts: A = dF/dy (rt_sim_jac at alpha 0) and
-   B = dF/dyd = diag(I, M, I, I) (see rt_sim_jac.c's row list). */
+/* The Newton matrix in parts (rt_sim_jac_parts). */
 static int run_jac_parts(double t, const double *y, const double *yd, double *A, double *B,
                          void *user)
 {
   run_ctx *c = user;
-  const rt_sim_model *sm = c->sm;
-  const int n = sm->nq, ny = sm->ny, N = ny + 2;
-  if (rt_sim_jac(sm, &c->d, 2, t, y, yd, 0.0, c->col_ptr, c->row_idx, A)) {
+  if (rt_sim_jac_parts(c->sm, &c->d, 2, t, y, yd, c->col_ptr, c->row_idx, A, B)) {
     c->last_ok = 0;
     return 1;
   }
   note_last(c, 1, t, y, yd);
-  const double *M = c->d.po.M;
-  if (!c->col_ptr) {
-    for (int i = 0; i < N; i++)
-      if (i < n || i >= 2 * n)
-        B[i + (size_t)i * N] = 1.0;
-    for (int i = 0; i < n; i++)
-      for (int j = 0; j < n; j++)
-        B[(n + i) + (size_t)(n + j) * N] = M[i * n + j];
-  } else {
-    for (int j = 0; j < N; j++)
-      for (int k = c->col_ptr[j]; k < c->col_ptr[j + 1]; k++) {
-        const int i = c->row_idx[k];
-        if (i == j && (i < n || i >= 2 * n))
-          B[k] = 1.0;
-        else if (i >= n && i < 2 * n && j >= n && j < 2 * n)
-          B[k] = M[(i - n) * n + (j - n)];
-      }
-  }
   return 0;
 }
 
