@@ -12,9 +12,9 @@
 # ankle + = dorsiflexion.
 #
 # Sources: see models/normal.yaml, whose comments explain every shared number.
-# This file repeats every number of normal.yaml except the ankle, the
-# controller values tuned for this walker and the settling time (marked
-# "tuned for this walker"; docs/model-notes.md, seventh attempt);
+# This file repeats every number of normal.yaml except the ankle and the
+# controller values tuned for this walker (marked "tuned for this walker";
+# docs/model-notes.md, seventh attempt);
 # tests/test_model_shipped.c checks that the rest agrees.
 
 name: flexible_ankle

@@ -16,9 +16,9 @@
 # its own source header).  A value chosen here is marked "assumption:".
 #
 # models/flexible-ankle.yaml and models/sach.yaml repeat every number of this
-# file except the ankle, their own tuned controller values and their settling
-# time (docs/model-notes.md, seventh attempt); tests/test_model_shipped.c
-# checks that the rest agrees.
+# file except the ankle and their own tuned controller values
+# (docs/model-notes.md, seventh attempt); tests/test_model_shipped.c checks
+# that the rest agrees.
 
 name: normal
 
@@ -28,6 +28,7 @@ simulation:
   atol: 1.0e-6       # assumption: absolute floor one decade under rtol (angles ~1 rad, lengths ~1 m)
   out_rate: 100.0    # Hz; thesis Table A.1 time step 0.01 s
   gravity: 9.81      # m/s^2; thesis 3.1.2
+  settle: 10.0       # s; the recorded run starts on the walker's limit cycle after 10 s of walking from the pattern start (docs/model-notes.md, seventh attempt: from the pattern itself only the start phases 0.25 and 0.75 pass the verdict; settled, 0.05-0.55 but 0.35 do)
 
 # ---------------------------------------------------------------------------
 # Bodies that are not part of a leg.  The five upper-body segments of thesis

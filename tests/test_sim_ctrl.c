@@ -97,6 +97,7 @@ int main(void)
   rt_sim_opts o = rt_sim_opts_default(&m);
   o.t_end = 2.0;
   o.rtol = 1e-6;
+  o.settle = 0.0; /* from the pattern start: this controller is not the walker's */
   rt_sim_run(&sm2, &o, &r);
   CHECK(r.nswitch >= 2, "only %d contact switches in %.2f s (%s)", r.nswitch, r.t_final,
         r.message);
