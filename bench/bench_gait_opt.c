@@ -173,8 +173,13 @@ int main(int argc, char **argv)
   if (child)
     return 2;
 #endif
-  printf("bench_gait_opt: %s, %.3g s runs, budget %ld evaluations, poll step %.4g rad\n",
-         model, t_end, evals, g_delta0);
+  {
+    static gm_model mm;
+    char e2[256];
+    const double settle = gm_model_load(model, &mm, e2, sizeof e2) == 0 ? mm.sim.settle : 0.0;
+    printf("bench_gait_opt: %s, %.3g s runs (each after %.3g s of settling), budget %ld "
+           "evaluations, poll step %.4g rad\n", model, t_end, settle, evals, g_delta0);
+  }
   run_out o1, o2;
   if (run(model, t_end, evals, 1, 0, &o1) || run(model, t_end, evals, 2, 0, &o2))
     return 1;
