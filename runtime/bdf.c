@@ -751,7 +751,6 @@ static int newton_solve(bdf *s, bdf_status *fatal)
                 s->yp[i] += s->cj * s->delta[i];
             }
             double delnrm = wrms(s, s->delta);
-            s->worst = worst_component(s, s->delta);
             if (!isfinite(delnrm)) break;
             if (m == 0) {
                 oldnrm = delnrm;
@@ -765,10 +764,15 @@ static int newton_solve(bdf *s, bdf_status *fatal)
             if (++m >= c->max_newton_iters) break;
             rc = eval_res(s, s->tn, s->yy, s->yp, s->F);
             if (rc < 0) { *fatal = BDF_ERR_RES_FATAL; return -1; }
-            if (rc > 0) return 1;
+            if (rc > 0) {
+                s->worst = worst_component(s, s->delta);
+                return 1;
+            }
         }
-        /* not converged: with a stale matrix (or stale parts), evaluate the
-           Jacobian afresh and try again */
+        /* not converged: the largest update is reported if the step fails;
+           with a stale matrix (or stale parts), evaluate the Jacobian afresh
+           and try again */
+        s->worst = worst_component(s, s->delta);
         if (s->jcur) return 1;
         call_setup = 2;
         for (int i = 0; i < n; i++) {
@@ -804,12 +808,13 @@ static int test_error(bdf *s)
         }
     }
     s->err_knew = s->knew == kk - 1 ? s->err_km1 : s->err_k;
-    s->worst = worst_component(s, s->ee);     /* reported on failures */
     if (s->cfg.fixed_step > 0.0) {
         s->knew = kk;
         return 0;
     }
-    return s->ck * enorm_k > 1.0;
+    const int fail = s->ck * enorm_k > 1.0;
+    if (fail) s->worst = worst_component(s, s->ee);   /* reported on failures */
+    return fail;
 }
 
 static double limit_hmax(const bdf *s, double h)
@@ -982,7 +987,8 @@ static bdf_status guarded_step(bdf *s)
         to_stop = 1;
     }
     if (!(s->hh > 4.0 * UROUND * fabs(s->tn)))   /* t + h would not move t */
-        return fail_with(s, BDF_ERR_H_MIN, s->tn, s->worst,
+        return fail_with(s, BDF_ERR_H_MIN, s->tn,
+                         worst_component(s, s->ee),
                          "step size below the roundoff level of t");
     bdf_status st = one_step(s);
     if (st == BDF_OK && to_stop && fabs(s->tn - s->t_stop) <= tfuzz(s)) {
@@ -1022,7 +1028,7 @@ bdf_status bdf_step_to(bdf *s, double tout, double *t_reached)
             return BDF_TSTOP_RETURN;
         }
         if (nsteps >= s->cfg.max_steps)
-            return fail_with(s, BDF_ERR_TOO_MUCH_WORK, s->tn, s->worst,
+            return fail_with(s, BDF_ERR_TOO_MUCH_WORK, s->tn, worst_component(s, s->ee),
                              "max_steps internal steps without reaching tout "
                              "(component: largest local error of the last step)");
         st = guarded_step(s);
