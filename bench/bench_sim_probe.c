@@ -108,18 +108,16 @@ static void kin(const rt_sim_model *sm)
     double y[RT_SIM_MAXY];
     memset(y, 0, sizeof y);
     double *q = y, *qd = y + sm->nq;
-    for (int s = 0; s < 2; s++) {
-      const double ts = ph * c->period + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
+    rt_ctrl_targets tg;
+    rt_ctrl_targets_eval(c, 0.0, ph * c->period, &tg);
+    for (int s = 0; s < 2; s++)
       for (int j = 0; j < 3; j++) {
         int k = c->coord[s][j];
         if (k < 0 || !c->have[j])
           continue;
-        double qq[3];
-        rt_traj_q(&c->traj[j], ts, 0, qq);
-        q[k] = qq[0];
-        qd[k] = qq[1];
+        q[k] = tg.q_des[s][j];
+        qd[k] = tg.qd_des[s][j];
       }
-    }
     for (int k = 3; k < sm->nq; k++)
       if (p->ckind[k] == RT_COORD_PASSIVE)
         q[k] = sm->spring_rest[k];

@@ -325,20 +325,18 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, 
   y[2 * n + 4] = t_ofs;                                           /* t_ofs target */
   y[2 * n + 5] = -1.0;   /* last switch long before the start: no handover */
   q[2] = c->p.pitch_des;
-  for (int s = 0; s < 2; s++) {
-    const double ts = t_ofs + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
+  rt_ctrl_targets tg;
+  rt_ctrl_targets_eval(c, 0.0, t_ofs, &tg);
+  for (int s = 0; s < 2; s++)
     for (int j = 0; j < 3; j++) {
       int k = c->coord[s][j];
       if (k < 0 || !c->have[j])
         continue;
-      double qq[3];
-      rt_traj_q(&c->traj[j], ts, 0, qq);
-      q[k] = qq[0];
-      qd[k] = qq[1];
+      q[k] = tg.q_des[s][j];
+      qd[k] = tg.qd_des[s][j];
       if (j == RT_HIP && c->p.hip_absolute)
         q[k] -= c->p.pitch_des;
     }
-  }
   for (int i = 3; i < n; i++)
     if (p->ckind[i] == RT_COORD_PASSIVE)
       q[i] = sm->spring_rest[i];
