@@ -96,20 +96,19 @@ static int add_var(gobj_problem *P, gobj_kind k, int traj, int harm, const char 
   return 0;
 }
 
-/* Most and least anatomical angle (thesis convention) of trajectory T with
- * coefficients c0, a, b over one period: theta + offset * sign on a grid of
- * 256 points. */
-static void traj_extent(const gm_trajectory *T, double c0, const double *a, const double *b,
-                        double *mn, double *mx)
+/* Most and least anatomical angle (thesis convention) of trajectory T (its
+ * first GOBJ_NHARM harmonics) over one period: theta + offset * sign on a
+ * grid of 256 points. */
+static void traj_extent(const gm_trajectory *T, double *mn, double *mx)
 {
   *mn = INFINITY;
   *mx = -INFINITY;
-  const int N = 256;
+  const int N = 256, nh = T->nharm < GOBJ_NHARM ? T->nharm : GOBJ_NHARM;
   for (int i = 0; i < N; i++) {
     const double w = 6.283185307179586 * i / N;
-    double th = c0 + T->offset * T->sign;
-    for (int k = 0; k < GOBJ_NHARM; k++)
-      th += a[k] * sin((k + 1) * w) + b[k] * cos((k + 1) * w);
+    double th = T->c0 + T->offset * T->sign;
+    for (int k = 0; k < nh; k++)
+      th += T->a[k] * sin((k + 1) * w) + T->b[k] * cos((k + 1) * w);
     if (th < *mn)
       *mn = th;
     if (th > *mx)
@@ -160,7 +159,7 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
         b[k] = T->b[k];
       }
       double mn, mx;
-      traj_extent(T, T->c0, a, b, &mn, &mx);
+      traj_extent(T, &mn, &mx);
       if (mn < R.lo || mx > R.hi) {
         snprintf(err, errlen,
                  "%s: the start trajectory of the %s spans [%.4f, %.4f] rad, outside the "
@@ -385,13 +384,8 @@ static double range_excess(const gm_model *m)
     const int j = traj_generic(T);
     if (j < 0)
       continue;
-    double a[GOBJ_NHARM] = {0}, b[GOBJ_NHARM] = {0};
-    for (int k = 0; k < GOBJ_NHARM && k < T->nharm; k++) {
-      a[k] = T->a[k];
-      b[k] = T->b[k];
-    }
     double mn, mx;
-    traj_extent(T, T->c0, a, b, &mn, &mx);
+    traj_extent(T, &mn, &mx);
     if (mn < gobj_joint_range[j].lo)
       ex += gobj_joint_range[j].lo - mn;
     if (mx > gobj_joint_range[j].hi)
