@@ -11,16 +11,7 @@
 #include "gm_model.h"
 #include "rt_musc.h"
 
-static int fails;
-#define CHECK(c, ...)                                                                              \
-  do {                                                                                             \
-    if (!(c)) {                                                                                    \
-      fails++;                                                                                     \
-      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #c);                        \
-      fprintf(stderr, __VA_ARGS__);                                                                \
-      fputc('\n', stderr);                                                                         \
-    }                                                                                              \
-  } while (0)
+#include "test_check.h"
 
 /* Torque columns: r_hip r_knee r_ankle l_hip l_knee l_ankle = 0..5. */
 static const char *const cols[6] = {"r_hip", "r_knee", "r_ankle", "l_hip", "l_knee", "l_ankle"};
@@ -124,6 +115,6 @@ int main(int argc, char **argv)
   drop = 1;
   CHECK(rt_musc_init(&mu, &m, &def, column, &drop, err, sizeof err) != 0, "must fail");
   CHECK(strstr(err, "ankle") && strstr(err, "normal.yaml:"), "message: %s", err);
-  printf("%s: %d failures\n", fails ? "FAIL" : "ok", fails);
-  return fails ? 1 : 0;
+  printf("%s: %d failures\n", failures ? "FAIL" : "ok", failures);
+  return failures ? 1 : 0;
 }

@@ -13,16 +13,7 @@
 #include "rt_musc.h"
 #include "rt_sim_run.h"
 
-static int fails;
-#define CHECK(c, ...)                                                                              \
-  do {                                                                                             \
-    if (!(c)) {                                                                                    \
-      fails++;                                                                                     \
-      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #c);                        \
-      fprintf(stderr, __VA_ARGS__);                                                                \
-      fputc('\n', stderr);                                                                         \
-    }                                                                                              \
-  } while (0)
+#include "test_check.h"
 
 static int plant_column(void *user, const char *joint)
 {
@@ -51,7 +42,7 @@ int main(int argc, char **argv)
   rt_musc mu;
   rt_musc_def def = rt_musc_default_def();
   CHECK(rt_musc_init(&mu, &m, &def, plant_column, &sm, err, sizeof err) == 0, "%s", err);
-  if (fails)
+  if (failures)
     return 1;
   int ncyc = 0;
   for (int c = 0; c + 1 < r.nhs[0]; c++) {
@@ -98,6 +89,6 @@ int main(int argc, char **argv)
   CHECK(ncyc >= 5, "only %d cycles after 2 s", ncyc);
   rt_musc_free(&mu);
   rt_sim_result_free(&r);
-  printf("%s: %d cycles, %d failures\n", fails ? "FAIL" : "ok", ncyc, fails);
-  return fails ? 1 : 0;
+  printf("%s: %d cycles, %d failures\n", failures ? "FAIL" : "ok", ncyc, failures);
+  return failures ? 1 : 0;
 }

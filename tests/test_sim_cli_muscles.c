@@ -11,16 +11,7 @@
 
 #include "gu_util.h"
 
-static int fails;
-#define CHECK(c, ...)                                                                              \
-  do {                                                                                             \
-    if (!(c)) {                                                                                    \
-      fails++;                                                                                     \
-      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #c);                        \
-      fprintf(stderr, __VA_ARGS__);                                                                \
-      fputc('\n', stderr);                                                                         \
-    }                                                                                              \
-  } while (0)
+#include "test_check.h"
 
 static double json_num(const char *s, const char *key)
 {
@@ -80,6 +71,6 @@ int main(int argc, char **argv)
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd) != 0)
     fprintf(stderr, "could not remove %s\n", dir);
-  printf("%s: %d failures\n", fails ? "FAIL" : "ok", fails);
-  return fails ? 1 : 0;
+  printf("%s: %d failures\n", failures ? "FAIL" : "ok", failures);
+  return failures ? 1 : 0;
 }
