@@ -181,6 +181,27 @@ static int split(char *line, char **f, int *start, int max)
   return n;
 }
 
+/* The line at *p, NUL-terminated in place; *p moves past it. */
+static char *next_line(char **p)
+{
+  char *line = *p;
+  char *nl = strchr(line, '\n');
+  if (nl) {
+    *nl = '\0';
+    *p = nl + 1;
+  } else {
+    *p = line + strlen(line);
+  }
+  return line;
+}
+
+static const char *skip_blank(const char *s)
+{
+  while (*s == ' ' || *s == '\t' || *s == '\r')
+    s++;
+  return s;
+}
+
 #define MAXF 64
 
 int rt_fit_read_csv(const char *path, rt_fit_data *d, char *err, size_t errlen)
@@ -201,18 +222,9 @@ int rt_fit_read_csv(const char *path, rt_fit_data *d, char *err, size_t errlen)
   int nfield = 0, cap = 0, lineno = 0;
   char *p = buf;
   while (*p && status == RT_FIT_OK) {
-    char *line = p;
-    char *nl = strchr(p, '\n');
-    if (nl) {
-      *nl = '\0';
-      p = nl + 1;
-    } else {
-      p += strlen(p);
-    }
+    char *line = next_line(&p);
     lineno++;
-    const char *s = line;
-    while (*s == ' ' || *s == '\t' || *s == '\r')
-      s++;
+    const char *s = skip_blank(line);
     if (*s == '#' || *s == '\0')
       continue;
     char *f[MAXF];
@@ -426,18 +438,9 @@ int rt_fit_read_markers(const char *path, rt_fit_markers *m, char *err, size_t e
   int status = RT_FIT_OK, cap = 0, lineno = 0;
   char *p = buf;
   while (*p && status == RT_FIT_OK) {
-    char *line = p;
-    char *nl = strchr(p, '\n');
-    if (nl) {
-      *nl = '\0';
-      p = nl + 1;
-    } else {
-      p += strlen(p);
-    }
+    char *line = next_line(&p);
     lineno++;
-    const char *s = line;
-    while (*s == ' ' || *s == '\t' || *s == '\r')
-      s++;
+    const char *s = skip_blank(line);
     if (*s < '0' || *s > '9')
       continue; /* header, units or blank line */
     if (m->n == cap) {
