@@ -9,6 +9,7 @@
  * The prosthetic walkers settle first (simulation.settle in their files):
  * the recorded run starts on their limit cycle; the test also asserts that
  * the settling run itself did not fall (a fall there is the run's status). */
+#include <math.h>
 #include <stdio.h>
 
 #include "rt_verdict.h"
@@ -68,9 +69,60 @@ static int walk(const char *file, int prosthetic, double rtol)
   return fails;
 }
 
+/* The settling mechanism against an unsettled run of the same length: the
+ * settled run must start from that run's captured state (its last pass of
+ * the start phase), hip back at the pattern start's x, with the pattern
+ * clock carried over (t_ofs + t_capture) and the pattern phase unchanged. */
+static int settle_start(void)
+{
+  static gm_model m;
+  static rt_sim_model sm;
+  static rt_sim_result a, b;
+  char err[512];
+  if (gm_model_load(GAIT_MODELS_DIR "/sach.yaml", &m, err, sizeof err) ||
+      rt_sim_model_init(&sm, &m, NULL, err, sizeof err)) {
+    printf("FAIL %s\n", err);
+    return 1;
+  }
+  rt_sim_opts o = rt_sim_opts_default(&m);
+  const double T = o.settle;
+  o.settle = 0.0;
+  o.t_end = T;
+  rt_sim_run(&sm, &o, &a); /* what settling walks */
+  o.settle = T;
+  o.t_end = 1.0;
+  rt_sim_run(&sm, &o, &b);
+  int fails = 0;
+  const int n = sm.nq;
+  if (!a.have_capture || b.nsamp < 1 || !(b.settled == T)) {
+    printf("FAIL settle: capture %d, %d samples, settled %g\n", a.have_capture, b.nsamp,
+           b.settled);
+    fails++;
+  } else {
+    const rt_sim_sample *s0 = &b.s[0];
+    double dq = 0.0;
+    for (int i = 1; i < 2 * n; i++) /* q[0] (hip x) is reset */
+      dq = fmax(dq, fabs((i < n ? s0->q[i] : s0->qd[i - n]) - a.y_capture[i]));
+    const double tofs = a.y_capture[2 * n + 2] + a.t_capture;
+    const double ph_a = rt_ctrl_phase(&sm.ctrl, a.t_capture, a.y_capture[2 * n + 2], RT_RIGHT);
+    const double ph_b = rt_ctrl_phase(&sm.ctrl, 0.0, s0->t_ofs, RT_RIGHT);
+    printf("settle: captured at %.4f s (phase %.4f); the settled run starts %.1e from it, "
+           "t_ofs %.6f (want %.6f), phase %.4f\n", a.t_capture, ph_a, dq, s0->t_ofs, tofs,
+           ph_b);
+    if (!(dq == 0.0) || fabs(s0->t_ofs - tofs) > 1e-12 || fabs(ph_a - ph_b) > 1e-9 ||
+        fabs(ph_a - o.phase0) > 0.01) {
+      printf("FAIL settle: the settled start is not the captured state\n");
+      fails++;
+    }
+  }
+  rt_sim_result_free(&a);
+  rt_sim_result_free(&b);
+  return fails;
+}
+
 int main(void)
 {
-  int fails = 0;
+  int fails = settle_start();
   const double tols[2] = {0.0, 1e-6}; /* 0: the file's */
   for (int k = 0; k < 2; k++) {
     fails += walk("normal.yaml", 0, tols[k]);
