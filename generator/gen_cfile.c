@@ -86,6 +86,12 @@ static const fn_spec fns[] = {
     {"X", GEN_OUT_BODYX, LAY_DENSE}, {"V", GEN_OUT_BODYV, LAY_DENSE},
     {"c", GEN_OUT_COM, LAY_DENSE}, {"E", GEN_OUT_ENERGY, LAY_DENSE}},
    "mass, bias, contact_all, bodies, com and energy in one call"},
+  {"plant_step", IN_Q | IN_QD | IN_P, 8,
+   {{"M", GEN_OUT_M, LAY_DENSE}, {"bias", GEN_OUT_BIAS, LAY_DENSE},
+    {"pos", GEN_OUT_CPOS, LAY_DENSE}, {"vel", GEN_OUT_CVEL, LAY_DENSE},
+    {"J", GEN_OUT_CJAC, LAY_DENSE}, {"X", GEN_OUT_BODYX, LAY_DENSE},
+    {"V", GEN_OUT_BODYV, LAY_DENSE}, {"c", GEN_OUT_COM, LAY_DENSE}},
+   "plant without D and E: what a residual evaluation needs"},
 };
 #define NFNS ((int)(sizeof fns / sizeof fns[0]))
 

@@ -60,7 +60,7 @@
 
 /* Version of the emitted API; part of the structure hash, so code emitted
  * for another version is never mistaken for a match. */
-#define GEN_DESC_ABI 2
+#define GEN_DESC_ABI 3
 
 struct gm_model;
 
@@ -169,6 +169,12 @@ typedef struct gen_desc {
   void (*plant)(const double *q, const double *qd, const double *p, double *M,
                 double *bias, double *pos, double *vel, double *J, double *D, double *X,
                 double *V, double *c, double *E);
+  /* The plant without contact_dvel (D) and energy (E): the outputs a
+   * residual evaluation reads (the Newton matrix needs D, the energy
+   * checks E; both take the full plant). */
+  void (*plant_step)(const double *q, const double *qd, const double *p, double *M,
+                     double *bias, double *pos, double *vel, double *J, double *X,
+                     double *V, double *c);
 } gen_desc;
 
 /* ---- Parameters and structure (generator/gen_params.c) ------------------ */

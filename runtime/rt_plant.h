@@ -115,6 +115,10 @@ typedef struct rt_plant {
   int foot_of_contact[RT_PLANT_MAXC]; /* +1 right, -1 left, 0 other */
   /* implementation */
   int (*eval)(const struct rt_plant *p, const double *q, const double *qd, rt_plant_out *o);
+  /* The same without cD and the energies (has_dvel = 0, ke = pe = NaN): what
+     a residual evaluation reads; NULL = eval (numeric plant). */
+  int (*eval_step)(const struct rt_plant *p, const double *q, const double *qd,
+                   rt_plant_out *o);
   const void *impl;        /* generated: descriptor */
   rt_crba_model num;       /* numeric model (filled for both kinds: the
                               simulation uses its tables for bookkeeping) */

@@ -9,30 +9,39 @@
  */
 #include "rt_plant.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "gen_desc.h"
 
-static int gen_eval(const rt_plant *p, const double *q, const double *qd, rt_plant_out *o)
+/* full = 1: every output (plant); 0: without D and the energies
+   (plant_step; has_dvel = 0, ke = pe = NaN) */
+static int gen_eval_kind(const rt_plant *p, const double *q, const double *qd, rt_plant_out *o,
+                         int full)
 {
   const rt_plant_genmap *g = &p->gen;
   const gen_desc *d = g->desc;
   const int n = p->nq, nc = p->ncontact, nb = p->nbody;
-  double M[RT_PLANT_MAXQ * RT_PLANT_MAXQ];
   double pos[2 * RT_PLANT_MAXC], vel[2 * RT_PLANT_MAXC];
   double J[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ], D[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ];
-  double X[3 * RT_PLANT_MAXB], V[3 * RT_PLANT_MAXB], c[4], E[2];
-  /* one call: the trigonometry and kinematics are shared by every output */
-  d->plant(q, qd, g->p, M, o->bias, pos, vel, J, D, X, V, c, E);
-  memcpy(o->M, M, sizeof(double) * (size_t)(n * n));
+  double X[3 * RT_PLANT_MAXB], V[3 * RT_PLANT_MAXB], c[4], E[2] = {NAN, NAN};
+  if (!full && !d->plant_step)
+    full = 1;
+  /* one call: the trigonometry and kinematics are shared by every output;
+     M is n x n row-major like o->M, so it is written in place */
+  if (full)
+    d->plant(q, qd, g->p, o->M, o->bias, pos, vel, J, D, X, V, c, E);
+  else
+    d->plant_step(q, qd, g->p, o->M, o->bias, pos, vel, J, X, V, c);
   for (int k = 0; k < nc; k++) {
     const int gk = g->contact[k];
     for (int a = 0; a < 2; a++) {
       o->cpos[k][a] = pos[2 * gk + a];
       o->cvel[k][a] = vel[2 * gk + a];
       memcpy(o->cJ[k][a], J + (size_t)(2 * gk + a) * n, sizeof(double) * (size_t)n);
-      memcpy(o->cD[k][a], D + (size_t)(2 * gk + a) * n, sizeof(double) * (size_t)n);
+      if (full)
+        memcpy(o->cD[k][a], D + (size_t)(2 * gk + a) * n, sizeof(double) * (size_t)n);
     }
   }
   for (int e = 0; e < nb; e++) {
@@ -54,10 +63,20 @@ static int gen_eval(const rt_plant *p, const double *q, const double *qd, rt_pla
   o->comv[1] = c[3];
   o->ke = E[0];
   o->pe = E[1];
-  o->has_dvel = 1;
+  o->has_dvel = full;
   memcpy(o->q, q, sizeof(double) * (size_t)n);
   memcpy(o->qd, qd, sizeof(double) * (size_t)n);
   return 0;
+}
+
+static int gen_eval(const rt_plant *p, const double *q, const double *qd, rt_plant_out *o)
+{
+  return gen_eval_kind(p, q, qd, o, 1);
+}
+
+static int gen_eval_step(const rt_plant *p, const double *q, const double *qd, rt_plant_out *o)
+{
+  return gen_eval_kind(p, q, qd, o, 0);
 }
 
 int rt_plant_generated(rt_plant *p, const gm_model *m, char *err, size_t errlen)
@@ -123,6 +142,7 @@ int rt_plant_generated(rt_plant *p, const gm_model *m, char *err, size_t errlen)
   p->impl = d;
   snprintf(p->kind, sizeof p->kind, "generated");
   p->eval = gen_eval;
+  p->eval_step = gen_eval_step;
   return 0;
 }
 

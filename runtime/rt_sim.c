@@ -225,13 +225,15 @@ void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, con
   in->com_x = o->com[0];
 }
 
-int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y)
+/* full = 0: the plant without cD and the energies (rt_plant.eval_step),
+   enough for the residual */
+static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y, int full)
 {
   const rt_plant *p = &sm->plant;
   const int n = sm->nq;
   const double *q = y, *qd = y + n, *z = y + 2 * n;
   d->nrhs++;
-  if (p->eval(p, q, qd, &d->po))
+  if ((full || !p->eval_step ? p->eval : p->eval_step)(p, q, qd, &d->po))
     return 1;
   rt_plant_out *o = &d->po;
   /* contact forces */
@@ -273,6 +275,11 @@ int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *
   return 0;
 }
 
+int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y)
+{
+  return sim_eval(sm, d, t, y, 1);
+}
+
 int rt_sim_deriv(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
                  double *yd)
 {
@@ -294,7 +301,7 @@ int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
                     const double *yd, double *F)
 {
   const int n = sm->nq;
-  if (rt_sim_eval(sm, d, t, y))
+  if (sim_eval(sm, d, t, y, 0))
     return 1;
   const double *M = d->po.M;
   for (int i = 0; i < n; i++) {

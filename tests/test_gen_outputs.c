@@ -7,7 +7,8 @@
  *   - residual = M qdd + bias - Q, genforce = tau + J^T f, contact velocity
  *     = J qd, kinetic energy = qd^T M qd / 2, linear momentum = total mass x
  *     COM velocity, and the combined functions (contact_all, newton) equal
- *     the single ones (plant = mass, bias, contact_all, bodies, com, energy);
+ *     the single ones (plant = mass, bias, contact_all, bodies, com, energy;
+ *     plant_step = plant without contact_dvel and energy);
  *   - the baked variant equals the symbolic code at the model's numbers.
  * usage: test_gen_outputs SOURCE_DIR [model ...] */
 #include "test_gen_common.h"
@@ -174,6 +175,18 @@ static void check_model(const char *src, const char *name)
       tg_compare("plant V", name, Vp, V1, 3 * d->nbody, 0, 1e-15, 0);
       tg_compare("plant com", name, cp, c1, 4, 0, 1e-15, 0);
       tg_compare("plant energy", name, Ep, E1, 2, 0, 1e-15, 0);
+      /* plant_step: the same outputs without D and E */
+      double Ms[TG_MAXQ * TG_MAXQ], bs[TG_MAXQ], ps[TG_MAXC], vs[TG_MAXC];
+      double Js[TG_MAXC * TG_MAXQ], Xs[3 * GM_MAX_BODIES], Vs[3 * GM_MAX_BODIES], cs[4];
+      d->plant_step(x.q, x.qd, p, Ms, bs, ps, vs, Js, Xs, Vs, cs);
+      tg_compare("plant_step M", name, Ms, M, n * n, n, 1e-14, 0);
+      tg_compare("plant_step bias", name, bs, b, n, 0, 1e-14, 1e-14);
+      tg_compare("plant_step pos", name, ps, pos, nr, 0, 1e-15, 0);
+      tg_compare("plant_step vel", name, vs, vel, nr, 0, 1e-15, 0);
+      tg_compare("plant_step J", name, Js, J, nr * n, n, 1e-15, 0);
+      tg_compare("plant_step X", name, Xs, X1, 3 * d->nbody, 0, 1e-15, 0);
+      tg_compare("plant_step V", name, Vs, V1, 3 * d->nbody, 0, 1e-15, 0);
+      tg_compare("plant_step com", name, cs, c1, 4, 0, 1e-15, 0);
     }
 
     /* energy and momentum against M and COM */
