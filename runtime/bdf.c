@@ -756,7 +756,7 @@ static int newton_solve(bdf *s, bdf_status *fatal)
                 oldnrm = delnrm;
                 if (delnrm <= 100.0 * UROUND * wrms(s, s->yy)) return 0;
             } else {
-                double rate = pow(delnrm / oldnrm, 1.0 / m);
+                double rate = m == 1 ? delnrm / oldnrm : pow(delnrm / oldnrm, 1.0 / m);
                 if (rate > 0.9) break;
                 s->ss = rate / (1.0 - rate);
             }
@@ -843,9 +843,19 @@ static void choose_next(bdf *s, int kdiff)
     if (action == RAISE) { s->kk++; err_knew = err_kp1; }
     else if (action == LOWER) { s->kk--; err_knew = s->err_km1; }
     double hnew = s->hh;
-    s->rr = pow(2.0 * err_knew + 0.0001, -1.0 / (s->kk + 1));
-    if (s->rr >= 2.0) hnew = limit_hmax(s, 2.0 * s->hh);
-    else if (s->rr <= 1.0) hnew = s->hh * fmax(0.5, fmin(0.9, s->rr));
+    /* rr = (2 err + 1e-4)^(-1/(k+1)); h doubles when rr >= 2, shrinks when
+       rr <= 1 and is kept between.  The pow is skipped when the base is
+       safely inside the keep band (2^-(k+1), 1): the usual case. */
+    const double base = 2.0 * err_knew + 0.0001;
+    static const double two_pow[BDF_MAX_ORDER + 2] = {1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625};
+    const double lo = two_pow[s->kk + 1];     /* 2^-(k+1) */
+    if (base > lo * (1.0 + 1e-9) && base < 1.0 - 1e-9) {
+        s->rr = 1.5;                    /* some value in (1, 2): h kept */
+    } else {
+        s->rr = pow(base, -1.0 / (s->kk + 1));
+        if (s->rr >= 2.0) hnew = limit_hmax(s, 2.0 * s->hh);
+        else if (s->rr <= 1.0) hnew = s->hh * fmax(0.5, fmin(0.9, s->rr));
+    }
     s->hh = hnew;
 }
 
