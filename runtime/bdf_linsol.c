@@ -42,6 +42,23 @@ typedef struct dense_impl {
     double cj;
     double *s;        /* [(n-nk)^2] factors of S                           */
     int *spiv;        /* [n-nk]                                            */
+    /* decoupled unknowns of S: a column whose only nonzero is its diagonal
+       (an unknown no other equation reads, e.g. a quadrature or a held
+       controller state) is solved after the others by its own row,
+       x_j = (b_j - sum_i S_ji x_i) / S_jj; the coupled ones ("core") are
+       factorised alone (all of S when none is decoupled) */
+    int mc, mt;
+    int *core, *tail; /* [n-nk] indices into S                             */
+    double *sc;       /* [mc^2] factors of the core block                  */
+    int *scpiv;       /* [mc]                                              */
+    double *trow;     /* [mt * mc] tail rows' nonzeros on the core columns */
+    double *tdiag;    /* [mt] 1 / S_jj                                      */
+    double *wk;       /* [n-nk] core right-hand side                       */
+    int *tnz;         /* [mt + 1] start of each tail row's nonzeros        */
+    int *tcol;        /* [mt * mc] their core positions (values in trow)   */
+    double *lur;      /* [mc^2] row-major L (strict lower) and U (upper)   */
+    double *udinv;    /* [mc] 1 / U_ii                                      */
+    int *gidx;        /* [mc] b index of each permuted core row            */
 } dense_impl;
 
 /* In-place LU with partial pivoting of the column-major n x n matrix A.
@@ -97,6 +114,85 @@ static void dense_lu_solve(const double *A, int n, const int *piv, double *b)
     }
 }
 
+/* Factorise S (m x m in d->s), setting its decoupled unknowns apart.  The
+ * core's LU factors are kept for the solve in row-major triangles with the
+ * pivoting folded into one gather index and the reciprocal diagonal. */
+static int split_setup(dense_impl *d, int m)
+{
+    const double *S = d->s;
+    d->mc = d->mt = 0;
+    for (int j = 0; j < m; j++) {
+        const double *col = S + (size_t)j * m;
+        int alone = col[j] != 0.0 && isfinite(col[j]);
+        for (int i = 0; alone && i < m; i++)
+            if (i != j && col[i] != 0.0) alone = 0;
+        if (alone) d->tail[d->mt++] = j;
+        else d->core[d->mc++] = j;
+    }
+    const int mc = d->mc;
+    for (int jj = 0; jj < mc; jj++) {
+        const double *col = S + (size_t)d->core[jj] * m;
+        double *dst = d->sc + (size_t)jj * mc;
+        for (int ii = 0; ii < mc; ii++) dst[ii] = col[d->core[ii]];
+    }
+    int nz = 0;
+    for (int t = 0; t < d->mt; t++) {
+        const int r = d->tail[t];
+        d->tdiag[t] = 1.0 / S[(size_t)r * m + r];
+        d->tnz[t] = nz;
+        for (int ii = 0; ii < mc; ii++) {
+            const double v = S[(size_t)d->core[ii] * m + r];
+            if (v != 0.0) {
+                d->tcol[nz] = ii;
+                d->trow[nz++] = v;
+            }
+        }
+    }
+    d->tnz[d->mt] = nz;
+    if (mc == 0) return 0;
+    if (dense_lu(d->sc, mc, d->scpiv)) return 1;
+    /* row-major L (unit, strict lower) and U (strict upper), 1 / U_ii, and
+       the gather b[gidx[i]] = (P b_core)_i */
+    for (int i = 0; i < mc; i++) d->gidx[i] = i;
+    for (int k = 0; k < mc; k++) {
+        const int p = d->scpiv[k], t = d->gidx[k];
+        d->gidx[k] = d->gidx[p];
+        d->gidx[p] = t;
+    }
+    for (int i = 0; i < mc; i++) {
+        d->gidx[i] = d->core[d->gidx[i]];
+        for (int j = 0; j < mc; j++) d->lur[(size_t)i * mc + j] = d->sc[(size_t)j * mc + i];
+        d->udinv[i] = 1.0 / d->sc[(size_t)i * mc + i];
+    }
+    return 0;
+}
+
+/* Solve S x = b (m) with split_setup's factors, in place. */
+static void split_solve(dense_impl *d, double *b)
+{
+    const int mc = d->mc;
+    double *w = d->wk;
+    const double *R = d->lur;
+    for (int i = 0; i < mc; i++) {               /* L y = P b */
+        const double *ri = R + (size_t)i * mc;
+        double acc = b[d->gidx[i]];
+        for (int j = 0; j < i; j++) acc -= ri[j] * w[j];
+        w[i] = acc;
+    }
+    for (int i = mc - 1; i >= 0; i--) {          /* U x = y */
+        const double *ri = R + (size_t)i * mc;
+        double acc = w[i];
+        for (int j = i + 1; j < mc; j++) acc -= ri[j] * w[j];
+        w[i] = acc * d->udinv[i];
+    }
+    for (int t = 0; t < d->mt; t++) {            /* decoupled unknowns */
+        double x = b[d->tail[t]];
+        for (int p = d->tnz[t]; p < d->tnz[t + 1]; p++) x -= d->trow[p] * w[d->tcol[p]];
+        b[d->tail[t]] = x * d->tdiag[t];
+    }
+    for (int ii = 0; ii < mc; ii++) b[d->core[ii]] = w[ii];
+}
+
 static int dense_setup(bdf_linsol *ls, const double *J)
 {
     dense_impl *d = ls->impl;
@@ -138,7 +234,7 @@ static int dense_setup(bdf_linsol *ls, const double *J)
             d->reduced = 1;
             d->cj = cj;
             ls->n_reduced++;
-            return dense_lu(d->s, m, d->spiv) ? 1 : 0;
+            return split_setup(d, m);
         }
     }
     return dense_lu(d->lu, d->n, d->piv) ? 1 : 0;
@@ -161,7 +257,7 @@ static int dense_solve(bdf_linsol *ls, double *b)
         const double *aq = A + (size_t)k * n + nk;
         for (int i = 0; i < m; i++) br[i] -= aq[i] * bk;
     }
-    dense_lu_solve(d->s, m, d->spiv, br);
+    split_solve(d, br);
     for (int k = 0; k < nk; k++) b[k] = (b[k] + b[nk + k]) / cj;
     return 0;
 }
@@ -177,6 +273,18 @@ static void dense_destroy(bdf_linsol *ls)
     ls_free(&a, d->piv);
     ls_free(&a, d->s);
     ls_free(&a, d->spiv);
+    ls_free(&a, d->core);
+    ls_free(&a, d->tail);
+    ls_free(&a, d->sc);
+    ls_free(&a, d->scpiv);
+    ls_free(&a, d->trow);
+    ls_free(&a, d->tdiag);
+    ls_free(&a, d->wk);
+    ls_free(&a, d->tnz);
+    ls_free(&a, d->tcol);
+    ls_free(&a, d->lur);
+    ls_free(&a, d->udinv);
+    ls_free(&a, d->gidx);
     ls_free(&a, d);
     ls->impl = NULL;
 }
@@ -208,9 +316,25 @@ int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
     d->nk = nk;
     if (nk > 0) {
         ls->name = "dense (kinematic rows eliminated)";
-        d->s = ls_alloc(a, (size_t)(n - nk) * (n - nk) * sizeof(double));
-        d->spiv = ls_alloc(a, (size_t)(n - nk) * sizeof(int));
-        if (!d->s || !d->spiv) goto fail;
+        const size_t m = (size_t)(n - nk);
+        d->s = ls_alloc(a, m * m * sizeof(double));
+        d->spiv = ls_alloc(a, m * sizeof(int));
+        d->core = ls_alloc(a, m * sizeof(int));
+        d->tail = ls_alloc(a, m * sizeof(int));
+        d->sc = ls_alloc(a, m * m * sizeof(double));
+        d->scpiv = ls_alloc(a, m * sizeof(int));
+        d->trow = ls_alloc(a, m * m * sizeof(double));
+        d->tdiag = ls_alloc(a, m * sizeof(double));
+        d->wk = ls_alloc(a, m * sizeof(double));
+        d->tnz = ls_alloc(a, (m + 1) * sizeof(int));
+        d->tcol = ls_alloc(a, m * m * sizeof(int));
+        d->lur = ls_alloc(a, m * m * sizeof(double));
+        d->udinv = ls_alloc(a, m * sizeof(double));
+        d->gidx = ls_alloc(a, m * sizeof(int));
+        if (!d->s || !d->spiv || !d->core || !d->tail || !d->sc || !d->scpiv || !d->trow ||
+            !d->tdiag || !d->wk || !d->tnz || !d->tcol ||
+            !d->lur || !d->udinv || !d->gidx)
+            goto fail;
     }
     if (col_ptr) {
         if (!row_idx) goto fail;

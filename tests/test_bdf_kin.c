@@ -5,7 +5,9 @@
  *    alpha e_i - e_{nk+i}, the reduced solve agrees with the full LU (and
  *    with the residual of J x = b) to rounding; a matrix whose first rows do
  *    not have that form is solved whole (correct answer, not the reduced
- *    formula's).
+ *    formula's); reduced blocks with decoupled unknowns (a column whose only
+ *    nonzero is its diagonal) agree with the full LU too, and a zero column
+ *    is reported singular.
  * 2. The stepper: a damped three-mass chain in implicit second-order form
  *    (F_q = q' - v, F_v = M v' + C v + K q), integrated with and without the
  *    elimination, against the closed form of the undamped-mode decomposition
@@ -84,6 +86,57 @@ static void test_solver(void)
     printf("a matrix without the form: residual %.2e\n", res);
     CHECK(res < 1e-12, "matrix without the kinematic form solved wrongly: %g", res);
     CHECK(bdf_linsol_dense_init_k(&red, N, NULL, NULL, NULL, 6) != 0, "2 nk > n accepted");
+
+    /* decoupled unknowns: columns of the reduced block whose only nonzero
+       is the diagonal (with their rows full, or empty too) are solved after
+       the others; the answer is the full LU's */
+    double wd = 0.0, wr = 0.0;
+    for (int trial = 0; trial < 200; trial++) {
+        const double alpha = 10.0 + 1000.0 * fabs(urand());
+        int dec[N] = {0};
+        for (int j = NK; j < N; j++) {
+            const double u = urand();
+            dec[j] = j >= 2 * NK && u > 0.0 ? (u > 0.5 ? 2 : 1) : 0; /* 2: row empty too */
+        }
+        if (trial == 0)
+            for (int j = 2 * NK; j < N; j++) dec[j] = 1; /* all of the tail */
+        for (int j = 0; j < N; j++)
+            for (int i = 0; i < N; i++) {
+                double v = i < NK ? (j == i ? alpha : j == NK + i ? -1.0 : 0.0)
+                                  : urand() + (i == j ? 4.0 : 0.0);
+                if (i >= NK && i != j && (dec[j] || dec[i] == 2)) v = 0.0;
+                J[i + j * N] = v;
+            }
+        for (int i = 0; i < N; i++) b[i] = urand();
+        bdf_linsol full, r2;
+        CHECK(bdf_linsol_dense_init(&full, N, NULL, NULL, NULL) == 0, "dense init");
+        CHECK(bdf_linsol_dense_init_k(&r2, N, NULL, NULL, NULL, NK) == 0, "reduced init");
+        memcpy(Jc, J, sizeof J);
+        CHECK(full.setup(&full, Jc) == 0 && r2.setup(&r2, J) == 0, "setup (decoupled)");
+        memcpy(x1, b, sizeof b);
+        memcpy(x2, b, sizeof b);
+        full.solve(&full, x1);
+        r2.solve(&r2, x2);
+        for (int i = 0; i < N; i++) {
+            wd = fmax(wd, fabs(x1[i] - x2[i]) / (1.0 + fabs(x1[i])));
+            double r = -b[i];
+            for (int j = 0; j < N; j++) r += J[i + j * N] * x2[j];
+            wr = fmax(wr, fabs(r));
+        }
+        bdf_linsol_destroy(&full);
+        bdf_linsol_destroy(&r2);
+    }
+    printf("decoupled unknowns: reduced vs full LU %.2e, residual %.2e (200 matrices)\n", wd, wr);
+    CHECK(wd < 1e-12 && wr < 1e-12, "decoupled solve differs: %g, residual %g", wd, wr);
+
+    /* a decoupled column with a zero diagonal: singular, reported */
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++)
+            A[i + j * N] = i < NK ? (j == i ? 50.0 : j == NK + i ? -1.0 : 0.0)
+                                  : (j == N - 1 && i >= NK ? 0.0 : urand() + (i == j ? 4.0 : 0.0));
+    CHECK(bdf_linsol_dense_init_k(&red, N, NULL, NULL, NULL, NK) == 0, "reduced init");
+    CHECK(red.setup(&red, A) > 0, "a zero column was not reported singular");
+    bdf_linsol_destroy(&red);
 }
 
 /* Three unit masses, springs k to the wall and between them, light damping
