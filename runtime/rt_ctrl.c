@@ -49,7 +49,7 @@ void rt_ctrl_targets_eval(const rt_ctrl *c, double t, double t_ofs, rt_ctrl_targ
       double qq[3] = {0, 0, 0};
       if (c->have[j]) {
         if (shared)
-          rt_traj_q_basis(&c->traj[j], &b, qq);
+          rt_traj_qv_basis(&c->traj[j], &b, qq);
         else
           rt_traj_q(&c->traj[j], ts, 0, qq);
       }

@@ -96,6 +96,21 @@ void rt_traj_q_basis(const rt_traj *tr, const rt_traj_basis *b, double q[3])
   q[2] = tr->sign * d2;
 }
 
+void rt_traj_qv_basis(const rt_traj *tr, const rt_traj_basis *b, double q[2])
+{
+  const double w = b->w;
+  double th = tr->c0, d1 = 0.0;
+  const int nh = tr->nh < b->nh ? tr->nh : b->nh;
+  for (int k = 1; k <= nh; k++) {
+    const double sk = b->s[k - 1], ck = b->c[k - 1];
+    const double a = tr->a[k - 1], bb = tr->b[k - 1];
+    th += a * sk + bb * ck;
+    d1 += k * w * (a * ck - bb * sk);
+  }
+  q[0] = tr->sign * th + tr->offset;
+  q[1] = tr->sign * d1;
+}
+
 void rt_traj_eval(const rt_traj *tr, double t, double out[3])
 {
   eval(tr, t, 0, out);

@@ -59,5 +59,7 @@ typedef struct rt_traj_basis {
 
 void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t);
 void rt_traj_q_basis(const rt_traj *tr, const rt_traj_basis *b, double q[3]);
+/* The same without d2q/dt2: q[0], q[1] equal rt_traj_q_basis's bit for bit. */
+void rt_traj_qv_basis(const rt_traj *tr, const rt_traj_basis *b, double q[2]);
 
 #endif

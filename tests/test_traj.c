@@ -154,6 +154,9 @@ static void test_basis(const rt_traj *many, const rt_traj *hip)
     rt_traj_q(many, t, 0, q1);
     rt_traj_q_basis(many, &b, q2);
     diff += q1[0] != q2[0] || q1[1] != q2[1] || q1[2] != q2[2];
+    double v2[2];
+    rt_traj_qv_basis(many, &b, v2);
+    diff += q1[0] != v2[0] || q1[1] != v2[1];
     rt_traj h5 = *hip;
     h5.period = many->period; /* 5 harmonics on the 32-harmonic basis */
     h5.sign = -1.0;
@@ -161,8 +164,10 @@ static void test_basis(const rt_traj *many, const rt_traj *hip)
     rt_traj_q(&h5, t, 0, q1);
     rt_traj_q_basis(&h5, &b, q2);
     diff += q1[0] != q2[0] || q1[1] != q2[1] || q1[2] != q2[2];
+    rt_traj_qv_basis(&h5, &b, v2);
+    diff += q1[0] != v2[0] || q1[1] != v2[1];
   }
-  CHECK(diff == 0, "shared basis differs from rt_traj_q at %d of 902 points", diff);
+  CHECK(diff == 0, "shared basis differs from rt_traj_q at %d of 1804 checks", diff);
 }
 
 int main(void)
