@@ -176,9 +176,18 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
     memset(Tv, 0, sizeof Tv);
     memset(Zq, 0, sizeof Zq);
     memset(Zv, 0, sizeof Zv);
-    /* direct dependence on q, qd (PD terms; u held fixed) */
+    /* direct dependence on q, qd (PD terms; u held fixed): the controller
+       reads in->q, in->qd only at its joints' coordinates (coord), so the
+       other columns are zero and are skipped */
+    int driven[RT_PLANT_MAXQ] = {0};
+    for (int s2 = 0; s2 < 2; s2++)
+      for (int jj = 0; jj < 3; jj++)
+        if (sm->ctrl.coord[s2][jj] >= 0 && sm->ctrl.coord[s2][jj] < n)
+          driven[sm->ctrl.coord[s2][jj]] = 1;
     for (int side = 0; side < 2; side++)
       for (int j = 0; j < n; j++) {
+        if (!driven[j])
+          continue;
         double *x = side ? &vv[j] : &qq[j];
         const double x0 = *x, h = 1e-6 * (1.0 + fabs(x0));
         in = in0;
