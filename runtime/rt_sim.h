@@ -72,11 +72,12 @@ void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, con
  * RT_SIM_JAC_MAXNNZ) and returns nnz.  rt_sim_jac fills J = dF/dy + alpha
  * dF/dyd: dense column-major [n*n] when col_ptr is NULL, else the CSC
  * values.  Plant, contact law, springs: exact (generated dR/dq, dR/dqd, M,
- * contact Jacobians, d(vel)/dq, rt_contact partials).  Controller: its PD
- * terms on q, qd exactly; its other measurements (thigh angles, COM, ankle
- * positions) by central differences of the generated kinematics, and its
- * own sensitivities by differences of rt_ctrl_eval (a few dozen calls of a
- * pure function, far cheaper than a residual).  Returns 0, 1 on failure. */
+ * contact Jacobians, d(vel)/dq, rt_contact partials).  Controller: its
+ * measurements (thigh angles, COM, ankle positions) by forward differences
+ * of the generated kinematics, and its sensitivities (PD terms at its
+ * joints' coordinates, measurements, states) by forward differences of
+ * rt_ctrl_eval (a few dozen calls of a pure function, far cheaper than a
+ * residual; relative error ~1e-4).  Returns 0, 1 on failure. */
 #define RT_SIM_JAC_MAXNNZ ((RT_SIM_MAXY + 2) * (RT_SIM_MAXY + 2))
 int rt_sim_jac_pattern(const rt_sim_model *sm, int nextra, int *col_ptr, int *row_idx);
 int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, const double *y,

@@ -161,7 +161,9 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
         for (int k = 0; k < NU; k++)
           (side ? duv : duq)[k][j] = (up[k] - u0[k]) / hh;
       }
-    /* controller sensitivities by central differences of rt_ctrl_eval */
+    /* controller sensitivities by forward differences of rt_ctrl_eval from
+       cm, its value at the point (truncation O(1e-6) relative, like the
+       measurements'; plenty for a Newton matrix) */
     rt_ctrl_out cp, cm;
     double zz[RT_CTRL_NZ];
     memcpy(zz, z, sizeof zz);
@@ -169,6 +171,10 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
        difference but those in z[2] */
     rt_ctrl_targets tg0;
     rt_ctrl_targets_eval(&sm->ctrl, t, z[2], &tg0);
+    in = in0;
+    in.q = qq;
+    in.qd = vv;
+    rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
     double Tq[RT_PLANT_MAXQ][RT_PLANT_MAXQ], Tv[RT_PLANT_MAXQ][RT_PLANT_MAXQ];
     double Zq[RT_CTRL_NZ][RT_PLANT_MAXQ], Zv[RT_CTRL_NZ][RT_PLANT_MAXQ];
     double Tz[RT_PLANT_MAXQ][RT_CTRL_NZ], Zz[RT_CTRL_NZ][RT_CTRL_NZ];
@@ -189,40 +195,36 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
         if (!driven[j])
           continue;
         double *x = side ? &vv[j] : &qq[j];
-        const double x0 = *x, h = 1e-6 * (1.0 + fabs(x0));
+        const double x0 = *x, h0 = 1e-6 * (1.0 + fabs(x0));
         in = in0;
         in.q = qq;
         in.qd = vv;
-        *x = x0 + h;
+        *x = x0 + h0;
+        const double h = *x - x0; /* the step actually taken */
         rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cp);
-        *x = x0 - h;
-        rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
         *x = x0;
         for (int i = 0; i < n; i++)
-          (side ? Tv : Tq)[i][j] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
+          (side ? Tv : Tq)[i][j] = (cp.tau[i] - cm.tau[i]) / h;
         for (int m = 0; m < nz; m++)
-          (side ? Zv : Zq)[m][j] = (cp.zdot[m] - cm.zdot[m]) / (2.0 * h);
+          (side ? Zv : Zq)[m][j] = (cp.zdot[m] - cm.zdot[m]) / h;
       }
     /* through the measurements */
     for (int k = 0; k < NU; k++) {
       double uu[NU];
       memcpy(uu, u0, sizeof uu);
-      const double h = 1e-6 * (1.0 + fabs(u0[k]));
       in = in0;
-      uu[k] = u0[k] + h;
+      uu[k] = u0[k] + 1e-6 * (1.0 + fabs(u0[k]));
+      const double h = uu[k] - u0[k];
       u_set(&in, uu);
       rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cp);
-      uu[k] = u0[k] - h;
-      u_set(&in, uu);
-      rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
       double dt[RT_PLANT_MAXQ], dzd[RT_CTRL_NZ];
       int any = 0;
       for (int i = 0; i < n; i++) {
-        dt[i] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
+        dt[i] = (cp.tau[i] - cm.tau[i]) / h;
         any |= dt[i] != 0.0;
       }
       for (int m = 0; m < nz; m++) {
-        dzd[m] = (cp.zdot[m] - cm.zdot[m]) / (2.0 * h);
+        dzd[m] = (cp.zdot[m] - cm.zdot[m]) / h;
         any |= dzd[m] != 0.0;
       }
       if (!any)
@@ -243,23 +245,19 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
     }
     /* controller states */
     for (int m2 = 0; m2 < nz; m2++) {
-      const double z0 = zz[m2], h = 1e-6 * (1.0 + fabs(z0));
+      const double z0 = zz[m2];
       in = in0;
-      zz[m2] = z0 + h;
+      zz[m2] = z0 + 1e-6 * (1.0 + fabs(z0));
+      const double h = zz[m2] - z0;
       if (m2 == 2)
         rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cp);
       else
         rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cp);
-      zz[m2] = z0 - h;
-      if (m2 == 2)
-        rt_ctrl_eval(&sm->ctrl, n, &in, zz, &cm);
-      else
-        rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
       zz[m2] = z0;
       for (int i = 0; i < n; i++)
-        Tz[i][m2] = (cp.tau[i] - cm.tau[i]) / (2.0 * h);
+        Tz[i][m2] = (cp.tau[i] - cm.tau[i]) / h;
       for (int m = 0; m < nz; m++)
-        Zz[m][m2] = (cp.zdot[m] - cm.zdot[m]) / (2.0 * h);
+        Zz[m][m2] = (cp.zdot[m] - cm.zdot[m]) / h;
     }
     for (int i = 0; i < n; i++) {
       for (int j = 0; j < n; j++) {

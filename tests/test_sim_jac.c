@@ -8,8 +8,11 @@
  * 2. rt_sim_jac (chain rule through the generated dR/dq, dR/dqd, M, the
  *    contact law and the controller) equals central differences of
  *    rt_sim_residual at walking-like states (feet in the floor, controller
- *    on), dense and on the CSC pattern, to 1e-5 relative of the column
- *    scale (the difference quotient's own error is ~1e-7).
+ *    on), dense and on the CSC pattern, to 1e-3 relative of the column
+ *    scale: the Newton matrix takes the controller's sensitivities by
+ *    forward differences (step 1e-6 relative; measured 1.0-2.2e-4 against
+ *    these central ones, which are good to ~1e-7), and a wrong term shows
+ *    as an O(1) error.
  */
 #include <math.h>
 #include <stdio.h>
@@ -147,7 +150,7 @@ static void newton(const char *stem)
         dense_from_csc[ri[k] + j * N] = Js[k];
     worst_s = fmax(worst_s, relerr(dense_from_csc, Ja, N * N));
   }
-  check("Newton vs differences", stem, worst, 1e-5);
+  check("Newton vs differences", stem, worst, 1e-3);
   check("CSC vs dense", stem, worst_s, 0.0);
   printf("     %-10s pattern %d of %d entries\n", stem, nnz, N * N);
 }
