@@ -29,10 +29,10 @@ int rt_traj_init(rt_traj *tr, int nh, double period, double c0, const double *a,
 static void eval(const rt_traj *tr, double t, int alt, double out[3])
 {
   const double w = 2.0 * RT_TRAJ_PI / tr->period;
-  /* Reduce the phase to [0, 2 pi) first so large t keeps its accuracy. */
-  double ph = fmod(t / tr->period, 1.0);
-  if (ph < 0.0)
-    ph += 1.0;
+  /* Reduce the phase to [0, 2 pi) first so large t keeps its accuracy
+     (u - floor(u) is exact, as fmod(u, 1) is). */
+  const double u = t / tr->period;
+  double ph = u - floor(u);
   const double x = 2.0 * RT_TRAJ_PI * ph;
   const double s1 = sin(x), c1 = cos(x);
   double th = tr->c0, d1 = 0.0, d2 = 0.0;
@@ -62,9 +62,8 @@ void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t)
   b->period = period;
   b->w = 2.0 * RT_TRAJ_PI / period;
   /* the same phase reduction and rotation recurrence as eval() */
-  double ph = fmod(t / period, 1.0);
-  if (ph < 0.0)
-    ph += 1.0;
+  const double u = t / period;
+  double ph = u - floor(u);
   const double x = 2.0 * RT_TRAJ_PI * ph;
   const double s1 = sin(x), c1 = cos(x);
   double sk = 0.0, ck = 1.0;
