@@ -40,11 +40,20 @@ void rt_ctrl_targets_eval(const rt_ctrl *c, double t, double t_ofs, rt_ctrl_targ
       if (c->traj[j].period != c->traj[0].period || !c->have[0])
         shared = 0;
     }
+  /* the left leg half a period behind (Eq. 3.6): its harmonic k is the
+     right leg's times (-1)^k (sin k(x + pi) = (-1)^k sin kx, cos alike) */
+  const int mirror = shared && c->left_phase == 0.5 && c->period == c->traj[0].period;
+  rt_traj_basis b;
   for (int s = 0; s < 2; s++) {
     const double ts = t + t_ofs + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
-    rt_traj_basis b;
-    if (shared)
+    if (s == RT_LEFT && mirror) {
+      for (int k = 0; k < b.nh; k += 2) {
+        b.s[k] = -b.s[k];
+        b.c[k] = -b.c[k];
+      }
+    } else if (shared) {
       rt_traj_basis_set(&b, c->traj[0].period, nh, ts);
+    }
     for (int j = 0; j < 3; j++) {
       double qq[3] = {0, 0, 0};
       if (c->have[j]) {

@@ -3,7 +3,8 @@
  *   rt_ctrl_phase) and is the nearest such offset (|target - now| <= T/2);
  *   the stance role follows z[3], the handover weight is C1 in time and the
  *   stance-leg gains act on the stance leg only (oracle: the PD law written
- *   out); a 2 s run with contact switching switches at the swing foot's
+ *   out); the pattern targets of both legs equal their trajectories (the
+ *   left leg's half a period later, Eq. 3.6); a 2 s run with contact switching switches at the swing foot's
  *   loading, alternating feet, with t_ofs continuous. */
 #include <math.h>
 #include <stdio.h>
@@ -45,6 +46,31 @@ int main(void)
       CHECK(fabs(remainder(ph - 0.055, 1.0)) < 1e-12, "phase %.15g", ph);
       CHECK(fabs(tg - now) <= 0.5 * T + 1e-12, "target %.6g not nearest to %.6g", tg, now);
     }
+  }
+
+  /* pattern targets: the left leg's (from the right leg's harmonic basis
+     with the signs of Eq. 3.6) against its trajectories evaluated half a
+     period later, and the right leg's at the pattern time */
+  {
+    double worst = 0.0;
+    for (int i = 0; i < 400; i++) {
+      const double t = 0.0173 * i, t_ofs = -0.9 + 0.0111 * i;
+      rt_ctrl_targets tg;
+      rt_ctrl_targets_eval(c, t, t_ofs, &tg);
+      for (int j = 0; j < 3; j++) {
+        if (!c->have[j])
+          continue;
+        double qr[3], ql[3];
+        rt_traj_q(&c->traj[j], t + t_ofs, 0, qr);
+        rt_traj_q(&c->traj[j], t + t_ofs + c->left_phase * T, 0, ql);
+        worst = fmax(worst, fmax(fabs(tg.q_des[RT_RIGHT][j] - qr[0]),
+                                 fabs(tg.q_des[RT_LEFT][j] - ql[0])));
+        worst = fmax(worst, 0.1 * fmax(fabs(tg.qd_des[RT_RIGHT][j] - qr[1]),
+                                       fabs(tg.qd_des[RT_LEFT][j] - ql[1])));
+      }
+    }
+    printf("pattern targets vs the trajectories: %.2e\n", worst);
+    CHECK(worst < 1e-13, "pattern targets differ from the trajectories by %g", worst);
   }
 
   /* stance role, handover weight, stance gains */
