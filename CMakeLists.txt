@@ -13,8 +13,32 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(GAIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GAIT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(GAIT_BENCH_PEERS "Build the MuJoCo/Simbody/SUNDIALS comparison when present" ON)
+# -march=native: the vector width and instructions of the building machine
+# (AVX2 where present: bench/bench_sim about 8 % faster on the development
+# machine).  The arithmetic stays the same: no floating-point contraction
+# (-ffp-contract=off) and, on x86, no FMA or AVX-512 instructions (GCC 12's
+# vectoriser fuses multiply-add pairs into AVX-512 / FMA "fmaddsub" even with
+# contraction off), so runs are bit-identical with and without it (checked on
+# the three walkers' 20 s runs).  Turn it off for binaries that must run on
+# other processors (a cluster of mixed machines under MPI).
+option(GAIT_NATIVE "Compile for the building machine's processor (-march=native)" ON)
 
-add_compile_options(-Wall -Wextra -Werror)
+add_compile_options(-Wall -Wextra -Werror -ffp-contract=off)
+include(CheckCCompilerFlag)
+if(GAIT_NATIVE)
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i.86)$")
+    set(GAIT_NATIVE_FLAGS -march=native -mno-fma -mno-fma4 -mno-avx512f)
+  else()
+    set(GAIT_NATIVE_FLAGS -march=native)
+  endif()
+  string(REPLACE ";" " " _gait_native "${GAIT_NATIVE_FLAGS}")
+  set(CMAKE_REQUIRED_FLAGS "${_gait_native}")
+  check_c_compiler_flag("" GAIT_HAVE_NATIVE_FLAGS)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(GAIT_HAVE_NATIVE_FLAGS)
+    add_compile_options(${GAIT_NATIVE_FLAGS})
+  endif()
+endif()
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 if(GAIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
