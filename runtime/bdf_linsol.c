@@ -46,7 +46,7 @@ typedef struct dense_impl {
        (an unknown no other equation reads, e.g. a quadrature or a held
        controller state) is solved after the others by its own row,
        x_j = (b_j - sum_i S_ji x_i) / S_jj; the coupled ones ("core") are
-       factorised alone (all of S when none is decoupled) */
+       factorised alone (all of S when none is decoupled), in d->sc */
     int mc, mt;
     int *core, *tail; /* [n-nk] indices into S                             */
     double *sc;       /* [mc^2] factors of the core block                  */
@@ -56,7 +56,6 @@ typedef struct dense_impl {
     double *wk;       /* [n-nk] core right-hand side                       */
     int *tnz;         /* [mt + 1] start of each tail row's nonzeros        */
     int *tcol;        /* [mt * mc] their core positions (values in trow)   */
-    double *lur;      /* [mc^2] row-major L (strict lower) and U (upper)   */
     double *udinv;    /* [mc] 1 / U_ii                                      */
     int *gidx;        /* [mc] b index of each permuted core row            */
 } dense_impl;
@@ -151,8 +150,7 @@ static int split_setup(dense_impl *d, int m)
     d->tnz[d->mt] = nz;
     if (mc == 0) return 0;
     if (dense_lu(d->sc, mc, d->scpiv)) return 1;
-    /* row-major L (unit, strict lower) and U (strict upper), 1 / U_ii, and
-       the gather b[gidx[i]] = (P b_core)_i */
+    /* 1 / U_ii and the gather b[gidx[i]] = (P b_core)_i */
     for (int i = 0; i < mc; i++) d->gidx[i] = i;
     for (int k = 0; k < mc; k++) {
         const int p = d->scpiv[k], t = d->gidx[k];
@@ -161,36 +159,40 @@ static int split_setup(dense_impl *d, int m)
     }
     for (int i = 0; i < mc; i++) {
         d->gidx[i] = d->core[d->gidx[i]];
-        for (int j = 0; j < mc; j++) d->lur[(size_t)i * mc + j] = d->sc[(size_t)j * mc + i];
         d->udinv[i] = 1.0 / d->sc[(size_t)i * mc + i];
     }
     return 0;
 }
 
 /* Solve S x = b (m) with split_setup's factors, in place. */
-static void split_solve(dense_impl *d, double *b)
+static void split_solve(const dense_impl *d, double *restrict b)
 {
-    const int mc = d->mc;
-    double *w = d->wk;
-    const double *R = d->lur;
-    for (int i = 0; i < mc; i++) {               /* L y = P b */
-        const double *ri = R + (size_t)i * mc;
-        double acc = b[d->gidx[i]];
-        for (int j = 0; j < i; j++) acc -= ri[j] * w[j];
-        w[i] = acc;
+    const int mc = d->mc, mt = d->mt;
+    double *restrict w = d->wk;
+    const double *restrict F = d->sc;           /* column-major LU of the core */
+    const double *restrict ud = d->udinv;
+    const int *restrict g = d->gidx;
+    for (int i = 0; i < mc; i++) w[i] = b[g[i]];  /* P b */
+    for (int j = 0; j < mc; j++) {               /* L y = P b (unit diagonal) */
+        const double wj = w[j];
+        const double *restrict cj = F + (size_t)j * mc;
+        for (int i = j + 1; i < mc; i++) w[i] -= cj[i] * wj;
     }
-    for (int i = mc - 1; i >= 0; i--) {          /* U x = y */
-        const double *ri = R + (size_t)i * mc;
-        double acc = w[i];
-        for (int j = i + 1; j < mc; j++) acc -= ri[j] * w[j];
-        w[i] = acc * d->udinv[i];
+    for (int j = mc - 1; j >= 0; j--) {          /* U x = y */
+        const double wj = w[j] * ud[j];
+        w[j] = wj;
+        const double *restrict cj = F + (size_t)j * mc;
+        for (int i = 0; i < j; i++) w[i] -= cj[i] * wj;
     }
-    for (int t = 0; t < d->mt; t++) {            /* decoupled unknowns */
-        double x = b[d->tail[t]];
-        for (int p = d->tnz[t]; p < d->tnz[t + 1]; p++) x -= d->trow[p] * w[d->tcol[p]];
-        b[d->tail[t]] = x * d->tdiag[t];
+    const int *restrict tn = d->tnz, *restrict tc = d->tcol, *restrict tl = d->tail;
+    const double *restrict tr = d->trow, *restrict td = d->tdiag;
+    for (int t = 0; t < mt; t++) {               /* decoupled unknowns */
+        double x = b[tl[t]];
+        for (int p = tn[t]; p < tn[t + 1]; p++) x -= tr[p] * w[tc[p]];
+        b[tl[t]] = x * td[t];
     }
-    for (int ii = 0; ii < mc; ii++) b[d->core[ii]] = w[ii];
+    const int *restrict co = d->core;
+    for (int ii = 0; ii < mc; ii++) b[co[ii]] = w[ii];
 }
 
 static int dense_setup(bdf_linsol *ls, const double *J)
@@ -249,12 +251,12 @@ static int dense_solve(bdf_linsol *ls, double *b)
     }
     const int n = d->n, nk = d->nk, m = n - nk;
     const double cj = d->cj;
-    const double *A = d->lu; /* the unfactorised J */
-    double *br = b + nk;
+    const double *restrict A = d->lu; /* the unfactorised J */
+    double *restrict br = b + nk;
     for (int k = 0; k < nk; k++) {
         const double bk = b[k] / cj;
         if (bk == 0.0) continue;
-        const double *aq = A + (size_t)k * n + nk;
+        const double *restrict aq = A + (size_t)k * n + nk;
         for (int i = 0; i < m; i++) br[i] -= aq[i] * bk;
     }
     split_solve(d, br);
@@ -282,7 +284,6 @@ static void dense_destroy(bdf_linsol *ls)
     ls_free(&a, d->wk);
     ls_free(&a, d->tnz);
     ls_free(&a, d->tcol);
-    ls_free(&a, d->lur);
     ls_free(&a, d->udinv);
     ls_free(&a, d->gidx);
     ls_free(&a, d);
@@ -328,12 +329,11 @@ int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
         d->wk = ls_alloc(a, m * sizeof(double));
         d->tnz = ls_alloc(a, (m + 1) * sizeof(int));
         d->tcol = ls_alloc(a, m * m * sizeof(int));
-        d->lur = ls_alloc(a, m * m * sizeof(double));
         d->udinv = ls_alloc(a, m * sizeof(double));
         d->gidx = ls_alloc(a, m * sizeof(int));
         if (!d->s || !d->spiv || !d->core || !d->tail || !d->sc || !d->scpiv || !d->trow ||
             !d->tdiag || !d->wk || !d->tnz || !d->tcol ||
-            !d->lur || !d->udinv || !d->gidx)
+            !d->udinv || !d->gidx)
             goto fail;
     }
     if (col_ptr) {
