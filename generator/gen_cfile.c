@@ -307,7 +307,7 @@ int gen_cfile_emit(const gen_mech *s, const gen_cfile_opts *o, FILE *h, FILE *c,
   fprintf(c, "/* %s.c — equations of motion of model \"%s\" (see %s.h).\n", name, m->name,
           name);
   fputs(stamp, c);
-  fprintf(c, " */\n#include <math.h>\n\n#include \"%s.h\"\n\n", name);
+  fprintf(c, " */\n#include <math.h>\n\n#include \"gen_math.h\"\n#include \"%s.h\"\n\n", name);
 
   const char *fam[GEN_NFAMILY];
   for (int k = 0; k < NFNS; k++) {

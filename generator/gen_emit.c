@@ -156,7 +156,9 @@ static void put_expr(emitter *E, gen_id n, int top)
   case GEN_SIN:
   case GEN_COS:
   case GEN_SQRT:
-    fputs(x->op == GEN_SIN ? "sin(" : x->op == GEN_COS ? "cos(" : "sqrt(", f);
+    /* gen_sin / gen_cos: gen_math.h's inline kernels (the emitted file
+       includes it), so the trigonometry of a function is inlined and shared */
+    fputs(x->op == GEN_SIN ? "gen_sin(" : x->op == GEN_COS ? "gen_cos(" : "sqrt(", f);
     put_expr(E, x->a, 0);
     fputc(')', f);
     return;

@@ -14,7 +14,8 @@
  * pow), a + (-b) and a + (-c) as a - b and a - c.  Parentheses keep the
  * graph's exact order of operations.  Family arrays and output arrays that
  * the function does not use get a `(void)name;` so -Wunused-parameter stays
- * quiet.  The emitted code calls sin/cos/sqrt: the file needs <math.h>.
+ * quiet.  The emitted code calls gen_sin/gen_cos (generator/gen_math.h) and
+ * sqrt: the file needs <math.h> and "gen_math.h".
  */
 #ifndef GEN_EMIT_H
 #define GEN_EMIT_H

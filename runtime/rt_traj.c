@@ -4,6 +4,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "gen_math.h" /* the trigonometry of the generated code */
+
 #define RT_TRAJ_PI 3.14159265358979323846
 
 int rt_traj_init(rt_traj *tr, int nh, double period, double c0, const double *a,
@@ -34,7 +36,7 @@ static void eval(const rt_traj *tr, double t, int alt, double out[3])
   const double u = t / tr->period;
   double ph = u - floor(u);
   const double x = 2.0 * RT_TRAJ_PI * ph;
-  const double s1 = sin(x), c1 = cos(x);
+  const double s1 = gen_sin(x), c1 = gen_cos(x);
   double th = tr->c0, d1 = 0.0, d2 = 0.0;
   double sk = 0.0, ck = 1.0; /* sin(k x), cos(k x), advanced by rotation */
   double sgn = 1.0;
@@ -65,7 +67,7 @@ void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t)
   const double u = t / period;
   double ph = u - floor(u);
   const double x = 2.0 * RT_TRAJ_PI * ph;
-  const double s1 = sin(x), c1 = cos(x);
+  const double s1 = gen_sin(x), c1 = gen_cos(x);
   double sk = 0.0, ck = 1.0;
   for (int k = 0; k < b->nh; k++) {
     const double sn = sk * c1 + ck * s1;

@@ -1,5 +1,5 @@
-# Contact law, Fourier trajectories and the Table A.2 fit (runtime/rt_contact,
-# rt_traj, rt_fit and `gait fit`).
+# Contact law, Fourier trajectories (and their sine and cosine, gen_math.h)
+# and the Table A.2 fit (runtime/rt_contact, rt_traj, rt_fit and `gait fit`).
 if(TARGET gait_rt)
   # Winter's stride table.  The tests carry their own copy of the columns they
   # need (test_fit_winter_data.c) and, when this file exists, also run on it.
@@ -9,6 +9,11 @@ if(TARGET gait_rt)
   add_executable(test_contact ${CMAKE_CURRENT_SOURCE_DIR}/test_contact.c)
   target_link_libraries(test_contact PRIVATE gait_rt)
   add_test(NAME contact COMMAND test_contact)
+
+  # the inline sine and cosine of the generated code and the trajectories
+  add_executable(test_gen_math ${CMAKE_CURRENT_SOURCE_DIR}/test_gen_math.c)
+  target_link_libraries(test_gen_math PRIVATE gait_rt)
+  add_test(NAME gen_math COMMAND test_gen_math)
 
   add_executable(test_traj ${CMAKE_CURRENT_SOURCE_DIR}/test_traj.c)
   target_link_libraries(test_traj PRIVATE gait_rt)

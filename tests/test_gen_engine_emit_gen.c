@@ -52,7 +52,8 @@ static int write_all(FILE *f, const emit_set *s)
   gen_emit_out o2 = {.array = "C", .roots = s->C, .n = TGE_EMIT_NC, .skip_zero = 0};
   gen_emit_out o3 = {.array = "Z", .roots = s->Z, .n = TGE_EMIT_NZ, .skip_zero = 1};
   gen_emit_out o4 = {.array = "N", .roots = s->N, .n = TGE_EMIT_NN, .skip_zero = 0};
-  fprintf(f, "/* emitted by test_gen_engine_emit_gen; do not edit */\n#include <math.h>\n\n");
+  fprintf(f, "/* emitted by test_gen_engine_emit_gen; do not edit */\n#include <math.h>\n\n"
+             "#include \"gen_math.h\"\n\n");
   if (gen_emit_function(f, s->g,
                         "void engine_f1(const double *q, const double *qd, const double *p, "
                         "double *A, double *B)",
