@@ -39,7 +39,9 @@ static int gen_eval_kind(const rt_plant *p, const double *q, const double *qd, r
     for (int a = 0; a < 2; a++) {
       o->cpos[k][a] = pos[2 * gk + a];
       o->cvel[k][a] = vel[2 * gk + a];
-      memcpy(o->cJ[k][a], J + (size_t)(2 * gk + a) * n, sizeof(double) * (size_t)n);
+      const double *Jr = J + (size_t)(2 * gk + a) * n; /* short rows: a loop, not memcpy */
+      for (int j = 0; j < n; j++)
+        o->cJ[k][a][j] = Jr[j];
       if (full)
         memcpy(o->cD[k][a], D + (size_t)(2 * gk + a) * n, sizeof(double) * (size_t)n);
     }
@@ -64,8 +66,10 @@ static int gen_eval_kind(const rt_plant *p, const double *q, const double *qd, r
   o->ke = E[0];
   o->pe = E[1];
   o->has_dvel = full;
-  memcpy(o->q, q, sizeof(double) * (size_t)n);
-  memcpy(o->qd, qd, sizeof(double) * (size_t)n);
+  for (int j = 0; j < n; j++) {
+    o->q[j] = q[j];
+    o->qd[j] = qd[j];
+  }
   return 0;
 }
 
