@@ -215,10 +215,14 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
       snprintf(m, sizeof m, "while settling (%.2f of %.2f s): %.180s", r->t_final, o->settle,
                st != RT_SIM_DONE ? r->message : "the pattern phase never came round");
       const rt_sim_status keep = st != RT_SIM_DONE ? st : RT_SIM_STEP_FAIL;
+      const double ts = r->t_final, sw = r->wall;
       rt_sim_result_free(r);
       memset(r, 0, sizeof *r);
       r->status = keep;
       r->settled = o->settle;
+      r->settle_fell = 1;
+      r->settle_t = ts;
+      r->settle_wall = sw;
       snprintf(r->message, sizeof r->message, "%s", m);
       return r->status;
     }
@@ -234,6 +238,7 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
     st = rt_sim_run_from(sm, o, ys, r);
     r->settled = o->settle;
     r->settle_wall = sw;
+    r->settle_t = o->settle;
     return st;
   }
   return rt_sim_run_from(sm, o, y0, r);

@@ -100,6 +100,9 @@ typedef struct rt_sim_result {
   double y_capture[RT_SIM_MAXY];
   double settled;                /* s of settling before this run (opts.settle) */
   double settle_wall;            /* s, wall time of the settling run (not in wall) */
+  int settle_fell;               /* the settling run fell or failed (status, message);
+                                    there is no recorded run, settle_t says when */
+  double settle_t;               /* s reached by the settling run */
 } rt_sim_result;
 
 /* Run.  Returns the status (also in r->status); never aborts. */

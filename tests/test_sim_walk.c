@@ -11,6 +11,7 @@
  * the settling run itself did not fall (a fall there is the run's status). */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "rt_verdict.h"
 
@@ -115,6 +116,19 @@ static int settle_start(void)
       fails++;
     }
   }
+  /* a settling run that falls (controller off: the walker collapses) is the
+     run's status, with no recorded run and the time it fell at */
+  sm.ctrl_on = 0;
+  rt_sim_result_free(&b);
+  rt_sim_run(&sm, &o, &b);
+  printf("settling without the controller: %s, settle_fell %d at %.3f s, %d samples\n",
+         rt_sim_status_str(b.status), b.settle_fell, b.settle_t, b.nsamp);
+  if (!b.settle_fell || b.status == RT_SIM_DONE || b.nsamp != 0 || !(b.settle_t > 0.0) ||
+      !(b.settle_t < T) || !strstr(b.message, "while settling")) {
+    printf("FAIL a settling run's fall is not reported as such\n");
+    fails++;
+  }
+  sm.ctrl_on = 1;
   rt_sim_result_free(&a);
   rt_sim_result_free(&b);
   return fails;

@@ -181,7 +181,8 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
   fprintf(o.f, "{\n  \"model\": \"%s\",\n  \"plant\": \"%s\",\n", m->name, sm->plant.kind);
   fprintf(o.f, "  \"status\": \"%s\",\n  \"message\": \"%s\",\n  \"t_final\": %.6f,\n",
           rt_sim_status_str(r->status), r->message, r->t_final);
-  fprintf(o.f, "  \"settled_s\": %.6f,\n", r->settled);
+  fprintf(o.f, "  \"settled_s\": %.6f,\n  \"settle_fell\": %s,\n", r->settled,
+          r->settle_fell ? "true" : "false");
   fprintf(o.f, "  \"walks\": %s,\n  \"distance_m\": %.6f,\n  \"mean_speed_mps\": %.6f,\n",
           v->walks ? "true" : "false", v->distance, v->mean_speed);
   fprintf(o.f, "  \"stance_fraction\": {\"right\": %.4f, \"left\": %.4f},\n",
@@ -344,9 +345,14 @@ static int run(int argc, char **argv)
   rt_verdict v;
   rt_verdict_eval(&r, &L, &v);
   if (!quiet) {
-    printf("%s (%s plant): %s at t = %.3f s, distance %.2f m\n", m.name, sm.plant.kind,
-           rt_sim_status_str(r.status), r.t_final, v.distance);
-    if (r.settled > 0)
+    if (r.settle_fell)
+      printf("%s (%s plant): %s while settling, at %.3f of %.1f s: no recorded run (this "
+             "start does not reach the walker's limit cycle; try another --phase or --settle "
+             "0)\n", m.name, sm.plant.kind, rt_sim_status_str(r.status), r.settle_t, r.settled);
+    else
+      printf("%s (%s plant): %s at t = %.3f s, distance %.2f m\n", m.name, sm.plant.kind,
+             rt_sim_status_str(r.status), r.t_final, v.distance);
+    if (r.settled > 0 && !r.settle_fell)
       printf("  started on the limit cycle: after %.1f s of settling from the pattern start "
              "(%.2f s wall)\n", r.settled, r.settle_wall);
     for (int i = 0; i < v.ncheck; i++)
