@@ -13,7 +13,8 @@
  * Overrides (applied after the model file): controller parameters by their
  * rt_ctrl_params name (c_v, c_d, kp_trunk, k_clock, ...), kp.hip / kd.knee
  * ..., contact cmax dmax k v_slip n_smooth, off.<joint> (trajectory offset), amp.<joint>
- * (scale of the harmonics), t_end, phase, rtol, atol, settle, spring_k, spring_rest.
+ * (scale of the harmonics), t_end, phase, rtol, atol, settle, settle_phase, spring_k,
+ * spring_rest.
  */
 #include <math.h>
 #include <stdio.h>
@@ -78,6 +79,7 @@ static int set(rt_sim_model *sm, rt_sim_opts *o, const char *kv)
   if (!strcmp(key, "settle")) { o->settle = v; return 0; }
   if (!strcmp(key, "t_end")) { o->t_end = v; return 0; }
   if (!strcmp(key, "phase")) { o->phase0 = v; return 0; }
+  if (!strcmp(key, "settle_phase")) { o->settle_phase = v; return 0; }
   if (!strcmp(key, "rtol")) { o->rtol = v; return 0; }
   if (!strcmp(key, "spring_k") || !strcmp(key, "spring_rest")) {
     for (int i = 0; i < sm->nq; i++)

@@ -36,6 +36,7 @@ rt_sim_opts rt_sim_opts_default(const gm_model *m)
   o.jac_reuse = 1;
   o.vel_atol_scale = 10.0;
   o.settle = m && m->sim.settle > 0 ? m->sim.settle : 0.0;
+  o.settle_phase = 0.25;
   o.fall_height = 0.7;
   o.fall_pitch = 0.8;
   return o;
@@ -192,14 +193,19 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
     snprintf(r->message, sizeof r->message, "out of memory");
     return r->status;
   }
-  rt_sim_initial_state(sm, d, o->phase0, y0);
-  free(d);
-  if (!(o->settle >= 0.0) || !isfinite(o->settle)) {
+  if (!(o->settle >= 0.0) || !isfinite(o->settle) || !isfinite(o->settle_phase)) {
+    free(d);
     memset(r, 0, sizeof *r);
     r->status = RT_SIM_BAD_INPUT;
-    snprintf(r->message, sizeof r->message, "bad run options: settle must be finite and >= 0");
+    snprintf(r->message, sizeof r->message,
+             "bad run options: settle must be finite and >= 0, settle_phase finite");
     return r->status;
   }
+  /* a settling run starts from settle_phase (a start every walker survives)
+     and captures the state at phase0; without settling the run starts at
+     phase0 itself */
+  rt_sim_initial_state(sm, d, o->settle > 0.0 ? o->settle_phase : o->phase0, y0);
+  free(d);
   if (o->settle > 0.0) {
     /* settling run: unrecorded (10 Hz samples), then restart from its state
        at the last pass of phase0, time shifted to 0 (the pattern clock

@@ -49,6 +49,9 @@ typedef struct rt_sim_opts {
                             from the state at the settling run's last pass of the
                             right leg through phase0: on the walker's limit cycle
                             rather than at the pattern's start (0: no settling) */
+  double settle_phase;   /* pattern phase the settling run starts from (default
+                            0.25, where every shipped walker starts well); the
+                            recorded run still starts at phase0 */
 } rt_sim_opts;
 
 rt_sim_opts rt_sim_opts_default(const gm_model *m);

@@ -8,14 +8,16 @@
  * separately, the parts that carry the verdict, so a failure says which.
  * The prosthetic walkers settle first (simulation.settle in their files):
  * the recorded run starts on their limit cycle; the test also asserts that
- * the settling run itself did not fall (a fall there is the run's status). */
+ * the settling run itself did not fall (a fall there is the run's status),
+ * and that other start phases (0.35, 0.55) walk too, the recorded run
+ * starting at the requested phase. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "rt_verdict.h"
 
-static int walk(const char *file, int prosthetic, double rtol)
+static int walk(const char *file, int prosthetic, double rtol, double phase)
 {
   static gm_model m;
   static rt_sim_model sm;
@@ -32,12 +34,14 @@ static int walk(const char *file, int prosthetic, double rtol)
   o.t_end = 10.0;
   if (rtol > 0)
     o.rtol = rtol;
+  if (phase > 0)
+    o.phase0 = phase; /* the settling run still starts at settle_phase */
   rt_sim_run(&sm, &o, &r);
   rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
   rt_verdict v;
   rt_verdict_eval(&r, &L, &v);
   int fails = 0;
-  printf("%s, rtol %g, settled %.1f s:\n", m.name, o.rtol, r.settled);
+  printf("%s, rtol %g, phase %.2f, settled %.1f s:\n", m.name, o.rtol, o.phase0, r.settled);
   for (int i = 0; i < v.ncheck; i++)
     printf("  [%s] %-20s %s\n", v.c[i].pass ? "pass" : "fail", v.c[i].name, v.c[i].detail);
   if (r.status != RT_SIM_DONE) {
@@ -65,6 +69,13 @@ static int walk(const char *file, int prosthetic, double rtol)
   if (prosthetic && !(r.settled > 0)) {
     printf("FAIL %s: expected a settling run (simulation.settle)\n", m.name);
     fails++;
+  }
+  if (r.nsamp > 0 && r.settled > 0) { /* the recorded run starts at phase0 */
+    const double ph = rt_ctrl_phase(&sm.ctrl, 0.0, r.s[0].t_ofs, RT_RIGHT);
+    if (fabs(remainder(ph - o.phase0, 1.0)) > 0.01) {
+      printf("FAIL %s: the recorded run starts at phase %.4f, not %.2f\n", m.name, ph, o.phase0);
+      fails++;
+    }
   }
   rt_sim_result_free(&r);
   return fails;
@@ -139,10 +150,15 @@ int main(void)
   int fails = settle_start();
   const double tols[2] = {0.0, 1e-6}; /* 0: the file's */
   for (int k = 0; k < 2; k++) {
-    fails += walk("normal.yaml", 0, tols[k]);
-    fails += walk("flexible-ankle.yaml", 1, tols[k]);
-    fails += walk("sach.yaml", 1, tols[k]);
+    fails += walk("normal.yaml", 0, tols[k], 0.0);
+    fails += walk("flexible-ankle.yaml", 1, tols[k], 0.0);
+    fails += walk("sach.yaml", 1, tols[k], 0.0);
   }
+  /* other start phases: the settling run starts at settle_phase and the
+     recorded run at the requested phase, on the limit cycle (from the
+     pattern itself the normal walker fell at 0.35 and SACH at 0.55) */
+  fails += walk("normal.yaml", 0, 0.0, 0.35);
+  fails += walk("sach.yaml", 1, 0.0, 0.55);
   printf("%s\n", fails ? "FAILED" : "ok");
   return fails ? 1 : 0;
 }

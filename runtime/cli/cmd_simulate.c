@@ -32,6 +32,8 @@ static void usage(FILE *f)
           "                      from that run's state at the start phase (on the\n"
           "                      limit cycle); 0 = from the pattern (default: the\n"
           "                      file's simulation.settle)\n"
+          "  --settle-phase P    pattern phase the settling run starts from (default\n"
+          "                      0.25; the recorded run starts at --phase)\n"
           "  --muscle-solver S   exact (default) | ipopt: muscle force distribution\n"
           "  --no-muscles        skip the muscle force distribution and fatigue\n"
           "  --quiet             print only the verdict line\n"
@@ -227,7 +229,7 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
 static int run(int argc, char **argv)
 {
   const char *model = NULL, *out = NULL, *plant = NULL, *newton = NULL;
-  double t_end = -1, rtol = -1, atol = -1, phase = 0.25, settle = -1;
+  double t_end = -1, rtol = -1, atol = -1, phase = 0.25, settle = -1, settle_phase = 0.25;
   int quiet = 0, klu = 0, muscles = 1;
   ms_method msolver = MS_EXACT;
   for (int i = 1; i < argc; i++) {
@@ -278,6 +280,8 @@ static int run(int argc, char **argv)
       dst = &atol;
     else if (!strcmp(a, "--phase"))
       dst = &phase;
+    else if (!strcmp(a, "--settle-phase"))
+      dst = &settle_phase;
     else if (!strcmp(a, "--settle")) {
       if (gu_parse_double(val, &settle) || !(settle >= 0.0) || !isfinite(settle)) {
         fprintf(stderr, "gait simulate: --settle: '%s' is not a valid value (a finite number >= 0)\n",
@@ -289,10 +293,11 @@ static int run(int argc, char **argv)
       fprintf(stderr, "gait simulate: unknown option '%s' (see --help)\n", a);
       return GAIT_EXIT_USAGE;
     }
-    if (dst && (gu_parse_double(val, dst) || !(*dst > 0 || dst == &phase) ||
-                (dst == &phase && !(*dst >= 0 && *dst < 1)))) {
+    const int is_phase = dst == &phase || dst == &settle_phase;
+    if (dst && (gu_parse_double(val, dst) || !(*dst > 0 || is_phase) ||
+                (is_phase && !(*dst >= 0 && *dst < 1)))) {
       fprintf(stderr, "gait simulate: %s: '%s' is not a valid value (%s)\n", a, val,
-              dst == &phase ? "0 <= phase < 1" : "a finite number > 0");
+              is_phase ? "0 <= phase < 1" : "a finite number > 0");
       return GAIT_EXIT_USAGE;
     }
   }
@@ -325,6 +330,7 @@ static int run(int argc, char **argv)
   o.phase0 = phase;
   if (settle >= 0.0)
     o.settle = settle;
+  o.settle_phase = settle_phase;
   o.klu = klu;
   o.newton = !newton ? 0 : !strcmp(newton, "analytic") ? 2 : 1;
   o.progress = !quiet && gu_stderr_is_tty();
