@@ -46,7 +46,6 @@ struct bdf {
     double tn;               /* time of the last accepted step               */
     double hh;               /* step size to try next                         */
     double hused;            /* size of the last accepted step                */
-    double rr;               /* step ratio of the last change                 */
     double cj, cjlast;       /* leading coefficient alpha = cj (1/time)       */
     double cjold, cjratio;   /* cj of the current Newton matrix, cj/cjold     */
     double ss;               /* Newton convergence-rate factor                */
@@ -849,12 +848,10 @@ static void choose_next(bdf *s, int kdiff)
     const double base = 2.0 * err_knew + 0.0001;
     static const double two_pow[BDF_MAX_ORDER + 2] = {1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625};
     const double lo = two_pow[s->kk + 1];     /* 2^-(k+1) */
-    if (base > lo * (1.0 + 1e-9) && base < 1.0 - 1e-9) {
-        s->rr = 1.5;                    /* some value in (1, 2): h kept */
-    } else {
-        s->rr = pow(base, -1.0 / (s->kk + 1));
-        if (s->rr >= 2.0) hnew = limit_hmax(s, 2.0 * s->hh);
-        else if (s->rr <= 1.0) hnew = s->hh * fmax(0.5, fmin(0.9, s->rr));
+    if (!(base > lo * (1.0 + 1e-9) && base < 1.0 - 1e-9)) {
+        const double rr = pow(base, -1.0 / (s->kk + 1));
+        if (rr >= 2.0) hnew = limit_hmax(s, 2.0 * s->hh);
+        else if (rr <= 1.0) hnew = s->hh * fmax(0.5, fmin(0.9, rr));
     }
     s->hh = hnew;
 }
@@ -905,6 +902,7 @@ static void complete_step(bdf *s)
 static bdf_status after_failure(bdf *s, int nflag, int *ncf, int *nef, double saved_t)
 {
     const bdf_config *c = &s->cfg;
+    double rr;                          /* step ratio */
     if (c->fixed_step > 0.0)
         return fail_with(s, nflag ? BDF_ERR_CONV_FAIL : BDF_ERR_TEST_FAIL, saved_t,
                          s->worst, "Newton failure with a fixed step");
@@ -913,7 +911,7 @@ static bdf_status after_failure(bdf *s, int nflag, int *ncf, int *nef, double sa
         if (++*ncf >= c->max_conv_fails)
             return fail_with(s, BDF_ERR_CONV_FAIL, saved_t, s->worst,
                              "Newton iteration (or recoverable callback failures) failed repeatedly");
-        s->rr = 0.25;
+        rr = 0.25;
     } else {
         s->st.err_test_fails++;
         if (++*nef >= c->max_err_fails)
@@ -921,18 +919,18 @@ static bdf_status after_failure(bdf *s, int nflag, int *ncf, int *nef, double sa
                              "error test failed repeatedly");
         if (*nef == 1) {
             s->kk = s->knew;
-            s->rr = 0.9 * pow(2.0 * s->err_knew + 0.0001, -1.0 / (s->kk + 1));
-            s->rr = fmax(0.25, fmin(0.9, s->rr));
+            rr = 0.9 * pow(2.0 * s->err_knew + 0.0001, -1.0 / (s->kk + 1));
+            rr = fmax(0.25, fmin(0.9, rr));
         } else {
             s->kk = *nef == 2 ? s->knew : 1;
-            s->rr = 0.25;
+            rr = 0.25;
         }
     }
-    s->hh *= s->rr;
+    s->hh *= rr;
     if (s->nst == 0) {
         s->psi[0] = s->hh;
         double *p1 = phi_j(s, 1);
-        for (int i = 0; i < s->n; i++) p1[i] *= s->rr;
+        for (int i = 0; i < s->n; i++) p1[i] *= rr;
     }
     if (s->hh < c->h_min || s->hh <= 4.0 * UROUND * fabs(saved_t) || s->hh <= 0.0)
         return fail_with(s, BDF_ERR_H_MIN, saved_t, s->worst,

@@ -40,8 +40,7 @@ typedef struct dense_impl {
     int nk;
     int reduced;      /* the last setup used S (the rows had the form)     */
     double cj;
-    double *s;        /* [(n-nk)^2] factors of S                           */
-    int *spiv;        /* [n-nk]                                            */
+    double *s;        /* [(n-nk)^2] S (split_setup factorises its core)    */
     /* decoupled unknowns of S: a column whose only nonzero is its diagonal
        (an unknown no other equation reads, e.g. a quadrature or a held
        controller state) is solved after the others by its own row,
@@ -114,8 +113,8 @@ static void dense_lu_solve(const double *A, int n, const int *piv, double *b)
 }
 
 /* Factorise S (m x m in d->s), setting its decoupled unknowns apart.  The
- * core's LU factors are kept for the solve in row-major triangles with the
- * pivoting folded into one gather index and the reciprocal diagonal. */
+ * core's column-major LU factors are kept with the pivoting folded into one
+ * gather index and the reciprocal diagonal. */
 static int split_setup(dense_impl *d, int m)
 {
     const double *S = d->s;
@@ -274,7 +273,6 @@ static void dense_destroy(bdf_linsol *ls)
     ls_free(&a, d->lu);
     ls_free(&a, d->piv);
     ls_free(&a, d->s);
-    ls_free(&a, d->spiv);
     ls_free(&a, d->core);
     ls_free(&a, d->tail);
     ls_free(&a, d->sc);
@@ -319,7 +317,6 @@ int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
         ls->name = "dense (kinematic rows eliminated)";
         const size_t m = (size_t)(n - nk);
         d->s = ls_alloc(a, m * m * sizeof(double));
-        d->spiv = ls_alloc(a, m * sizeof(int));
         d->core = ls_alloc(a, m * sizeof(int));
         d->tail = ls_alloc(a, m * sizeof(int));
         d->sc = ls_alloc(a, m * m * sizeof(double));
@@ -331,7 +328,7 @@ int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
         d->tcol = ls_alloc(a, m * m * sizeof(int));
         d->udinv = ls_alloc(a, m * sizeof(double));
         d->gidx = ls_alloc(a, m * sizeof(int));
-        if (!d->s || !d->spiv || !d->core || !d->tail || !d->sc || !d->scpiv || !d->trow ||
+        if (!d->s || !d->core || !d->tail || !d->sc || !d->scpiv || !d->trow ||
             !d->tdiag || !d->wk || !d->tnz || !d->tcol ||
             !d->udinv || !d->gidx)
             goto fail;

@@ -79,24 +79,6 @@ void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t)
   }
 }
 
-void rt_traj_q_basis(const rt_traj *tr, const rt_traj_basis *b, double q[3])
-{
-  const double w = b->w;
-  double th = tr->c0, d1 = 0.0, d2 = 0.0;
-  const int nh = tr->nh < b->nh ? tr->nh : b->nh;
-  for (int k = 1; k <= nh; k++) {
-    const double sk = b->s[k - 1], ck = b->c[k - 1];
-    const double a = tr->a[k - 1], bb = tr->b[k - 1];
-    const double kw = k * w;
-    th += a * sk + bb * ck;
-    d1 += kw * (a * ck - bb * sk);
-    d2 -= kw * kw * (a * sk + bb * ck);
-  }
-  q[0] = tr->sign * th + tr->offset;
-  q[1] = tr->sign * d1;
-  q[2] = tr->sign * d2;
-}
-
 void rt_traj_qv_basis(const rt_traj *tr, const rt_traj_basis *b, double q[2])
 {
   const double w = b->w;

@@ -49,7 +49,7 @@ void rt_traj_q(const rt_traj *tr, double t, int opposite, double q[3]);
 
 /* Harmonic basis sin(k x), cos(k x), k = 1..nh, of one phase, shared by every
  * trajectory with the same period evaluated at the same time (one sin and cos
- * for all of them).  rt_traj_q_basis gives what rt_traj_q(tr, t, 0, q) gives,
+ * for all of them).  rt_traj_qv_basis gives q and dq/dt as rt_traj_q(tr, t, 0, q) does,
  * bit for bit, when tr->period == b->period and tr->nh <= b->nh. */
 typedef struct rt_traj_basis {
   int nh;
@@ -58,8 +58,6 @@ typedef struct rt_traj_basis {
 } rt_traj_basis;
 
 void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t);
-void rt_traj_q_basis(const rt_traj *tr, const rt_traj_basis *b, double q[3]);
-/* The same without d2q/dt2: q[0], q[1] equal rt_traj_q_basis's bit for bit. */
 void rt_traj_qv_basis(const rt_traj *tr, const rt_traj_basis *b, double q[2]);
 
 #endif

@@ -141,7 +141,7 @@ static void test_model_map(void)
 }
 
 /* A shared basis (one sin/cos for several trajectories) against rt_traj_q:
-   the same numbers bit for bit, for trajectories with fewer harmonics than
+   the same angles and rates bit for bit, for trajectories with fewer harmonics than
    the basis too, and at large and negative times. */
 static void test_basis(const rt_traj *many, const rt_traj *hip)
 {
@@ -150,11 +150,8 @@ static void test_basis(const rt_traj *many, const rt_traj *hip)
     const double t = 0.0371 * i;
     rt_traj_basis b;
     rt_traj_basis_set(&b, many->period, many->nh, t);
-    double q1[3], q2[3];
+    double q1[3], v2[2];
     rt_traj_q(many, t, 0, q1);
-    rt_traj_q_basis(many, &b, q2);
-    diff += q1[0] != q2[0] || q1[1] != q2[1] || q1[2] != q2[2];
-    double v2[2];
     rt_traj_qv_basis(many, &b, v2);
     diff += q1[0] != v2[0] || q1[1] != v2[1];
     rt_traj h5 = *hip;
@@ -162,12 +159,10 @@ static void test_basis(const rt_traj *many, const rt_traj *hip)
     h5.sign = -1.0;
     h5.offset = 0.1;
     rt_traj_q(&h5, t, 0, q1);
-    rt_traj_q_basis(&h5, &b, q2);
-    diff += q1[0] != q2[0] || q1[1] != q2[1] || q1[2] != q2[2];
     rt_traj_qv_basis(&h5, &b, v2);
     diff += q1[0] != v2[0] || q1[1] != v2[1];
   }
-  CHECK(diff == 0, "shared basis differs from rt_traj_q at %d of 1804 checks", diff);
+  CHECK(diff == 0, "shared basis differs from rt_traj_q at %d of 902 points", diff);
 }
 
 int main(void)

@@ -229,7 +229,7 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
 static int run(int argc, char **argv)
 {
   const char *model = NULL, *out = NULL, *plant = NULL, *newton = NULL;
-  double t_end = -1, rtol = -1, atol = -1, phase = 0.25, settle = -1, settle_phase = 0.25;
+  double t_end = -1, rtol = -1, atol = -1, phase = 0.25, settle = -1, settle_phase = -1;
   int quiet = 0, klu = 0, muscles = 1;
   ms_method msolver = MS_EXACT;
   for (int i = 1; i < argc; i++) {
@@ -330,7 +330,8 @@ static int run(int argc, char **argv)
   o.phase0 = phase;
   if (settle >= 0.0)
     o.settle = settle;
-  o.settle_phase = settle_phase;
+  if (settle_phase >= 0.0)
+    o.settle_phase = settle_phase;
   o.klu = klu;
   o.newton = !newton ? 0 : !strcmp(newton, "analytic") ? 2 : 1;
   o.progress = !quiet && gu_stderr_is_tty();
