@@ -9,6 +9,7 @@
  * order (errors estimated at k-1, k, k+1) and step size.  docs/stepper.md
  * describes the method and the policies. */
 #include "bdf.h"
+#include "vec_finite.h"
 
 #include <float.h>
 #include <math.h>
@@ -95,12 +96,7 @@ static int worst_component(const bdf *s, const double *v)
     return w;
 }
 
-static int all_finite(const double *v, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        if (!isfinite(v[i])) return 0;
-    return 1;
-}
+static int all_finite(const double *v, size_t n) { return vec_all_finite(v, n); }
 
 static void set_ewt(bdf *s, const double *y)
 {

@@ -1,5 +1,6 @@
 /* rt_sim.c — the walking simulation's equations (see rt_sim.h). */
 #include "rt_sim.h"
+#include "vec_finite.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -269,10 +270,8 @@ static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
     for (int c = 0; c < p->ncontact; c++)
       r += o->cJ[c][0][i] * d->f[c][0] + o->cJ[c][1][i] * d->f[c][1];
     d->rhs[i] = r;
-    if (!isfinite(r))
-      return 1;
   }
-  return 0;
+  return vec_all_finite(d->rhs, (size_t)n) ? 0 : 1;
 }
 
 int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y)
@@ -313,10 +312,7 @@ int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
   }
   for (int k = 0; k < RT_CTRL_NZ; k++)
     F[2 * n + k] = yd[2 * n + k] - d->co.zdot[k];
-  for (int i = 0; i < sm->ny; i++)
-    if (!isfinite(F[i]))
-      return 1;
-  return 0;
+  return vec_all_finite(F, (size_t)sm->ny) ? 0 : 1;
 }
 
 void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, double *y)

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "rt_sim.h"
+#include "vec_finite.h"
 
 #define NU 11 /* controller measurements besides q, qd themselves */
 
@@ -136,31 +137,39 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
     AT(2 * n + m, 2 * n + m) += alpha;
   if (sm->ctrl_on) {
     /* measurements u(q, qd) and their partials by one-sided differences of
-       the generated kinematics: the velocity measurements are linear in qd,
-       so a unit step in qd is exact up to rounding; in q the step is 1e-6
-       (relative), truncation O(1e-6), plenty for a Newton matrix */
+       the generated kinematics in q (step 1e-6 relative, truncation O(1e-6),
+       plenty for a Newton matrix).  The position measurements do not depend
+       on qd, and each velocity measurement is the time derivative of a
+       position one, v = (dpos/dq) qd (rt_sim_ctrl_in), so its qd-partials
+       are that position's q-partials: no differences in qd.  u[NU] is the
+       trunk COM's x, the position whose rate is v_trunk. */
     rt_plant_out ko;
     rt_ctrl_in in0, in;
     rt_sim_ctrl_in(sm, &d->po, t, q, qd, &in0);
-    double u0[NU], up[NU];
+    double u0[NU + 1], up[NU + 1];
     u_get(&in0, u0);
-    double duq[NU][RT_PLANT_MAXQ], duv[NU][RT_PLANT_MAXQ];
+    u0[NU] = d->po.trunk_com[0];
+    double duq[NU + 1][RT_PLANT_MAXQ], duv[NU][RT_PLANT_MAXQ];
     double qq[RT_PLANT_MAXQ], vv[RT_PLANT_MAXQ];
     memcpy(qq, q, sizeof(double) * (size_t)n);
     memcpy(vv, qd, sizeof(double) * (size_t)n);
-    for (int side = 0; side < 2; side++)
-      for (int j = 0; j < n; j++) {
-        double *x = side ? &vv[j] : &qq[j];
-        const double x0 = *x, h = (side ? 1.0 : 1e-6) * (1.0 + fabs(x0));
-        *x = x0 + h;
-        const double hh = *x - x0; /* the step actually taken */
-        rt_plant_gen_kin(p, qq, vv, &ko);
-        rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
-        u_get(&in, up);
-        *x = x0;
-        for (int k = 0; k < NU; k++)
-          (side ? duv : duq)[k][j] = (up[k] - u0[k]) / hh;
-      }
+    for (int j = 0; j < n; j++) {
+      const double x0 = qq[j], h = 1e-6 * (1.0 + fabs(x0));
+      qq[j] = x0 + h;
+      const double hh = qq[j] - x0; /* the step actually taken */
+      rt_plant_gen_kin(p, qq, vv, &ko);
+      rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
+      u_get(&in, up);
+      up[NU] = ko.trunk_com[0];
+      qq[j] = x0;
+      for (int k = 0; k <= NU; k++)
+        duq[k][j] = (up[k] - u0[k]) / hh;
+    }
+    /* the position each velocity measurement is the rate of (-1: a position) */
+    static const int rate_of[NU] = {-1, 0, -1, -1, 2, 3, NU, 8, -1, -1, -1};
+    for (int k = 0; k < NU; k++)
+      for (int j = 0; j < n; j++)
+        duv[k][j] = rate_of[k] >= 0 ? duq[rate_of[k]][j] : 0.0;
     /* controller sensitivities by forward differences of rt_ctrl_eval from
        cm, its value at the point (truncation O(1e-6) relative, like the
        measurements'; plenty for a Newton matrix) */
@@ -286,10 +295,7 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
         J[k] = AT(row_idx[k], j);
   }
 #undef AT
-  for (int k = 0; k < (col_ptr ? col_ptr[N] : N * N); k++)
-    if (!isfinite(J[k]))
-      return 1;
-  return 0;
+  return vec_all_finite(J, (size_t)(col_ptr ? col_ptr[N] : N * N)) ? 0 : 1;
 }
 
 int rt_sim_jac_parts(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t,
