@@ -18,6 +18,17 @@
  * is degenerate); a warm start uses the previous sample's primal and dual
  * point pushed strictly inside the bounds, and a failed warm start is retried
  * cold before a failure is reported.
+ *
+ * Threads: Ipopt's linear solver MUMPS (Debian's sequential build) keeps
+ * global state and is not thread-safe: two solves at once in one process
+ * crash ("PB allocation in DMUMPS_LOAD_INIT", then a Fortran deallocation
+ * error or a segmentation fault; coin-or/Ipopt issue 733), which the
+ * optimiser's and the study's worker threads hit when the exact method's
+ * fallback ran in two of them.  Every call that can reach MUMPS (creating,
+ * solving, freeing a problem) therefore holds one process-wide mutex.  The
+ * calls are rare in the exact method's runs (its fallback) and each thread
+ * still owns its problem, so the answers do not depend on the scheduling
+ * (tests/test_muscle_threads.c).
  */
 #include <float.h>
 #include <math.h>
@@ -25,8 +36,38 @@
 #include <string.h>
 
 #include <coin/IpStdCInterface.h>
+#include <pthread.h>
 
 #include "ms.h"
+
+static pthread_mutex_t ipopt_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static IpoptProblem create_locked(int n, double *xl, double *xu, int m, double *gl, double *gu,
+                                  int nj, int nh, Eval_F_CB f, Eval_G_CB g, Eval_Grad_F_CB gr,
+                                  Eval_Jac_G_CB jac, Eval_H_CB h)
+{
+  pthread_mutex_lock(&ipopt_lock);
+  IpoptProblem p = CreateIpoptProblem(n, xl, xu, m, gl, gu, nj, nh, 0, f, g, gr, jac, h);
+  pthread_mutex_unlock(&ipopt_lock);
+  return p;
+}
+
+static void free_locked(IpoptProblem p)
+{
+  pthread_mutex_lock(&ipopt_lock);
+  FreeIpoptProblem(p);
+  pthread_mutex_unlock(&ipopt_lock);
+}
+
+static enum ApplicationReturnStatus solve_locked(IpoptProblem p, double *x, double *g,
+                                                 double *obj, double *mg, double *zl,
+                                                 double *zu, void *ud)
+{
+  pthread_mutex_lock(&ipopt_lock);
+  const enum ApplicationReturnStatus st = IpoptSolve(p, x, g, obj, mg, zl, zu, ud);
+  pthread_mutex_unlock(&ipopt_lock);
+  return st;
+}
 
 typedef struct ip_data {
   const ms_problem *pb;
@@ -222,8 +263,7 @@ static IpoptProblem make_problem(const ms_problem *pb, int nb, int with_ub)
       gu[k] = 0.0;
     }
     int nj = nb * nnz_arm(pb) + (with_ub ? nb * m : 0);
-    prob = CreateIpoptProblem(nv, xl, xu, nc, gl, gu, nj, nv, 0, cb_f, cb_g, cb_grad,
-                              cb_jac, cb_h);
+    prob = create_locked(nv, xl, xu, nc, gl, gu, nj, nv, cb_f, cb_g, cb_grad, cb_jac, cb_h);
   }
   free(xl);
   free(xu);
@@ -254,7 +294,7 @@ static IpoptProblem make_problem(const ms_problem *pb, int nb, int with_ub)
   ok &= AddIpoptStrOption(prob, "warm_start_init_point", "no");
   SetIntermediateCallback(prob, cb_iter);
   if (!ok) {
-    FreeIpoptProblem(prob);
+    free_locked(prob);
     return NULL;
   }
   return prob;
@@ -311,7 +351,7 @@ void ms_ipopt_free_(struct ms_ipopt *ip)
 {
   if (!ip)
     return;
-  FreeIpoptProblem(ip->prob);
+  free_locked(ip->prob);
   free(ip);
 }
 
@@ -365,7 +405,7 @@ int ms_ipopt_solve_(ms_problem *pb, const double *t, double tnorm, double *xout,
     set_warm(ip->prob, warm, &ip->warm_on);
     ip->ud.iters = 0;
     double obj = 0.0;
-    st = IpoptSolve(ip->prob, x, ip->g, &obj, mg, zl, zu, &ip->ud);
+    st = solve_locked(ip->prob, x, ip->g, &obj, mg, zl, zu, &ip->ud);
     iters += ip->ud.iters;
     if (ok_status(st))
       break;
@@ -465,9 +505,9 @@ int ms_solve_batch(ms_problem *pb, int ns, const double *tau, double *F, ms_stat
       for (int b = 0; b < nb; b++)
         cold_point(pb, th + (size_t)b * n, ub ? ub + (size_t)b * m : NULL,
                    x + (size_t)b * m);
-      st = IpoptSolve(prob, x, NULL, NULL, NULL, NULL, NULL, &ud);
+      st = solve_locked(prob, x, NULL, NULL, NULL, NULL, NULL, &ud);
       info->iters = ud.iters;
-      FreeIpoptProblem(prob);
+      free_locked(prob);
     }
     info->ipopt_status = (int)st;
     for (int b = 0; b < nb; b++) {

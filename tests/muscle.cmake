@@ -42,3 +42,13 @@ if(TARGET gait_rt AND TARGET gait AND EXISTS ${PROJECT_SOURCE_DIR}/models/normal
            ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(muscle_cli PROPERTIES SKIP_RETURN_CODE 77 LABELS muscle)
 endif()
+
+# The Ipopt muscle solver from four threads at once (MUMPS is not thread-safe:
+# ms_ipopt.c serialises it); results equal to one thread's bit for bit.
+if(TARGET gait_rt)
+  find_package(Threads REQUIRED)
+  add_executable(test_muscle_threads ${CMAKE_CURRENT_LIST_DIR}/test_muscle_threads.c)
+  target_link_libraries(test_muscle_threads PRIVATE gait_rt Threads::Threads)
+  add_test(NAME muscle_threads COMMAND test_muscle_threads)
+  set_tests_properties(muscle_threads PROPERTIES LABELS muscle TIMEOUT 120)
+endif()
