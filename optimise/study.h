@@ -84,6 +84,8 @@ typedef struct study_walker {
   char sim_status[64];        /* rt_sim_status_str */
   char sim_message[256];
   int walks;                  /* walking verdict (rt_verdict) */
+  double stance_frac[2];      /* right, left foot: stance time / stride (rt_verdict; NaN
+                                 when no complete stride) */
   double mass, body_weight;   /* kg, N */
   double period, left_phase;  /* s, fraction */
   double t_skip;              /* s */

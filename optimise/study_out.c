@@ -45,6 +45,10 @@ static const double T72[3][3] = {
   {15.4, 15.2, 9.74},  /* distance travelled, m */
   {0.13, 0.23, 0.50},  /* fatigue / distance */
 };
+/* Stance fraction of the thesis's walkers (Section 7.3.2: "approximately 70 %"
+   for the flexible ankle "rather than the 60 % expected in normal walking";
+   the SACH walker's is not stated). */
+static const double T72_STANCE[3] = {0.60, 0.70, NAN};
 
 /* Which thesis column a walker is: 0 normal, 1 flexible ankle, 2 SACH, -1. */
 static int thesis_col(const study_walker *w)
@@ -618,6 +622,19 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw)
            "%.3f); thesis 1 : %.2f : %.2f (0.13 : 0.23 : 0.50).",
            pf / pn, ps / pn, pn, pf, ps, T72[2][1] / T72[2][0], T72[2][2] / T72[2][0]);
   stab_note(t, line);
+  {
+    const double sn = 0.5 * (wn->stance_frac[0] + wn->stance_frac[1]),
+                 sf = 0.5 * (wf->stance_frac[0] + wf->stance_frac[1]),
+                 ss = 0.5 * (ws->stance_frac[0] + ws->stance_frac[1]);
+    const int longer = sf > sn && ss > sn;
+    snprintf(line, sizeof line,
+             "Stance fraction (heel strike to toe-off over the stride, mean of both feet): ours "
+             "normal %.3f, flexible %.3f, SACH %.3f; thesis about 0.60 normal and 0.70 flexible "
+             "ankle (Section 7.3.2; SACH not stated). The prosthetic walkers stand longer than "
+             "the normal one: %s.",
+             sn, sf, ss, longer ? "reproduced" : "not reproduced");
+    stab_note(t, line);
+  }
   const int same = pn < pf && pf < ps;
   const char *nm[3] = {"normal", "flexible", "SACH"};
   double v[3] = {pn, pf, ps};
@@ -687,17 +704,33 @@ static void table72(outctx *c, study_walker *const *w, int nw)
     hdr[2 + 2 * i] = hb[2 * i + 1];
   }
   stab_row(t, hdr);
-  static const char *const q[3] = {"Total muscle fatigue (MPa s)", "Distance travelled (m)",
-                                   "Fatigue / distance (MPa s/m)"};
-  for (int r = 0; r < 3; r++) {
+  static const char *const q[5] = {"Total muscle fatigue (MPa s)", "Distance travelled (m)",
+                                   "Fatigue / distance (MPa s/m)",
+                                   "Stance fraction (mean of both feet)",
+                                   "Mean speed, distance / run time (m/s)"};
+  for (int r = 0; r < 5; r++) {
     const int row = stab_row(t, NULL);
     stab_set(t, row, 0, "%s", q[r]);
     for (int i = 0; i < nw; i++) {
-      const double v = r == 0 ? w[i]->fatigue_total : r == 1 ? w[i]->distance
-                                                             : w[i]->fatigue_total / w[i]->distance;
+      const double T = w[i]->n > 1 ? w[i]->t[w[i]->n - 1] - w[i]->t[0] : 0.0;
+      double v = NAN, th = NAN;
+      const int tc = thesis_col(w[i]);
+      if (r < 3) {
+        v = r == 0 ? w[i]->fatigue_total : r == 1 ? w[i]->distance
+                                                  : w[i]->fatigue_total / w[i]->distance;
+        if (r == 2 && !(w[i]->distance > 0))
+          v = NAN;
+        th = T72[r][tc];
+      } else if (r == 3) {
+        v = 0.5 * (w[i]->stance_frac[0] + w[i]->stance_frac[1]);
+        th = T72_STANCE[tc];
+      } else {
+        v = T > 0 ? w[i]->distance / T : NAN;
+        th = T72[1][tc] / 10.0; /* the thesis's runs: about 10 s */
+      }
       char a[32], b[32];
-      fmt_num(a, sizeof a, w[i]->distance > 0 || r < 2 ? v : NAN, r == 1 ? 2 : 3);
-      fmt_num(b, sizeof b, T72[r][thesis_col(w[i])], 2);
+      fmt_num(a, sizeof a, v, r == 1 || r == 4 ? 2 : 3);
+      fmt_num(b, sizeof b, th, 2);
       stab_set(t, row, 1 + 2 * i, "%s", a);
       stab_set(t, row, 2 + 2 * i, "%s", b);
     }

@@ -399,6 +399,8 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
     rt_verdict v;
     rt_verdict_eval(r, &L, &v);
     w->walks = v.walks;
+    w->stance_frac[0] = v.stance_frac[0];
+    w->stance_frac[1] = v.stance_frac[1];
   }
   for (int f = 0; f < 2; f++) {
     w->nhs[f] = r->nhs[f] < STUDY_MAXEV ? r->nhs[f] : STUDY_MAXEV;

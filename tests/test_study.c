@@ -436,7 +436,9 @@ static int t_outputs(const char *dir)
     free(s);
   }
   snprintf(path, sizeof path, "%s/table7_2.csv", dir);
-  CHECK(csv_check(path, 1, &ci) == 0 && ci.rows == 3 && ci.cols == 7 && !ci.bad_rows &&
+  /* fatigue, distance, fatigue / distance, stance fraction, mean speed (N/A,
+     e.g. the thesis's unstated SACH stance fraction, is not counted) */
+  CHECK(csv_check(path, 1, &ci) == 0 && ci.rows == 5 && ci.cols == 7 && !ci.bad_rows &&
             !ci.nonfinite,
         "table7_2.csv: rows %d cols %d bad %d nonfinite %d", ci.rows, ci.cols, ci.bad_rows,
         ci.nonfinite);
