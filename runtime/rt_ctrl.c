@@ -44,16 +44,24 @@ void rt_ctrl_targets_eval(const rt_ctrl *c, double t, double t_ofs, rt_ctrl_targ
      right leg's times (-1)^k (sin k(x + pi) = (-1)^k sin kx, cos alike) */
   const int mirror = shared && c->left_phase == 0.5 && c->period == c->traj[0].period;
   rt_traj_basis b;
+  if (mirror) {
+    /* both legs from the right leg's basis, even and odd harmonics apart */
+    rt_traj_basis_set(&b, c->traj[0].period, nh, t + t_ofs);
+    for (int j = 0; j < 3; j++) {
+      double qr[2] = {0, 0}, ql[2] = {0, 0};
+      if (c->have[j])
+        rt_traj_qv_basis_pair(&c->traj[j], &b, qr, ql);
+      tg->q_des[RT_RIGHT][j] = qr[0];
+      tg->qd_des[RT_RIGHT][j] = qr[1];
+      tg->q_des[RT_LEFT][j] = ql[0];
+      tg->qd_des[RT_LEFT][j] = ql[1];
+    }
+    return;
+  }
   for (int s = 0; s < 2; s++) {
     const double ts = t + t_ofs + (s == RT_LEFT ? c->left_phase * c->period : 0.0);
-    if (s == RT_LEFT && mirror) {
-      for (int k = 0; k < b.nh; k += 2) {
-        b.s[k] = -b.s[k];
-        b.c[k] = -b.c[k];
-      }
-    } else if (shared) {
+    if (shared)
       rt_traj_basis_set(&b, c->traj[0].period, nh, ts);
-    }
     for (int j = 0; j < 3; j++) {
       double qq[3] = {0, 0, 0};
       if (c->have[j]) {

@@ -94,6 +94,30 @@ void rt_traj_qv_basis(const rt_traj *tr, const rt_traj_basis *b, double q[2])
   q[1] = tr->sign * d1;
 }
 
+void rt_traj_qv_basis_pair(const rt_traj *tr, const rt_traj_basis *b, double q[2],
+                           double q_other[2])
+{
+  const double w = b->w;
+  double te = 0.0, to = 0.0, de = 0.0, d_o = 0.0;
+  const int nh = tr->nh < b->nh ? tr->nh : b->nh;
+  for (int k = 1; k <= nh; k++) {
+    const double sk = b->s[k - 1], ck = b->c[k - 1];
+    const double a = tr->a[k - 1], bb = tr->b[k - 1];
+    const double th = a * sk + bb * ck, d1 = k * w * (a * ck - bb * sk);
+    if (k & 1) {
+      to += th;
+      d_o += d1;
+    } else {
+      te += th;
+      de += d1;
+    }
+  }
+  q[0] = tr->sign * (tr->c0 + (te + to)) + tr->offset;
+  q[1] = tr->sign * (de + d_o);
+  q_other[0] = tr->sign * (tr->c0 + (te - to)) + tr->offset;
+  q_other[1] = tr->sign * (de - d_o);
+}
+
 void rt_traj_eval(const rt_traj *tr, double t, double out[3])
 {
   eval(tr, t, 0, out);

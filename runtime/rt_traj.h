@@ -60,4 +60,13 @@ typedef struct rt_traj_basis {
 void rt_traj_basis_set(rt_traj_basis *b, double period, int nh, double t);
 void rt_traj_qv_basis(const rt_traj *tr, const rt_traj_basis *b, double q[2]);
 
+/* Both legs from one basis when the other leg runs half a period behind
+ * (Eq. 3.6: its harmonic k is this leg's times (-1)^k): the even and odd
+ * harmonics are summed apart, this leg's q = sign (c0 + even + odd) + offset,
+ * the other's sign (c0 + even - odd) + offset, and the rates alike.  Equal to
+ * rt_traj_qv_basis on b and on the half-period-shifted basis up to rounding
+ * (the sums are grouped differently). */
+void rt_traj_qv_basis_pair(const rt_traj *tr, const rt_traj_basis *b, double q[2],
+                           double q_other[2]);
+
 #endif

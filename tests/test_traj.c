@@ -163,6 +163,33 @@ static void test_basis(const rt_traj *many, const rt_traj *hip)
     diff += q1[0] != v2[0] || q1[1] != v2[1];
   }
   CHECK(diff == 0, "shared basis differs from rt_traj_q at %d of 902 points", diff);
+  /* both legs from one basis (Eq. 3.6): this leg as rt_traj_qv_basis on b, the
+     other as rt_traj_q half a period later, up to rounding */
+  double worst = 0.0;
+  for (int i = -50; i <= 400; i++) {
+    const double t = 0.0371 * i;
+    rt_traj h5 = *hip;
+    h5.sign = -1.0;
+    h5.offset = 0.1;
+    rt_traj_basis b;
+    rt_traj_basis_set(&b, h5.period, h5.nh, t);
+    double qa[2], qb[2], q1[2], q2[3];
+    rt_traj_qv_basis_pair(&h5, &b, qa, qb);
+    rt_traj_qv_basis(&h5, &b, q1);
+    rt_traj_q(&h5, t + 0.5 * h5.period, 0, q2);
+    const double e = fmax(fmax(fabs(qa[0] - q1[0]), fabs(qa[1] - q1[1]) / 10.0),
+                          fmax(fabs(qb[0] - q2[0]), fabs(qb[1] - q2[1]) / 10.0));
+    worst = fmax(worst, e);
+  }
+  CHECK(worst < 1e-14, "both-legs basis: worst difference %.3g (rad, rad/s / 10)", worst);
+  /* not a copy of one leg: the two legs differ half a period apart */
+  {
+    rt_traj_basis b;
+    rt_traj_basis_set(&b, hip->period, hip->nh, 0.3);
+    double qa[2], qb[2];
+    rt_traj_qv_basis_pair(hip, &b, qa, qb);
+    CHECK(fabs(qa[0] - qb[0]) > 1e-3, "both-legs basis: the legs agree (%g, %g)", qa[0], qb[0]);
+  }
 }
 
 int main(void)
