@@ -135,7 +135,7 @@ int rt_plant_numeric(rt_plant *p, const gm_model *m, char *err, size_t errlen);
 int rt_plant_generated(rt_plant *p, const gm_model *m, char *err, size_t errlen);
 
 /* Generated plant only: kinematics without dynamics (body_com, phi, omega,
- * trunk and whole-body COM into o); and the residual's partials dR/dq,
+ * trunk and whole-body COM, contact positions cpos into o); and the residual's partials dR/dq,
  * dR/dqd at (q, qd, qdd) with tau [n] and f [ncontact][2] held fixed, dense
  * row-major n x n.  Return 0, 1 on failure. */
 int rt_plant_gen_kin(const rt_plant *p, const double *q, const double *qd, rt_plant_out *o);

@@ -188,6 +188,12 @@ int rt_plant_gen_kin(const rt_plant *p, const double *q, const double *qd, rt_pl
   o->com[1] = c[1];
   o->comv[0] = c[2];
   o->comv[1] = c[3];
+  double pos[2 * RT_PLANT_MAXC];
+  d->contact_pos(q, g->p, pos);
+  for (int k = 0; k < p->ncontact; k++) {
+    o->cpos[k][0] = pos[2 * g->contact[k]];
+    o->cpos[k][1] = pos[2 * g->contact[k] + 1];
+  }
   return 0;
 }
 

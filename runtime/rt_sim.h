@@ -35,6 +35,12 @@ typedef struct rt_sim_model {
   int knee_coord[2];               /* for fall detection: free coords, -1 */
   int thigh_body[2];               /* effective body of each thigh, -1 */
   int ankle_body[2];               /* effective body of each foot (ankle origin), -1 */
+  /* the ankle from two contact points of its foot, without trigonometry
+     (rt_sim_ctrl_in): contacts ankle_c[s][0..1] (-1: none, use the foot's
+     angle), their body-frame difference u and 1 / |u|^2, the first one's
+     body-frame position (the ankle is the frame's origin) */
+  int ankle_c[2][2];
+  double ankle_u[2][2], ankle_iu2[2], ankle_h[2][2];
   double body_weight;              /* N */
 } rt_sim_model;
 

@@ -5,11 +5,13 @@
  *   stance-leg gains act on the stance leg only (oracle: the PD law written
  *   out); the pattern targets of both legs equal their trajectories (the
  *   left leg's half a period later, Eq. 3.6); a 2 s run with contact switching switches at the swing foot's
- *   loading, alternating feet, with t_ofs continuous. */
+ *   loading, alternating feet, with t_ofs continuous; the ankle position the
+ *   controller measures equals the generated code's foot frame origin. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "gen_desc.h"
 #include "rt_sim_run.h"
 
 static int fails;
@@ -133,6 +135,35 @@ int main(void)
   CHECK(jump <= (sm2.ctrl.p.resync_rate + 0.01) * 0.01 + 1e-9, "t_ofs jumps %.4g s in a sample",
         jump);
   rt_sim_result_free(&r);
+
+  /* the ankle position the controller measures (rt_sim_ctrl_in: from two of
+     the foot's contact points, no trigonometry) against the generated code's
+     frame origin of the foot (the ankle joint), at states off the pattern */
+  {
+    const gen_desc *gd = sm.plant.gen.desc;
+    CHECK(gd && gd->frames, "the normal walker's generated plant has no frames()");
+    CHECK(sm.ankle_c[0][0] >= 0 && sm.ankle_c[1][0] >= 0,
+          "the feet's contact points are not used for the ankle");
+    double worst = 0.0;
+    unsigned u = 7u;
+    for (int i = 0; gd && gd->frames && i < 200; i++) {
+      double yy[RT_SIM_MAXY];
+      rt_sim_initial_state(&sm, &d, 0.005 * i, yy);
+      for (int k = 0; k < 2 * sm.nq; k++) {
+        u = u * 1103515245u + 12345u;
+        yy[k] += 0.2 * ((double)(u >> 8) / 16777216.0 - 0.5);
+      }
+      rt_sim_eval(&sm, &d, 0.0, yy);
+      double F[3 * 64];
+      gd->frames(yy, sm.plant.gen.p, F);
+      for (int s = 0; s < 2; s++) {
+        const int gm = sm.plant.body_gm[sm.ankle_body[s]];
+        worst = fmax(worst, fabs(d.ankle_x[s] - F[3 * gm]));
+      }
+    }
+    CHECK(worst < 1e-13, "ankle x against the generated foot frame: %.3g m", worst);
+    printf("ankle position against the generated foot frame: %.2g m\n", worst);
+  }
   printf("%s\n", fails ? "FAILED" : "ok");
   return fails ? 1 : 0;
 }
