@@ -3,8 +3,8 @@
  * method's fallback, or MS_IPOPT).  Ipopt's linear solver MUMPS keeps global
  * state and is not thread-safe (concurrent solves crash in
  * DMUMPS_LOAD_INIT), so ms_ipopt.c serialises the calls that reach it.
- * Each thread owns its problem and solves the same 50 torque samples
- * (warm-started from its previous sample); every thread's forces must equal
+ * Each thread owns its problem and solves the same torque samples (50, or
+ * argv[1]; warm-started from its previous sample); every thread's forces must equal
  * the single-threaded run's bit for bit, and every solve must succeed.
  * Synthetic leg: 3 joints, 9 muscles, every joint with muscles on both sides
  * (so every torque is feasible). */
@@ -19,7 +19,7 @@
 
 #define NJ 3
 #define NM 9
-#define NS 50
+#define NS 50 /* at most */
 #define NT 4
 
 static const double arm[NJ * NM] = {
@@ -29,6 +29,7 @@ static const double arm[NJ * NM] = {
 static const double pcsa[NM] = {30e-4, 25e-4, 40e-4, 90e-4, 15e-4, 20e-4, 35e-4, 12e-4, 60e-4};
 static double tau[NS][NJ];
 static double ref[NS][NM];
+static int ns = NS;
 
 typedef struct job {
   double F[NS][NM];
@@ -47,7 +48,7 @@ static int solve_all(double F[NS][NM], int *nbad, char *err, size_t errlen)
   ms_problem *pb = ms_new(&d, err, errlen);
   if (!pb) return 1;
   *nbad = 0;
-  for (int k = 0; k < NS; k++) {
+  for (int k = 0; k < ns; k++) {
     ms_info info;
     if (ms_solve(pb, tau[k], F[k], &info) != MS_OK) ++*nbad;
   }
@@ -62,8 +63,15 @@ static void *worker(void *arg)
   return NULL;
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+  if (argc > 1) {
+    ns = atoi(argv[1]);
+    if (ns < 1 || ns > NS) {
+      fprintf(stderr, "usage: test_muscle_threads [samples 1..%d]\n", NS);
+      return 2;
+    }
+  }
   unsigned s = 12345u;
   for (int k = 0; k < NS; k++)
     for (int i = 0; i < NJ; i++) {
@@ -76,7 +84,7 @@ int main(void)
     fprintf(stderr, "FAIL: %s\n", err);
     return 1;
   }
-  CHECK(nbad == 0, "single thread: %d of %d samples not solved", nbad, NS);
+  CHECK(nbad == 0, "single thread: %d of %d samples not solved", nbad, ns);
   static job jobs[NT];
   pthread_t th[NT];
   for (int t = 0; t < NT; t++)
@@ -85,11 +93,11 @@ int main(void)
   for (int t = 0; t < NT; t++) {
     CHECK(jobs[t].nbad == 0, "thread %d: %d samples not solved %s", t, jobs[t].nbad, jobs[t].err);
     int diff = 0;
-    for (int k = 0; k < NS; k++)
+    for (int k = 0; k < ns; k++)
       diff += memcmp(jobs[t].F[k], ref[k], sizeof ref[k]) != 0;
     CHECK(diff == 0, "thread %d: %d of %d samples differ from the single-threaded run", t, diff,
-          NS);
+          ns);
   }
-  printf("%d threads x %d Ipopt solves%s\n", NT, NS, failures ? "" : ": all equal to one thread's");
+  printf("%d threads x %d Ipopt solves%s\n", NT, ns, failures ? "" : ": all equal to one thread's");
   return failures != 0;
 }
