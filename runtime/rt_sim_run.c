@@ -388,6 +388,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
         shank[s] = e;
   r->status = RT_SIM_DONE;
   while (t < o->t_end) {
+    const double t_before = t;
     st = bdf_step(b, &t);
     if (st < 0) {
       const bdf_failure *bf = bdf_last_failure(b);
@@ -446,9 +447,52 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       if (bph < a)
         bph += 1.0; /* wrapped through 0 */
       if ((a < p0 && p0 <= bph) || (a < p0 + 1.0 && p0 + 1.0 <= bph)) {
+        /* the state at the crossing itself, from the step's interpolant:
+           U(tau) = (tau + t_ofs(tau)) / T reaches target = m + p0 in
+           (t_before, t]; regula falsi (Illinois) on U, so the captured state
+           and time depend smoothly on the run instead of jumping with the
+           step sequence (a step-end capture starts the recorded run up to a
+           step away from the phase) */
+        const double T = sm->ctrl.period, Un = (t + yn[2 * n + 2]) / T;
+        const double target = floor(Un - p0) + p0;
+        double yc[RT_SIM_MAXY + 2];
+        double ta = t_before, tb = t, fb = Un - target, fa = NAN, tc = t;
+        if (bdf_interp(b, ta, yc, NULL) == BDF_OK)
+          fa = (ta + yc[2 * n + 2]) / T - target;
+        memcpy(yc, yn, sizeof(double) * (size_t)nrun);
+        if (fa <= 0.0 && fb >= 0.0 && fb > fa) {
+          int side = 0;
+          for (int it = 0; it < 30 && tb - ta > 1e-15 * (1.0 + fabs(t)); it++) {
+            const double tm = tb - fb * (tb - ta) / (fb - fa);
+            if (bdf_interp(b, tm, yc, NULL) != BDF_OK)
+              break;
+            const double fm = (tm + yc[2 * n + 2]) / T - target;
+            tc = tm;
+            if (fm == 0.0)
+              break;
+            if (fm < 0.0) {
+              ta = tm;
+              fa = fm;
+              if (side == -1)
+                fb *= 0.5;
+              side = -1;
+            } else {
+              tb = tm;
+              fb = fm;
+              if (side == 1)
+                fa *= 0.5;
+              side = 1;
+            }
+            if (fabs(fm) < 1e-14)
+              break;
+          }
+          bdf_interp(b, tc, yc, NULL);
+        } else {
+          tc = t;
+        }
         r->have_capture = 1;
-        r->t_capture = t;
-        memcpy(r->y_capture, yn, sizeof(double) * (size_t)ny);
+        r->t_capture = tc;
+        memcpy(r->y_capture, yc, sizeof(double) * (size_t)ny);
       }
       ph_prev = ph;
     }

@@ -47,7 +47,8 @@ typedef struct rt_sim_opts {
   double settle;         /* s, >= 0: rt_sim_run first simulates this long from the
                             pattern start (unrecorded) and starts the recorded run
                             from the state at the settling run's last pass of the
-                            right leg through phase0: on the walker's limit cycle
+                            right leg through phase0 (at the crossing itself, from
+                            the step's interpolant): on the walker's limit cycle
                             rather than at the pattern's start (0: no settling) */
   double settle_phase;   /* pattern phase the settling run starts from (default
                             0.25, where every shipped walker starts well); the
@@ -96,8 +97,9 @@ typedef struct rt_sim_result {
   /* stepper counters */
   long steps, res_evals, jac_evals, factorizations;
   double wall;                   /* s */
-  /* the state at the last accepted step end where the right leg's pattern
-     phase passed opts.phase0 (what settling starts from) */
+  /* the state where the right leg's pattern phase last passed opts.phase0,
+     at the crossing itself (interpolated within the step; what settling
+     starts from) */
   int have_capture;
   double t_capture;
   double y_capture[RT_SIM_MAXY];

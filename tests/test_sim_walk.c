@@ -72,7 +72,7 @@ static int walk(const char *file, int prosthetic, double rtol, double phase)
   }
   if (r.nsamp > 0 && r.settled > 0) { /* the recorded run starts at phase0 */
     const double ph = rt_ctrl_phase(&sm.ctrl, 0.0, r.s[0].t_ofs, RT_RIGHT);
-    if (fabs(remainder(ph - o.phase0, 1.0)) > 0.01) {
+    if (fabs(remainder(ph - o.phase0, 1.0)) > 1e-9) { /* captured at the crossing itself */
       printf("FAIL %s: the recorded run starts at phase %.4f, not %.2f\n", m.name, ph, o.phase0);
       fails++;
     }
@@ -122,10 +122,39 @@ static int settle_start(void)
            "t_ofs %.6f (want %.6f), phase %.4f\n", a.t_capture, ph_a, dq, s0->t_ofs, tofs,
            ph_b);
     if (!(dq == 0.0) || fabs(s0->t_ofs - tofs) > 1e-12 || fabs(ph_a - ph_b) > 1e-9 ||
-        fabs(ph_a - o.phase0) > 0.01) {
+        fabs(ph_a - o.phase0) > 1e-9) {
       printf("FAIL settle: the settled start is not the captured state\n");
       fails++;
     }
+  }
+  /* the settled start depends smoothly on the walker: at rtol 1e-8 a hip
+     pattern moved by 1e-9 rad moves it by what the stepper's tolerance
+     allows (~1e-7 rad), not by the up to one step of motion a capture at a
+     step end adds (3e-4 rad at this tolerance, 2e-3 at the file's) */
+  {
+    static rt_sim_result c0, c1;
+    rt_sim_opts ot = o;
+    ot.rtol = 1e-8;
+    ot.atol = 1e-9;
+    rt_sim_run(&sm, &ot, &c0);
+    const double keep = sm.ctrl.traj[0].c0;
+    sm.ctrl.traj[0].c0 = keep + 1e-9;
+    rt_sim_run(&sm, &ot, &c1);
+    sm.ctrl.traj[0].c0 = keep;
+    double dmax = NAN;
+    if (c0.nsamp > 0 && c1.nsamp > 0) {
+      dmax = 0.0;
+      for (int i = 1; i < n; i++)
+        dmax = fmax(dmax, fabs(c1.s[0].q[i] - c0.s[0].q[i]));
+    }
+    printf("settled start at rtol 1e-8, hip pattern + 1e-9 rad: angles move by %.2g rad\n",
+           dmax);
+    if (!(dmax < 1e-5)) {
+      printf("FAIL settle: the settled start jumps (%.3g rad) with a 1e-9 rad change\n", dmax);
+      fails++;
+    }
+    rt_sim_result_free(&c0);
+    rt_sim_result_free(&c1);
   }
   /* a settling run that falls (controller off: the walker collapses) is the
      run's status, with no recorded run and the time it fell at */
