@@ -4,7 +4,12 @@
  * -np 2` (the program re-launches itself), with the parallel efficiency and a
  * hash of each final point (they must agree).
  *
- *   bench_gait_opt [--model models/normal.yaml] [--time 10] [--evals 67] [--study]
+ *   bench_gait_opt [--model models/normal.yaml] [--time 10] [--evals 67] [--rounds 3]
+ *                  [--study]
+ *
+ * Each round runs 1 thread, 2 threads and mpirun -np 2 back to back; every
+ * efficiency is against its own round's 1-thread rate (the machine's speed
+ * drifts between minutes), and the medians over the rounds are printed.
  *
  * --study also times the full study (gait study's default run, in process,
  * outputs into a temporary directory; run from the source directory).
@@ -132,12 +137,26 @@ static int full_study(const char *mdir, const char *data)
   return rc;
 }
 
+static int cmp_d(const void *a, const void *b)
+{
+  const double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+static double median(const double *v, int n)
+{
+  double w[16];
+  memcpy(w, v, sizeof(double) * (size_t)n);
+  qsort(w, (size_t)n, sizeof w[0], cmp_d);
+  return n % 2 ? w[n / 2] : 0.5 * (w[n / 2 - 1] + w[n / 2]);
+}
+
 int main(int argc, char **argv)
 {
   const char *model = "models/normal.yaml";
   double t_end = 10.0;
   long evals = 67;
-  int child = 0, study = 0;
+  int child = 0, study = 0, rounds = 3;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--mpi-child"))
       child = 1;
@@ -149,10 +168,18 @@ int main(int argc, char **argv)
       evals = atol(argv[++i]);
     else if (!strcmp(argv[i], "--study"))
       study = 1;
+    else if (i + 1 < argc && !strcmp(argv[i], "--rounds")) {
+      rounds = atoi(argv[++i]);
+      if (rounds < 1 || rounds > 16) {
+        fprintf(stderr, "bench_gait_opt: --rounds must be 1..16\n");
+        return 2;
+      }
+    }
     else if (i + 1 < argc && !strcmp(argv[i], "--delta0"))
       g_delta0 = atof(argv[++i]);
     else {
-      fprintf(stderr, "usage: bench_gait_opt [--model FILE] [--time T] [--evals N] [--study]\n");
+      fprintf(stderr, "usage: bench_gait_opt [--model FILE] [--time T] [--evals N] [--rounds R] "
+                      "[--study]\n");
       return 2;
     }
   }
@@ -180,44 +207,65 @@ int main(int argc, char **argv)
     printf("bench_gait_opt: %s, %.3g s runs (each after %.3g s of settling), budget %ld "
            "evaluations, poll step %.4g rad\n", model, t_end, settle, evals, g_delta0);
   }
-  run_out o1, o2;
-  if (run(model, t_end, evals, 1, 0, &o1) || run(model, t_end, evals, 2, 0, &o2))
-    return 1;
-  printf("  1 thread : %6.2f evaluations/s (%ld in %.2f s, %ld of them walked the whole run), "
-         "point %016llx, f %.10g\n", o1.rate, o1.evals, o1.seconds, o1.full,
-         (unsigned long long)o1.hash, o1.f);
-  printf("  2 threads: %6.2f evaluations/s (%ld in %.2f s), point %016llx, efficiency %.1f %%\n",
-         o2.rate, o2.evals, o2.seconds, (unsigned long long)o2.hash,
-         100.0 * o2.rate / (2.0 * o1.rate));
+  /* rounds of (1 thread, 2 threads, mpirun -np 2), each efficiency against
+     its own round's 1-thread rate: the machine's speed drifts between
+     minutes, so a baseline taken in the same round is the honest one */
+  double r1[16], e2[16], em[16];
+  int nm = 0;
+  uint64_t hash0 = 0;
+  int same = 1;
+  for (int k = 0; k < rounds; k++) {
+    run_out o1, o2;
+    if (run(model, t_end, evals, 1, 0, &o1) || run(model, t_end, evals, 2, 0, &o2))
+      return 1;
+    if (k == 0)
+      hash0 = o1.hash;
+    same &= o1.hash == hash0 && o2.hash == hash0;
+    r1[k] = o1.rate;
+    e2[k] = 100.0 * o2.rate / (2.0 * o1.rate);
+    printf("  round %d: 1 thread %6.2f evaluations/s (%ld in %.2f s, %ld walked the whole run), "
+           "point %016llx, f %.10g\n", k + 1, o1.rate, o1.evals, o1.seconds, o1.full,
+           (unsigned long long)o1.hash, o1.f);
+    printf("           2 threads %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
+           "efficiency %.1f %%\n", o2.rate, o2.evals, o2.seconds, (unsigned long long)o2.hash,
+           e2[k]);
 #if defined(GAIT_HAVE_MPI) && defined(GOPT_MPIEXEC)
-  {
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd,
-             "%s --allow-run-as-root --oversubscribe -np 2 %s --mpi-child --model %s --time %g "
-             "--evals %ld",
-             GOPT_MPIEXEC, argv[0], model, t_end, evals);
-    FILE *p = popen(cmd, "r");
-    char line[512];
-    int got = 0;
-    while (p && fgets(line, sizeof line, p)) {
-      double rate, sec;
-      long ev;
-      unsigned long long h;
-      if (sscanf(line, "RESULT %lf %ld %lf %llx", &rate, &ev, &sec, &h) == 4) {
-        printf("  mpirun -np 2: %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
-               "efficiency %.1f %%\n",
-               rate, ev, sec, h, 100.0 * rate / (2.0 * o1.rate));
-        got = 1;
+    {
+      char cmd[2048];
+      snprintf(cmd, sizeof cmd,
+               "%s --allow-run-as-root --oversubscribe -np 2 %s --mpi-child --model %s --time %g "
+               "--evals %ld",
+               GOPT_MPIEXEC, argv[0], model, t_end, evals);
+      FILE *p = popen(cmd, "r");
+      char line[512];
+      int got = 0;
+      while (p && fgets(line, sizeof line, p)) {
+        double rate, sec;
+        long ev;
+        unsigned long long h;
+        if (sscanf(line, "RESULT %lf %ld %lf %llx", &rate, &ev, &sec, &h) == 4) {
+          em[nm++] = 100.0 * rate / (2.0 * o1.rate);
+          same &= h == hash0;
+          printf("           mpirun -np 2 %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
+                 "efficiency %.1f %%\n", rate, ev, sec, h, em[nm - 1]);
+          got = 1;
+        }
       }
+      if (p)
+        pclose(p);
+      if (!got)
+        printf("           mpirun -np 2: could not be launched\n");
     }
-    if (p)
-      pclose(p);
-    if (!got)
-      printf("  mpirun -np 2: could not be launched\n");
-  }
-#else
-  printf("  mpirun -np 2: not built with MPI\n");
 #endif
+  }
+  printf("  median of %d rounds: 1 thread %.2f evaluations/s, 2 threads efficiency %.1f %%",
+         rounds, median(r1, rounds), median(e2, rounds));
+  if (nm > 0)
+    printf(", mpirun -np 2 efficiency %.1f %%", median(em, nm));
+#if !(defined(GAIT_HAVE_MPI) && defined(GOPT_MPIEXEC))
+  printf(" (mpirun: not built with MPI)");
+#endif
+  printf("\n  final point %s in every run\n", same ? "the same" : "NOT the same");
   printf("  targets: >= 50 evaluations/s per core, efficiency >= 85 %% at 2 workers\n");
   if (study)
     return full_study("models", "data");
