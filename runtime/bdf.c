@@ -96,8 +96,6 @@ static int worst_component(const bdf *s, const double *v)
     return w;
 }
 
-static int all_finite(const double *v, size_t n) { return vec_all_finite(v, n); }
-
 static void set_ewt(bdf *s, const double *y)
 {
     for (int i = 0; i < s->n; i++)
@@ -399,7 +397,7 @@ static int eval_res(bdf *s, double t, const double *y, const double *yd, double 
     } else {
         rc = s->cfg.residual(t, y, yd, F, s->cfg.user);
     }
-    if (rc == 0 && !all_finite(F, s->n)) rc = 1;
+    if (rc == 0 && !vec_all_finite(F, s->n)) rc = 1;
     if (rc > 0) s->st.recoverable_cb_fails++;
     return rc;
 }
@@ -448,7 +446,7 @@ static int eval_jac(bdf *s, int fresh)
             s->st.jac_evals++;
             s->parts_valid = 0;
             rc = s->cfg.jacobian_parts(s->tn, s->yy, s->yp, s->JA, s->JB, s->cfg.user);
-            if (rc == 0 && (!all_finite(s->JA, s->jsize) || !all_finite(s->JB, s->jsize)))
+            if (rc == 0 && (!vec_all_finite(s->JA, s->jsize) || !vec_all_finite(s->JB, s->jsize)))
                 rc = 1;
             if (rc > 0) s->st.recoverable_cb_fails++;
             if (rc) return rc;
@@ -474,7 +472,7 @@ static int eval_jac(bdf *s, int fresh)
     } else {
         rc = dq_jacobian(s);
     }
-    if (rc == 0 && !all_finite(s->J, s->jsize)) rc = 1;
+    if (rc == 0 && !vec_all_finite(s->J, s->jsize)) rc = 1;
     if (rc > 0) s->st.recoverable_cb_fails++;
     return rc;
 }
@@ -543,7 +541,7 @@ bdf_status bdf_init_history(bdf *s, double t0, double h, int k, const double *yp
     if (!isfinite(t0) || !(h > 0.0) || !isfinite(h) || k < 1 || k > s->cfg.max_order || !ypast)
         return fail_with(s, BDF_ERR_INPUT, t0, -1, "bad bdf_init_history arguments");
     int n = s->n;
-    if (!all_finite(ypast, (size_t)(k + 1) * n))
+    if (!vec_all_finite(ypast, (size_t)(k + 1) * n))
         return fail_with(s, BDF_ERR_INPUT, t0, -1, "past values are not finite");
     /* at constant step the modified divided differences are backward
      * differences: phi[j] = nabla^j y_n */

@@ -79,26 +79,18 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
       sm->ankle_body[s] = e;
   }
   for (int s = 0; s < 2; s++) {
-    sm->ankle_c[s][0] = sm->ankle_c[s][1] = -1;
-    const int a = sm->ankle_body[s];
-    if (a < 0)
-      continue;
-    int nc = 0;
-    for (int k = 0; k < p->ncontact && nc < 2; k++)
-      if (p->contact_body[k] == a)
-        sm->ankle_c[s][nc++] = k;
-    const double ux = nc == 2 ? p->num.cpos[sm->ankle_c[s][1]][0] - p->num.cpos[sm->ankle_c[s][0]][0] : 0.0;
-    const double uy = nc == 2 ? p->num.cpos[sm->ankle_c[s][1]][1] - p->num.cpos[sm->ankle_c[s][0]][1] : 0.0;
-    const double u2 = ux * ux + uy * uy;
-    if (nc < 2 || !(u2 > 1e-6)) { /* fewer than two points, or (nearly) coincident */
-      sm->ankle_c[s][0] = sm->ankle_c[s][1] = -1;
-      continue;
-    }
-    sm->ankle_u[s][0] = ux;
-    sm->ankle_u[s][1] = uy;
-    sm->ankle_iu2[s] = 1.0 / u2;
-    sm->ankle_h[s][0] = p->num.cpos[sm->ankle_c[s][0]][0];
-    sm->ankle_h[s][1] = p->num.cpos[sm->ankle_c[s][0]][1];
+    int *ac = sm->ankle_c[s], nc = 0;
+    ac[0] = ac[1] = -1;
+    sm->ankle_iu2[s] = 0.0;
+    for (int k = 0; k < p->ncontact && nc < 2 && sm->ankle_body[s] >= 0; k++)
+      if (p->contact_body[k] == sm->ankle_body[s])
+        ac[nc++] = k;
+    const double ux = nc == 2 ? p->num.cpos[ac[1]][0] - p->num.cpos[ac[0]][0] : 0.0;
+    const double uy = nc == 2 ? p->num.cpos[ac[1]][1] - p->num.cpos[ac[0]][1] : 0.0;
+    if (!(ux * ux + uy * uy > 1e-6)) /* fewer than two points, or (nearly) coincident */
+      ac[0] = ac[1] = -1;
+    else
+      sm->ankle_iu2[s] = 1.0 / (ux * ux + uy * uy);
   }
 
   /* controller */
@@ -221,6 +213,14 @@ int rt_dense_solve(double *A, int n, double *b)
   return 0;
 }
 
+void rt_sim_body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
+{
+  const double *cm = sm->plant.num.com[e];
+  const double ph = o->phi[e];
+  out[0] = o->body_com[e][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
+  out[1] = o->body_com[e][1] - (sin(ph) * cm[0] + cos(ph) * cm[1]);
+}
+
 void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,
                     const double *qd, rt_ctrl_in *in)
 {
@@ -240,17 +240,19 @@ void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, con
        R maps u to T - H, so cos = u.(T - H) / |u|^2, sin = u x (T - H) / |u|^2
        and O = H - R h, with no trigonometry; else from the foot's angle */
     in->ankle_x[s] = 0.0;
-    if (a >= 0 && sm->ankle_c[s][0] >= 0) {
-      const double *H = o->cpos[sm->ankle_c[s][0]], *T = o->cpos[sm->ankle_c[s][1]];
+    const int *ac = sm->ankle_c[s];
+    if (ac[0] >= 0) {
+      const double *H = o->cpos[ac[0]], *T = o->cpos[ac[1]];
+      const double *h = p->num.cpos[ac[0]], *t2 = p->num.cpos[ac[1]];
+      const double ux = t2[0] - h[0], uy = t2[1] - h[1];
       const double vx = T[0] - H[0], vy = T[1] - H[1];
-      const double *u = sm->ankle_u[s], *h = sm->ankle_h[s];
-      const double c = (u[0] * vx + u[1] * vy) * sm->ankle_iu2[s];
-      const double sn = (u[0] * vy - u[1] * vx) * sm->ankle_iu2[s];
+      const double c = (ux * vx + uy * vy) * sm->ankle_iu2[s];
+      const double sn = (ux * vy - uy * vx) * sm->ankle_iu2[s];
       in->ankle_x[s] = H[0] - (c * h[0] - sn * h[1]);
     } else if (a >= 0) {
-      const double *cm = p->num.com[a];
-      const double ph = o->phi[a];
-      in->ankle_x[s] = o->body_com[a][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
+      double org[2];
+      rt_sim_body_origin(sm, o, a, org);
+      in->ankle_x[s] = org[0];
     }
   }
   in->v_trunk = o->trunk_comv[0];

@@ -37,10 +37,9 @@ typedef struct rt_sim_model {
   int ankle_body[2];               /* effective body of each foot (ankle origin), -1 */
   /* the ankle from two contact points of its foot, without trigonometry
      (rt_sim_ctrl_in): contacts ankle_c[s][0..1] (-1: none, use the foot's
-     angle), their body-frame difference u and 1 / |u|^2, the first one's
-     body-frame position (the ankle is the frame's origin) */
+     angle) and 1 / |u|^2 of their body-frame difference u */
   int ankle_c[2][2];
-  double ankle_u[2][2], ankle_iu2[2], ankle_h[2][2];
+  double ankle_iu2[2];
   double body_weight;              /* N */
 } rt_sim_model;
 
@@ -68,6 +67,9 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
 int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y);
 
 /* The controller's measurements from a plant evaluation o at (q, qd). */
+/* Frame origin (joint position) of effective body e, from its COM and angle in o. */
+void rt_sim_body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2]);
+
 void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,
                     const double *qd, rt_ctrl_in *in);
 

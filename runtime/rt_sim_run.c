@@ -107,12 +107,48 @@ static int run_jac_parts(double t, const double *y, const double *yd, double *A,
   return 0;
 }
 
-static void body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
+/* The state where the pattern clock U(tau) = (tau + t_ofs(tau)) / T reaches
+   target inside the last step (t_before, t], from the step's interpolant:
+   regula falsi (Illinois) on U, so the captured state and time depend
+   smoothly on the run instead of jumping with the step sequence (a step-end
+   capture starts the recorded run up to a step away from the phase).  yc
+   [nrun] and *tc get the state and time; the step end when the bracket does
+   not hold. */
+static void clock_crossing(const bdf *b, int n, int nrun, double T, double target,
+                           double t_before, double t, const double *yn, double *yc,
+                           double *tc)
 {
-  const double *cm = sm->plant.num.com[e];
-  const double ph = o->phi[e];
-  out[0] = o->body_com[e][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
-  out[1] = o->body_com[e][1] - (sin(ph) * cm[0] + cos(ph) * cm[1]);
+  double ta = t_before, tb = t, fb = (t + yn[2 * n + 2]) / T - target, fa = NAN;
+  if (bdf_interp(b, ta, yc, NULL) == BDF_OK)
+    fa = (ta + yc[2 * n + 2]) / T - target;
+  memcpy(yc, yn, sizeof(double) * (size_t)nrun);
+  *tc = t;
+  if (!(fa <= 0.0 && fb >= 0.0 && fb > fa))
+    return;
+  int side = 0;
+  for (int it = 0; it < 30 && tb - ta > 1e-15 * (1.0 + fabs(t)); it++) {
+    const double tm = tb - fb * (tb - ta) / (fb - fa);
+    if (bdf_interp(b, tm, yc, NULL) != BDF_OK)
+      break;
+    const double fm = (tm + yc[2 * n + 2]) / T - target;
+    *tc = tm;
+    if (fabs(fm) < 1e-14)
+      break;
+    if (fm < 0.0) {
+      ta = tm;
+      fa = fm;
+      if (side == -1)
+        fb *= 0.5;
+      side = -1;
+    } else {
+      tb = tm;
+      fb = fm;
+      if (side == 1)
+        fa *= 0.5;
+      side = 1;
+    }
+  }
+  bdf_interp(b, *tc, yc, NULL);
 }
 
 /* A sample from d as evaluated at (t, y); qdd: the accelerations (for the
@@ -412,7 +448,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     for (int s = 0; s < 2; s++)
       if (shank[s] >= 0) {
         double k[2];
-        body_origin(sm, &ev->po, shank[s], k);
+        rt_sim_body_origin(sm, &ev->po, shank[s], k);
         knee_y[s] = k[1];
       }
     /* samples inside the step */
@@ -447,49 +483,10 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       if (bph < a)
         bph += 1.0; /* wrapped through 0 */
       if ((a < p0 && p0 <= bph) || (a < p0 + 1.0 && p0 + 1.0 <= bph)) {
-        /* the state at the crossing itself, from the step's interpolant:
-           U(tau) = (tau + t_ofs(tau)) / T reaches target = m + p0 in
-           (t_before, t]; regula falsi (Illinois) on U, so the captured state
-           and time depend smoothly on the run instead of jumping with the
-           step sequence (a step-end capture starts the recorded run up to a
-           step away from the phase) */
+        /* the state at the crossing itself (clock_crossing) */
         const double T = sm->ctrl.period, Un = (t + yn[2 * n + 2]) / T;
-        const double target = floor(Un - p0) + p0;
-        double yc[RT_SIM_MAXY + 2];
-        double ta = t_before, tb = t, fb = Un - target, fa = NAN, tc = t;
-        if (bdf_interp(b, ta, yc, NULL) == BDF_OK)
-          fa = (ta + yc[2 * n + 2]) / T - target;
-        memcpy(yc, yn, sizeof(double) * (size_t)nrun);
-        if (fa <= 0.0 && fb >= 0.0 && fb > fa) {
-          int side = 0;
-          for (int it = 0; it < 30 && tb - ta > 1e-15 * (1.0 + fabs(t)); it++) {
-            const double tm = tb - fb * (tb - ta) / (fb - fa);
-            if (bdf_interp(b, tm, yc, NULL) != BDF_OK)
-              break;
-            const double fm = (tm + yc[2 * n + 2]) / T - target;
-            tc = tm;
-            if (fm == 0.0)
-              break;
-            if (fm < 0.0) {
-              ta = tm;
-              fa = fm;
-              if (side == -1)
-                fb *= 0.5;
-              side = -1;
-            } else {
-              tb = tm;
-              fb = fm;
-              if (side == 1)
-                fa *= 0.5;
-              side = 1;
-            }
-            if (fabs(fm) < 1e-14)
-              break;
-          }
-          bdf_interp(b, tc, yc, NULL);
-        } else {
-          tc = t;
-        }
+        double yc[RT_SIM_MAXY + 2], tc;
+        clock_crossing(b, n, nrun, T, floor(Un - p0) + p0, t_before, t, yn, yc, &tc);
         r->have_capture = 1;
         r->t_capture = tc;
         memcpy(r->y_capture, yc, sizeof(double) * (size_t)ny);
