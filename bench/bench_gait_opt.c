@@ -7,9 +7,10 @@
  *   bench_gait_opt [--model models/normal.yaml] [--time 10] [--evals 67] [--rounds 3]
  *                  [--study]
  *
- * Each round runs 1 thread, 2 threads and mpirun -np 2 back to back; every
- * efficiency is against its own round's 1-thread rate (the machine's speed
- * drifts between minutes), and the medians over the rounds are printed.
+ * Each round runs 1 thread, 2 threads, mpirun -np 2 and 1 thread again back
+ * to back; every efficiency is against the mean of its own round's two
+ * 1-thread rates (the machine's speed drifts between minutes, and within
+ * them), and the medians over the rounds are printed.
  *
  * --study also times the full study (gait study's default run, in process,
  * outputs into a temporary directory; run from the source directory).
@@ -186,7 +187,8 @@ int main(int argc, char **argv)
   run_out o;
 #ifdef GAIT_HAVE_MPI
   if (child) {
-    MPI_Init(NULL, NULL);
+    int provided = 0;
+    MPI_Init_thread(NULL, NULL, MPI_THREAD_FUNNELED, &provided);
     int rank;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     const int rc = run(model, t_end, evals, 1, 1, &o);
@@ -207,30 +209,29 @@ int main(int argc, char **argv)
     printf("bench_gait_opt: %s, %.3g s runs (each after %.3g s of settling), budget %ld "
            "evaluations, poll step %.4g rad\n", model, t_end, settle, evals, g_delta0);
   }
-  /* rounds of (1 thread, 2 threads, mpirun -np 2), each efficiency against
-     its own round's 1-thread rate: the machine's speed drifts between
-     minutes, so a baseline taken in the same round is the honest one */
+  /* rounds of (1 thread, 2 threads, mpirun -np 2, 1 thread again), each
+     efficiency against the mean of its own round's two 1-thread rates: the
+     machine's speed drifts between minutes and even between the seconds of
+     one round, so the baseline brackets the parallel runs it is compared
+     with */
   double r1[16], e2[16], em[16];
   int nm = 0;
   uint64_t hash0 = 0;
   int same = 1;
   for (int k = 0; k < rounds; k++) {
-    run_out o1, o2;
+    run_out o1, o2, o1b;
     if (run(model, t_end, evals, 1, 0, &o1) || run(model, t_end, evals, 2, 0, &o2))
       return 1;
     if (k == 0)
       hash0 = o1.hash;
     same &= o1.hash == hash0 && o2.hash == hash0;
-    r1[k] = o1.rate;
-    e2[k] = 100.0 * o2.rate / (2.0 * o1.rate);
-    printf("  round %d: 1 thread %6.2f evaluations/s (%ld in %.2f s, %ld walked the whole run), "
-           "point %016llx, f %.10g\n", k + 1, o1.rate, o1.evals, o1.seconds, o1.full,
-           (unsigned long long)o1.hash, o1.f);
-    printf("           2 threads %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
-           "efficiency %.1f %%\n", o2.rate, o2.evals, o2.seconds, (unsigned long long)o2.hash,
-           e2[k]);
+    double mpi_rate = -1.0, mpi_sec = 0.0;
+    long mpi_ev = 0;
+    unsigned long long mpi_h = 0;
+    int mpi_tried = 0;
 #if defined(GAIT_HAVE_MPI) && defined(GOPT_MPIEXEC)
     {
+      mpi_tried = 1;
       char cmd[2048];
       snprintf(cmd, sizeof cmd,
                "%s --allow-run-as-root --oversubscribe -np 2 %s --mpi-child --model %s --time %g "
@@ -238,25 +239,42 @@ int main(int argc, char **argv)
                GOPT_MPIEXEC, argv[0], model, t_end, evals);
       FILE *p = popen(cmd, "r");
       char line[512];
-      int got = 0;
       while (p && fgets(line, sizeof line, p)) {
         double rate, sec;
         long ev;
         unsigned long long h;
         if (sscanf(line, "RESULT %lf %ld %lf %llx", &rate, &ev, &sec, &h) == 4) {
-          em[nm++] = 100.0 * rate / (2.0 * o1.rate);
+          mpi_rate = rate;
+          mpi_ev = ev;
+          mpi_sec = sec;
+          mpi_h = h;
           same &= h == hash0;
-          printf("           mpirun -np 2 %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
-                 "efficiency %.1f %%\n", rate, ev, sec, h, em[nm - 1]);
-          got = 1;
         }
       }
       if (p)
         pclose(p);
-      if (!got)
-        printf("           mpirun -np 2: could not be launched\n");
     }
 #endif
+    if (run(model, t_end, evals, 1, 0, &o1b))
+      return 1;
+    same &= o1b.hash == hash0;
+    const double base = 0.5 * (o1.rate + o1b.rate);
+    r1[k] = base;
+    e2[k] = 100.0 * o2.rate / (2.0 * base);
+    printf("  round %d: 1 thread %6.2f and %6.2f evaluations/s before and after (%ld in %.2f "
+           "and %.2f s, %ld walked the whole run), point %016llx, f %.10g\n",
+           k + 1, o1.rate, o1b.rate, o1.evals, o1.seconds, o1b.seconds, o1.full,
+           (unsigned long long)o1.hash, o1.f);
+    printf("           2 threads %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
+           "efficiency %.1f %%\n", o2.rate, o2.evals, o2.seconds, (unsigned long long)o2.hash,
+           e2[k]);
+    if (mpi_rate > 0.0) {
+      em[nm++] = 100.0 * mpi_rate / (2.0 * base);
+      printf("           mpirun -np 2 %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
+             "efficiency %.1f %%\n", mpi_rate, mpi_ev, mpi_sec, mpi_h, em[nm - 1]);
+    } else if (mpi_tried) {
+      printf("           mpirun -np 2: could not be launched\n");
+    }
   }
   printf("  median of %d rounds: 1 thread %.2f evaluations/s, 2 threads efficiency %.1f %%",
          rounds, median(r1, rounds), median(e2, rounds));

@@ -5,14 +5,24 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "opt_pool.h"
 
 enum { CMD_STOP = 0, CMD_BATCH = 1 };
+enum { TAG_WORK = 11, TAG_ASSIGN = 12 };
+
+/* Each rank other than 0 keeps one request ahead of its work (it asks for
+ * the next candidates before it evaluates the current ones), so rank 0's
+ * MPI thread only has to answer within an evaluation's time: it looks for
+ * requests every POLL_NS, which costs its evaluating threads nothing. */
+#define POLL_NS 1000000L
+#define AHEAD 2 /* requests a rank has in flight at a batch's start */
 
 /* One evaluated candidate as it travels back to rank 0. */
 typedef struct mpi_rec {
   double f;
+  int32_t j;                /* its index in the batch */
   int32_t status;
   char msg[OPT_MSG_LEN];
 } mpi_rec;
@@ -21,46 +31,68 @@ typedef struct mpi_ev {
   MPI_Comm comm;
   int rank, size, n;
   int cap;                  /* largest batch: 2n */
-  opt_pool *pool;
+  int threads;              /* workers per rank: a request asks for this many */
+  opt_pool *pool;           /* rank 0: asynchronous; other ranks: ordinary */
   double *x;                /* [cap][n] whole batch (broadcast) */
   long long *ids;           /* [cap] */
-  double *lx;               /* [cap][n] this rank's share */
-  long *lid;                /* [cap] */
-  double *lf;               /* [cap] */
-  int *ls;                  /* [cap] */
-  char (*lmsg)[OPT_MSG_LEN];/* [cap] */
-  mpi_rec *send;            /* [cap] */
-  mpi_rec *recv;            /* [size·cap] (rank 0) */
+  double *lx;               /* [threads][n] this rank's current share */
+  long *lid;                /* [threads] */
+  double *lf;               /* [threads] */
+  int *ls;                  /* [threads] */
+  char (*lmsg)[OPT_MSG_LEN];/* [threads] */
+  int *assign;              /* [threads] candidate indices handed out / received */
+  mpi_rec *send;            /* [threads] */
+  mpi_rec *recv;            /* rank 0: [size][threads], one request buffer per rank */
+  MPI_Request *req;         /* rank 0: [size-1] */
+  int *due, *ended;         /* rank 0: [size] per-batch message bookkeeping */
 } mpi_ev;
 
-/* Broadcast a batch of m points (rank 0 fills x, ids), evaluate this rank's
- * share, gather to rank 0.  Collective. */
-static void exchange(mpi_ev *E, int m, long long poll)
+/* A rank other than 0, after the batch's broadcast.  It sends AHEAD
+ * requests at once, then: takes the oldest answer (up to `threads` candidate
+ * indices), evaluates them, and sends their results with the next request.
+ * The first empty answer ends its batch; rank 0 answers nothing after it,
+ * and knows how many messages to expect: AHEAD + one per non-empty answer. */
+static void remote_batch(mpi_ev *E, long poll)
 {
   int n = E->n;
-  MPI_Bcast(E->x, m * n, MPI_DOUBLE, 0, E->comm);
-  MPI_Bcast(E->ids, m, MPI_LONG_LONG, 0, E->comm);
-  int per = (m + E->size - 1) / E->size;
-  int lm = 0;
-  for (int j = E->rank; j < m; j += E->size) {
-    memcpy(E->lx + (size_t)lm * (size_t)n, E->x + (size_t)j * (size_t)n,
-           (size_t)n * sizeof *E->x);
-    E->lid[lm] = (long)E->ids[j];
-    lm++;
+  for (int a = 0; a < AHEAD; a++)
+    MPI_Send(E->send, 0, MPI_BYTE, 0, TAG_WORK, E->comm);
+  for (;;) {
+    MPI_Status st;
+    MPI_Recv(E->assign, E->threads, MPI_INT, 0, TAG_ASSIGN, E->comm, &st);
+    int k = 0;
+    MPI_Get_count(&st, MPI_INT, &k);
+    if (k <= 0)
+      return;
+    for (int t = 0; t < k; t++) {
+      int j = E->assign[t];
+      memcpy(E->lx + (size_t)t * (size_t)n, E->x + (size_t)j * (size_t)n,
+             (size_t)n * sizeof *E->x);
+      E->lid[t] = (long)E->ids[j];
+    }
+    opt_batch b = {k, n, E->lx, E->lid, poll, E->lf, E->ls, E->lmsg};
+    char err[OPT_MSG_LEN];
+    opt_pool_run(E->pool, &b, err, (int)sizeof err);
+    memset(E->send, 0, (size_t)k * sizeof *E->send);
+    for (int t = 0; t < k; t++) {
+      E->send[t].f = E->lf[t];
+      E->send[t].j = E->assign[t];
+      E->send[t].status = E->ls[t];
+      memcpy(E->send[t].msg, E->lmsg[t], OPT_MSG_LEN);
+    }
+    MPI_Send(E->send, k * (int)sizeof(mpi_rec), MPI_BYTE, 0, TAG_WORK, E->comm);
   }
-  opt_batch b = {lm, n, E->lx, E->lid, (long)poll, E->lf, E->ls, E->lmsg};
-  char err[OPT_MSG_LEN];
-  opt_pool_run(E->pool, &b, err, (int)sizeof err);
-  memset(E->send, 0, (size_t)per * sizeof *E->send);
-  for (int t = 0; t < lm; t++) {
-    E->send[t].f = E->lf[t];
-    E->send[t].status = E->ls[t];
-    memcpy(E->send[t].msg, E->lmsg[t], OPT_MSG_LEN);
-  }
-  int bytes = per * (int)sizeof(mpi_rec);
-  MPI_Gather(E->send, bytes, MPI_BYTE, E->recv, bytes, MPI_BYTE, 0, E->comm);
 }
 
+static void post_request(mpi_ev *E, int r)
+{
+  MPI_Irecv(E->recv + (size_t)r * (size_t)E->threads, E->threads * (int)sizeof(mpi_rec),
+            MPI_BYTE, r, TAG_WORK, E->comm, &E->req[r - 1]);
+}
+
+/* Rank 0: broadcast the batch, let its own threads take candidates one at a
+ * time while this thread hands the others out to the ranks that ask, each
+ * result into its candidate's slot. */
 static int rank0_run(void *self, opt_batch *b, char *err, int errlen)
 {
   (void)err;
@@ -73,15 +105,56 @@ static int rank0_run(void *self, opt_batch *b, char *err, int errlen)
   memcpy(E->x, b->x, (size_t)b->m * (size_t)b->n * sizeof *E->x);
   for (int j = 0; j < b->m; j++)
     E->ids[j] = b->eval_id[j];
-  exchange(E, b->m, b->poll);
-  int per = (b->m + E->size - 1) / E->size;
-  for (int j = 0; j < b->m; j++) {
-    const mpi_rec *rec = &E->recv[(size_t)(j % E->size) * (size_t)per + (size_t)(j / E->size)];
-    b->f[j] = rec->f;
-    b->status[j] = rec->status;
-    memcpy(b->msg[j], rec->msg, OPT_MSG_LEN);
-    b->msg[j][OPT_MSG_LEN - 1] = '\0';
+  MPI_Bcast(E->x, b->m * b->n, MPI_DOUBLE, 0, E->comm);
+  MPI_Bcast(E->ids, b->m, MPI_LONG_LONG, 0, E->comm);
+  opt_pool_start(E->pool, b);
+  /* Per rank: messages still to come (AHEAD, plus one per non-empty answer,
+   * until the empty one has been sent). */
+  int *due = E->due, *ended = E->ended, active = E->size - 1;
+  for (int r = 1; r < E->size; r++) {
+    due[r] = AHEAD;
+    ended[r] = 0;
+    post_request(E, r);
   }
+  while (active > 0) {
+    int idx = MPI_UNDEFINED, flag = 0;
+    MPI_Status st;
+    MPI_Testany(E->size - 1, E->req, &idx, &flag, &st);
+    if (!flag || idx == MPI_UNDEFINED) {
+      struct timespec ts = {0, POLL_NS};
+      nanosleep(&ts, NULL);
+      continue;
+    }
+    int r = idx + 1, bytes = 0;
+    MPI_Get_count(&st, MPI_BYTE, &bytes);
+    int nres = bytes / (int)sizeof(mpi_rec);
+    const mpi_rec *rec = E->recv + (size_t)r * (size_t)E->threads;
+    for (int t = 0; t < nres; t++) {
+      int j = rec[t].j;
+      b->f[j] = rec[t].f;
+      b->status[j] = rec[t].status;
+      memcpy(b->msg[j], rec[t].msg, OPT_MSG_LEN);
+      b->msg[j][OPT_MSG_LEN - 1] = '\0';
+    }
+    if (nres > 0)
+      opt_pool_finished_elsewhere(E->pool, nres);
+    due[r]--;
+    if (!ended[r]) {
+      int k = 0, j;
+      while (k < E->threads && (j = opt_pool_claim(E->pool)) >= 0)
+        E->assign[k++] = j;
+      MPI_Send(E->assign, k, MPI_INT, r, TAG_ASSIGN, E->comm);
+      if (k > 0)
+        due[r]++;
+      else
+        ended[r] = 1;
+    }
+    if (due[r] > 0)
+      post_request(E, r);
+    else
+      active--;
+  }
+  opt_pool_wait(E->pool);
   return 0;
 }
 
@@ -95,8 +168,12 @@ static void free_ev(mpi_ev *E)
   free(E->lf);
   free(E->ls);
   free(E->lmsg);
+  free(E->assign);
   free(E->send);
   free(E->recv);
+  free(E->req);
+  free(E->due);
+  free(E->ended);
 }
 
 opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm comm,
@@ -131,20 +208,26 @@ opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm 
   }
   E.n = p->n;
   E.cap = 2 * p->n;
-  size_t cap = (size_t)E.cap, n = (size_t)p->n;
+  E.threads = s->threads;
+  size_t cap = (size_t)E.cap, n = (size_t)p->n, T = (size_t)s->threads;
   char msg[OPT_MSG_LEN] = "out of memory";
-  E.pool = opt_pool_new(p, s->threads, E.rank * s->threads, msg, (int)sizeof msg);
+  E.pool = E.rank == 0 ? opt_pool_new_async(p, s->threads, 0, msg, (int)sizeof msg)
+                       : opt_pool_new(p, s->threads, E.rank * s->threads, msg, (int)sizeof msg);
   E.x = malloc(cap * n * sizeof *E.x);
   E.ids = malloc(cap * sizeof *E.ids);
-  E.lx = malloc(cap * n * sizeof *E.lx);
-  E.lid = malloc(cap * sizeof *E.lid);
-  E.lf = malloc(cap * sizeof *E.lf);
-  E.ls = malloc(cap * sizeof *E.ls);
-  E.lmsg = malloc(cap * sizeof *E.lmsg);
-  E.send = malloc(cap * sizeof *E.send);
-  E.recv = E.rank == 0 ? malloc((size_t)E.size * cap * sizeof *E.recv) : NULL;
-  int ok = E.pool && E.x && E.ids && E.lx && E.lid && E.lf && E.ls && E.lmsg && E.send &&
-           (E.rank != 0 || E.recv);
+  E.lx = malloc(T * n * sizeof *E.lx);
+  E.lid = malloc(T * sizeof *E.lid);
+  E.lf = malloc(T * sizeof *E.lf);
+  E.ls = malloc(T * sizeof *E.ls);
+  E.lmsg = malloc(T * sizeof *E.lmsg);
+  E.assign = malloc(T * sizeof *E.assign);
+  E.send = malloc(T * sizeof *E.send);
+  E.recv = E.rank == 0 ? malloc((size_t)E.size * T * sizeof *E.recv) : NULL;
+  E.req = E.rank == 0 && E.size > 1 ? malloc((size_t)(E.size - 1) * sizeof *E.req) : NULL;
+  E.due = E.rank == 0 ? malloc((size_t)E.size * sizeof *E.due) : NULL;
+  E.ended = E.rank == 0 ? malloc((size_t)E.size * sizeof *E.ended) : NULL;
+  int ok = E.pool && E.x && E.ids && E.lx && E.lid && E.lf && E.ls && E.lmsg && E.assign &&
+           E.send && (E.rank != 0 || (E.recv && E.due && E.ended && (E.size == 1 || E.req)));
   int all_ok = 0;
   MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, comm);
   if (!all_ok) {
@@ -164,7 +247,9 @@ opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm 
       MPI_Bcast(hdr, 3, MPI_LONG_LONG, 0, comm);
       if (hdr[0] != CMD_BATCH)
         break;
-      exchange(&E, (int)hdr[1], hdr[2]);
+      MPI_Bcast(E.x, (int)hdr[1] * p->n, MPI_DOUBLE, 0, comm);
+      MPI_Bcast(E.ids, (int)hdr[1], MPI_LONG_LONG, 0, comm);
+      remote_batch(&E, (long)hdr[2]);
     }
   }
   /* Every rank returns rank 0's answer. */

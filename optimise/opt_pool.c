@@ -10,6 +10,7 @@
 struct opt_pool {
   const opt_problem *p;
   int threads;              /* number of workers */
+  int inline_run;           /* one thread, batches run in the caller's thread */
   int base;                 /* worker index of worker 0 */
   pthread_t *tid;           /* [threads] (threads > 1 only) */
   void **ctx;               /* [threads] worker contexts */
@@ -98,8 +99,8 @@ static void *worker_main(void *argp)
   return NULL;
 }
 
-opt_pool *opt_pool_new(const opt_problem *p, int threads, int worker_base, char *err,
-                       int errlen)
+static opt_pool *pool_new(const opt_problem *p, int threads, int worker_base, int async,
+                          char *err, int errlen)
 {
   if (threads < 1) {
     snprintf(err, (size_t)errlen, "threads must be >= 1 (got %d)", threads);
@@ -112,6 +113,7 @@ opt_pool *opt_pool_new(const opt_problem *p, int threads, int worker_base, char 
   }
   pool->p = p;
   pool->threads = threads;
+  pool->inline_run = threads == 1 && !async;
   pool->base = worker_base;
   pool->ctx = calloc((size_t)threads, sizeof *pool->ctx);
   if (!pool->ctx) {
@@ -119,7 +121,7 @@ opt_pool *opt_pool_new(const opt_problem *p, int threads, int worker_base, char 
     snprintf(err, (size_t)errlen, "out of memory");
     return NULL;
   }
-  if (threads == 1) {
+  if (pool->inline_run) {
     if (p->ctx_create) {
       pool->ctx[0] = p->ctx_create(worker_base, p->user);
       if (!pool->ctx[0]) {
@@ -165,6 +167,54 @@ opt_pool *opt_pool_new(const opt_problem *p, int threads, int worker_base, char 
   return pool;
 }
 
+opt_pool *opt_pool_new(const opt_problem *p, int threads, int worker_base, char *err,
+                       int errlen)
+{
+  return pool_new(p, threads, worker_base, 0, err, errlen);
+}
+
+opt_pool *opt_pool_new_async(const opt_problem *p, int threads, int worker_base, char *err,
+                             int errlen)
+{
+  return pool_new(p, threads, worker_base, 1, err, errlen);
+}
+
+void opt_pool_start(opt_pool *pool, opt_batch *b)
+{
+  pthread_mutex_lock(&pool->mu);
+  pool->batch = b;
+  pool->next = 0;
+  pool->remaining = b->m;
+  pthread_cond_broadcast(&pool->work_cv);
+  pthread_mutex_unlock(&pool->mu);
+}
+
+int opt_pool_claim(opt_pool *pool)
+{
+  pthread_mutex_lock(&pool->mu);
+  int j = pool->batch && pool->next < pool->batch->m ? pool->next++ : -1;
+  pthread_mutex_unlock(&pool->mu);
+  return j;
+}
+
+void opt_pool_finished_elsewhere(opt_pool *pool, int count)
+{
+  pthread_mutex_lock(&pool->mu);
+  pool->remaining -= count;
+  if (pool->remaining == 0)
+    pthread_cond_broadcast(&pool->done_cv);
+  pthread_mutex_unlock(&pool->mu);
+}
+
+void opt_pool_wait(opt_pool *pool)
+{
+  pthread_mutex_lock(&pool->mu);
+  while (pool->remaining > 0)
+    pthread_cond_wait(&pool->done_cv, &pool->mu);
+  pool->batch = NULL;
+  pthread_mutex_unlock(&pool->mu);
+}
+
 int opt_pool_run(void *self, opt_batch *b, char *err, int errlen)
 {
   (void)err;
@@ -172,20 +222,13 @@ int opt_pool_run(void *self, opt_batch *b, char *err, int errlen)
   opt_pool *pool = self;
   if (b->m <= 0)
     return 0;
-  if (pool->threads == 1) {
+  if (pool->inline_run) {
     for (int j = 0; j < b->m; j++)
       opt_eval_one(pool->p, pool->base, pool->ctx[0], b, j);
     return 0;
   }
-  pthread_mutex_lock(&pool->mu);
-  pool->batch = b;
-  pool->next = 0;
-  pool->remaining = b->m;
-  pthread_cond_broadcast(&pool->work_cv);
-  while (pool->remaining > 0)
-    pthread_cond_wait(&pool->done_cv, &pool->mu);
-  pool->batch = NULL;
-  pthread_mutex_unlock(&pool->mu);
+  opt_pool_start(pool, b);
+  opt_pool_wait(pool);
   return 0;
 }
 
@@ -195,7 +238,7 @@ void opt_pool_free(opt_pool *pool)
 {
   if (!pool)
     return;
-  if (pool->threads == 1) {
+  if (pool->inline_run) {
     if (pool->ctx[0] && pool->p->ctx_destroy)
       pool->p->ctx_destroy(pool->ctx[0], pool->p->user);
   } else if (pool->sync_ok) {

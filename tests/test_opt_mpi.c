@@ -37,7 +37,10 @@ int main(int argc, char **argv)
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   tobj o = tobj_make(TOBJ_WIGGLY, 4);
-  o.sleep_us = 0; /* ranks and threads already finish out of order */
+  /* Evaluations of 0-6 ms: long enough against rank 0's look for requests
+   * (0.2 ms) that every rank gets candidates; ranks and threads finish out
+   * of order anyway. */
+  o.sleep_us = 1000;
   opt_problem p;
   opt_settings s;
 

@@ -36,9 +36,16 @@ static int be_start(int threads, int *rank, char *err, int errlen)
 #ifdef GAIT_HAVE_MPI
   if (launched_by_mpirun()) {
     int prov = 0;
-    if (MPI_Init_thread(NULL, NULL, threads > 1 ? MPI_THREAD_FUNNELED : MPI_THREAD_SINGLE,
-                        &prov) != MPI_SUCCESS) {
+    if (MPI_Init_thread(NULL, NULL, MPI_THREAD_FUNNELED, &prov) != MPI_SUCCESS) {
       snprintf(err, (size_t)errlen, "MPI_Init_thread failed");
+      return -1;
+    }
+    if (prov < MPI_THREAD_FUNNELED) {
+      snprintf(err, (size_t)errlen,
+               "the MPI library offers no MPI_THREAD_FUNNELED (level %d): rank 0 evaluates "
+               "on threads of its own",
+               prov);
+      MPI_Finalize();
       return -1;
     }
     mpi_on = 1;
