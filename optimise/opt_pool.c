@@ -12,7 +12,7 @@ struct opt_pool {
   int threads;              /* number of workers */
   int inline_run;           /* one thread, batches run in the caller's thread */
   int base;                 /* worker index of worker 0 */
-  pthread_t *tid;           /* [threads] (threads > 1 only) */
+  pthread_t *tid;           /* [threads] (not for inline_run) */
   void **ctx;               /* [threads] worker contexts */
   struct opt_worker_arg *args; /* [threads] */
   pthread_mutex_t mu;
