@@ -10,7 +10,9 @@
  * Each round runs 1 thread, 2 threads, mpirun -np 2 and 1 thread again back
  * to back; every efficiency is against the mean of its own round's two
  * 1-thread rates (the machine's speed drifts between minutes, and within
- * them), and the medians over the rounds are printed.
+ * them), and the medians over the rounds are printed.  Each parallel run
+ * also reports how busy its workers were (time inside evaluations over wall
+ * time x workers), which does not move with the machine's speed.
  *
  * --study also times the full study (gait study's default run, in process,
  * outputs into a temporary directory; run from the source directory).
@@ -21,6 +23,7 @@
  * early falls, which cost little).  Targets (docs/optimise.md): >= 50 evaluations/s per core,
  * efficiency >= 85 % at 2 workers. */
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,6 +39,7 @@
 
 typedef struct run_out {
   double rate, seconds;
+  double busy;     /* the workers' time inside evaluations / (wall x workers) */
   long evals;
   long full;       /* evaluations that walked the whole run (not penalised) */
   uint64_t hash;
@@ -43,6 +47,25 @@ typedef struct run_out {
 } run_out;
 
 static double g_delta0 = 0.00390625; /* the thesis schedule's last poll (0.25 / 2^6) */
+
+/* The objective, timed: each evaluation's wall time is added up over every
+ * worker (and, under MPI, every rank), so a run reports how busy its workers
+ * were: what scheduling and idle ranks cost, apart from how fast the machine
+ * happened to be. */
+static opt_objective_fn g_inner;
+static pthread_mutex_t g_busy_mu = PTHREAD_MUTEX_INITIALIZER;
+static double g_busy;
+
+static double timed_f(const double *x, void *user, opt_eval_info *info)
+{
+  const double t0 = gu_now();
+  const double v = g_inner(x, user, info);
+  const double dt = gu_now() - t0;
+  pthread_mutex_lock(&g_busy_mu);
+  g_busy += dt;
+  pthread_mutex_unlock(&g_busy_mu);
+  return v;
+}
 
 static int run(const char *model, double t_end, long evals, int threads, int mpi, run_out *o)
 {
@@ -60,6 +83,9 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
     return -1;
   }
   opt_problem p = gobj_opt_problem(&P);
+  g_inner = p.f;
+  p.f = timed_f;
+  g_busy = 0.0;
   opt_settings s = opt_default_settings();
   s.threads = threads;
   s.max_evals = evals;
@@ -75,6 +101,18 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
   else
 #endif
     st = opt_search(&p, &s, x, &r);
+  double busy = g_busy;
+  int workers = threads;
+#ifdef GAIT_HAVE_MPI
+  if (mpi) {
+    int size = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    double all = 0.0;
+    MPI_Reduce(&busy, &all, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+    busy = all;
+    workers = size * threads;
+  }
+#endif
   (void)mpi;
   if (st != OPT_CONVERGED && st != OPT_MAX_EVALS) {
     fprintf(stderr, "search: %s: %s\n", opt_status_name(st), r.message);
@@ -86,6 +124,7 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
   o->hash = gu_fnv1a(14695981039346656037ULL, x, sizeof(double) * (size_t)P.n);
   o->f = r.f;
   o->full = r.session_evals - r.failures;
+  o->busy = r.seconds > 0 ? busy / (r.seconds * workers) : 0.0;
   return 0;
 }
 
@@ -193,8 +232,8 @@ int main(int argc, char **argv)
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     const int rc = run(model, t_end, evals, 1, 1, &o);
     if (rank == 0 && !rc)
-      printf("RESULT %.6f %ld %.6f %016llx\n", o.rate, o.evals, o.seconds,
-             (unsigned long long)o.hash);
+      printf("RESULT %.6f %ld %.6f %016llx %.6f\n", o.rate, o.evals, o.seconds,
+             (unsigned long long)o.hash, o.busy);
     MPI_Finalize();
     return rc ? 1 : 0;
   }
@@ -214,7 +253,7 @@ int main(int argc, char **argv)
      machine's speed drifts between minutes and even between the seconds of
      one round, so the baseline brackets the parallel runs it is compared
      with */
-  double r1[16], e2[16], em[16];
+  double r1[16], e2[16], em[16], b2[16], bm[16];
   int nm = 0;
   uint64_t hash0 = 0;
   int same = 1;
@@ -225,7 +264,7 @@ int main(int argc, char **argv)
     if (k == 0)
       hash0 = o1.hash;
     same &= o1.hash == hash0 && o2.hash == hash0;
-    double mpi_rate = -1.0, mpi_sec = 0.0;
+    double mpi_rate = -1.0, mpi_sec = 0.0, mpi_busy = 0.0;
     long mpi_ev = 0;
     unsigned long long mpi_h = 0;
     int mpi_tried = 0;
@@ -240,11 +279,12 @@ int main(int argc, char **argv)
       FILE *p = popen(cmd, "r");
       char line[512];
       while (p && fgets(line, sizeof line, p)) {
-        double rate, sec;
+        double rate, sec, busy;
         long ev;
         unsigned long long h;
-        if (sscanf(line, "RESULT %lf %ld %lf %llx", &rate, &ev, &sec, &h) == 4) {
+        if (sscanf(line, "RESULT %lf %ld %lf %llx %lf", &rate, &ev, &sec, &h, &busy) == 5) {
           mpi_rate = rate;
+          mpi_busy = busy;
           mpi_ev = ev;
           mpi_sec = sec;
           mpi_h = h;
@@ -265,21 +305,24 @@ int main(int argc, char **argv)
            "and %.2f s, %ld walked the whole run), point %016llx, f %.10g\n",
            k + 1, o1.rate, o1b.rate, o1.evals, o1.seconds, o1b.seconds, o1.full,
            (unsigned long long)o1.hash, o1.f);
+    b2[k] = 100.0 * o2.busy;
     printf("           2 threads %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
-           "efficiency %.1f %%\n", o2.rate, o2.evals, o2.seconds, (unsigned long long)o2.hash,
-           e2[k]);
+           "efficiency %.1f %%, workers busy %.1f %%\n", o2.rate, o2.evals, o2.seconds,
+           (unsigned long long)o2.hash, e2[k], b2[k]);
     if (mpi_rate > 0.0) {
+      bm[nm] = 100.0 * mpi_busy;
       em[nm++] = 100.0 * mpi_rate / (2.0 * base);
       printf("           mpirun -np 2 %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
-             "efficiency %.1f %%\n", mpi_rate, mpi_ev, mpi_sec, mpi_h, em[nm - 1]);
+             "efficiency %.1f %%, workers busy %.1f %%\n", mpi_rate, mpi_ev, mpi_sec, mpi_h,
+             em[nm - 1], bm[nm - 1]);
     } else if (mpi_tried) {
       printf("           mpirun -np 2: could not be launched\n");
     }
   }
-  printf("  median of %d rounds: 1 thread %.2f evaluations/s, 2 threads efficiency %.1f %%",
-         rounds, median(r1, rounds), median(e2, rounds));
+  printf("  median of %d rounds: 1 thread %.2f evaluations/s, 2 threads efficiency %.1f %% "
+         "(busy %.1f %%)", rounds, median(r1, rounds), median(e2, rounds), median(b2, rounds));
   if (nm > 0)
-    printf(", mpirun -np 2 efficiency %.1f %%", median(em, nm));
+    printf(", mpirun -np 2 efficiency %.1f %% (busy %.1f %%)", median(em, nm), median(bm, nm));
 #if !(defined(GAIT_HAVE_MPI) && defined(GOPT_MPIEXEC))
   printf(" (mpirun: not built with MPI)");
 #endif
