@@ -66,10 +66,10 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
  * Fills d.  Returns 0, or 1 when M is singular / a value is not finite. */
 int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y);
 
-/* The controller's measurements from a plant evaluation o at (q, qd). */
 /* Frame origin (joint position) of effective body e, from its COM and angle in o. */
 void rt_sim_body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2]);
 
+/* The controller's measurements from a plant evaluation o at (q, qd). */
 void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,
                     const double *qd, rt_ctrl_in *in);
 

@@ -165,7 +165,9 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
       for (int k = 0; k <= NU; k++)
         duq[k][j] = (up[k] - u0[k]) / hh;
     }
-    /* the position each velocity measurement is the rate of (-1: a position) */
+    /* the position each velocity measurement is the rate of, in u_get's order
+       (-1: a position): pitch_rate <- pitch, thigh_rate <- thigh, v_trunk <-
+       the trunk COM's x (u[NU]), v_com <- com_x */
     static const int rate_of[NU] = {-1, 0, -1, -1, 2, 3, NU, 8, -1, -1, -1};
     for (int k = 0; k < NU; k++)
       for (int j = 0; j < n; j++)

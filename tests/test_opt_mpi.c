@@ -38,8 +38,8 @@ int main(int argc, char **argv)
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   tobj o = tobj_make(TOBJ_WIGGLY, 4);
   /* Evaluations of 0-6 ms: long enough against rank 0's look for requests
-   * (0.2 ms) that every rank gets candidates; ranks and threads finish out
-   * of order anyway. */
+   * (every 1 ms) that every rank gets candidates; ranks and threads finish
+   * out of order anyway. */
   o.sleep_us = 1000;
   opt_problem p;
   opt_settings s;
