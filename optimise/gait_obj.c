@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gu_progress.h"
 #include "rt_musc.h"
 #include "rt_sim.h"
 
@@ -274,6 +275,7 @@ struct gobj_ctx {
   rt_musc mus[2];             /* per muscle solver [MS_EXACT, MS_IPOPT]: the legs' problems */
   int mus_ok[2];              /* mus[k] built */
   int sim_ok;                 /* simulation model built */
+  gu_progress *progress;      /* muscle stage's progress line, or NULL */
   char err[256];
 };
 
@@ -318,6 +320,8 @@ void gobj_ctx_free(gobj_ctx *c)
   rt_sim_result_free(&c->r);
   free(c);
 }
+
+void gobj_ctx_set_progress(gobj_ctx *c, gu_progress *p) { c->progress = p; }
 
 /* ---- evaluation ---------------------------------------------------------- */
 
@@ -470,6 +474,8 @@ double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_met
       rt_musc_sample(mu, r->s[k].t, r->s[k].tau, F, rate);
       for (int s = 0; s < RT_MUSC_NLEG; s++)
         ns += mu->leg[s].pb != NULL;
+      if (c->progress)
+        gu_progress_update(c->progress, k + 1, r->nsamp, NULL);
     }
     const double fat = rt_musc_fatigue(mu);
     const long bad = rt_musc_failures(mu);

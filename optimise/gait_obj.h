@@ -134,6 +134,11 @@ typedef struct gobj_ctx gobj_ctx;
 /* Per-worker data; NULL when out of memory. */
 gobj_ctx *gobj_ctx_new(const gobj_problem *P);
 void gobj_ctx_free(gobj_ctx *c);
+/* Report the muscle stage of this context's next evaluations on p (one
+ * update per sample; NULL: none).  For the one-off evaluations a person waits
+ * for (the optimiser's certificate), not for a search's workers. */
+struct gu_progress;
+void gobj_ctx_set_progress(gobj_ctx *c, struct gu_progress *p);
 
 /* Evaluate x with muscle solver `method` (the gait objective; others ignore
  * it).  Fills e; returns e->f. */

@@ -79,7 +79,10 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   s.delta_min = cfg->quick ? 0.0625 : 0.0025;
   s.threads = cfg->threads > 0 ? cfg->threads : 1;
   s.max_evals = cfg->max_evals < 0 ? 1 + 2L * P->n : cfg->max_evals;
-  s.progress = 0;
+  char label[96];
+  snprintf(label, sizeof label, "study: %s", m->name);
+  s.progress = -1; /* a progress line per walker on a terminal */
+  s.progress_label = label;
   double x[GOBJ_MAXVAR];
   opt_result r;
   const opt_status st = opt_search(&p, &s, x, &r);

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "gait_obj.h"
+#include "gu_progress.h"
 #include "gu_util.h"
 
 #define EXIT_OK 0
@@ -407,8 +408,21 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   gobj_evaluate(P, c, x, d.muscle_solver, &e1);
   const ms_method other = d.muscle_solver == MS_EXACT ? MS_IPOPT : MS_EXACT;
   const int certify = d.mode == GOBJ_PHI;
-  if (certify)
+  if (certify) {
+    /* the slow one (Ipopt: a few ms per sample): a progress line on a terminal */
+    gu_progress pr;
+    char label[64];
+    snprintf(label, sizeof label, "%s: certificate (%s muscle solver)", cmd,
+             other == MS_IPOPT ? "ipopt" : "exact");
+    if (quiet)
+      gu_progress_start_on(&pr, NULL, label, "samples");
+    else
+      gu_progress_start(&pr, label, "samples");
+    gobj_ctx_set_progress(c, &pr);
     gobj_evaluate(P, c, x, other, &ec);
+    gobj_ctx_set_progress(c, NULL);
+    gu_progress_end(&pr);
+  }
   gobj_ctx_free(c);
   const int same = !memcmp(&e1.f, &r.f, sizeof(double));
   if (!same)

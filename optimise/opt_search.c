@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "gu_progress.h"
 #include "gu_util.h"
 #include "opt_pool.h"
 #include "opt_state.h"
@@ -165,18 +166,6 @@ static int feasible(const search *S, const int64_t *k, const double *x)
   return 1;
 }
 
-static void fmt_time(double sec, char *buf, size_t len)
-{
-  if (!isfinite(sec) || sec < 0)
-    snprintf(buf, len, "?");
-  else if (sec < 90)
-    snprintf(buf, len, "%.0fs", sec);
-  else if (sec < 5400)
-    snprintf(buf, len, "%.0fm%02.0fs", floor(sec / 60), fmod(sec, 60));
-  else
-    snprintf(buf, len, "%.0fh%02.0fm", floor(sec / 3600), fmod(floor(sec / 60), 60));
-}
-
 static void show_progress(search *S)
 {
   if (!S->progress)
@@ -192,11 +181,11 @@ static void show_progress(search *S)
   if (left <= 0)
     snprintf(eta, sizeof eta, "0s");
   else if (done > 0)
-    fmt_time(el / done * left, eta, sizeof eta);
+    gu_fmt_duration(el / done * left, eta, sizeof eta);
   else
     snprintf(eta, sizeof eta, "?");
-  fprintf(stderr, "\roptimise: poll %ld  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
-          st->poll, ldexp(S->s->delta0, -(st->level > st->last_level ? st->last_level : st->level)),
+  fprintf(stderr, "\r%s: poll %ld  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
+          S->s->progress_label ? S->s->progress_label : "optimise", st->poll, ldexp(S->s->delta0, -(st->level > st->last_level ? st->last_level : st->level)),
           st->fx, rate, left > 0 ? left : 0, eta);
   fflush(stderr);
 }

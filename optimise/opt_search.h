@@ -91,6 +91,7 @@ typedef struct opt_settings {
   int resume;               /* 1: continue from `checkpoint` if it exists */
   int progress;             /* -1: a progress line when stderr is a terminal
                                (default); 0: never; 1: always */
+  const char *progress_label; /* the line's first word(s) (NULL: "optimise") */
 } opt_settings;
 
 typedef enum opt_status {

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "bdf.h"
+#include "gu_progress.h"
 #include "gu_util.h"
 
 const char *rt_sim_status_str(rt_sim_status s)
@@ -249,7 +250,7 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
     rt_sim_opts so = *o;
     so.t_end = o->settle;
     so.settle = 0.0;
-    so.progress = 0;
+    so.progress = o->progress ? 2 : 0;
     so.out_rate = 10.0;
     rt_sim_status st = rt_sim_run_from(sm, &so, y0, r);
     if (st != RT_SIM_DONE || !r->have_capture) {
@@ -414,7 +415,10 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   int on[2] = {smp.foot_f[0][1] > RT_SIM_CONTACT_N, smp.foot_f[1][1] > RT_SIM_CONTACT_N};
   const double dt_out = 1.0 / o->out_rate;
   int iout = 1;
-  double t = 0.0, next_prog = 0.5;
+  double t = 0.0;
+  gu_progress prog;   /* settling and recorded runs alike (o->progress 2: settling) */
+  gu_progress_start_on(&prog, o->progress ? stderr : NULL, o->progress == 2 ? "settle" : "simulate",
+                       "s simulated");
   const int have_clock = sm->ctrl.period > 0.0;
   double ph_prev = have_clock ? rt_ctrl_phase(&sm->ctrl, 0.0, y0[2 * n + 2], RT_RIGHT) : 0.0;
   int shank[2] = {-1, -1};
@@ -550,14 +554,13 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     }
     if (r->status != RT_SIM_DONE)
       break;
-    if (o->progress && t >= next_prog) {
-      fprintf(stderr, "\r  t = %5.2f s  x = %6.2f m  v = %5.2f m/s", t, smp.trunk_x,
-              smp.trunk_v);
-      next_prog += 0.5;
+    if (prog.f) {
+      char extra[64];
+      snprintf(extra, sizeof extra, "x = %.2f m  v = %.2f m/s", smp.trunk_x, smp.trunk_v);
+      gu_progress_update(&prog, t, o->t_end, extra);
     }
   }
-  if (o->progress)
-    fprintf(stderr, "\r%60s\r", "");
+  gu_progress_end(&prog);
   const double *yn = bdf_y(b);
   memcpy(r->y_final, yn, sizeof(double) * (size_t)ny);
   r->t_final = bdf_time(b);

@@ -43,7 +43,8 @@ typedef struct rt_sim_opts {
   double h_min;          /* s, minimum step (0 = roundoff) */
   double fall_height;    /* m, trunk COM height limit */
   double fall_pitch;     /* rad, |pitch| limit */
-  int progress;          /* print a progress line to stderr */
+  int progress;          /* 1: a progress line on stderr (gu_progress; the
+                            settling run's is labelled "settle") */
   double settle;         /* s, >= 0: rt_sim_run first simulates this long from the
                             pattern start (unrecorded) and starts the recorded run
                             from the state at the settling run's last pass of the

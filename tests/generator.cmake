@@ -52,3 +52,10 @@ if(TARGET gait_generated AND TARGET gait_gen)
   target_link_libraries(test_gen_checkedin PRIVATE gait_util)
   add_test(NAME gen_checked_in COMMAND test_gen_checkedin ${CMAKE_BINARY_DIR} ${_pairs})
 endif()
+
+# the progress line of long work (gu_progress): text, rate, time left, throttle
+if(TARGET gait_util)
+  add_executable(test_progress ${CMAKE_CURRENT_LIST_DIR}/test_progress.c)
+  target_link_libraries(test_progress PRIVATE gait_util ${M_LIBRARY})
+  add_test(NAME progress COMMAND test_progress)
+endif()

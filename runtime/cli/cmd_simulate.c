@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "gait_cli.h"
+#include "gu_progress.h"
 #include "rt_musc.h"
 #include "gm_model.h"
 #include "gu_util.h"
@@ -62,7 +63,7 @@ static int plant_column(void *user, const char *joint)
 
 /* Distribute every sample's joint torques over the model's muscles. */
 static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_result *r,
-                       double distance, ms_method method, sim_muscles *out)
+                       double distance, ms_method method, int progress, sim_muscles *out)
 {
   rt_musc mu;
   rt_musc_def def = rt_musc_default_def();
@@ -83,9 +84,17 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
     fprintf(stderr, "gait simulate: out of memory\n");
     return -1;
   }
-  for (int k = 0; k < r->nsamp; k++)
+  gu_progress pr;
+  if (progress)
+    gu_progress_start(&pr, method == MS_IPOPT ? "muscles (ipopt)" : "muscles", "samples");
+  else
+    gu_progress_start_on(&pr, NULL, "", "");
+  for (int k = 0; k < r->nsamp; k++) {
     rt_musc_sample(&mu, r->s[k].t, r->s[k].tau, out->F + (size_t)k * out->nm,
                    out->rate + (size_t)k * 2);
+    gu_progress_update(&pr, k + 1, r->nsamp, NULL);
+  }
+  gu_progress_end(&pr);
   out->fatigue = rt_musc_fatigue(&mu);
   out->phi = ms_phi(out->fatigue, distance);
   out->failures = rt_musc_failures(&mu);
@@ -369,7 +378,7 @@ static int run(int argc, char **argv)
   }
   sim_muscles mus;
   memset(&mus, 0, sizeof mus);
-  if (muscles && run_muscles(&m, &sm, &r, v.distance, msolver, &mus)) {
+  if (muscles && run_muscles(&m, &sm, &r, v.distance, msolver, !quiet, &mus)) {
     rt_sim_result_free(&r);
     return GAIT_EXIT_USAGE;
   }
