@@ -66,8 +66,9 @@ typedef struct study_opt_out {
 typedef int (*study_optimise_fn)(const gm_model *m, const rt_sim_model *sm,
                                  const study_opts *o, void *user, study_opt_out *out);
 
-/* The default hook until the optimiser is wired: reports "optimisation not
- * run: the optimiser is not built yet". */
+/* The hook of a study without optimisation (gait study --no-optimise, the
+ * default with --quick): reports "optimisation not run: the initial gait
+ * (--no-optimise, ...)". */
 int study_optimise_unavailable(const gm_model *m, const rt_sim_model *sm,
                                const study_opts *o, void *user, study_opt_out *out);
 
@@ -148,7 +149,8 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
 int study_write_all(const char *dir, study_walker *const *w, int nw, const study_opts *o,
                     const char *data_dir, FILE *log);
 
-/* Run one model file for the study: load it, build the simulation, call the optimisation hook (NULL: study_optimise_unavailable)
+/* Run one model file for the study: load it, build the simulation, call the
+ * optimisation hook (NULL: study_optimise_unavailable, no optimisation)
  * and simulate the optimised coefficients when it ran, else the initial gait.
  * w->opt receives the hook's answer.  Returns 0 or -1 (message in err). */
 int study_run_model(const char *path, const study_opts *o, study_optimise_fn hook, void *user,

@@ -44,7 +44,7 @@ int study_optimise_unavailable(const gm_model *m, const rt_sim_model *sm, const 
   out->ran = 0;
   out->ncoef = study_coef_get(sm, out->coef);
   snprintf(out->message, sizeof out->message,
-           "optimisation not run: the optimiser is not built yet");
+           "optimisation not run: the initial gait (--no-optimise, the default with --quick)");
   return 1;
 }
 
