@@ -13,6 +13,7 @@
 
 #include "gait_cli.h"
 #include "gm_model.h"
+#include "gu_progress.h"
 #include "gu_util.h"
 #include "ms.h"
 
@@ -313,6 +314,8 @@ static int cmd_muscles_run(int argc, char **argv)
   char *colname[MAX_COLS];
   gu_out out = {0};
   int have_out = 0;
+  gu_progress pr; /* the rows' progress line, off until the rows */
+  gu_progress_start_on(&pr, NULL, "", "");
   long lineno = 0, nrow = 0;
   int ncol = 0, tcol = -1;
   double tprev = -INFINITY;
@@ -398,11 +401,25 @@ static int cmd_muscles_run(int argc, char **argv)
       fprintf(out.f, ",status_%s", side_name(legs[l].side));
     fputc('\n', out.f);
   }
-  /* rows */
+  /* rows; the progress line counts the file's kB (its rows are not known
+     before the end) */
+  const long pos = ftell(tf);
+  long size = -1;
+  if (pos >= 0 && fseek(tf, 0, SEEK_END) == 0) {
+    size = ftell(tf);
+    if (fseek(tf, pos, SEEK_SET) != 0) {
+      fprintf(stderr, "%s: cannot seek: %s\n", tpath, strerror(errno));
+      goto done;
+    }
+  }
+  const double kb_total = floor((double)size / 1024);
+  if (size >= 0) /* a pipe has no size and no progress line */
+    gu_progress_start(&pr, "muscles", "kB");
   while (fgets(line, LINE_MAX_, tf)) {
     lineno++;
     size_t len = strlen(line);
     if (len == LINE_MAX_ - 1 && line[len - 1] != '\n') {
+      gu_progress_end(&pr);
       fprintf(stderr, "%s:%ld: line longer than %d characters\n", tpath, lineno,
               LINE_MAX_ - 2);
       goto done;
@@ -413,16 +430,19 @@ static int cmd_muscles_run(int argc, char **argv)
     char *cell[MAX_COLS];
     int nc = split_csv(s, cell, MAX_COLS);
     if (nc != ncol) {
+      gu_progress_end(&pr);
       fprintf(stderr, "%s:%ld: %d cells, the header has %d\n", tpath, lineno, nc, ncol);
       goto done;
     }
     double t;
     if (gu_parse_double(cell[tcol], &t)) {
+      gu_progress_end(&pr);
       fprintf(stderr, "%s:%ld: column '%s': '%s' is not a number\n", tpath, lineno,
               colname[tcol], cell[tcol]);
       goto done;
     }
     if (!(t > tprev)) {
+      gu_progress_end(&pr);
       fprintf(stderr, "%s:%ld: column '%s': time %g does not increase (previous %g)\n",
               tpath, lineno, colname[tcol], t, tprev);
       goto done;
@@ -436,6 +456,7 @@ static int cmd_muscles_run(int argc, char **argv)
       for (int r = 0; r < g->n; r++) {
         const char *c = cell[g->col[r]];
         if (gu_parse_double(c, &tau[r])) {
+          gu_progress_end(&pr);
           fprintf(stderr, "%s:%ld: column '%s': '%s' is not a number\n", tpath, lineno,
                   colname[g->col[r]], c);
           goto done;
@@ -463,7 +484,9 @@ static int cmd_muscles_run(int argc, char **argv)
         fprintf(out.f, ",%s", ms_status_name(st[l]));
       fputc('\n', out.f);
     }
+    gu_progress_update(&pr, floor((double)ftell(tf) / 1024), kb_total, NULL);
   }
+  gu_progress_end(&pr);
   if (ferror(tf)) {
     fprintf(stderr, "%s: read error\n", tpath);
     goto done;
@@ -510,6 +533,7 @@ static int cmd_muscles_run(int argc, char **argv)
   }
   rc = nbad ? GAIT_EXIT_FAIL : GAIT_EXIT_OK;
 done:
+  gu_progress_end(&pr); /* cleared before any message below */
   if (have_out)
     gu_out_abort(&out);
   for (int l = 0; l < nleg; l++)
