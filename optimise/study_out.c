@@ -536,10 +536,12 @@ static void table71(outctx *c, study_walker *const *w, int nw)
   const char *hdr[STAB_MAXCOL] = {"muscle"};
   char hb[STAB_MAXCOL][STAB_CELL];
   for (int i = 0; i < nw; i++) {
-    snprintf(hb[2 * i], STAB_CELL, "%s (ours %s)", display_name(w[i]), w[i]->gait);
-    snprintf(hb[2 * i + 1], STAB_CELL, "%s (thesis optimised)", display_name(w[i]));
+    snprintf(hb[2 * i], STAB_CELL, "ours %s", w[i]->gait);
+    snprintf(hb[2 * i + 1], STAB_CELL, "thesis optimised");
     hdr[1 + 2 * i] = hb[2 * i];
     hdr[2 + 2 * i] = hb[2 * i + 1];
+    stab_group(t, 1 + 2 * i, display_name(w[i]));
+    stab_group(t, 2 + 2 * i, display_name(w[i]));
   }
   stab_row(t, hdr);
   for (size_t r = 0; r <= sizeof T71 / sizeof T71[0]; r++) {
@@ -698,10 +700,12 @@ static void table72(outctx *c, study_walker *const *w, int nw)
   const char *hdr[STAB_MAXCOL] = {"quantity"};
   char hb[STAB_MAXCOL][STAB_CELL];
   for (int i = 0; i < nw; i++) {
-    snprintf(hb[2 * i], STAB_CELL, "%s (ours %s)", display_name(w[i]), w[i]->gait);
-    snprintf(hb[2 * i + 1], STAB_CELL, "%s (thesis optimised)", display_name(w[i]));
+    snprintf(hb[2 * i], STAB_CELL, "ours %s", w[i]->gait);
+    snprintf(hb[2 * i + 1], STAB_CELL, "thesis optimised");
     hdr[1 + 2 * i] = hb[2 * i];
     hdr[2 + 2 * i] = hb[2 * i + 1];
+    stab_group(t, 1 + 2 * i, display_name(w[i]));
+    stab_group(t, 2 + 2 * i, display_name(w[i]));
   }
   stab_row(t, hdr);
   static const char *const q[5] = {"Total muscle fatigue (MPa s)", "Distance travelled (m)",

@@ -35,6 +35,12 @@ void stab_set(study_table *t, int row, int col, const char *fmt, ...)
   va_end(ap);
 }
 
+void stab_group(study_table *t, int col, const char *name)
+{
+  if (col >= 0 && col < t->ncol)
+    snprintf(t->group[col], STAB_CELL, "%s", name ? name : "");
+}
+
 void stab_note(study_table *t, const char *line)
 {
   const size_t n = strlen(t->notes);
@@ -50,8 +56,13 @@ int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
     goto fail;
   for (int r = 0; r < t->nrow; r++)
     for (int c = 0; c < t->ncol; c++) {
+      char full[2 * STAB_CELL + 4];
+      if (r == 0 && t->group[c][0])
+        snprintf(full, sizeof full, "%s (%s)", t->group[c], t->cell[r][c]);
+      else
+        snprintf(full, sizeof full, "%s", t->cell[r][c]);
       /* plain CSV: a comma or quote inside a cell becomes ';' / '\'' */
-      for (const char *s = t->cell[r][c]; *s; s++)
+      for (const char *s = full; *s; s++)
         fputc(*s == ',' ? ';' : *s == '"' ? '\'' : *s, o.f);
       fputc(c + 1 < t->ncol ? ',' : '\n', o.f);
     }
@@ -67,10 +78,62 @@ int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
       if (l > wid[c])
         wid[c] = l;
     }
+  /* a heading spanning columns a..b-1 needs their widths plus the gaps
+     between them; a longer heading widens the span's last column */
+  int grouped = 0;
+  for (int a = 0, b; a < t->ncol; a = b) {
+    for (b = a + 1; b < t->ncol && !strcmp(t->group[b], t->group[a]); b++)
+      ;
+    if (!t->group[a][0])
+      continue;
+    grouped = 1;
+    int span = 2 * (b - a - 1);
+    for (int c = a; c < b; c++)
+      span += wid[c];
+    const int l = (int)strlen(t->group[a]);
+    if (l > span)
+      wid[b - 1] += l - span;
+  }
   int total = 0;
   for (int c = 0; c < t->ncol; c++)
     total += wid[c] + 2;
   fprintf(o.f, "%s\n\n", t->title);
+  if (grouped) {
+    /* the headings over their spans */
+    char line[STAB_MAXCOL * (2 * STAB_CELL + 4) + 2];
+    size_t n = 0;
+    for (int a = 0, b; a < t->ncol; a = b) {
+      for (b = a + 1; b < t->ncol && !strcmp(t->group[b], t->group[a]); b++)
+        ;
+      int span = 2 * (b - a - 1);
+      for (int c = a; c < b; c++)
+        span += wid[c];
+      /* a heading is centred in a rule of dashes as wide as its span, so
+         which columns it covers is unambiguous: "--- Normal ---" */
+      char cellbuf[2 * STAB_CELL + 4];
+      const int l = (int)strlen(t->group[a]);
+      if (!l) {
+        snprintf(cellbuf, sizeof cellbuf, "%*s", span, "");
+      } else {
+        const int pad = span - l - 2 > 0 ? span - l - 2 : 0;
+        int k = 0;
+        for (int i = 0; i < pad / 2; i++)
+          cellbuf[k++] = '-';
+        k += snprintf(cellbuf + k, sizeof cellbuf - (size_t)k, pad ? " %s " : "%s", t->group[a]);
+        for (int i = 0; i < pad - pad / 2 && k + 1 < (int)sizeof cellbuf; i++)
+          cellbuf[k++] = '-';
+        cellbuf[k] = 0;
+      }
+      const int w = snprintf(line + n, sizeof line - n, "%s%s", cellbuf,
+                             b < t->ncol ? "  " : "");
+      if (w > 0)
+        n += (size_t)w < sizeof line - n ? (size_t)w : sizeof line - n - 1;
+    }
+    while (n > 0 && line[n - 1] == ' ') /* no trailing blanks */
+      n--;
+    line[n] = 0;
+    fprintf(o.f, "%s\n", line);
+  }
   for (int r = 0; r < t->nrow; r++) {
     for (int c = 0; c < t->ncol; c++) {
       if (c == 0)

@@ -208,6 +208,36 @@ static int t_table(const char *dir)
         txt ? txt : "");
   free(csv);
   free(txt);
+
+  /* headings over spans of columns: in the text a row of dash rules with the
+     heading centred (a heading longer than its columns widens them); in the
+     CSV each header cell names its heading */
+  stab_init(t, "grouped", 5);
+  const char *g0[5] = {"q", "ours", "thesis", "x", "y"};
+  stab_row(t, g0);
+  const char *g1[5] = {"speed", "1.34", "1.54", "7", "8"};
+  stab_row(t, g1);
+  stab_group(t, 1, "Normal");
+  stab_group(t, 2, "Normal");
+  stab_group(t, 3, "A much longer heading");
+  CHECK(stab_write(t, base, err, sizeof err) == 0, "write: %s", err);
+  snprintf(path, sizeof path, "%s.csv", base);
+  csv = slurp(path);
+  CHECK(csv && !strcmp(csv, "q,Normal (ours),Normal (thesis),A much longer heading (x),y\n"
+                            "speed,1.34,1.54,7,8\n"),
+        "grouped csv: %s", csv ? csv : "");
+  snprintf(path, sizeof path, "%s.txt", base);
+  txt = slurp(path);
+  /* widths: q/speed 5, ours 4, thesis 6 (span 4 + 2 + 6 = 12 >= "Normal" + 2),
+     x widened to the 21-character heading, y 1 */
+  const char *want = "grouped\n\n"
+                     "       -- Normal --  A much longer heading\n"
+                     "q      ours  thesis                      x  y\n"
+                     "---------------------------------------------\n"
+                     "speed  1.34    1.54                      7  8\n";
+  CHECK(txt && !strcmp(txt, want), "grouped txt:\n%s\nwant:\n%s", txt ? txt : "", want);
+  free(csv);
+  free(txt);
   free(t);
   return 0;
 }
