@@ -218,6 +218,7 @@ typedef struct outctx {
   FILE *log;
   int nfail;
   char err[1024];
+  char notes[3][sizeof ((study_table *)0)->notes]; /* Tables 7.1, 7.2, energy: for the report */
 } outctx;
 
 static void logf_(outctx *c, const char *what, const char *file, int ok)
@@ -594,6 +595,7 @@ static void table71(outctx *c, study_walker *const *w, int nw)
     }
   char base[1100];
   path_of(base, sizeof base, c, "table7_1");
+  memcpy(c->notes[0], t->notes, sizeof c->notes[0]);
   const int ok = stab_write(t, base, c->err, sizeof c->err) == 0;
   logf_(c, "Table 7.1", "table7_1.csv, table7_1.txt", ok);
   free(t);
@@ -755,6 +757,7 @@ static void table72(outctx *c, study_walker *const *w, int nw)
   }
   char base[1100];
   path_of(base, sizeof base, c, "table7_2");
+  memcpy(c->notes[1], t->notes, sizeof c->notes[1]);
   logf_(c, "Table 7.2", "table7_2.csv, table7_2.txt", stab_write(t, base, c->err, sizeof c->err) == 0);
   free(t);
 }
@@ -890,6 +893,7 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
                "flexible 0.23 < SACH 0.50, i.e. both prosthetic walkers costlier.");
   char base[1100];
   path_of(base, sizeof base, c, "table_energy");
+  memcpy(c->notes[2], t->notes, sizeof c->notes[2]);
   logf_(c, "energy table", "table_energy.csv, table_energy.txt",
         stab_write(t, base, c->err, sizeof c->err) == 0);
   free(t);
@@ -1026,7 +1030,7 @@ static void report(outctx *c, study_walker *const *w, int nw, const char *const 
         "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}\n"
         "td:first-child,th:first-child{text-align:left}\ncaption{font-weight:bold;text-align:left}\n"
         "img{max-width:100%;border:1px solid #ddd}\n.warn{background:#fff3cd;padding:.5em}\n"
-        ".missing{color:#a00}\n</style></head><body>\n"
+        ".missing{color:#a00}\n.notes p{margin:.3em 0;max-width:70em}\n</style></head><body>\n"
         "<h1>Determinants of increased energy cost in prosthetic gait: study</h1>\n",
         f);
   fputs("<div class=\"warn\"><p><b>Gait labels.</b> ", f);
@@ -1061,8 +1065,23 @@ static void report(outctx *c, study_walker *const *w, int nw, const char *const 
   for (int i = 0; i < 3; i++) {
     path_of(path, sizeof path, c, tabs[i][0]);
     report_csv_table(f, path, tabs[i][1]);
+    /* the table's notes (what ours is, the thesis's values, ratios, ordering
+       and why ours differs), one paragraph per line, as in its .txt file */
+    fprintf(f, "<div class=\"notes\" id=\"notes%d\">\n", i + 1);
+    for (const char *l = c->notes[i]; *l;) {
+      const char *e = strchr(l, '\n');
+      const size_t n = e ? (size_t)(e - l) : strlen(l);
+      char buf[sizeof c->notes[0]];
+      memcpy(buf, l, n);
+      buf[n] = 0;
+      fputs("<p>", f);
+      report_escape(f, buf);
+      fputs("</p>\n", f);
+      l += n + (e != NULL);
+    }
+    fputs("</div>\n", f);
   }
-  fputs("<p>Notes for each table are in its .txt file beside the CSV.</p>\n<h2>Figures</h2>\n", f);
+  fputs("<h2>Figures</h2>\n", f);
   for (int i = 0; i < nfig; i++) {
     path_of(path, sizeof path, c, figs[i]);
     report_png(f, path, figcap[i]);
@@ -1094,7 +1113,7 @@ static void report(outctx *c, study_walker *const *w, int nw, const char *const 
 int study_write_all(const char *dir, study_walker *const *w, int nw, const study_opts *o,
                     const char *data_dir, FILE *log)
 {
-  outctx c = {dir, o, data_dir ? data_dir : "data", log, 0, ""};
+  outctx c = {dir, o, data_dir ? data_dir : "data", log, 0, "", {""}};
   if (mkdir(dir, 0777) && errno != EEXIST) {
     if (log)
       fprintf(log, "%s: %s\n", dir, strerror(errno));

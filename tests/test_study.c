@@ -526,6 +526,43 @@ static int t_outputs(const char *dir)
     CHECK(strstr(r, "optimisation not run"), "report does not say the optimisation is missing");
     CHECK(strstr(r, "Table 7.1") && strstr(r, "Table 7.2") && strstr(r, "Eq. 2.16"),
           "report lacks a table");
+    /* the report says what the tables' notes say (ratios, ordering, why ours
+       differs): every note line of each .txt, HTML-escaped, is a paragraph */
+    static const char *const txts[3] = {"table7_1.txt", "table7_2.txt", "table_energy.txt"};
+    for (int k = 0; k < 3; k++) {
+      snprintf(path, sizeof path, "%s/%s", dir, txts[k]);
+      char *t = slurp(path);
+      /* the notes follow the blank line after the table's last row */
+      const char *notes = t ? strstr(t, "\n\n") : NULL;
+      notes = notes ? strstr(notes + 2, "\n\n") : NULL;
+      int nlines = 0, found = 0;
+      for (const char *l = notes ? notes + 2 : ""; *l;) {
+        const char *e = strchr(l, '\n');
+        const size_t n = e ? (size_t)(e - l) : strlen(l);
+        char want[4200];
+        size_t m = 0;
+        memcpy(want + m, "<p>", 3), m += 3;
+        for (size_t i = 0; i < n && m + 8 < sizeof want - 5; i++) {
+          const char *esc = l[i] == '<' ? "&lt;" : l[i] == '>' ? "&gt;" : l[i] == '&' ? "&amp;"
+                            : l[i] == '"' ? "&quot;" : NULL;
+          if (esc)
+            m += (size_t)sprintf(want + m, "%s", esc);
+          else
+            want[m++] = l[i];
+        }
+        memcpy(want + m, "</p>", 5);
+        nlines++;
+        found += strstr(r, want) != NULL;
+        if (!strstr(r, want))
+          fprintf(stderr, "%s: note not in the report: %.*s\n", txts[k], (int)n, l);
+        l += n + (e != NULL);
+      }
+      CHECK(nlines >= 2 && found == nlines, "%s: %d of %d note lines in the report", txts[k],
+            found, nlines);
+      free(t);
+    }
+    CHECK(strstr(r, "Ordering: ours") && strstr(r, "Why we think ours differs"),
+          "report lacks the ordering and why ours differs");
     free(r);
   }
   return 0;
