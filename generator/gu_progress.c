@@ -34,6 +34,8 @@ void gu_progress_start(gu_progress *p, const char *label, const char *unit)
   gu_progress_start_on(p, gu_stderr_is_tty() ? stderr : NULL, label, unit);
 }
 
+int gu_progress_due(const gu_progress *p) { return p->f && gu_now() >= p->next; }
+
 void gu_progress_update(gu_progress *p, double done, double total, const char *extra)
 {
   if (!p->f)

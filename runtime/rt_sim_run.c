@@ -416,9 +416,9 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   const double dt_out = 1.0 / o->out_rate;
   int iout = 1;
   double t = 0.0;
-  gu_progress prog;   /* settling and recorded runs alike (o->progress 2: settling) */
-  gu_progress_start_on(&prog, o->progress ? stderr : NULL, o->progress == 2 ? "settle" : "simulate",
-                       "s simulated");
+  gu_progress prog; /* settling and recorded runs alike (o->progress 2: settling) */
+  gu_progress_start_on(&prog, o->progress ? stderr : NULL,
+                       o->progress == 2 ? "settle" : "simulate", "s simulated");
   const int have_clock = sm->ctrl.period > 0.0;
   double ph_prev = have_clock ? rt_ctrl_phase(&sm->ctrl, 0.0, y0[2 * n + 2], RT_RIGHT) : 0.0;
   int shank[2] = {-1, -1};
@@ -554,7 +554,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     }
     if (r->status != RT_SIM_DONE)
       break;
-    if (prog.f) {
+    if (gu_progress_due(&prog)) {
       char extra[64];
       snprintf(extra, sizeof extra, "x = %.2f m  v = %.2f m/s", smp.trunk_x, smp.trunk_v);
       gu_progress_update(&prog, t, o->t_end, extra);

@@ -56,6 +56,8 @@ int main(void)
   /* off: nothing happens, nothing breaks */
   gu_progress off;
   gu_progress_start_on(&off, NULL, "x", "y");
+  off.next = 0;
+  CHECK(!gu_progress_due(&off), "an off line is due");
   gu_progress_update(&off, 1, 2, "extra");
   gu_progress_end(&off);
 
@@ -94,12 +96,15 @@ int main(void)
     CHECK(0, "rate and time left not found in '%s'", s);
   }
 
-  /* throttle: a second update at once draws nothing; interval 0 draws each */
+  /* throttle: a second update at once draws nothing (and is not due);
+     interval 0 draws each */
   int cr = count_char(contents(f), '\r');
+  CHECK(!gu_progress_due(&p), "due again within 0.1 s");
   gu_progress_update(&p, 6, 10, NULL);
   CHECK(count_char(contents(f), '\r') == cr, "redrawn within 0.1 s");
   p.interval = 0;
   p.next = 0;
+  CHECK(gu_progress_due(&p), "not due with the throttle off");
   gu_progress_update(&p, 7, 10, "x = 1.00 m  v = 1.20 m/s and a long tail");
   const int wide = p.width;
   CHECK(strstr(contents(f), "  x = 1.00 m  v = 1.20 m/s and a long tail") != NULL,
