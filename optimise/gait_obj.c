@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "gu_progress.h"
+#include "gu_util.h"
 #include "rt_musc.h"
 #include "rt_sim.h"
 
@@ -322,6 +323,21 @@ void gobj_ctx_free(gobj_ctx *c)
 }
 
 void gobj_ctx_set_progress(gobj_ctx *c, gu_progress *p) { c->progress = p; }
+
+uint64_t gobj_identity(const gobj_problem *P)
+{
+  const gobj_def *d = &P->def;
+  uint64_t h = gu_fnv1a(GU_FNV_INIT, "gait-obj 1", 10);
+  h = gu_fnv1a(h, &P->model.file_hash, sizeof P->model.file_hash);
+  const int iv[7] = {(int)d->mode, (int)d->muscle_solver, d->use_joint[0], d->use_joint[1],
+                     d->use_joint[2], d->use_spring, P->model.ctrl.enabled};
+  h = gu_fnv1a(h, iv, sizeof iv);
+  const double dv[2] = {d->t_end, d->phase0};
+  h = gu_fnv1a(h, dv, sizeof dv);
+  const char *plant = d->plant ? d->plant : "";
+  h = gu_fnv1a(h, plant, strlen(plant) + 1);
+  return h ? h : 1;
+}
 
 /* ---- evaluation ---------------------------------------------------------- */
 

@@ -108,6 +108,12 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
  * window shortened to at most 0.7 t_end. */
 rt_verdict_limits gobj_limits_for(int prosthetic, double t_end);
 
+/* What P's objective is besides x, for opt_settings.identity: the model
+ * file's bytes (its FNV-1a hash) and every setting an evaluation depends on
+ * (mode, run length, start phase, muscle solver, plant, variable groups, the
+ * controller switched on).  Never 0. */
+uint64_t gobj_identity(const gobj_problem *P);
+
 /* Write x into a copy of the model (m_out = P->model with x applied). */
 void gobj_apply(const gobj_problem *P, const double *x, gm_model *m_out);
 

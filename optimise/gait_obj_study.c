@@ -13,6 +13,8 @@ gobj_study_cfg gobj_study_default_cfg(int quick)
   c.threads = 1;
   c.quick = quick;
   c.max_evals = quick ? -1 : 0; /* -1: 1 + 2n, set once n is known */
+  c.ckpt_dir = NULL;
+  c.resume = 0;
   return c;
 }
 
@@ -83,9 +85,37 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   snprintf(label, sizeof label, "study: %s", m->name);
   s.progress = -1; /* a progress line per walker on a terminal */
   s.progress_label = label;
+  char ckpt[1200];
+  if (cfg->ckpt_dir) {
+    snprintf(ckpt, sizeof ckpt, "%s/%s.ckpt", cfg->ckpt_dir, m->name);
+    s.checkpoint = ckpt;
+    s.resume = cfg->resume;
+    s.identity = gobj_identity(P); /* another model file or run length: refused */
+  }
   double x[GOBJ_MAXVAR];
   opt_result r;
+  for (long k = 0; k < STUDY_MAXHIST; k++)
+    out->hist_eval[k] = -1;
   const opt_status st = opt_search(&p, &s, x, &r);
+  if (st == OPT_ERR_IO || st == OPT_ERR_INPUT) {
+    snprintf(out->message, sizeof out->message, "%.240s", r.message);
+    free(P);
+    return -1;
+  }
+  if (r.resumed && s.checkpoint) {
+    /* the earlier sessions' evaluations, from the checkpoint's evaluated
+       points (this session's are recorded already, the same values) */
+    double *f = malloc(sizeof(double) * STUDY_MAXHIST);
+    char msg[256];
+    const long nf = f ? opt_checkpoint_values(&p, &s, f, STUDY_MAXHIST, msg, (int)sizeof msg) : 0;
+    for (long k = 0; k < nf && k < STUDY_MAXHIST; k++)
+      if (out->hist_eval[k] < 0) {
+        out->hist_obj[k] = f[k];
+        out->hist_eval[k] = k;
+        out->hist_poll[k] = -1;
+      }
+    free(f);
+  }
   out->nhist = r.evals < STUDY_MAXHIST ? (int)r.evals : STUDY_MAXHIST;
   out->obj0 = out->nhist > 0 ? out->hist_obj[0] : NAN;
   out->obj1 = r.f;

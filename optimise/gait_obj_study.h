@@ -10,6 +10,11 @@ typedef struct gobj_study_cfg {
   int threads;      /* evaluation threads (>= 1) */
   int quick;        /* 1: Δ_min 0.0625 and 3 s runs (the study's --quick) */
   long max_evals;   /* evaluation budget per walker (0: none) */
+  const char *ckpt_dir; /* NULL, or a directory for each walker's search
+                           checkpoint, <ckpt_dir>/<model name>.ckpt, rewritten
+                           atomically after every poll */
+  int resume;       /* 1: continue each walker's search from its checkpoint
+                       (a finished one returns its answer at once) */
 } gobj_study_cfg;
 
 /* Defaults: 1 thread; quick: budget 1 + 2n (the start and one complete poll). */
@@ -18,7 +23,10 @@ gobj_study_cfg gobj_study_default_cfg(int quick);
 /* The hook (user = const gobj_study_cfg *, NULL for the defaults of a full
  * study).  Returns 0 when the search ran (out->ran = 1 only when it converged
  * or accepted at least one move), 1 when it could not run (out->message says
- * why; the study then shows the initial gait, labelled so). */
+ * why; the study then shows the initial gait, labelled so), -1 when a
+ * checkpoint cannot be read or written (out->message names it).  After a
+ * resume the objective history of the earlier sessions comes from the
+ * checkpoint's evaluated points (their poll numbers are not kept: -1). */
 int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_opts *o,
                         void *user, study_opt_out *out);
 

@@ -354,6 +354,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   s.threads = (int)threads;
   s.checkpoint = ckpt;
   s.resume = resume;
+  s.identity = gobj_identity(P); /* a checkpoint of another model or setting is refused */
   if (opt_check(&p, &s, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
     rc = EXIT_USAGE;

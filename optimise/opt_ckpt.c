@@ -155,8 +155,8 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
     if (!r.bad && h != hash) {
       snprintf(msg, (size_t)msglen,
                "%s: checkpoint is of a different search (problem %016" PRIx64
-               ", this one %016" PRIx64 "): x0, bounds, scale, delta0, delta_min or "
-               "poll batch differ",
+               ", this one %016" PRIx64 "): x0, bounds, scale, delta0, delta_min, "
+               "poll batch or the objective (model file, run settings) differ",
                path, h, hash);
       free(text);
       return -1;

@@ -115,7 +115,28 @@ uint64_t opt_problem_hash(const opt_problem *p, const opt_settings *s)
   h = gu_fnv1a(h, &s->delta0, sizeof s->delta0);
   h = gu_fnv1a(h, &s->delta_min, sizeof s->delta_min);
   h = gu_fnv1a(h, &s->poll_batch, sizeof s->poll_batch);
+  if (s->identity) /* 0 leaves the hash of a search without one as it was */
+    h = gu_fnv1a(h, &s->identity, sizeof s->identity);
   return h;
+}
+
+long opt_checkpoint_values(const opt_problem *p, const opt_settings *s, double *f, long max,
+                           char *msg, int msglen)
+{
+  opt_state st;
+  if (opt_state_init(&st, p->n) != 0) {
+    snprintf(msg, (size_t)msglen, "out of memory");
+    return -1;
+  }
+  st.last_level = last_level_of(s);
+  const int got = opt_ckpt_read(s->checkpoint, opt_problem_hash(p, s), &st, msg, msglen);
+  long n = got == 1 ? st.cache.count : got == 0 ? 0 : -1;
+  for (long k = 0; k < n && k < max; k++)
+    f[k] = st.cache.f[k];
+  if (got == 0)
+    snprintf(msg, (size_t)msglen, "%s: no checkpoint", s->checkpoint);
+  opt_state_free(&st);
+  return n;
 }
 
 /* ---- the search --------------------------------------------------------- */

@@ -92,6 +92,10 @@ typedef struct opt_settings {
   int progress;             /* -1: a progress line when stderr is a terminal
                                (default); 0: never; 1: always */
   const char *progress_label; /* the line's first word(s) (NULL: "optimise") */
+  uint64_t identity;        /* what the objective is besides x (e.g. a hash of the
+                               model file and the run length; 0: none), folded into
+                               the checkpoint's hash, so that a resume refuses a
+                               checkpoint of another objective */
 } opt_settings;
 
 typedef enum opt_status {
@@ -158,11 +162,19 @@ typedef struct opt_evaluator {
 opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
                            const opt_evaluator *ev, double *x_out, opt_result *r);
 
+/* The objective values of the evaluations s->checkpoint holds, in evaluation
+ * order (value k is eval_id k's; cache hits are not evaluations): up to max
+ * into f.  Returns how many it holds (0 when there is no file), or -1 when it
+ * is unreadable or another search's (message in msg). */
+long opt_checkpoint_values(const opt_problem *p, const opt_settings *s, double *f, long max,
+                           char *msg, int msglen);
+
 /* Validate p and s; 0, or -1 with a message naming the field. */
 int opt_check(const opt_problem *p, const opt_settings *s, char *msg, int msglen);
 
 /* Identity of the search definition (n, x0, bounds, scale, delta0,
- * delta_min, poll_batch): a checkpoint resumes only a run with the same one. */
+ * delta_min, poll_batch, and s->identity when set): a checkpoint resumes only
+ * a run with the same one. */
 uint64_t opt_problem_hash(const opt_problem *p, const opt_settings *s);
 
 #endif

@@ -31,6 +31,12 @@ if(TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_study.c)
   add_test(NAME study_usage COMMAND test_study usage $<TARGET_FILE:test_study_drv>
            ${CMAKE_CURRENT_BINARY_DIR}/study_usage)
   set_tests_properties(study_usage PROPERTIES LABELS study ENVIRONMENT "${_study_env}")
+  # kill a study after its search's first poll, resume: the uninterrupted files
+  add_test(NAME study_resume COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY
+           $<TARGET_FILE:test_study> resume $<TARGET_FILE:test_study_drv>
+           ${PROJECT_SOURCE_DIR}/models ${PROJECT_SOURCE_DIR}/data
+           ${CMAKE_CURRENT_BINARY_DIR}/study_resume)
+  set_tests_properties(study_resume PROPERTIES LABELS study TIMEOUT 300 ENVIRONMENT "${_study_env}")
   # The report in a real browser: the animation script must have drawn its
   # first frame (data-anim-ready="1" in the DOM Chromium dumps).
   add_test(NAME study_report_chromium

@@ -2,13 +2,19 @@
  * files `gait study --quick` writes.
  *   test_study energy|cycle|table|mot|report|plot DIR   unit cases (DIR: scratch)
  *   test_study outputs DIR                               every study output in DIR
- *   test_study usage GAIT_STUDY_DRIVER DIR               bad usage exits 2 */
+ *   test_study usage GAIT_STUDY_DRIVER DIR               bad usage exits 2
+ *   test_study resume GAIT_STUDY_DRIVER MODELS DATA DIR  a study killed (SIGKILL)
+ *       after its search's first poll and resumed writes the files of an
+ *       uninterrupted study, byte for byte; a checkpoint of another model is
+ *       refused */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #define M_PI 3.14159265358979323846
@@ -585,6 +591,133 @@ static int t_usage(const char *drv, const char *dir)
   return 0;
 }
 
+/* The driver with the resume test's study: the normal walker, quick runs,
+ * two polls of the search (1 + 66 + 66 evaluations), into out. */
+static void resume_argv(const char *drv, const char *models, const char *data, const char *out,
+                        const char *model, int resume, const char **v)
+{
+  int k = 0;
+  v[k++] = drv;
+  const char *a[] = {"--quick", "--optimise", "--opt-evals", "133", "--opt-threads", "2",
+                     "--models", model, "--models-dir", models, "--data", data, "--out", out};
+  for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
+    v[k++] = a[i];
+  if (resume)
+    v[k++] = "--resume";
+  v[k] = NULL;
+}
+
+static int run_quiet(const char *const *v)
+{
+  pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr))
+      _exit(126);
+    execv(v[0], (char *const *)v);
+    _exit(127);
+  }
+  int st = 0;
+  if (pid < 0 || waitpid(pid, &st, 0) != pid)
+    return -1;
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int t_resume(const char *drv, const char *models, const char *data, const char *dir)
+{
+  mkdir(dir, 0777);
+  char ref[1024], cut[1024], ck[1100];
+  snprintf(ref, sizeof ref, "%s/uninterrupted", dir);
+  snprintf(cut, sizeof cut, "%s/killed", dir);
+  snprintf(ck, sizeof ck, "%s/checkpoints/normal.ckpt", cut);
+  const char *v[24];
+  resume_argv(drv, models, data, ref, "normal", 0, v);
+  CHECK(run_quiet(v) == 0, "uninterrupted study failed");
+  /* the killed one: SIGKILL once its checkpoint holds a completed poll */
+  char path[1200];
+  snprintf(path, sizeof path, "%s/report.html", cut);
+  unlink(ck);
+  unlink(path); /* of an earlier run of this test */
+  resume_argv(drv, models, data, cut, "normal", 0, v);
+  pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr))
+      _exit(126);
+    execv(v[0], (char *const *)v);
+    _exit(127);
+  }
+  int killed = 0;
+  for (int k = 0; k < 600000 && !killed && pid > 0; k++) {
+    char *s = slurp(ck);
+    if (s && strstr(s, "\npoll 1\n")) {
+      kill(pid, SIGKILL);
+      killed = 1;
+    }
+    free(s);
+    int st;
+    if (!killed && waitpid(pid, &st, WNOHANG) == pid)
+      pid = -1;
+    struct timespec ts = {0, 500000};
+    nanosleep(&ts, NULL);
+  }
+  if (pid > 0)
+    waitpid(pid, NULL, 0);
+  CHECK(killed, "the study finished before it could be killed (no interruption tested)");
+  CHECK(access(path, F_OK) != 0, "the killed study got as far as its report");
+  /* resumed: the same files as the uninterrupted study, the objective
+     history figure too (the first session's evaluations come from the
+     checkpoint) */
+  resume_argv(drv, models, data, cut, "normal", 1, v);
+  CHECK(run_quiet(v) == 0, "resumed study failed");
+  static const char *const files[] = {"table7_1.csv", "table7_2.csv", "table_energy.csv",
+                                      "normal_cycle.csv", "normal_timeseries.csv", "normal.mot",
+                                      "fig_opt_history_normal.png", "report.html",
+                                      "checkpoints/normal.ckpt"};
+  for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+    char a[1200], b[1200];
+    snprintf(a, sizeof a, "%s/%s", ref, files[i]);
+    snprintf(b, sizeof b, "%s/%s", cut, files[i]);
+    size_t na = 0, nb = 0;
+    char *fa = gu_read_file(a, &na), *fb = gu_read_file(b, &nb);
+    CHECK(fa && fb && na == nb && !memcmp(fa, fb, na), "%s: resumed differs from uninterrupted",
+          files[i]);
+    free(fa);
+    free(fb);
+  }
+  /* a resume of another model's checkpoint (the same walker name, one gain
+     changed) is refused, naming the checkpoint */
+  char mdir[1100], mfile[1200], src[1200];
+  snprintf(mdir, sizeof mdir, "%s/models", dir);
+  mkdir(mdir, 0777);
+  snprintf(src, sizeof src, "%s/normal.yaml", models);
+  snprintf(mfile, sizeof mfile, "%s/normal.yaml", mdir);
+  size_t n = 0;
+  char *text = gu_read_file(src, &n);
+  FILE *f = fopen(mfile, "w");
+  CHECK(text && f, "cannot copy %s", src);
+  if (text && f) {
+    fputs(text, f);
+    fputs("\n# edited by test_study resume\n", f); /* another file: another objective */
+  }
+  if (f)
+    fclose(f);
+  free(text);
+  resume_argv(drv, mdir, data, cut, "normal", 1, v);
+  char cmd[4096];
+  int k = snprintf(cmd, sizeof cmd, "%s", v[0]);
+  for (int i = 1; v[i]; i++)
+    k += snprintf(cmd + k, sizeof cmd - (size_t)k, " '%s'", v[i]);
+  snprintf(cmd + k, sizeof cmd - (size_t)k, " >/dev/null 2>%s/refused.err", dir);
+  const int st = system(cmd);
+  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "resume with another model: exit %d (2 expected)",
+        WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  snprintf(path, sizeof path, "%s/refused.err", dir);
+  char *err = slurp(path);
+  CHECK(err && strstr(err, "normal.ckpt") && strstr(err, "different search"),
+        "refusal does not name the checkpoint: %s", err ? err : "");
+  free(err);
+  return 0;
+}
+
 int main(int argc, char **argv)
 {
   if (argc < 3) {
@@ -608,6 +741,8 @@ int main(int argc, char **argv)
     t_outputs(dir);
   else if (!strcmp(c, "usage") && argc > 3)
     t_usage(argv[2], argv[3]);
+  else if (!strcmp(c, "resume") && argc > 5)
+    t_resume(argv[2], argv[3], argv[4], argv[5]);
   else {
     fprintf(stderr, "test_study: unknown case %s\n", c);
     return 2;

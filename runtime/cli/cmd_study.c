@@ -1,8 +1,10 @@
 /* cmd_study.c — `gait study`: the study of thesis Chapter 7 for the shipped
  * walkers; every output is described in docs/study.md. */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cycle_avg.h"
 #include "gait_cli.h"
@@ -34,7 +36,11 @@ static void usage(FILE *f)
           "  --opt-evals N      evaluation budget of each walker's pattern search\n"
           "                     (default: none; quick: the start and one poll)\n"
           "  --opt-threads N    evaluation threads of the search (default: the\n"
-          "                     processors online; the answer does not depend on it)\n\n"
+          "                     processors online; the answer does not depend on it)\n"
+          "  --resume           continue each walker's search from DIR/checkpoints\n"
+          "                     (written after every poll; a finished search returns\n"
+          "                     its answer at once): a killed study loses at most one\n"
+          "                     poll, and ends where an uninterrupted one would\n\n"
           "With --optimise each walker is optimised from its model file first (gait\n"
           "optimise's search over the trajectory coefficients; with --quick: delta-min\n"
           "0.0625, 3 s runs); only a search that converged or improved is labelled\n"
@@ -46,7 +52,7 @@ static int run(int argc, char **argv)
 {
   const char *out = "out/study", *models = "normal,flexible-ankle,sach", *mdir = "models",
              *data = "data", *cyc = "pattern";
-  int quick = 0, no_opt = -1; /* -1: optimise unless --quick */
+  int quick = 0, no_opt = -1, resume = 0; /* no_opt -1: optimise unless --quick */
   long opt_evals = 0, opt_threads = gu_ncpu();
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
@@ -57,6 +63,10 @@ static int run(int argc, char **argv)
     }
     if (!strcmp(a, "--quick")) {
       quick = 1;
+      continue;
+    }
+    if (!strcmp(a, "--resume")) {
+      resume = 1;
       continue;
     }
     if (!strcmp(a, "--no-optimise") || !strcmp(a, "--optimise")) {
@@ -115,6 +125,21 @@ static int run(int argc, char **argv)
     fprintf(stderr, "gait study: --cycle: '%s' is not pattern or events\n", cyc);
     return GAIT_EXIT_USAGE;
   }
+  if (no_opt < 0)
+    no_opt = quick;
+  if (resume && no_opt) {
+    fprintf(stderr, "gait study: --resume continues the walkers' searches: it needs "
+                    "--optimise (the default without --quick)\n");
+    return GAIT_EXIT_USAGE;
+  }
+  /* each walker's search checkpoints into DIR/checkpoints after every poll,
+     so an interrupted study loses at most one poll (gait study --resume) */
+  char ckdir[1100];
+  snprintf(ckdir, sizeof ckdir, "%s/checkpoints", out);
+  if (!no_opt && ((mkdir(out, 0777) && errno != EEXIST) || (mkdir(ckdir, 0777) && errno != EEXIST))) {
+    fprintf(stderr, "gait study: %s: %s\n", ckdir, strerror(errno));
+    return GAIT_EXIT_USAGE;
+  }
   /* models */
   char list[1024];
   snprintf(list, sizeof list, "%s", models);
@@ -142,10 +167,10 @@ static int run(int argc, char **argv)
       rc = GAIT_EXIT_FAIL;
       break;
     }
-    if (no_opt < 0)
-      no_opt = quick;
     gobj_study_cfg ocfg = gobj_study_default_cfg(quick);
     ocfg.threads = (int)opt_threads;
+    ocfg.ckpt_dir = ckdir;
+    ocfg.resume = resume;
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
     if (study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg, w[nw], err,
