@@ -245,6 +245,23 @@ static void case_resume(void)
   CHECK(same_file(ref, dir, "search.log"), "resumed log differs");
   CHECK(same_file(ref, dir, "history.csv"), "resumed history differs");
   CHECK(same_file(ref, dir, "normal.yaml"), "resumed model differs");
+  /* the same checkpoint against other run settings (2 s runs, another
+     objective with the same start point and steps) is refused */
+  args b;
+  a_init(&b);
+  a_add(&b, drv);
+  base_args(&b, dir, 1);
+  a_add(&b, "--time");
+  a_add(&b, "2");
+  a_add(&b, "--checkpoint");
+  a_add(&b, ck);
+  a_add(&b, "--resume");
+  snprintf(log, sizeof log, "%s.refused", dir);
+  const int rc2 = run_argv(b.v, log);
+  char *e = slurp(log, NULL);
+  CHECK(rc2 == 1 && e && strstr(e, "different search"),
+        "a checkpoint resumed against 2 s runs: exit %d, %s", rc2, e ? e : "(no output)");
+  free(e);
 }
 
 static void case_badinput(void)
