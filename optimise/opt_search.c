@@ -205,9 +205,11 @@ static void show_progress(search *S)
     gu_fmt_duration(el / done * left, eta, sizeof eta);
   else
     snprintf(eta, sizeof eta, "?");
-  fprintf(stderr, "\r%s: poll %ld  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
-          S->s->progress_label ? S->s->progress_label : "optimise", st->poll, ldexp(S->s->delta0, -(st->level > st->last_level ? st->last_level : st->level)),
-          st->fx, rate, left > 0 ? left : 0, eta);
+  const int level = st->level > st->last_level ? st->last_level : st->level;
+  fprintf(stderr,
+          "\r%s: poll %ld  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
+          S->s->progress_label ? S->s->progress_label : "optimise", st->poll,
+          ldexp(S->s->delta0, -level), st->fx, rate, left > 0 ? left : 0, eta);
   fflush(stderr);
 }
 

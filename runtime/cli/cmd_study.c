@@ -136,7 +136,8 @@ static int run(int argc, char **argv)
      so an interrupted study loses at most one poll (gait study --resume) */
   char ckdir[1100];
   snprintf(ckdir, sizeof ckdir, "%s/checkpoints", out);
-  if (!no_opt && ((mkdir(out, 0777) && errno != EEXIST) || (mkdir(ckdir, 0777) && errno != EEXIST))) {
+  if (!no_opt &&
+      ((mkdir(out, 0777) && errno != EEXIST) || (mkdir(ckdir, 0777) && errno != EEXIST))) {
     fprintf(stderr, "gait study: %s: %s\n", ckdir, strerror(errno));
     return GAIT_EXIT_USAGE;
   }
