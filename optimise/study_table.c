@@ -112,14 +112,14 @@ int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
          which columns it covers is unambiguous: "--- Normal ---" */
       char cellbuf[2 * STAB_CELL + 4];
       const int l = (int)strlen(t->group[a]);
-      if (!l) {
-        snprintf(cellbuf, sizeof cellbuf, "%*s", span, "");
+      if (!l || span - l - 2 <= 0) { /* no heading, or no room for a rule: the name */
+        snprintf(cellbuf, sizeof cellbuf, "%-*s", span, t->group[a]);
       } else {
-        const int pad = span - l - 2 > 0 ? span - l - 2 : 0;
+        const int pad = span - l - 2;
         int k = 0;
         for (int i = 0; i < pad / 2; i++)
           cellbuf[k++] = '-';
-        k += snprintf(cellbuf + k, sizeof cellbuf - (size_t)k, pad ? " %s " : "%s", t->group[a]);
+        k += snprintf(cellbuf + k, sizeof cellbuf - (size_t)k, " %s ", t->group[a]);
         for (int i = 0; i < pad - pad / 2 && k + 1 < (int)sizeof cellbuf; i++)
           cellbuf[k++] = '-';
         cellbuf[k] = 0;

@@ -226,21 +226,22 @@ static int t_table(const char *dir)
   stab_group(t, 1, "Normal");
   stab_group(t, 2, "Normal");
   stab_group(t, 3, "A much longer heading");
+  stab_group(t, 4, "yy"); /* 1 column, 2 characters: widened, no room for a rule */
   CHECK(stab_write(t, base, err, sizeof err) == 0, "write: %s", err);
   snprintf(path, sizeof path, "%s.csv", base);
   csv = slurp(path);
-  CHECK(csv && !strcmp(csv, "q,Normal (ours),Normal (thesis),A much longer heading (x),y\n"
+  CHECK(csv && !strcmp(csv, "q,Normal (ours),Normal (thesis),A much longer heading (x),yy (y)\n"
                             "speed,1.34,1.54,7,8\n"),
         "grouped csv: %s", csv ? csv : "");
   snprintf(path, sizeof path, "%s.txt", base);
   txt = slurp(path);
   /* widths: q/speed 5, ours 4, thesis 6 (span 4 + 2 + 6 = 12 >= "Normal" + 2),
-     x widened to the 21-character heading, y 1 */
+     x widened to the 21-character heading, y to its 2-character one */
   const char *want = "grouped\n\n"
-                     "       -- Normal --  A much longer heading\n"
-                     "q      ours  thesis                      x  y\n"
-                     "---------------------------------------------\n"
-                     "speed  1.34    1.54                      7  8\n";
+                     "       -- Normal --  A much longer heading  yy\n"
+                     "q      ours  thesis                      x   y\n"
+                     "----------------------------------------------\n"
+                     "speed  1.34    1.54                      7   8\n";
   CHECK(txt && !strcmp(txt, want), "grouped txt:\n%s\nwant:\n%s", txt ? txt : "", want);
   free(csv);
   free(txt);
