@@ -608,15 +608,24 @@ static void resume_argv(const char *drv, const char *models, const char *data, c
   v[k] = NULL;
 }
 
-static int run_quiet(const char *const *v)
+/* Start the driver v with stdout to /dev/null and stderr to err (NULL:
+ * /dev/null); its pid, or -1. */
+static pid_t spawn(const char *const *v, const char *err)
 {
   pid_t pid = fork();
   if (pid == 0) {
-    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr))
+    if (!freopen("/dev/null", "w", stdout) || !freopen(err ? err : "/dev/null", "w", stderr))
       _exit(126);
     execv(v[0], (char *const *)v);
     _exit(127);
   }
+  return pid;
+}
+
+/* Run v to its end (stderr to err, NULL: /dev/null); its exit status, or -1. */
+static int run_quiet(const char *const *v, const char *err)
+{
+  const pid_t pid = spawn(v, err);
   int st = 0;
   if (pid < 0 || waitpid(pid, &st, 0) != pid)
     return -1;
@@ -632,20 +641,14 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   snprintf(ck, sizeof ck, "%s/checkpoints/normal.ckpt", cut);
   const char *v[24];
   resume_argv(drv, models, data, ref, "normal", 0, v);
-  CHECK(run_quiet(v) == 0, "uninterrupted study failed");
+  CHECK(run_quiet(v, NULL) == 0, "uninterrupted study failed");
   /* the killed one: SIGKILL once its checkpoint holds a completed poll */
   char path[1200];
   snprintf(path, sizeof path, "%s/report.html", cut);
   unlink(ck);
   unlink(path); /* of an earlier run of this test */
   resume_argv(drv, models, data, cut, "normal", 0, v);
-  pid_t pid = fork();
-  if (pid == 0) {
-    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr))
-      _exit(126);
-    execv(v[0], (char *const *)v);
-    _exit(127);
-  }
+  pid_t pid = spawn(v, NULL);
   int killed = 0;
   for (int k = 0; k < 600000 && !killed && pid > 0; k++) {
     char *s = slurp(ck);
@@ -668,7 +671,7 @@ static int t_resume(const char *drv, const char *models, const char *data, const
      history figure too (the first session's evaluations come from the
      checkpoint) */
   resume_argv(drv, models, data, cut, "normal", 1, v);
-  CHECK(run_quiet(v) == 0, "resumed study failed");
+  CHECK(run_quiet(v, NULL) == 0, "resumed study failed");
   static const char *const files[] = {"table7_1.csv", "table7_2.csv", "table_energy.csv",
                                       "normal_cycle.csv", "normal_timeseries.csv", "normal.mot",
                                       "fig_opt_history_normal.png", "report.html",
@@ -684,8 +687,9 @@ static int t_resume(const char *drv, const char *models, const char *data, const
     free(fa);
     free(fb);
   }
-  /* a resume of another model's checkpoint (the same walker name, one gain
-     changed) is refused, naming the checkpoint */
+  /* a resume of another model file's checkpoint (the same walker name, a
+     comment line added: other bytes, another objective) is refused, naming
+     the checkpoint */
   char mdir[1100], mfile[1200], src[1200];
   snprintf(mdir, sizeof mdir, "%s/models", dir);
   mkdir(mdir, 0777);
@@ -697,21 +701,15 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   CHECK(text && f, "cannot copy %s", src);
   if (text && f) {
     fputs(text, f);
-    fputs("\n# edited by test_study resume\n", f); /* another file: another objective */
+    fputs("\n# edited by test_study resume\n", f);
   }
   if (f)
     fclose(f);
   free(text);
   resume_argv(drv, mdir, data, cut, "normal", 1, v);
-  char cmd[4096];
-  int k = snprintf(cmd, sizeof cmd, "%s", v[0]);
-  for (int i = 1; v[i]; i++)
-    k += snprintf(cmd + k, sizeof cmd - (size_t)k, " '%s'", v[i]);
-  snprintf(cmd + k, sizeof cmd - (size_t)k, " >/dev/null 2>%s/refused.err", dir);
-  const int st = system(cmd);
-  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "resume with another model: exit %d (2 expected)",
-        WIFEXITED(st) ? WEXITSTATUS(st) : -1);
   snprintf(path, sizeof path, "%s/refused.err", dir);
+  const int rc = run_quiet(v, path);
+  CHECK(rc == 2, "resume with another model: exit %d (2 expected)", rc);
   char *err = slurp(path);
   CHECK(err && strstr(err, "normal.ckpt") && strstr(err, "different search"),
         "refusal does not name the checkpoint: %s", err ? err : "");
