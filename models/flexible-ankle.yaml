@@ -12,10 +12,10 @@
 # ankle + = dorsiflexion.
 #
 # Sources: see models/normal.yaml, whose comments explain every shared number.
-# This file repeats every number of normal.yaml except the ankle and the
-# controller values tuned for this walker (marked "tuned for this walker";
-# docs/model-notes.md, seventh attempt);
-# tests/test_model_shipped.c checks that the rest agrees.
+# This file repeats every number of normal.yaml except the ankle (and the
+# settling time); the controller's values are the three walkers' common set
+# (docs/model-notes.md, eighth attempt); tests/test_model_shipped.c checks
+# that the rest agrees.
 
 name: flexible_ankle
 
@@ -126,7 +126,9 @@ legs:
         # The rule's 211.1 N m/rad (rest 0.12) does not walk with any controller
         # values tried (docs/model-notes.md, sixth and seventh attempts); the
         # shipped stiffness and rest angle were tuned with this walker's
-        # controller values (seventh attempt).  The optimiser varies all three.
+        # controller values (seventh attempt) and kept with the common ones
+        # (eighth attempt: 211.1 still falls, at 1.2 s).  The optimiser varies
+        # all three.
         k: 818.8                  # N m/rad; tuned for this walker (the rule above: 211.1)
         # assumption: damping ratio 0.1 for the foot swinging about the ankle at
         # the rule's stiffness, c = 2 x 0.1 x sqrt(k I), I = Izz + m |com|^2 =
@@ -256,14 +258,14 @@ controller:
   # the comments (until the fifth attempt the walker used 0.3 x those).
   joints:
     hip:   {kp: 6000.0, kd: 75.0}   # Table 6.2 prints 2625 N m/deg, 19.4 N m/(deg s)
-    knee:  {kp: 932.0, kd: 43.62}    # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml 1100, 30; printed 1984, 12.5
+    knee:  {kp: 693.9, kd: 103.8}   # common to the three walkers (docs/model-notes.md, eighth attempt); was 932.0, 43.62; printed 1984, 12.5
   # Balance loops, Eq. 6.2-6.3, thesis Table 6.1, converted from the printed
   # per-degree units to radians (1 deg = pi/180 rad); the runtime work revisits them.
   # Every key after theta1_nom is this project's (docs/model-notes.md,
   # "Extensions"), internal joint torques only (no external support, 6.2.2).
   balance:
     enabled: false        # the loops of Eq. 6.2-6.3 destabilise at every gain tried (docs/model-notes.md); gains kept for the optimiser
-    v_des: 1.117            # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 1.2
+    v_des: 0.8            # common to the three walkers (docs/model-notes.md, eighth attempt); was 1.117; the thesis's 1.2 (6.3.2.2) lets the SACH walker fall
     kp_pitch: 0.5729578   # s/rad;  printed 0.01 s/degree  x 180/pi
     ki_pitch: 151.83380   # 1/rad;  printed 2.65 s/(s degree) x 180/pi
     kp_vel: 0.06544985    # rad s/m; printed 3.75 degree s/m x pi/180
@@ -275,20 +277,20 @@ controller:
     gain_scale: 1.0       # x every controller.joints gain (above; 0.3 of Table 6.2 until the fifth attempt)
     hip_absolute: true    # the hip trajectory is the thigh's absolute angle (trajectories.joints.hip)
     trunk_servo: true     # Pratt's decomposition (thesis 2.5): the stance hip holds the trunk upright
-    kp_trunk: 3000.0        # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 1500
-    kd_trunk: 89.54         # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 60
-    pitch_des: -0.0321      # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.05 (forward lean)
-    c_v: 0.1302             # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.15
+    kp_trunk: 1141        # common to the three walkers (docs/model-notes.md, eighth attempt); was 3000.0
+    kd_trunk: 31.04       # common to the three walkers (docs/model-notes.md, eighth attempt); was 89.54
+    pitch_des: -0.0769    # common to the three walkers (docs/model-notes.md, eighth attempt); was -0.0321
+    c_v: 0.0769           # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.1302
     c_d: 0.0              # rad per m; placement on the COM position (0.3 falls)
     d_nom: 0.0            # m
     k_lean: 0.0           # rad per (m/s); lean target from the speed error (0.1-0.4 tried: no slower gait)
     lean_max: 0.3         # rad
-    k_clock: 0.9823         # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.4
-    rate_max: 0.095         # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.25
+    k_clock: 0.9033       # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.9823
+    rate_max: 0.1325      # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.095
     blend: 0.01           # stance-role handover over this fraction of the period (0 also walks; 0.02: 1.65 BW)
-    stance_end: 0.62        # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 0.5 (later handover of the stance gains)
-    swing_tau_max: 141.4    # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 145
-    kp_stance_knee: 321.1   # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 450
-    kd_stance_knee: 28.48   # tuned for this walker (docs/model-notes.md, seventh attempt); normal.yaml: 60
-    kp_stance_ankle: 2500.0
-    kd_stance_ankle: 35.0
+    stance_end: 0.6206    # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.62
+    swing_tau_max: 293.8  # common to the three walkers (docs/model-notes.md, eighth attempt); was 141.4; N m, swing hip law saturation
+    kp_stance_knee: 186.2 # common to the three walkers (docs/model-notes.md, eighth attempt); was 321.1
+    kd_stance_knee: 27.92 # common to the three walkers (docs/model-notes.md, eighth attempt); was 28.48
+    kp_stance_ankle: 1358 # common to the three walkers (docs/model-notes.md, eighth attempt); was 2500.0
+    kd_stance_ankle: 47.99 # common to the three walkers (docs/model-notes.md, eighth attempt); was 35.0

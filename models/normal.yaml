@@ -16,9 +16,9 @@
 # its own source header).  A value chosen here is marked "assumption:".
 #
 # models/flexible-ankle.yaml and models/sach.yaml repeat every number of this
-# file except the ankle and their own tuned controller values
-# (docs/model-notes.md, seventh attempt); tests/test_model_shipped.c checks
-# that the rest agrees.
+# file except the ankle (and the settling time), the controller's values
+# included (one set for the three walkers, docs/model-notes.md, eighth
+# attempt); tests/test_model_shipped.c checks that the rest agrees.
 
 name: normal
 
@@ -255,15 +255,15 @@ controller:
   # the comments (until the fifth attempt the walker used 0.3 x those).
   joints:
     hip:   {kp: 6000.0, kd: 75.0}   # Table 6.2 prints 2625 N m/deg, 19.4 N m/(deg s)
-    knee:  {kp: 1100.0, kd: 30.0}   # printed 1984, 12.5
-    ankle: {kp: 598.8, kd: 8.25}    # printed 1996, 27.5 (0.3 x those, the swing ankle)
+    knee:  {kp: 693.9, kd: 103.8}   # common to the three walkers (docs/model-notes.md, eighth attempt); was 1100.0, 30.0; printed 1984, 12.5
+    ankle: {kp: 243.7, kd: 3.206}   # common to the three walkers (docs/model-notes.md, eighth attempt); was 598.8, 8.25; printed 1996, 27.5
   # Balance loops, Eq. 6.2-6.3, thesis Table 6.1, converted from the printed
   # per-degree units to radians (1 deg = pi/180 rad); the runtime work revisits them.
   # Every key after theta1_nom is this project's (docs/model-notes.md,
   # "Extensions"), internal joint torques only (no external support, 6.2.2).
   balance:
     enabled: false        # the loops of Eq. 6.2-6.3 destabilise at every gain tried (docs/model-notes.md); gains kept for the optimiser
-    v_des: 1.2            # m/s; thesis 6.3.2.2 "V_des = 1.2 m/s"
+    v_des: 0.8            # common to the three walkers (docs/model-notes.md, eighth attempt); was 1.2; the thesis's 1.2 (6.3.2.2) lets the SACH walker fall
     kp_pitch: 0.5729578   # s/rad;  printed 0.01 s/degree  x 180/pi
     ki_pitch: 151.83380   # 1/rad;  printed 2.65 s/(s degree) x 180/pi
     kp_vel: 0.06544985    # rad s/m; printed 3.75 degree s/m x pi/180
@@ -275,20 +275,20 @@ controller:
     gain_scale: 1.0       # x every controller.joints gain (above; 0.3 of Table 6.2 until the fifth attempt)
     hip_absolute: true    # the hip trajectory is the thigh's absolute angle (trajectories.joints.hip)
     trunk_servo: true     # Pratt's decomposition (thesis 2.5): the stance hip holds the trunk upright
-    kp_trunk: 1500.0      # N m/rad; stiff enough to keep pitch within 2 deg in the walk
-    kd_trunk: 60.0        # N m s/rad (100 until the fifth attempt: peak force 1.63 BW)
-    pitch_des: 0.05       # rad; 2.9 deg back (0: 1.32 m/s, 1.88 BW, not alternating; Winter's HAT is near vertical)
-    c_v: 0.15             # rad per (m/s); SIMBICON foot placement on the COM speed error (0 and 0.5 fall)
+    kp_trunk: 1141        # common to the three walkers (docs/model-notes.md, eighth attempt); was 1500.0
+    kd_trunk: 31.04       # common to the three walkers (docs/model-notes.md, eighth attempt); was 60.0
+    pitch_des: -0.0769    # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.05
+    c_v: 0.0769           # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.15
     c_d: 0.0              # rad per m; placement on the COM position (0.3 falls)
     d_nom: 0.0            # m
     k_lean: 0.0           # rad per (m/s); lean target from the speed error (0.1-0.4 tried: no slower gait)
     lean_max: 0.3         # rad
-    k_clock: 0.4          # legs' clock from the speed error (clock rate 0.96 in the walk; 0: 1.43 m/s)
-    rate_max: 0.25        # clock-rate deviation limit, inside the verdict's 0.7-1.3
+    k_clock: 0.9033       # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.4
+    rate_max: 0.1325      # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.25
     blend: 0.01           # stance-role handover over this fraction of the period (0 also walks; 0.02: 1.65 BW)
-    stance_end: 0.5       # trailing leg keeps its stance gains until this phase (0.55: falls at 6.3 s)
-    swing_tau_max: 145.0  # N m; swing hip law saturation (without it: hip 260 N m against the 204 limit)
-    kp_stance_knee: 450.0  # N m/rad, stance knee (soft: the loading peak)
-    kd_stance_knee: 60.0
-    kp_stance_ankle: 2500.0
-    kd_stance_ankle: 35.0
+    stance_end: 0.6206    # common to the three walkers (docs/model-notes.md, eighth attempt); was 0.5
+    swing_tau_max: 293.8  # common to the three walkers (docs/model-notes.md, eighth attempt); was 145.0; N m, swing hip law saturation
+    kp_stance_knee: 186.2 # common to the three walkers (docs/model-notes.md, eighth attempt); was 450.0
+    kd_stance_knee: 27.92 # common to the three walkers (docs/model-notes.md, eighth attempt); was 60.0
+    kp_stance_ankle: 1358 # common to the three walkers (docs/model-notes.md, eighth attempt); was 2500.0
+    kd_stance_ankle: 47.99 # common to the three walkers (docs/model-notes.md, eighth attempt); was 35.0

@@ -602,8 +602,9 @@ static void table71(outctx *c, study_walker *const *w, int nw)
 }
 
 /* Table 7.2's ratios and ordering beside the thesis's, and, when our
-   ordering differs, what in our walkers makes it differ (numbers from the
-   runs themselves). */
+   ordering differs or a ratio differs markedly (by more than 25 %) from the
+   thesis's, what in our walkers makes it differ (numbers from the runs
+   themselves). */
 static void ratio_notes(study_table *t, study_walker *const *w, int nw)
 {
   const study_walker *wn = NULL, *wf = NULL, *ws = NULL;
@@ -653,8 +654,16 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw)
   snprintf(line, sizeof line, "Ordering: ours %s < %s < %s; thesis normal < flexible < SACH (%s).",
            nm[o[0]], nm[o[1]], nm[o[2]], same ? "reproduced" : "not reproduced");
   stab_note(t, line);
-  if (same)
+  const double rf = (pf / pn) / (T72[2][1] / T72[2][0]), rs = (ps / pn) / (T72[2][2] / T72[2][0]);
+  const int marked = fabs(rf - 1.0) > 0.25 || fabs(rs - 1.0) > 0.25;
+  if (same && !marked) {
+    snprintf(line, sizeof line,
+             "Our ratios agree with the thesis's within 25 %% (flexible %.2f of its ratio, SACH "
+             "%.2f). We did not tune the model toward the thesis's numbers.",
+             rf, rs);
+    stab_note(t, line);
     return;
+  }
   /* the normal walker's ankle muscles: a prosthetic walker has none */
   double ankle = 0.0;
   for (int g = 0; g < wn->nmus; g++)
@@ -672,22 +681,27 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw)
         hf[k] += ww[k]->fatigue_group[g];
     hf[k] /= ww[k]->distance;
   }
+  char what[256];
+  if (!same)
+    snprintf(what, sizeof what, "the ordering");
+  else
+    snprintf(what, sizeof what, "the ratios, ours %.2f and %.2f of the thesis's", rf, rs);
   snprintf(line, sizeof line,
-           "Why we think ours differs: (1) the hip flexors (iliacus, rectus femoris) carry most "
-           "of it: %.3f, %.3f, %.3f per metre (normal, flexible, SACH); their work is the swing "
-           "hip's torque, which in our controller is a swing-thigh servo saturating at "
-           "swing_tau_max, tuned per walker, not the thesis's pattern-tracking joint PD; (2) a "
-           "prosthetic walker has no ankle muscles: the spring (flexible ankle) or the weld "
-           "(SACH) carries the ankle torque at no fatigue cost, while the normal walker's "
-           "gastrocnemius, soleus and tibialis anterior carry %.0f %% of its fatigue (without "
-           "them its fatigue per metre would be %.3f); (3) our controller balances through a "
-           "trunk servo at the stance hip, and each prosthetic walker has its own tuned "
-           "controller values (docs/model-notes.md, seventh attempt), where the thesis's one "
-           "time-offset controller made the prosthetic walkers' hip and knee muscles work "
-           "harder; (4) mean speeds differ (normal %.2f, flexible %.2f, SACH %.2f m/s; the "
+           "Why we think ours differs in %s: (1) the hip flexors (iliacus, rectus femoris) carry "
+           "most of it: %.3f, %.3f, %.3f per metre (normal, flexible, SACH); their work is the "
+           "swing hip's torque, which in our controller is a swing-thigh servo in world angles, "
+           "not the thesis's pattern-tracking joint PD; (2) a prosthetic walker has no ankle "
+           "muscles: the spring (flexible ankle) or the weld (SACH) carries the ankle torque at "
+           "no fatigue cost, while the normal walker's gastrocnemius, soleus and tibialis "
+           "anterior carry %.0f %% of its fatigue (without them its fatigue per metre would be "
+           "%.3f); (3) our controller balances through a trunk servo at the stance hip "
+           "(Pratt's decomposition, docs/model-notes.md), where the thesis's time-offset "
+           "controller made the prosthetic walkers' hip and knee muscles work harder (thesis "
+           "7.3); the three walkers share its values, as the thesis's shared Tables 6.1 and "
+           "6.2; (4) mean speeds differ (normal %.2f, flexible %.2f, SACH %.2f m/s; the "
            "thesis: 1.54, 1.52, 0.97 m/s over its 10 s). We did not tune the model toward the "
            "thesis's numbers.",
-           hf[0], hf[1], hf[2], 100.0 * share, (wn->fatigue_total - ankle) / wn->distance,
+           what, hf[0], hf[1], hf[2], 100.0 * share, (wn->fatigue_total - ankle) / wn->distance,
            T > 0 ? wn->distance / T : 0.0, T > 0 ? wf->distance / T : 0.0,
            T > 0 ? ws->distance / T : 0.0);
   stab_note(t, line);

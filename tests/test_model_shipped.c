@@ -10,6 +10,7 @@
 #include "gu_util.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -395,26 +396,23 @@ static void check_numbers(const gm_model *m) {
     int th = gm_model_traj(m, "hip"), tk = gm_model_traj(m, "knee");
     CHECK(th >= 0 && tk >= 0 && m->traj[th].offset == 0 && m->traj[tk].offset == 0, "%s: hip, knee offsets", m->name);
   }
-  /* The walking gains of the fifth attempt (docs/model-notes.md; Table 6.2
-     read per radian, 2625/19.4, 1984/12.5, 1996/27.5 at gain_scale 0.3, did
-     not walk on the contact-consistent pattern); the swing ankle keeps 0.3 x
-     Table 6.2 */
-  /* (the prosthetic walkers' knee gains are their own, tuned in the seventh
-     attempt; their hip gains are the normal walker's) */
-  const int normal = strcmp(m->name, "normal") == 0;
-  const struct { const char *j; double kp, kd; } G[] = {{"hip", 6000, 75}, {"knee", 1100, 30}, {"ankle", 598.8, 8.25}};
+  /* The hip gains of the fifth attempt (docs/model-notes.md; Table 6.2 read
+     per radian, 2625/19.4, 1984/12.5, 1996/27.5 at gain_scale 0.3, did not
+     walk on the contact-consistent pattern); the knee and ankle gains of the
+     eighth attempt, one set for the three walkers (check_agree) */
+  const struct { const char *j; double kp, kd; } G[] = {{"hip", 6000, 75}, {"knee", 693.9, 103.8}, {"ankle", 243.7, 3.206}};
   for (int i = 0; i < 3; i++) {
     int t = gm_model_traj(m, G[i].j);
-    if (t >= 0 && (normal || i != 1))
+    if (t >= 0)
       CHECK(m->ctrl.kp[t] == G[i].kp && m->ctrl.kd[t] == G[i].kd, "%s: %s gains", m->name, G[i].j);
   }
   /* Table 6.1, printed per degree, stored per radian */
   /* the loops of Eq. 6.2-6.3 are off (they destabilise at every gain tried,
      docs/model-notes.md); their gains stay the thesis's for the optimiser */
-  /* v_des: the thesis's 1.2 m/s for the normal walker; the prosthetic
-     walkers' own (tuned), not faster, not below the verdict's 0.8 */
-  CHECK(m->ctrl.enabled == 0 &&
-        (normal ? m->ctrl.v_des == 1.2 : m->ctrl.v_des >= 0.8 && m->ctrl.v_des <= 1.2),
+  /* v_des: tuned with the clock loop (eighth attempt; the thesis's 1.2 m/s
+     let the SACH walker fall), not faster than the thesis's, not below the
+     verdict's 0.8 */
+  CHECK(m->ctrl.enabled == 0 && m->ctrl.v_des >= 0.8 && m->ctrl.v_des <= 1.2,
         "%s: balance off, v_des %g", m->name, m->ctrl.v_des);
   CHECK(m->ctrl.gain_scale == 1.0 && m->ctrl.hip_absolute == 1 && m->ctrl.trunk_servo == 1,
         "%s: walking extensions (gain_scale 1, hip_absolute, trunk_servo)", m->name);
@@ -473,17 +471,18 @@ static void check_agree(const gm_model *n, const gm_model *p) {
     for (int k = 0; same && k < a->nharm; k++) same = a->a[k] == b->a[k] && a->b[k] == b->b[k];
     CHECK(same, "%s: trajectory %s differs", p->name, b->joint);
   }
-  /* The controller: the same structure and the same thesis balance-loop
-     numbers (Table 6.1, Eq. 6.2-6.3); the tuned values of the extensions and
-     the joint gains are each walker's own (docs/model-notes.md, seventh
-     attempt: a prosthetic walker with the normal walker's values falls). */
-  CHECK(n->ctrl.enabled == p->ctrl.enabled && n->ctrl.kp_pitch == p->ctrl.kp_pitch &&
-        n->ctrl.ki_pitch == p->ctrl.ki_pitch && n->ctrl.kp_vel == p->ctrl.kp_vel && n->ctrl.ki_vel == p->ctrl.ki_vel &&
-        n->ctrl.theta1_nom == p->ctrl.theta1_nom && n->ctrl.pitch_sign == p->ctrl.pitch_sign &&
-        n->ctrl.tofs_tau == p->ctrl.tofs_tau && n->ctrl.tofs_max == p->ctrl.tofs_max &&
-        n->ctrl.hip_absolute == p->ctrl.hip_absolute && n->ctrl.trunk_servo == p->ctrl.trunk_servo &&
-        n->ctrl.gain_scale == p->ctrl.gain_scale,
-        "%s: balance controller structure or Table 6.1 values differ", p->name);
+  /* The controller: one set of values for the three walkers, as in the
+     thesis (Tables 6.1, 6.2 tuned once, 6.3.2); since the eighth attempt
+     (docs/model-notes.md) our extensions' tuned values too.  Every balance
+     field and the stance gains are the same; the joint gains of each
+     trajectory the prosthetic walker has (its ankle has none). */
+  CHECK(memcmp(&n->ctrl, &p->ctrl, offsetof(gm_controller, kp)) == 0,
+"%s: balance controller values differ from %s's", p->name, n->name);
+  for (int i = 0; i < p->ntraj; i++) {
+    int j = gm_model_traj(n, p->traj[i].joint);
+    CHECK(j >= 0 && n->ctrl.kp[j] == p->ctrl.kp[i] && n->ctrl.kd[j] == p->ctrl.kd[i],
+          "%s: %s gains differ from %s's", p->name, p->traj[i].joint, n->name);
+  }
 }
 
 /* Thesis 4.1.5.1: peak ankle torque / peak deflection.  Since the fifth

@@ -568,8 +568,9 @@ static int t_outputs(const char *dir)
             found, nlines);
       free(t);
     }
-    CHECK(strstr(r, "Ordering: ours") && strstr(r, "Why we think ours differs"),
-          "report lacks the ordering and why ours differs");
+    CHECK(strstr(r, "Ordering: ours") && (strstr(r, "Why we think ours differs") ||
+                                           strstr(r, "Our ratios agree with the thesis")),
+          "report lacks the ordering and why ours differs (or that it agrees)");
     free(r);
   }
   return 0;
