@@ -13,17 +13,23 @@ usage: tune_controller.py PROBE MODELS_DIR START ITER SEED OUT.json
   START  normal | flexible | sach (the seventh attempt's per-walker sets) or a
          JSON file of values (OUT.json of an earlier run)
   FIX=name,name  environment: keep these values fixed
-The shipped common set (docs/model-notes.md, eighth attempt) came from three
-runs: `sach 600 1` with the score's excess terms off and narrower bounds
-(stance_end <= 0.65, kd.knee <= 150, swing_tau_max <= 250; 82.8, 5 of 12
-runs walking), then `best1.json 800 2` (this score; 44.3, 9 of 12), then
-`best2.json 900 3` with the ankle gains added (10.5, 12 of 12).
+  STAGE=1|2|3    environment (default 3): the score and space of each of the three
+                 runs that produced the shipped common set (docs/model-notes.md,
+                 eighth attempt), run in this order on two cores (about 25 min):
+    STAGE=1 tune_controller.py PROBE models sach 600 1 best1.json
+        score without the excess terms, stance_end <= 0.65, kd.knee <= 150,
+        swing_tau_max <= 250, no ankle gains (ends at 82.8, 5 of 12 walking)
+    STAGE=2 tune_controller.py PROBE models best1.json 800 2 best2.json
+        the full score, no ankle gains (44.3, 9 of 12)
+    STAGE=3 tune_controller.py PROBE models best2.json 900 3 best3.json
+        everything (10.5, 12 of 12), rounded to four digits for the files
 """
-import json, math, random, re, subprocess, sys
+import json, math, os, random, re, subprocess, sys
 from concurrent.futures import ThreadPoolExecutor
 
 PROBE, MD, START, ITER, SEED, OUT = sys.argv[1:7]
 ITER, SEED = int(ITER), int(SEED)
+STAGE = int(os.environ.get("STAGE", "3"))
 WALKERS = ["normal", "flexible-ankle", "sach"]
 VARIANTS = [[], ["amp.hip=0.95", "amp.knee=1.05"], ["amp.hip=1.05", "amp.knee=0.95"],
             ["phase=0.45"]]
@@ -65,7 +71,9 @@ def run(walker, var, x):
     tq = re.findall(r"(\d+)/(\d+) N m", out)
     tr = max([float(a) / float(b) for a, b in tq if float(b) > 0] or [3.0])
     lo = 1.05 if walker == "normal" else 0.8
-    s = 10 * fails + fall + 20 * max(0.0, lo - speed) + max(pk, tr) + 20 * max(0.0, pk - 1.0) + 20 * max(0.0, tr - 1.0)
+    s = 10 * fails + fall + 20 * max(0.0, lo - speed) + max(pk, tr)
+    if STAGE >= 2:
+        s += 20 * max(0.0, pk - 1.0) + 20 * max(0.0, tr - 1.0)
     return s, fails, speed
 
 
@@ -90,9 +98,15 @@ def perturb(x, rng, scale):
     return y
 
 
-import os
 for k in os.environ.get("FIX", "").split(","):
     SPACE.pop(k, None)
+if STAGE <= 2:  # the first two runs had no ankle gains in the search
+    for k in ("kp.ankle", "kd.ankle", "kps.ankle", "kds.ankle"):
+        SPACE.pop(k)
+if STAGE == 1:  # and the first one narrower bounds
+    SPACE["stance_end"] = ("lin", 0.5, 0.65)
+    SPACE["kd.knee"] = ("log", 10, 150)
+    SPACE["swing_tau_max"] = ("lin", 100, 250)
 rng = random.Random(SEED)
 x = json.load(open(START)) if START.endswith(".json") else dict(SETS[START])
 for k, v in {"kp.ankle": 598.8, "kd.ankle": 8.25, "kps.ankle": 2500.0, "kds.ankle": 35.0}.items():
