@@ -3,6 +3,8 @@
 
 #include <math.h>
 
+#define CYC_TWO_PI 6.28318530717958647692
+
 int cycle_bounds_events(int nhs, const double *hs, double t_skip, double *bounds, int max)
 {
   int nb = 0;
@@ -35,6 +37,62 @@ int cycle_bounds_pattern(int n, const double *t, const double *t_ofs, double per
     s_prev = s;
   }
   return nb;
+}
+
+/* pattern phase at time tc between samples k-1 and k, % in [0, 100) */
+static double phase_pct(const double *t, const double *t_ofs, int k, double tc, double period,
+                        double phase_shift)
+{
+  const double w = t[k] > t[k - 1] ? (tc - t[k - 1]) / (t[k] - t[k - 1]) : 0.0;
+  const double of = t_ofs ? t_ofs[k - 1] + w * (t_ofs[k] - t_ofs[k - 1]) : 0.0;
+  const double s = (tc + of) / period + phase_shift;
+  return 100.0 * (s - floor(s));
+}
+
+static double circ_mean_pct(double sx, double sy)
+{
+  const double a = atan2(sy, sx) / CYC_TWO_PI;
+  return 100.0 * (a - floor(a));
+}
+
+int cycle_contact_timing(int n, const double *t, const double *t_ofs, const double *fy,
+                         double thr, double period, double phase_shift, double t_skip,
+                         double *hc_pct, double *to_pct)
+{
+  *hc_pct = *to_pct = NAN;
+  if (n < 2 || !(period > 0) || !isfinite(thr))
+    return 0;
+  double hx = 0, hy = 0, ox = 0, oy = 0, t_on = NAN, p_on = NAN;
+  int nc = 0;
+  for (int k = 1; k < n; k++) {
+    const double a = fy[k - 1] - thr, b = fy[k] - thr;
+    if (!isfinite(a) || !isfinite(b)) {
+      t_on = NAN;
+      continue;
+    }
+    if ((a <= 0) == (b <= 0))
+      continue;
+    const double tc = t[k - 1] + (a / (a - b)) * (t[k] - t[k - 1]);
+    const double ph = phase_pct(t, t_ofs, k, tc, period, phase_shift);
+    if (b > 0) { /* rising: a contact begins */
+      t_on = tc >= t_skip ? tc : NAN;
+      p_on = ph;
+    } else if (isfinite(t_on)) { /* falling: it ends */
+      if (tc - t_on >= 0.1 * period) {
+        hx += cos(CYC_TWO_PI * p_on / 100.0);
+        hy += sin(CYC_TWO_PI * p_on / 100.0);
+        ox += cos(CYC_TWO_PI * ph / 100.0);
+        oy += sin(CYC_TWO_PI * ph / 100.0);
+        nc++;
+      }
+      t_on = NAN;
+    }
+  }
+  if (nc > 0) {
+    *hc_pct = circ_mean_pct(hx, hy);
+    *to_pct = circ_mean_pct(ox, oy);
+  }
+  return nc;
 }
 
 double cycle_interp(int n, const double *t, const double *y, double tq, int *hint)

@@ -37,6 +37,19 @@ int cycle_bounds_events(int nhs, const double *hs, double t_skip, double *bounds
 int cycle_bounds_pattern(int n, const double *t, const double *t_ofs, double period,
                          double phase_shift, double t_skip, double *bounds, int max);
 
+/* When a foot's contact begins and ends relative to the pattern clock (thesis
+ * 7.1.1: "heel contact may occur earlier or later"): the rising and falling
+ * crossings of fy[n] (N, vertical force on the foot) through thr (N, linear
+ * interpolation between samples), for contacts that begin at or after t_skip,
+ * end inside the samples and last at least a tenth of the period (a brief
+ * touch in swing is not a stance).  Each crossing's pattern phase
+ * (t + t_ofs) / period + phase_shift, as % of the cycle in [0, 100), is
+ * averaged on the circle (so 99 % and 1 % average to 0 %).  Returns the number
+ * of contacts averaged (0: *hc_pct = *to_pct = NaN). */
+int cycle_contact_timing(int n, const double *t, const double *t_ofs, const double *fy,
+                         double thr, double period, double phase_shift, double t_skip,
+                         double *hc_pct, double *to_pct);
+
 /* Mean and SD over strides. */
 typedef struct cycle_stat {
   int nstride;               /* strides averaged (nbound - 1, minus any not covered) */

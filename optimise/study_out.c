@@ -49,6 +49,9 @@ static const double T72[3][3] = {
    for the flexible ankle "rather than the 60 % expected in normal walking";
    the SACH walker's is not stated). */
 static const double T72_STANCE[3] = {0.60, 0.70, NAN};
+/* Section 7.3.2: "for the flexible ankle model, heel contact occurs about 75%
+   into the gait cycle" (of the pattern's); not stated for the others */
+static const double T72_HEEL[3] = {NAN, 75.0, NAN};
 
 /* Which thesis column a walker is: 0 normal, 1 flexible ankle, 2 SACH, -1. */
 static int thesis_col(const study_walker *w)
@@ -601,11 +604,20 @@ static void table71(outctx *c, study_walker *const *w, int nw)
   free(t);
 }
 
+/* The right foot's contact timing against the pattern clock (thesis 7.1.1),
+   over the steady window: a contact is the vertical force above 2 % of body
+   weight. */
+static void contact_timing(const study_walker *w, const study_opts *o, double *hc, double *to)
+{
+  cycle_contact_timing(w->n, w->t, w->t_ofs, w->grf[0][1], 0.02 * w->body_weight, w->period,
+                       0.0, skip_of(w, o), hc, to);
+}
+
 /* Table 7.2's ratios and ordering beside the thesis's, and, when our
    ordering differs or a ratio differs markedly (by more than 25 %) from the
    thesis's, what in our walkers makes it differ (numbers from the runs
    themselves). */
-static void ratio_notes(study_table *t, study_walker *const *w, int nw)
+static void ratio_notes(study_table *t, study_walker *const *w, int nw, const study_opts *so)
 {
   const study_walker *wn = NULL, *wf = NULL, *ws = NULL;
   for (int i = 0; i < nw; i++) {
@@ -638,6 +650,17 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw)
              "ankle (Section 7.3.2; SACH not stated). The prosthetic walkers stand longer than "
              "the normal one: %s.",
              sn, sf, ss, longer ? "reproduced" : "not reproduced");
+    stab_note(t, line);
+    double hc[3], to[3];
+    contact_timing(wn, so, &hc[0], &to[0]);
+    contact_timing(wf, so, &hc[1], &to[1]);
+    contact_timing(ws, so, &hc[2], &to[2]);
+    snprintf(line, sizeof line,
+             "Right heel contact / toe-off, %% of the pattern cycle (t = 0 at the expected heel "
+             "contact): ours normal %.1f / %.1f, flexible %.1f / %.1f, SACH %.1f / %.1f; thesis "
+             "(7.3.2): the flexible ankle's heel contact at about 75 %%, \"as the foot hits the "
+             "ground before the knee is extended\".",
+             hc[0], to[0], hc[1], to[1], hc[2], to[2]);
     stab_note(t, line);
   }
   const int same = pn < pf && pf < ps;
@@ -724,11 +747,16 @@ static void table72(outctx *c, study_walker *const *w, int nw)
     stab_group(t, 2 + 2 * i, display_name(w[i]));
   }
   stab_row(t, hdr);
-  static const char *const q[5] = {"Total muscle fatigue (MPa s)", "Distance travelled (m)",
+  static const char *const q[7] = {"Total muscle fatigue (MPa s)", "Distance travelled (m)",
                                    "Fatigue / distance (MPa s/m)",
                                    "Stance fraction (mean of both feet)",
-                                   "Mean speed, distance / run time (m/s)"};
-  for (int r = 0; r < 5; r++) {
+                                   "Mean speed, distance / run time (m/s)",
+                                   "Right heel contact (% of the pattern cycle)",
+                                   "Right toe-off (% of the pattern cycle)"};
+  double hc[STAB_MAXCOL], to[STAB_MAXCOL]; /* 1 + 2 nw columns fit, so nw < STAB_MAXCOL */
+  for (int i = 0; i < nw && i < STAB_MAXCOL; i++)
+    contact_timing(w[i], c->o, &hc[i], &to[i]);
+  for (int r = 0; r < 7; r++) {
     const int row = stab_row(t, NULL);
     stab_set(t, row, 0, "%s", q[r]);
     for (int i = 0; i < nw; i++) {
@@ -744,13 +772,16 @@ static void table72(outctx *c, study_walker *const *w, int nw)
       } else if (r == 3) {
         v = 0.5 * (w[i]->stance_frac[0] + w[i]->stance_frac[1]);
         th = T72_STANCE[tc];
-      } else {
+      } else if (r == 4) {
         v = T > 0 ? w[i]->distance / T : NAN;
         th = T72[1][tc] / 10.0; /* the thesis's runs: about 10 s */
+      } else {
+        v = r == 5 ? hc[i] : to[i];
+        th = r == 5 ? T72_HEEL[tc] : NAN;
       }
       char a[32], b[32];
-      fmt_num(a, sizeof a, v, r == 1 || r == 4 ? 2 : 3);
-      fmt_num(b, sizeof b, th, 2);
+      fmt_num(a, sizeof a, v, r >= 5 ? 1 : r == 1 || r == 4 ? 2 : 3);
+      fmt_num(b, sizeof b, th, r >= 5 ? 0 : 2);
       stab_set(t, row, 1 + 2 * i, "%s", a);
       stab_set(t, row, 2 + 2 * i, "%s", b);
     }
@@ -762,7 +793,7 @@ static void table72(outctx *c, study_walker *const *w, int nw)
            nw ? w[0]->t[w[0]->n - 1] : 0.0);
   stab_note(t, line);
   stab_note(t, "Thesis: published values of thesis Table 7.2 (optimised gaits, about 10 s).");
-  ratio_notes(t, w, nw);
+  ratio_notes(t, w, nw, c->o);
   for (int i = 0; i < nw; i++) {
     snprintf(line, sizeof line, "%s: %s, simulation %s%s%s; walking verdict: %s; muscles: %s",
              display_name(w[i]), w[i]->gait, w[i]->sim_status, w[i]->sim_message[0] ? " - " : "",

@@ -182,6 +182,49 @@ static int t_cycle(void)
   /* a stride beyond the data is not averaged */
   const double bd2[3] = {3.0, 4.0, 6.0};
   CHECK(cycle_average(N, t, y, 3, bd2, &st) == 1, "uncovered stride averaged");
+
+  /* contact timing against the pattern clock: a foot loaded (500 N) from 88 %
+     of each cycle to 55 % of the next, sampled at 400 Hz; the 10 N crossings are
+     interpolated across a 0 -> 500 N jump, so within one sample (0.25 %) */
+  static double fy[N];
+  for (int k = 0; k < N; k++) {
+    const double u = t[k] - floor(t[k]);
+    fy[k] = u >= 0.88 || u < 0.55 ? 500.0 : 0.0;
+    ofs[k] = 0.0;
+  }
+  double hc, to;
+  int nc = cycle_contact_timing(N, t, ofs, fy, 10.0, P, 0.0, 0.0, &hc, &to);
+  /* contacts from 0.88, 1.88, 2.88, 3.88 (the one loaded at t = 0 has no start
+     and the one from 4.88 no end) */
+  CHECK(nc == 4 && fabs(hc - 88.0) < 0.25 && fabs(to - 55.0) < 0.25,
+        "contact timing %d: heel contact %g %%, toe-off %g %%", nc, hc, to);
+  /* the legs' clock 0.05 s ahead: every phase 5 % later, the contact at 93 % */
+  for (int k = 0; k < N; k++)
+    ofs[k] = 0.05;
+  nc = cycle_contact_timing(N, t, ofs, fy, 10.0, P, 0.0, 0.0, &hc, &to);
+  CHECK(nc == 4 && fabs(hc - 93.0) < 0.25 && fabs(to - 60.0) < 0.25,
+        "offset contact timing %d: %g %%, %g %%", nc, hc, to);
+  /* 0.1 s ahead until 2.5 s, then 0.15 s: contacts at 98, 98, 3, 3 %, averaged
+     on the circle to 0.5 % (their plain mean is 50.5), toe-offs at 65, 70, 70,
+     70 % */
+  for (int k = 0; k < N; k++)
+    ofs[k] = t[k] < 2.5 ? 0.1 : 0.15;
+  nc = cycle_contact_timing(N, t, ofs, fy, 10.0, P, 0.0, 0.0, &hc, &to);
+  CHECK(nc == 4 && fabs(hc - 0.5) < 0.25 && fabs(to - 68.75) < 0.25,
+        "wrapped contact timing %d: %g %%, %g %%", nc, hc, to);
+  /* a 0.05 s touch at 70 % of each cycle is not a stance; t_skip drops the
+     contacts that begin before it; the left leg's phase is half a cycle on */
+  for (int k = 0; k < N; k++) {
+    const double u = t[k] - floor(t[k]);
+    if (u >= 0.70 && u < 0.75)
+      fy[k] = 300.0;
+    ofs[k] = 0.0;
+  }
+  nc = cycle_contact_timing(N, t, ofs, fy, 10.0, P, -0.5, 1.5, &hc, &to);
+  CHECK(nc == 3 && fabs(hc - 38.0) < 0.25 && fabs(to - 5.0) < 0.25,
+        "skip, touch, left leg %d: %g %%, %g %%", nc, hc, to);
+  nc = cycle_contact_timing(N, t, ofs, fy, 1e9, P, 0.0, 0.0, &hc, &to);
+  CHECK(nc == 0 && isnan(hc) && isnan(to), "no contact: %d %g %g", nc, hc, to);
   return 0;
 }
 
@@ -473,9 +516,10 @@ static int t_outputs(const char *dir)
     free(s);
   }
   snprintf(path, sizeof path, "%s/table7_2.csv", dir);
-  /* fatigue, distance, fatigue / distance, stance fraction, mean speed (N/A,
+  /* fatigue, distance, fatigue / distance, stance fraction, mean speed, right heel
+     contact and toe-off (N/A,
      e.g. the thesis's unstated SACH stance fraction, is not counted) */
-  CHECK(csv_check(path, 1, &ci) == 0 && ci.rows == 5 && ci.cols == 7 && !ci.bad_rows &&
+  CHECK(csv_check(path, 1, &ci) == 0 && ci.rows == 7 && ci.cols == 7 && !ci.bad_rows &&
             !ci.nonfinite,
         "table7_2.csv: rows %d cols %d bad %d nonfinite %d", ci.rows, ci.cols, ci.bad_rows,
         ci.nonfinite);
