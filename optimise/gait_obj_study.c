@@ -106,8 +106,14 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
     /* the earlier sessions' evaluations, from the checkpoint's evaluated
        points (this session's are recorded already, the same values) */
     double *f = malloc(sizeof(double) * STUDY_MAXHIST);
-    char msg[256];
-    const long nf = f ? opt_checkpoint_values(&p, &s, f, STUDY_MAXHIST, msg, (int)sizeof msg) : 0;
+    char msg[256] = "out of memory";
+    const long nf = f ? opt_checkpoint_values(&p, &s, f, STUDY_MAXHIST, msg, (int)sizeof msg) : -1;
+    if (nf < 0) { /* the history would be incomplete: an error, not a silent gap */
+      snprintf(out->message, sizeof out->message, "objective history: %.220s", msg);
+      free(f);
+      free(P);
+      return -1;
+    }
     for (long k = 0; k < nf && k < STUDY_MAXHIST; k++)
       if (out->hist_eval[k] < 0) {
         out->hist_obj[k] = f[k];

@@ -528,6 +528,23 @@ static const study_walker *normal_of(study_walker *const *w, int nw)
   return nw ? w[0] : NULL;
 }
 
+/* The header row of Tables 7.1 and 7.2: `first`, then per walker "ours
+   <gait>" and "thesis optimised" under the walker's name. */
+static void walker_header(study_table *t, const char *first, study_walker *const *w, int nw)
+{
+  const char *hdr[STAB_MAXCOL] = {first};
+  char hb[STAB_MAXCOL][STAB_CELL];
+  for (int i = 0; i < nw && 2 + 2 * i < STAB_MAXCOL; i++) {
+    snprintf(hb[2 * i], STAB_CELL, "ours %s", w[i]->gait);
+    snprintf(hb[2 * i + 1], STAB_CELL, "thesis optimised");
+    hdr[1 + 2 * i] = hb[2 * i];
+    hdr[2 + 2 * i] = hb[2 * i + 1];
+    stab_group(t, 1 + 2 * i, display_name(w[i]));
+    stab_group(t, 2 + 2 * i, display_name(w[i]));
+  }
+  stab_row(t, hdr);
+}
+
 static void table71(outctx *c, study_walker *const *w, int nw)
 {
   study_table *t = calloc(1, sizeof *t);
@@ -537,17 +554,7 @@ static void table71(outctx *c, study_walker *const *w, int nw)
   const double norm = ref && ref->fatigue_total > 0 ? 100.0 / ref->fatigue_total : NAN;
   stab_init(t, "Table 7.1: muscle fatigue distribution (normalised: normal model's total = 100)",
             1 + 2 * nw);
-  const char *hdr[STAB_MAXCOL] = {"muscle"};
-  char hb[STAB_MAXCOL][STAB_CELL];
-  for (int i = 0; i < nw; i++) {
-    snprintf(hb[2 * i], STAB_CELL, "ours %s", w[i]->gait);
-    snprintf(hb[2 * i + 1], STAB_CELL, "thesis optimised");
-    hdr[1 + 2 * i] = hb[2 * i];
-    hdr[2 + 2 * i] = hb[2 * i + 1];
-    stab_group(t, 1 + 2 * i, display_name(w[i]));
-    stab_group(t, 2 + 2 * i, display_name(w[i]));
-  }
-  stab_row(t, hdr);
+  walker_header(t, "muscle", w, nw);
   for (size_t r = 0; r <= sizeof T71 / sizeof T71[0]; r++) {
     const int total = r == sizeof T71 / sizeof T71[0];
     const int row = stab_row(t, NULL);
@@ -617,9 +624,11 @@ static void contact_timing(const study_walker *w, const study_opts *o, double *h
    ordering differs or a ratio differs markedly (by more than 25 %) from the
    thesis's, what in our walkers makes it differ (numbers from the runs
    themselves). */
-static void ratio_notes(study_table *t, study_walker *const *w, int nw, const study_opts *so)
+static void ratio_notes(study_table *t, study_walker *const *w, int nw, const double *hc,
+                        const double *to)
 {
   const study_walker *wn = NULL, *wf = NULL, *ws = NULL;
+  int iw[3] = {-1, -1, -1}; /* their indices in w (hc, to) */
   for (int i = 0; i < nw; i++) {
     const int col = thesis_col(w[i]);
     if (col == 0)
@@ -628,6 +637,8 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const st
       wf = w[i];
     else if (col == 2)
       ws = w[i];
+    if (col >= 0 && col < 3)
+      iw[col] = i;
   }
   if (!wn || !wf || !ws || !(wn->distance > 0) || !(wf->distance > 0) || !(ws->distance > 0))
     return;
@@ -651,16 +662,12 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const st
              "the normal one: %s.",
              sn, sf, ss, longer ? "reproduced" : "not reproduced");
     stab_note(t, line);
-    double hc[3], to[3];
-    contact_timing(wn, so, &hc[0], &to[0]);
-    contact_timing(wf, so, &hc[1], &to[1]);
-    contact_timing(ws, so, &hc[2], &to[2]);
     snprintf(line, sizeof line,
              "Right heel contact / toe-off, %% of the pattern cycle (t = 0 at the expected heel "
              "contact): ours normal %.1f / %.1f, flexible %.1f / %.1f, SACH %.1f / %.1f; thesis "
              "(7.3.2): the flexible ankle's heel contact at about 75 %%, \"as the foot hits the "
              "ground before the knee is extended\".",
-             hc[0], to[0], hc[1], to[1], hc[2], to[2]);
+             hc[iw[0]], to[iw[0]], hc[iw[1]], to[iw[1]], hc[iw[2]], to[iw[2]]);
     stab_note(t, line);
   }
   const int same = pn < pf && pf < ps;
@@ -736,17 +743,7 @@ static void table72(outctx *c, study_walker *const *w, int nw)
   if (!t)
     return;
   stab_init(t, "Table 7.2: muscle fatigue per unit distance travelled", 1 + 2 * nw);
-  const char *hdr[STAB_MAXCOL] = {"quantity"};
-  char hb[STAB_MAXCOL][STAB_CELL];
-  for (int i = 0; i < nw; i++) {
-    snprintf(hb[2 * i], STAB_CELL, "ours %s", w[i]->gait);
-    snprintf(hb[2 * i + 1], STAB_CELL, "thesis optimised");
-    hdr[1 + 2 * i] = hb[2 * i];
-    hdr[2 + 2 * i] = hb[2 * i + 1];
-    stab_group(t, 1 + 2 * i, display_name(w[i]));
-    stab_group(t, 2 + 2 * i, display_name(w[i]));
-  }
-  stab_row(t, hdr);
+  walker_header(t, "quantity", w, nw);
   static const char *const q[7] = {"Total muscle fatigue (MPa s)", "Distance travelled (m)",
                                    "Fatigue / distance (MPa s/m)",
                                    "Stance fraction (mean of both feet)",
@@ -793,7 +790,7 @@ static void table72(outctx *c, study_walker *const *w, int nw)
            nw ? w[0]->t[w[0]->n - 1] : 0.0);
   stab_note(t, line);
   stab_note(t, "Thesis: published values of thesis Table 7.2 (optimised gaits, about 10 s).");
-  ratio_notes(t, w, nw, c->o);
+  ratio_notes(t, w, nw, hc, to);
   for (int i = 0; i < nw; i++) {
     snprintf(line, sizeof line, "%s: %s, simulation %s%s%s; walking verdict: %s; muscles: %s",
              display_name(w[i]), w[i]->gait, w[i]->sim_status, w[i]->sim_message[0] ? " - " : "",

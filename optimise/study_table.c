@@ -47,6 +47,24 @@ void stab_note(study_table *t, const char *line)
   snprintf(t->notes + n, sizeof t->notes - n, "%s\n", line);
 }
 
+/* The end (exclusive) of the run of adjacent columns from a with a's heading. */
+static int group_end(const study_table *t, int a)
+{
+  int b = a + 1;
+  while (b < t->ncol && !strcmp(t->group[b], t->group[a]))
+    b++;
+  return b;
+}
+
+/* Text width of columns a..b-1 with the two-blank gaps between them. */
+static int span_width(const int *wid, int a, int b)
+{
+  int span = 2 * (b - a - 1);
+  for (int c = a; c < b; c++)
+    span += wid[c];
+  return span;
+}
+
 int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
 {
   char path[1100];
@@ -82,15 +100,11 @@ int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
      between them; a longer heading widens the span's last column */
   int grouped = 0;
   for (int a = 0, b; a < t->ncol; a = b) {
-    for (b = a + 1; b < t->ncol && !strcmp(t->group[b], t->group[a]); b++)
-      ;
+    b = group_end(t, a);
     if (!t->group[a][0])
       continue;
     grouped = 1;
-    int span = 2 * (b - a - 1);
-    for (int c = a; c < b; c++)
-      span += wid[c];
-    const int l = (int)strlen(t->group[a]);
+    const int span = span_width(wid, a, b), l = (int)strlen(t->group[a]);
     if (l > span)
       wid[b - 1] += l - span;
   }
@@ -103,11 +117,8 @@ int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
     char line[STAB_MAXCOL * (2 * STAB_CELL + 4) + 2];
     size_t n = 0;
     for (int a = 0, b; a < t->ncol; a = b) {
-      for (b = a + 1; b < t->ncol && !strcmp(t->group[b], t->group[a]); b++)
-        ;
-      int span = 2 * (b - a - 1);
-      for (int c = a; c < b; c++)
-        span += wid[c];
+      b = group_end(t, a);
+      const int span = span_width(wid, a, b);
       /* a heading is centred in a rule of dashes as wide as its span, so
          which columns it covers is unambiguous: "--- Normal ---" */
       char cellbuf[2 * STAB_CELL + 4];

@@ -523,6 +523,34 @@ static int t_outputs(const char *dir)
             !ci.nonfinite,
         "table7_2.csv: rows %d cols %d bad %d nonfinite %d", ci.rows, ci.cols, ci.bad_rows,
         ci.nonfinite);
+  /* the right foot's contact timing (force crossings against the pattern
+     clock) and the stance fraction (the walking verdict's heel strikes and
+     toe-offs, both feet) are measured apart: toe-off - heel contact, modulo
+     the cycle, is the stance fraction to within the threshold's and the other
+     foot's difference */
+  {
+    char *s = slurp(path);
+    double stance[3] = {NAN, NAN, NAN}, hc[3] = {NAN, NAN, NAN}, to[3] = {NAN, NAN, NAN};
+    char *save = NULL;
+    for (char *l = s ? strtok_r(s, "\n", &save) : NULL; l; l = strtok_r(NULL, "\n", &save)) {
+      double *row = !strncmp(l, "Stance fraction", 15)     ? stance
+                    : !strncmp(l, "Right heel contact", 18) ? hc
+                    : !strncmp(l, "Right toe-off", 13)      ? to
+                                                            : NULL;
+      const char *c = strchr(l, ',');
+      for (int k = 0; row && c && k < 3; k++) { /* ours: columns 1, 3, 5 */
+        row[k] = strtod(c + 1, NULL);
+        c = strchr(c + 1, ',');
+        c = c ? strchr(c + 1, ',') : NULL;
+      }
+    }
+    for (int k = 0; k < 3; k++) {
+      const double d = (to[k] - hc[k]) / 100.0, st = d - floor(d);
+      CHECK(fabs(st - stance[k]) < 0.03, "walker %d: contact %.1f %% to %.1f %% is stance %.3f, "
+            "the verdict's %.3f", k, hc[k], to[k], st, stance[k]);
+    }
+    free(s);
+  }
   snprintf(path, sizeof path, "%s/table_energy.csv", dir);
   CHECK(csv_check(path, 2, &ci) == 0 && ci.rows == 8 && ci.cols == 6 && !ci.bad_rows,
         "table_energy.csv: rows %d cols %d bad %d", ci.rows, ci.cols, ci.bad_rows);
