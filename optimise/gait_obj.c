@@ -485,13 +485,39 @@ double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_met
     }
     rt_musc_reset(mu); /* no warm start carried from another evaluation */
     long ns = 0;
-    for (int k = 0; k < r->nsamp; k++) {
-      double F[GM_MAX_MUSCLES], rate[RT_MUSC_NLEG];
-      rt_musc_sample(mu, r->s[k].t, r->s[k].tau, F, rate);
+    if (method == MS_IPOPT) {
+      /* the whole run as one batched NLP per leg (rt_musc_run) */
+      double *t = malloc(sizeof(double) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
+      const double **tau = malloc(sizeof(double *) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
+      long rc = -1;
+      if (t && tau) {
+        for (int k = 0; k < r->nsamp; k++) {
+          t[k] = r->s[k].t;
+          tau[k] = r->s[k].tau;
+        }
+        rc = rt_musc_run(mu, r->nsamp, t, tau, NULL, NULL);
+      }
+      free(t);
+      free(tau);
+      if (rc < 0) {
+        e->status = OPT_EVAL_FATAL;
+        e->f = NAN;
+        snprintf(e->message, sizeof e->message, "muscle solver: out of memory");
+        return e->f;
+      }
       for (int s = 0; s < RT_MUSC_NLEG; s++)
-        ns += mu->leg[s].pb != NULL;
+        ns += (long)r->nsamp * (mu->leg[s].pb != NULL);
       if (c->progress)
-        gu_progress_update(c->progress, k + 1, r->nsamp, NULL);
+        gu_progress_update(c->progress, r->nsamp, r->nsamp, NULL);
+    } else {
+      for (int k = 0; k < r->nsamp; k++) {
+        double F[GM_MAX_MUSCLES], rate[RT_MUSC_NLEG];
+        rt_musc_sample(mu, r->s[k].t, r->s[k].tau, F, rate);
+        for (int s = 0; s < RT_MUSC_NLEG; s++)
+          ns += mu->leg[s].pb != NULL;
+        if (c->progress)
+          gu_progress_update(c->progress, k + 1, r->nsamp, NULL);
+      }
     }
     const double fat = rt_musc_fatigue(mu);
     const long bad = rt_musc_failures(mu);

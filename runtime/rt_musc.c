@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 rt_musc_def rt_musc_default_def(void)
@@ -104,11 +105,31 @@ int rt_musc_init(rt_musc *mu, const gm_model *m, const rt_musc_def *def,
   mu->nmuscle = m->nmuscle;
   mu->p = dd.p;
   mu->stress_unit = dd.stress_unit;
+  mu->method = dd.method;
   for (int s = 0; s < RT_MUSC_NLEG; s++)
     if (build_leg(&mu->leg[s], m, s == 0 ? 1 : -1, &dd, column, user, err, errlen)) {
       rt_musc_free(mu);
       return -1;
     }
+  return 0;
+}
+
+/* Record leg s's solved (or failed) sample: the tail of rt_musc_sample. */
+static int record(rt_musc *mu, rt_musc_leg *L, double t, const double *tl, const double *Fl,
+                  const ms_info *info, double *F, double *rate)
+{
+  ms_stats_add(&L->st, t, tl, info);
+  if (F)
+    for (int i = 0; i < L->m; i++)
+      F[L->muscle[i]] = Fl[i];
+  if (info->status != MS_OK) {
+    if (rate)
+      *rate = NAN;
+    return 1;
+  }
+  if (rate)
+    *rate = ms_fatigue_rate(L->m, Fl, L->pcsa, mu->p, mu->stress_unit, NULL);
+  ms_fatigue_add(&L->fa, t, Fl);
   return 0;
 }
 
@@ -124,18 +145,83 @@ int rt_musc_sample(rt_musc *mu, double t, const double *tau, double *F, double r
     for (int r = 0; r < L->n; r++)
       tl[r] = tau[L->column[r]];
     ms_info info;
-    const int st = ms_solve(L->pb, tl, Fl, &info);
-    ms_stats_add(&L->st, t, tl, &info);
-    for (int i = 0; i < L->m; i++)
-      F[L->muscle[i]] = Fl[i];
-    if (st != MS_OK) {
-      rate[s] = NAN;
-      bad++;
+    ms_solve(L->pb, tl, Fl, &info);
+    bad += record(mu, L, t, tl, Fl, &info, F, &rate[s]);
+  }
+  return bad;
+}
+
+long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau, double *F,
+                 double *rate)
+{
+  if (ns <= 0)
+    return 0;
+  const size_t nm = (size_t)mu->nmuscle;
+  if (F)
+    for (size_t k = 0; k < (size_t)ns * nm; k++)
+      F[k] = NAN; /* muscles on no leg's problem stay NaN, as in rt_musc_sample's F */
+  if (mu->method != MS_IPOPT) {
+    long bad = 0;
+    double Fk[GM_MAX_MUSCLES], rk[RT_MUSC_NLEG];
+    for (int k = 0; k < ns; k++) {
+      for (size_t i = 0; i < nm; i++)
+        Fk[i] = NAN;
+      bad += rt_musc_sample(mu, t[k], tau[k], Fk, rk);
+      if (F)
+        memcpy(F + (size_t)k * nm, Fk, sizeof(double) * nm);
+      if (rate)
+        for (int s = 0; s < RT_MUSC_NLEG; s++)
+          rate[(size_t)k * RT_MUSC_NLEG + s] = rk[s];
+    }
+    return bad;
+  }
+  /* Ipopt: per leg, all samples in one NLP; workspace for one leg */
+  double *tl = malloc(sizeof(double) * (size_t)ns * MS_MAX_JOINTS);
+  double *Fl = malloc(sizeof(double) * (size_t)ns * MS_MAX_MUSCLES);
+  ms_status *st = malloc(sizeof(ms_status) * (size_t)ns);
+  if (!tl || !Fl || !st) {
+    free(tl);
+    free(Fl);
+    free(st);
+    return -1;
+  }
+  long bad = 0;
+  for (int s = 0; s < RT_MUSC_NLEG; s++) {
+    rt_musc_leg *L = &mu->leg[s];
+    if (!L->pb) {
+      if (rate)
+        for (int k = 0; k < ns; k++)
+          rate[(size_t)k * RT_MUSC_NLEG + s] = 0.0;
       continue;
     }
-    rate[s] = ms_fatigue_rate(L->m, Fl, L->pcsa, mu->p, mu->stress_unit, NULL);
-    ms_fatigue_add(&L->fa, t, Fl);
+    const int n = L->n, m = L->m;
+    for (int k = 0; k < ns; k++)
+      for (int r = 0; r < n; r++)
+        tl[(size_t)k * n + r] = tau[k][L->column[r]];
+    ms_info bi;
+    ms_solve_batch(L->pb, ns, tl, Fl, st, &bi);
+    ms_reset(L->pb); /* the per-sample solves below start cold */
+    for (int k = 0; k < ns; k++) {
+      const double *tk = tl + (size_t)k * n;
+      double *Fk = Fl + (size_t)k * m;
+      ms_info info;
+      if (st[k] == MS_OK) {
+        /* the batch's iterations are counted once, with its first sample */
+        memset(&info, 0, sizeof info);
+        info.status = MS_OK;
+        info.iters = k == 0 ? bi.iters : 0;
+        info.ipopt_status = bi.ipopt_status;
+        info.residual = bi.residual; /* the batch's largest */
+      } else {
+        ms_solve(L->pb, tk, Fk, &info); /* as rt_musc_sample would */
+      }
+      bad += record(mu, L, t[k], tk, Fk, &info, F ? F + (size_t)k * nm : NULL,
+                    rate ? rate + (size_t)k * RT_MUSC_NLEG + s : NULL);
+    }
   }
+  free(tl);
+  free(Fl);
+  free(st);
   return bad;
 }
 

@@ -40,6 +40,7 @@ typedef struct rt_musc {
   int nmuscle;                       /* gm_model.nmuscle */
   double p;                          /* objective exponent */
   double stress_unit;                /* Pa per fatigue stress unit (MS_STRESS_*) */
+  ms_method method;                  /* the legs' solver */
   rt_musc_leg leg[RT_MUSC_NLEG];
 } rt_musc;
 
@@ -65,6 +66,18 @@ int rt_musc_init(rt_musc *mu, const gm_model *m, const rt_musc_def *def,
  * solve failed (0, 1 or 2). */
 int rt_musc_sample(rt_musc *mu, double t, const double *tau, double *F,
                    double rate[RT_MUSC_NLEG]);
+
+/* A whole run at once: ns samples at times t[k] with torque vectors tau[k]
+ * (indexed by column, as for rt_musc_sample).  The same forces, statistics
+ * and fatigue integrals as rt_musc_sample called for k = 0..ns-1, to the
+ * solver's tolerance; with the Ipopt method each leg's samples are solved as
+ * one batched NLP (ms_solve_batch: one Ipopt start-up for the run instead
+ * of one per sample, about 7 x faster), and the samples the batch does not
+ * solve are solved one by one.  F (ns x nmuscle) and rate (ns x
+ * RT_MUSC_NLEG) may be NULL.  Returns the number of failed leg solves, or
+ * -1 when out of memory (nothing recorded then). */
+long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau, double *F,
+                 double *rate);
 
 /* Restart the integrals and statistics (and the warm start) for a new run. */
 void rt_musc_reset(rt_musc *mu);

@@ -111,6 +111,77 @@ int main(int argc, char **argv)
   CHECK(rt_musc_failures(&mu) == 0 && rt_musc_fatigue(&mu) == 0, "reset");
   rt_musc_free(&mu);
 
+  /* rt_musc_run against rt_musc_sample sample by sample (the oracle): 300
+     samples of stride-like torques with a zero sample and a NaN one.  The
+     exact method's run is the same calls, so the same numbers bit for bit;
+     the Ipopt method's batched NLP gives the per-sample Ipopt forces and
+     the exact method's to the solvers' tolerance, and the same statistics. */
+  {
+    enum { NS = 300 };
+    static double tv[NS][6], tt[NS], Fr[NS * GM_MAX_MUSCLES], Rr[NS * 2];
+    static const double *tp[NS];
+    for (int k = 0; k < NS; k++) {
+      const double ph = 2.0 * 3.14159265358979 * k / 100.0;
+      const double w[6] = {-40 * sin(ph), 30 * cos(ph), -80 * (1 + sin(ph + 1)),
+                           -40 * sin(ph + 3.14159), 30 * cos(ph + 3.14159),
+                           -80 * (1 + sin(ph + 4.14159))};
+      memcpy(tv[k], w, sizeof w);
+      tt[k] = 0.01 * k;
+      tp[k] = tv[k];
+    }
+    memset(tv[17], 0, sizeof tv[17]);
+    tv[123][4] = NAN; /* fails the left leg only */
+    double fat[3], Fs[3][NS][GM_MAX_MUSCLES];
+    long bad[3];
+    for (int v = 0; v < 3; v++) {
+      /* v = 0: exact, sample by sample; 1: exact, rt_musc_run; 2: Ipopt, rt_musc_run */
+      rt_musc_def dv = rt_musc_default_def();
+      dv.method = v == 2 ? MS_IPOPT : MS_EXACT;
+      drop = 0;
+      CHECK(rt_musc_init(&mu, &m, &dv, column, &drop, err, sizeof err) == 0, "%s", err);
+      if (v == 0) {
+        bad[v] = 0;
+        for (int k = 0; k < NS; k++) {
+          bad[v] += rt_musc_sample(&mu, tt[k], tv[k], Fs[v][k], rate);
+          CHECK(rate[0] == rate[0] || k == 123, "rate");
+        }
+      } else {
+        bad[v] = rt_musc_run(&mu, NS, tt, tp, Fr, Rr);
+        for (int k = 0; k < NS; k++)
+          memcpy(Fs[v][k], Fr + (size_t)k * m.nmuscle, sizeof(double) * (size_t)m.nmuscle);
+        CHECK(isnan(Rr[123 * 2 + 1]) && Rr[123 * 2] > 0, "the NaN sample's rates %g %g",
+              Rr[123 * 2], Rr[123 * 2 + 1]);
+        CHECK(Rr[17 * 2] == 0 && Rr[17 * 2 + 1] == 0, "zero torques, zero rate");
+      }
+      fat[v] = rt_musc_fatigue(&mu);
+      CHECK(rt_musc_failures(&mu) == 1 && bad[v] == 1, "method %d: %ld failures (%ld returned)",
+            v, rt_musc_failures(&mu), bad[v]);
+      CHECK(mu.leg[0].st.nsample == NS && mu.leg[1].st.nsample == NS &&
+                mu.leg[0].st.nzero == 1 && mu.leg[1].st.nbad == 1,
+            "method %d: statistics", v);
+      rt_musc_free(&mu);
+    }
+    CHECK(memcmp(&fat[0], &fat[1], sizeof fat[0]) == 0, "exact run %.17g vs samples %.17g",
+          fat[1], fat[0]);
+    CHECK(fabs(fat[2] - fat[0]) <= 1e-9 * fat[0], "Ipopt batched fatigue %.12g vs exact %.12g",
+          fat[2], fat[0]);
+    double dmax1 = 0, dmax2 = 0;
+    for (int k = 0; k < NS; k++)
+      for (int i = 0; i < m.nmuscle; i++) {
+        const double a = Fs[0][k][i], b = Fs[1][k][i], c = Fs[2][k][i];
+        if (k == 123 && m.muscles[i].side == -1) {
+          CHECK(isnan(a) && isnan(b) && isnan(c), "failed leg's forces are NaN");
+          continue;
+        }
+        dmax1 = fmax(dmax1, a == b ? 0.0 : INFINITY);
+        dmax2 = fmax(dmax2, fabs(c - a));
+      }
+    CHECK(dmax1 == 0, "exact run forces differ from the samples'");
+    CHECK(dmax2 < 1e-5, "Ipopt batched forces differ from exact by %.3g N", dmax2);
+    printf("rt_musc_run: Ipopt batched vs exact: fatigue %.3g relative, forces %.3g N\n",
+           fabs(fat[2] - fat[0]) / fat[0], dmax2);
+  }
+
   /* A muscle crossing a joint without a torque column is an error naming it. */
   drop = 1;
   CHECK(rt_musc_init(&mu, &m, &def, column, &drop, err, sizeof err) != 0, "must fail");

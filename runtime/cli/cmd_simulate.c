@@ -89,12 +89,34 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
     gu_progress_start(&pr, method == MS_IPOPT ? "muscles (ipopt)" : "muscles", "samples");
   else
     gu_progress_start_on(&pr, NULL, "", "");
-  for (int k = 0; k < r->nsamp; k++) {
-    rt_musc_sample(&mu, r->s[k].t, r->s[k].tau, out->F + (size_t)k * out->nm,
-                   out->rate + (size_t)k * 2);
-    gu_progress_update(&pr, k + 1, r->nsamp, NULL);
+  if (method == MS_IPOPT) {
+    /* the run as one batched NLP per leg */
+    double *t = malloc(sizeof(double) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
+    const double **tau = malloc(sizeof(double *) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
+    long rc = -1;
+    if (t && tau) {
+      for (int k = 0; k < r->nsamp; k++) {
+        t[k] = r->s[k].t;
+        tau[k] = r->s[k].tau;
+      }
+      rc = rt_musc_run(&mu, r->nsamp, t, tau, out->F, out->rate);
+    }
+    free(t);
+    free(tau);
+    gu_progress_end(&pr);
+    if (rc < 0) {
+      rt_musc_free(&mu);
+      fprintf(stderr, "gait simulate: out of memory\n");
+      return -1;
+    }
+  } else {
+    for (int k = 0; k < r->nsamp; k++) {
+      rt_musc_sample(&mu, r->s[k].t, r->s[k].tau, out->F + (size_t)k * out->nm,
+                     out->rate + (size_t)k * 2);
+      gu_progress_update(&pr, k + 1, r->nsamp, NULL);
+    }
+    gu_progress_end(&pr);
   }
-  gu_progress_end(&pr);
   out->fatigue = rt_musc_fatigue(&mu);
   out->phi = ms_phi(out->fatigue, distance);
   out->failures = rt_musc_failures(&mu);
