@@ -60,6 +60,8 @@ struct bdf {
     int jac_valid;           /* a factorised Newton matrix exists             */
     int jcur;                /* the matrix was built in this Newton solve     */
     int parts_valid;         /* JA, JB hold the parts at some earlier state    */
+    long parts_gen;          /* parts evaluations so far                       */
+    long parts_gen_ls;       /* ... when the linear solver last saw them       */
     long nst_parts;          /* nst when JA, JB were evaluated                 */
     int initialized;
     int h_chosen;            /* initial step already chosen                   */
@@ -453,8 +455,9 @@ static int eval_jac(bdf *s, int fresh)
             s->parts_valid = 1;
             s->nst_parts = s->nst;
             s->jcur = 1;
+            s->parts_gen++;
         }
-        form_from_parts(s);
+        if (!s->ls.setup_parts) form_from_parts(s);
         return 0;
     }
     memset(s->J, 0, s->jsize * sizeof(double));
@@ -694,7 +697,12 @@ static int newton_setup(bdf *s, int fresh, bdf_status *fatal)
     if (rc > 0) return 1;
     s->st.factorizations++;
     long full = s->ls.n_full, red = s->ls.n_reduced;
-    rc = s->ls.setup(&s->ls, s->J);
+    if (s->cfg.jacobian_parts && s->ls.setup_parts) {
+        rc = s->ls.setup_parts(&s->ls, s->JA, s->JB, s->cj, s->parts_gen != s->parts_gen_ls);
+        s->parts_gen_ls = s->parts_gen;
+    } else {
+        rc = s->ls.setup(&s->ls, s->J);
+    }
     s->st.full_factorizations += s->ls.n_full - full;
     s->st.reduced_factorizations += s->ls.n_reduced - red;
     if (rc < 0) { *fatal = BDF_ERR_LINSOL; return -1; }

@@ -115,6 +115,11 @@ typedef struct bdf_linsol {
     const char *name;
     /* factorise J: 0 ok, > 0 singular (recoverable: step is cut), < 0 fatal */
     int (*setup)(struct bdf_linsol *ls, const double *J);
+    /* optional (NULL: the stepper forms J = JA + cj JB and calls setup):
+       factorise JA + cj JB from the Jacobian parts (dense storage);
+       `changed`: JA, JB differ from the previous call's.  Same returns. */
+    int (*setup_parts)(struct bdf_linsol *ls, const double *JA, const double *JB, double cj,
+                       int changed);
     /* solve J x = b in place (b: [n]); 0 ok, < 0 fatal */
     int (*solve)(struct bdf_linsol *ls, double *b);
     void (*destroy)(struct bdf_linsol *ls);

@@ -57,6 +57,16 @@ typedef struct dense_impl {
     int *tcol;        /* [mt * mc] their core positions (values in trow)   */
     double *udinv;    /* [mc] 1 / U_ii                                      */
     int *gidx;        /* [mc] b index of each permuted core row            */
+    double *kq;       /* [nk * m] J[r, q] by columns q (the solve's b_q terms) */
+    /* setup from the parts (dense_setup_parts): S = P0 + cj P1 + P2 / cj
+       with P0 = A[r, v] + B[r, q], P1 = B[r, v], P2 = A[r, q] on the v
+       columns (A[r, j], B[r, j], 0 on the others), kept per parts in the
+       core / tail layout; J[r, q] = KA + cj KB */
+    int pk;           /* 1: the parts have the kinematic form (-1: unknown) */
+    double *c0, *c1, *c2;     /* [mc * mc] core block coefficients          */
+    double *d0, *d1, *d2;     /* [mt] tail diagonals                         */
+    double *r0, *r1, *r2;     /* [mt * mc] tail rows' nonzeros (tnz, tcol)    */
+    double *ka, *kb;          /* [nk * m] J[r, q] = ka + cj kb               */
 } dense_impl;
 
 /* In-place LU with partial pivoting of the column-major n x n matrix A.
@@ -112,6 +122,8 @@ static void dense_lu_solve(const double *A, int n, const int *piv, double *b)
     }
 }
 
+static int factor_core(dense_impl *d);
+
 /* Factorise S (m x m in d->s), setting its decoupled unknowns apart.  The
  * core's column-major LU factors are kept with the pivoting folded into one
  * gather index and the reciprocal diagonal. */
@@ -147,6 +159,13 @@ static int split_setup(dense_impl *d, int m)
         }
     }
     d->tnz[d->mt] = nz;
+    return factor_core(d);
+}
+
+/* LU of the core block d->sc (mc x mc); 1 / U_ii and the gather index. */
+static int factor_core(dense_impl *d)
+{
+    const int mc = d->mc;
     if (mc == 0) return 0;
     if (dense_lu(d->sc, mc, d->scpiv)) return 1;
     /* 1 / U_ii and the gather b[gidx[i]] = (P b_core)_i */
@@ -235,10 +254,119 @@ static int dense_setup(bdf_linsol *ls, const double *J)
             d->reduced = 1;
             d->cj = cj;
             ls->n_reduced++;
+            for (int k = 0; k < nk; k++)
+                memcpy(d->kq + (size_t)k * m, A + (size_t)k * n + nk, sizeof(double) * (size_t)m);
             return split_setup(d, m);
         }
     }
     return dense_lu(d->lu, d->n, d->piv) ? 1 : 0;
+}
+
+/* The parts' layout for dense_setup_parts (after each new pair of parts):
+ * do rows i < nk read A = -e_{nk+i}, B = e_i (then J = A + cj B has the
+ * kinematic form for every cj)?  The decoupled unknowns (a column of S with
+ * only a diagonal, for every cj) and the coefficients of the core block, the
+ * tail and J[r, q]. */
+static void parts_prepare(dense_impl *d, const double *JA, const double *JB)
+{
+    const int n = d->n, nk = d->nk, m = n - nk;
+    d->pk = 1;
+    for (int j = 0; j < n && d->pk; j++) {
+        const double *aj = JA + (size_t)j * n, *bj = JB + (size_t)j * n;
+        for (int i = 0; i < nk; i++) {
+            const double wa = j == nk + i ? -1.0 : 0.0, wb = j == i ? 1.0 : 0.0;
+            if (aj[i] != wa || bj[i] != wb) d->pk = 0;
+        }
+    }
+    if (!d->pk) return;
+    /* S's coefficients in m x m scratch: d->s (P0), d->sc (P1), d->trow (P2) */
+    double *P0 = d->s, *P1 = d->sc, *P2 = d->trow;
+    for (int jj = 0; jj < m; jj++) {
+        const int j = nk + jj;
+        const double *aj = JA + (size_t)j * n + nk, *bj = JB + (size_t)j * n + nk;
+        const double *aq = j < 2 * nk ? JA + (size_t)(j - nk) * n + nk : NULL;
+        const double *bq = j < 2 * nk ? JB + (size_t)(j - nk) * n + nk : NULL;
+        for (int ii = 0; ii < m; ii++) {
+            P0[(size_t)jj * m + ii] = aj[ii] + (bq ? bq[ii] : 0.0);
+            P1[(size_t)jj * m + ii] = bj[ii];
+            P2[(size_t)jj * m + ii] = aq ? aq[ii] : 0.0;
+        }
+    }
+#define NZ3(k) (P0[k] != 0.0 || P1[k] != 0.0 || P2[k] != 0.0)
+    d->mc = d->mt = 0;
+    for (int jj = 0; jj < m; jj++) {
+        int alone = NZ3((size_t)jj * m + jj);
+        for (int ii = 0; ii < m && alone; ii++)
+            if (ii != jj && NZ3((size_t)jj * m + ii)) alone = 0;
+        if (alone) d->tail[d->mt++] = jj;
+        else d->core[d->mc++] = jj;
+    }
+    const int mc = d->mc;
+    for (int jj = 0; jj < mc; jj++)
+        for (int ii = 0; ii < mc; ii++) {
+            const size_t k = (size_t)d->core[jj] * m + d->core[ii];
+            const size_t o = (size_t)jj * mc + ii;
+            d->c0[o] = P0[k];
+            d->c1[o] = P1[k];
+            d->c2[o] = P2[k];
+        }
+    int nz = 0;
+    for (int t = 0; t < d->mt; t++) {
+        const int r = d->tail[t];
+        const size_t kd = (size_t)r * m + r;
+        d->d0[t] = P0[kd];
+        d->d1[t] = P1[kd];
+        d->d2[t] = P2[kd];
+        d->tnz[t] = nz;
+        for (int ii = 0; ii < mc; ii++) {
+            const size_t k = (size_t)d->core[ii] * m + r;
+            if (NZ3(k)) {
+                d->tcol[nz] = ii;
+                d->r0[nz] = P0[k];
+                d->r1[nz] = P1[k];
+                d->r2[nz] = P2[k];
+                nz++;
+            }
+        }
+    }
+    d->tnz[d->mt] = nz;
+#undef NZ3
+    for (int k = 0; k < nk; k++)
+        for (int ii = 0; ii < m; ii++) {
+            d->ka[(size_t)k * m + ii] = JA[(size_t)k * n + nk + ii];
+            d->kb[(size_t)k * m + ii] = JB[(size_t)k * n + nk + ii];
+        }
+}
+
+/* Factorise JA + cj JB from the parts: with the kinematic form only the core
+ * block, the tail and J[r, q] are evaluated at cj (no n x n matrix). */
+static int dense_setup_parts(bdf_linsol *ls, const double *JA, const double *JB, double cj,
+                             int changed)
+{
+    dense_impl *d = ls->impl;
+    const int n = d->n, nk = d->nk, m = n - nk;
+    if (changed || d->pk < 0) parts_prepare(d, JA, JB);
+    ls->n_setups++;
+    ls->n_full++;
+    d->reduced = 0;
+    if (!d->pk || !(cj != 0.0 && isfinite(cj))) {
+        const size_t nn = (size_t)n * n;
+        for (size_t p = 0; p < nn; p++) d->lu[p] = JA[p] + cj * JB[p];
+        return dense_lu(d->lu, n, d->piv) ? 1 : 0;
+    }
+    const int mc = d->mc, mt = d->mt, nz = d->tnz[mt];
+    for (int k = 0; k < mc * mc; k++) d->sc[k] = d->c0[k] + cj * d->c1[k] + d->c2[k] / cj;
+    for (int t = 0; t < mt; t++) {
+        const double sd = d->d0[t] + cj * d->d1[t] + d->d2[t] / cj;
+        if (!(sd != 0.0 && isfinite(sd))) return 1; /* singular at this cj */
+        d->tdiag[t] = 1.0 / sd;
+    }
+    for (int p = 0; p < nz; p++) d->trow[p] = d->r0[p] + cj * d->r1[p] + d->r2[p] / cj;
+    for (int k = 0; k < nk * m; k++) d->kq[k] = d->ka[k] + cj * d->kb[k];
+    d->reduced = 1;
+    d->cj = cj;
+    ls->n_reduced++;
+    return factor_core(d);
 }
 
 static int dense_solve(bdf_linsol *ls, double *b)
@@ -248,14 +376,13 @@ static int dense_solve(bdf_linsol *ls, double *b)
         dense_lu_solve(d->lu, d->n, d->piv, b);
         return 0;
     }
-    const int n = d->n, nk = d->nk, m = n - nk;
+    const int nk = d->nk, m = d->n - nk;
     const double cj = d->cj;
-    const double *restrict A = d->lu; /* the unfactorised J */
     double *restrict br = b + nk;
     for (int k = 0; k < nk; k++) {
         const double bk = b[k] / cj;
         if (bk == 0.0) continue;
-        const double *restrict aq = A + (size_t)k * n + nk;
+        const double *restrict aq = d->kq + (size_t)k * m; /* J[r, q_k] */
         for (int i = 0; i < m; i++) br[i] -= aq[i] * bk;
     }
     split_solve(d, br);
@@ -284,6 +411,9 @@ static void dense_destroy(bdf_linsol *ls)
     ls_free(&a, d->tcol);
     ls_free(&a, d->udinv);
     ls_free(&a, d->gidx);
+    double *const kept[] = {d->kq, d->c0, d->c1, d->c2, d->d0, d->d1, d->d2,
+                            d->r0, d->r1, d->r2, d->ka, d->kb};
+    for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++) ls_free(&a, kept[k]);
     ls_free(&a, d);
     ls->impl = NULL;
 }
@@ -328,6 +458,15 @@ int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
         d->tcol = ls_alloc(a, m * m * sizeof(int));
         d->udinv = ls_alloc(a, m * sizeof(double));
         d->gidx = ls_alloc(a, m * sizeof(int));
+        double **const kept[] = {&d->kq, &d->ka, &d->kb, &d->c0, &d->c1, &d->c2,
+                                 &d->d0, &d->d1, &d->d2, &d->r0, &d->r1, &d->r2};
+        const size_t count[] = {nk * m, nk * m, nk * m, m * m, m * m, m * m,
+                                m, m, m, m * m, m * m, m * m};
+        for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++) {
+            *kept[k] = ls_alloc(a, count[k] * sizeof(double));
+            if (!*kept[k]) goto fail;
+        }
+        d->pk = -1;
         if (!d->s || !d->core || !d->tail || !d->sc || !d->scpiv || !d->trow ||
             !d->tdiag || !d->wk || !d->tnz || !d->tcol ||
             !d->udinv || !d->gidx)
@@ -342,6 +481,7 @@ int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
         memcpy(d->col_ptr, col_ptr, (size_t)(n + 1) * sizeof(int));
         memcpy(d->row_idx, row_idx, (size_t)d->nnz * sizeof(int));
     }
+    if (nk > 0 && !col_ptr) ls->setup_parts = dense_setup_parts;
     return 0;
 fail:
     dense_destroy(ls);

@@ -139,6 +139,98 @@ static void test_solver(void)
     bdf_linsol_destroy(&red);
 }
 
+/* setup_parts: factorising JA + cj JB from the parts (the core block, the
+ * tail and J[r, q] evaluated at cj from coefficients kept per pair of parts)
+ * against the full LU of the formed matrix, for second-order parts (rows
+ * i < NK: JA = -e_{NK+i}, JB = e_i; JB zero on the q columns of the other
+ * rows, as for M v' - f(q, v)) with decoupled unknowns, at several cj per
+ * pair (changed = 0 after the first); parts without the form (solved whole);
+ * a decoupled unknown whose diagonal vanishes at one cj (singular there). */
+static void test_parts(void)
+{
+    enum { N = 11, NK = 3 };
+    double JA[N * N], JB[N * N], J[N * N], b[N], x1[N], x2[N];
+    double worst = 0.0, worst_res = 0.0;
+    int reduced = 0, nsetup = 0;
+    for (int trial = 0; trial < 100; trial++) {
+        int dec[N] = {0};
+        for (int j = 2 * NK; j < N; j++) dec[j] = urand() > 0.0;
+        const int plain = trial % 10 == 9; /* row 0 not of the form */
+        for (int j = 0; j < N; j++)
+            for (int i = 0; i < N; i++) {
+                double a, bb;
+                if (i < NK) {
+                    a = j == NK + i ? -1.0 : 0.0;
+                    bb = j == i ? 1.0 : 0.0;
+                } else {
+                    a = urand() + (i == j ? 4.0 : 0.0);
+                    bb = j < NK ? 0.0 : 0.3 * urand() + (i == j ? 2.0 : 0.0);
+                    if (i != j && dec[j]) a = bb = 0.0;
+                }
+                JA[i + j * N] = a;
+                JB[i + j * N] = bb;
+            }
+        if (plain) JA[0 + 8 * N] = 0.25;
+        bdf_linsol full, pr;
+        CHECK(bdf_linsol_dense_init_k(&pr, N, NULL, NULL, NULL, NK) == 0, "reduced init");
+        CHECK(pr.setup_parts != NULL, "the dense solver with kinematic rows has setup_parts");
+        for (int c = 0; c < 4; c++) {
+            const double cj = (c + 1) * (5.0 + 500.0 * fabs(urand()));
+            for (int p = 0; p < N * N; p++) J[p] = JA[p] + cj * JB[p];
+            for (int i = 0; i < N; i++) b[i] = urand();
+            CHECK(bdf_linsol_dense_init(&full, N, NULL, NULL, NULL) == 0, "dense init");
+            double Jc[N * N];
+            memcpy(Jc, J, sizeof J);
+            const long red0 = pr.n_reduced;
+            CHECK(full.setup(&full, Jc) == 0 && pr.setup_parts(&pr, JA, JB, cj, c == 0) == 0,
+                  "setup (parts)");
+            reduced += pr.n_reduced > red0;
+            nsetup++;
+            CHECK((pr.n_reduced > red0) == !plain, "trial %d: reduced %d", trial, !plain);
+            memcpy(x1, b, sizeof b);
+            memcpy(x2, b, sizeof b);
+            full.solve(&full, x1);
+            pr.solve(&pr, x2);
+            for (int i = 0; i < N; i++) {
+                worst = fmax(worst, fabs(x1[i] - x2[i]) / (1.0 + fabs(x1[i])));
+                double r = -b[i];
+                for (int j = 0; j < N; j++) r += J[i + j * N] * x2[j];
+                worst_res = fmax(worst_res, fabs(r) / (1.0 + cj));
+            }
+            bdf_linsol_destroy(&full);
+        }
+        bdf_linsol_destroy(&pr);
+    }
+    printf("setup from parts: vs full LU %.2e, residual %.2e (%d of %d setups reduced)\n", worst,
+           worst_res, reduced, nsetup);
+    CHECK(worst < 1e-12 && worst_res < 1e-12, "parts solve differs: %g, residual %g", worst,
+          worst_res);
+
+    /* a decoupled unknown (last column: diagonal only) whose diagonal
+       A + cj B vanishes at cj = 2: singular there, solvable at cj = 3 */
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++) {
+            JA[i + j * N] = i < NK ? (j == NK + i ? -1.0 : 0.0) : urand() + (i == j ? 4.0 : 0.0);
+            JB[i + j * N] = i < NK ? (j == i ? 1.0 : 0.0) : (j >= NK && i == j ? 1.0 : 0.0);
+            if (j == N - 1 && i >= NK && i != j) JA[i + j * N] = 0.0;
+        }
+    JA[(N - 1) + (N - 1) * N] = -2.0; /* diagonal -2 + cj */
+    bdf_linsol pr;
+    CHECK(bdf_linsol_dense_init_k(&pr, N, NULL, NULL, NULL, NK) == 0, "reduced init");
+    CHECK(pr.setup_parts(&pr, JA, JB, 2.0, 1) > 0, "a vanishing decoupled diagonal not singular");
+    CHECK(pr.setup_parts(&pr, JA, JB, 3.0, 0) == 0, "the same parts at another cj");
+    for (int i = 0; i < N; i++) b[i] = x2[i] = urand();
+    pr.solve(&pr, x2);
+    double res = 0.0;
+    for (int i = 0; i < N; i++) {
+        double r = -b[i];
+        for (int j = 0; j < N; j++) r += (JA[i + j * N] + 3.0 * JB[i + j * N]) * x2[j];
+        res = fmax(res, fabs(r));
+    }
+    CHECK(res < 1e-12, "residual after the singular cj: %g", res);
+    bdf_linsol_destroy(&pr);
+}
+
 /* Three unit masses, springs k to the wall and between them, light damping
  * c = eps K (modal damping ratio eps w / 2): exact solution by modes. */
 #define NM 3
@@ -254,6 +346,7 @@ static void run_chain(int nk, double *qend, bdf_stats *st)
 int main(void)
 {
     test_solver();
+    test_parts();
     const double q0[NM] = {0.3, -0.1, 0.2};
     double qe[NM], qa[NM], qb[NM];
     exact(20.0, q0, qe);
