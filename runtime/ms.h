@@ -99,6 +99,18 @@ void ms_reset(ms_problem *pb);
 int ms_solve_batch(ms_problem *pb, int nsample, const double *tau, double *F,
                    ms_status *status, ms_info *info);
 
+/* A run of nsample samples in time order (tau nsample x n, F nsample x m,
+ * info nsample), as ms_solve called for each in turn would give them (to the
+ * solver's tolerance).  With the Ipopt method: batched NLPs of up to 2048
+ * samples (ms_solve_batch; one Ipopt start-up per batch instead of one per
+ * sample, about 7 x faster), then the samples they leave unsolved one by one
+ * from a cold start; a batched sample's info has its own residual and
+ * objective, the batch's Ipopt status, and the batch's iterations on its
+ * first sample only.  With the exact method:
+ * ms_solve per sample.  Returns the number of samples not solved, or -1 when
+ * out of memory (nothing solved). */
+long ms_solve_run(ms_problem *pb, int nsample, const double *tau, double *F, ms_info *info);
+
 /* Feasibility check independent of the solvers: nonnegative least squares
  * min ||A F - tau|| over F >= 0 (Lawson-Hanson).  Returns the residual norm
  * relative to ||tau|| (0 when tau = 0); > ~1e-9 means infeasible, and then

@@ -118,6 +118,49 @@ void ms_free(ms_problem *pb)
   free(pb);
 }
 
+#define MS_RUN_CHUNK 2048 /* samples per batched NLP in ms_solve_run */
+
+long ms_solve_run(ms_problem *pb, int ns, const double *tau, double *F, ms_info *info)
+{
+  const int n = pb->n, m = pb->m;
+  long bad = 0;
+  if (ns <= 0)
+    return 0;
+  ms_status *st = NULL;
+  ms_info bi;
+  int c0 = 0, c1 = 0; /* the batch chunk holding samples c0..c1-1 */
+  if (pb->method == MS_IPOPT) {
+    st = malloc(sizeof(ms_status) * (size_t)(ns < MS_RUN_CHUNK ? ns : MS_RUN_CHUNK));
+    if (!st)
+      return -1;
+  }
+  for (int k = 0; k < ns; k++) {
+    ms_info *ik = &info[k];
+    if (st && k == c1) {
+      /* the next chunk of samples as one NLP (bounded memory; the blocks
+         are independent, so chunking does not change the answers) */
+      c0 = k;
+      c1 = ns - k < MS_RUN_CHUNK ? ns : k + MS_RUN_CHUNK;
+      ms_solve_batch(pb, c1 - c0, tau + (size_t)c0 * n, F + (size_t)c0 * m, st, &bi);
+      ms_reset(pb); /* one-by-one solves start cold */
+    }
+    if (st && st[k - c0] == MS_OK) {
+      memset(ik, 0, sizeof *ik);
+      ik->status = MS_OK;
+      ik->iters = k == c0 ? bi.iters : 0;
+      ik->ipopt_status = bi.ipopt_status;
+      double sc;
+      ik->residual = ms_residual_(pb, F + (size_t)k * m, tau + (size_t)k * n, &sc);
+      ik->objective = ms_objective(pb, F + (size_t)k * m);
+    } else {
+      ms_solve(pb, tau + (size_t)k * n, F + (size_t)k * m, ik);
+    }
+    bad += ik->status != MS_OK;
+  }
+  free(st);
+  return bad;
+}
+
 void ms_reset(ms_problem *pb)
 {
   pb->have_lam = 0;

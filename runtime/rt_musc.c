@@ -159,34 +159,13 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
   const size_t nm = (size_t)mu->nmuscle;
   if (F)
     for (size_t k = 0; k < (size_t)ns * nm; k++)
-      F[k] = NAN; /* muscles on no leg's problem stay NaN, as in rt_musc_sample's F */
-  if (mu->method != MS_IPOPT) {
-    long bad = 0;
-    double Fk[GM_MAX_MUSCLES], rk[RT_MUSC_NLEG];
-    for (int k = 0; k < ns; k++) {
-      for (size_t i = 0; i < nm; i++)
-        Fk[i] = NAN;
-      bad += rt_musc_sample(mu, t[k], tau[k], Fk, rk);
-      if (F)
-        memcpy(F + (size_t)k * nm, Fk, sizeof(double) * nm);
-      if (rate)
-        for (int s = 0; s < RT_MUSC_NLEG; s++)
-          rate[(size_t)k * RT_MUSC_NLEG + s] = rk[s];
-    }
-    return bad;
-  }
-  /* Ipopt: per leg, all samples in one NLP; workspace for one leg */
+      F[k] = NAN; /* muscles on no leg's problem stay NaN */
+  /* per leg: its rows of every sample, then ms_solve_run */
   double *tl = malloc(sizeof(double) * (size_t)ns * MS_MAX_JOINTS);
   double *Fl = malloc(sizeof(double) * (size_t)ns * MS_MAX_MUSCLES);
-  ms_status *st = malloc(sizeof(ms_status) * (size_t)ns);
-  if (!tl || !Fl || !st) {
-    free(tl);
-    free(Fl);
-    free(st);
-    return -1;
-  }
+  ms_info *info = malloc(sizeof(ms_info) * (size_t)ns);
   long bad = 0;
-  for (int s = 0; s < RT_MUSC_NLEG; s++) {
+  for (int s = 0; s < RT_MUSC_NLEG && bad >= 0; s++) {
     rt_musc_leg *L = &mu->leg[s];
     if (!L->pb) {
       if (rate)
@@ -195,33 +174,24 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
       continue;
     }
     const int n = L->n, m = L->m;
+    if (!tl || !Fl || !info) {
+      bad = -1;
+      break;
+    }
     for (int k = 0; k < ns; k++)
       for (int r = 0; r < n; r++)
         tl[(size_t)k * n + r] = tau[k][L->column[r]];
-    ms_info bi;
-    ms_solve_batch(L->pb, ns, tl, Fl, st, &bi);
-    ms_reset(L->pb); /* the per-sample solves below start cold */
-    for (int k = 0; k < ns; k++) {
-      const double *tk = tl + (size_t)k * n;
-      double *Fk = Fl + (size_t)k * m;
-      ms_info info;
-      if (st[k] == MS_OK) {
-        /* the batch's iterations are counted once, with its first sample */
-        memset(&info, 0, sizeof info);
-        info.status = MS_OK;
-        info.iters = k == 0 ? bi.iters : 0;
-        info.ipopt_status = bi.ipopt_status;
-        info.residual = bi.residual; /* the batch's largest */
-      } else {
-        ms_solve(L->pb, tk, Fk, &info); /* as rt_musc_sample would */
-      }
-      bad += record(mu, L, t[k], tk, Fk, &info, F ? F + (size_t)k * nm : NULL,
-                    rate ? rate + (size_t)k * RT_MUSC_NLEG + s : NULL);
+    if (ms_solve_run(L->pb, ns, tl, Fl, info) < 0) {
+      bad = -1;
+      break;
     }
+    for (int k = 0; k < ns; k++)
+      bad += record(mu, L, t[k], tl + (size_t)k * n, Fl + (size_t)k * m, &info[k],
+                    F ? F + (size_t)k * nm : NULL, rate ? rate + (size_t)k * RT_MUSC_NLEG + s : NULL);
   }
   free(tl);
   free(Fl);
-  free(st);
+  free(info);
   return bad;
 }
 

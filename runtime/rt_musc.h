@@ -70,12 +70,11 @@ int rt_musc_sample(rt_musc *mu, double t, const double *tau, double *F,
 /* A whole run at once: ns samples at times t[k] with torque vectors tau[k]
  * (indexed by column, as for rt_musc_sample).  The same forces, statistics
  * and fatigue integrals as rt_musc_sample called for k = 0..ns-1, to the
- * solver's tolerance; with the Ipopt method each leg's samples are solved as
- * one batched NLP (ms_solve_batch: one Ipopt start-up for the run instead
- * of one per sample, about 7 x faster), and the samples the batch does not
- * solve are solved one by one.  F (ns x nmuscle) and rate (ns x
- * RT_MUSC_NLEG) may be NULL.  Returns the number of failed leg solves, or
- * -1 when out of memory (nothing recorded then). */
+ * solver's tolerance; each leg's samples go through ms_solve_run (with the
+ * Ipopt method one batched NLP, about 7 x faster than one solve per sample).
+ * F (ns x nmuscle) and rate (ns x RT_MUSC_NLEG) may be NULL.  Returns the
+ * number of failed leg solves, or -1 when out of memory (a leg's samples
+ * are then not recorded). */
 long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau, double *F,
                  double *rate);
 

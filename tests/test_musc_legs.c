@@ -111,13 +111,14 @@ int main(int argc, char **argv)
   CHECK(rt_musc_failures(&mu) == 0 && rt_musc_fatigue(&mu) == 0, "reset");
   rt_musc_free(&mu);
 
-  /* rt_musc_run against rt_musc_sample sample by sample (the oracle): 300
-     samples of stride-like torques with a zero sample and a NaN one.  The
+  /* rt_musc_run against rt_musc_sample sample by sample (the oracle): 2100
+     samples of stride-like torques (two of ms_solve_run's batches of 2048)
+     with a zero sample in the first batch and a NaN one in the second.  The
      exact method's run is the same calls, so the same numbers bit for bit;
      the Ipopt method's batched NLP gives the per-sample Ipopt forces and
      the exact method's to the solvers' tolerance, and the same statistics. */
   {
-    enum { NS = 300 };
+    enum { NS = 2100, KNAN = 2060 };
     static double tv[NS][6], tt[NS], Fr[NS * GM_MAX_MUSCLES], Rr[NS * 2];
     static const double *tp[NS];
     for (int k = 0; k < NS; k++) {
@@ -130,8 +131,9 @@ int main(int argc, char **argv)
       tp[k] = tv[k];
     }
     memset(tv[17], 0, sizeof tv[17]);
-    tv[123][4] = NAN; /* fails the left leg only */
-    double fat[3], Fs[3][NS][GM_MAX_MUSCLES];
+    tv[KNAN][4] = NAN; /* fails the left leg only */
+    static double Fs[3][NS][GM_MAX_MUSCLES];
+    double fat[3];
     long bad[3];
     for (int v = 0; v < 3; v++) {
       /* v = 0: exact, sample by sample; 1: exact, rt_musc_run; 2: Ipopt, rt_musc_run */
@@ -143,14 +145,14 @@ int main(int argc, char **argv)
         bad[v] = 0;
         for (int k = 0; k < NS; k++) {
           bad[v] += rt_musc_sample(&mu, tt[k], tv[k], Fs[v][k], rate);
-          CHECK(rate[0] == rate[0] || k == 123, "rate");
+          CHECK(rate[0] == rate[0], "rate");
         }
       } else {
         bad[v] = rt_musc_run(&mu, NS, tt, tp, Fr, Rr);
         for (int k = 0; k < NS; k++)
           memcpy(Fs[v][k], Fr + (size_t)k * m.nmuscle, sizeof(double) * (size_t)m.nmuscle);
-        CHECK(isnan(Rr[123 * 2 + 1]) && Rr[123 * 2] > 0, "the NaN sample's rates %g %g",
-              Rr[123 * 2], Rr[123 * 2 + 1]);
+        CHECK(isnan(Rr[KNAN * 2 + 1]) && Rr[KNAN * 2] > 0, "the NaN sample's rates %g %g",
+              Rr[KNAN * 2], Rr[KNAN * 2 + 1]);
         CHECK(Rr[17 * 2] == 0 && Rr[17 * 2 + 1] == 0, "zero torques, zero rate");
       }
       fat[v] = rt_musc_fatigue(&mu);
@@ -169,7 +171,7 @@ int main(int argc, char **argv)
     for (int k = 0; k < NS; k++)
       for (int i = 0; i < m.nmuscle; i++) {
         const double a = Fs[0][k][i], b = Fs[1][k][i], c = Fs[2][k][i];
-        if (k == 123 && m.muscles[i].side == -1) {
+        if (k == KNAN && m.muscles[i].side == -1) {
           CHECK(isnan(a) && isnan(b) && isnan(c), "failed leg's forces are NaN");
           continue;
         }

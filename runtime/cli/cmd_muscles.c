@@ -82,6 +82,15 @@ typedef struct leg {
   ms_fatigue fat;
 } leg;
 
+/* realloc to count doubles (NULL when out of memory; p is then freed) */
+static double *grow(double *p, long count)
+{
+  double *q = realloc(p, sizeof(double) * (size_t)count);
+  if (!q)
+    free(p);
+  return q;
+}
+
 static const char *side_name(int side)
 {
   return side > 0 ? "right" : side < 0 ? "left" : "other";
@@ -316,9 +325,15 @@ static int cmd_muscles_run(int argc, char **argv)
   int have_out = 0;
   gu_progress pr; /* the rows' progress line, off until the rows */
   gu_progress_start_on(&pr, NULL, "", "");
-  long lineno = 0, nrow = 0;
+  long lineno = 0, nrow = 0, cap = 0;
   int ncol = 0, tcol = -1;
   double tprev = -INFINITY;
+  /* the rows, kept until the end: times and each leg's torques (rows x n);
+     then per leg the forces (rows x m), fatigue rates and statuses */
+  double *times = NULL, *taus[MAX_LEGS] = {NULL}, *forces[MAX_LEGS] = {NULL};
+  double *rates[MAX_LEGS] = {NULL};
+  ms_status *stat[MAX_LEGS] = {NULL};
+  ms_info *infos = NULL;
   if (!line || !hdr)
     goto done;
   /* header */
@@ -448,11 +463,22 @@ static int cmd_muscles_run(int argc, char **argv)
       goto done;
     }
     tprev = t;
-    double F[MAX_LEGS][MS_MAX_MUSCLES], rate[MAX_LEGS];
-    ms_status st[MAX_LEGS];
+    if (nrow == cap) {
+      const long nc = cap ? 2 * cap : 1024;
+      int ok = (times = grow(times, nc)) != NULL;
+      for (int l = 0; l < nleg && ok; l++)
+        ok = (taus[l] = grow(taus[l], nc * legs[l].n)) != NULL;
+      if (!ok) {
+        gu_progress_end(&pr);
+        fprintf(stderr, "%s:%ld: out of memory for %ld rows\n", tpath, lineno, nc);
+        goto done;
+      }
+      cap = nc;
+    }
+    times[nrow] = t;
     for (int l = 0; l < nleg; l++) {
       leg *g = &legs[l];
-      double tau[MS_MAX_JOINTS];
+      double *tau = taus[l] + (size_t)nrow * g->n;
       for (int r = 0; r < g->n; r++) {
         const char *c = cell[g->col[r]];
         if (gu_parse_double(c, &tau[r])) {
@@ -463,27 +489,8 @@ static int cmd_muscles_run(int argc, char **argv)
         }
         tau[r] *= g->sign[r];
       }
-      ms_info info;
-      st[l] = (ms_status)ms_solve(g->pb, tau, F[l], &info);
-      ms_stats_add(&g->stats, t, tau, &info);
-      rate[l] = NAN;
-      if (st[l] == MS_OK) {
-        rate[l] = ms_fatigue_rate(g->m, F[l], g->pcsa, p, unit, NULL);
-        ms_fatigue_add(&g->fat, t, F[l]);
-      }
     }
     nrow++;
-    if (have_out) {
-      fprintf(out.f, "%.9g", t);
-      for (int l = 0; l < nleg; l++)
-        for (int i = 0; i < legs[l].m; i++)
-          fprintf(out.f, ",%.9g", F[l][i]);
-      for (int l = 0; l < nleg; l++)
-        fprintf(out.f, ",%.9g", rate[l]);
-      for (int l = 0; l < nleg; l++)
-        fprintf(out.f, ",%s", ms_status_name(st[l]));
-      fputc('\n', out.f);
-    }
     gu_progress_update(&pr, floor((double)ftell(tf) / 1024), kb_total, NULL);
   }
   gu_progress_end(&pr);
@@ -495,6 +502,52 @@ static int cmd_muscles_run(int argc, char **argv)
     fprintf(stderr, "%s:%ld: no data rows\n", tpath, lineno);
     goto done;
   }
+  /* solve: each leg's rows in time order (ms_solve_run: the Ipopt method as
+     batched NLPs, one Ipopt start-up per batch instead of one per row) */
+  infos = malloc(sizeof(ms_info) * (size_t)nrow);
+  if (!infos) {
+    fprintf(stderr, "%s: out of memory for %ld rows\n", tpath, nrow);
+    goto done;
+  }
+  if (method == MS_IPOPT)
+    gu_progress_start(&pr, "muscles (ipopt)", "legs");
+  for (int l = 0; l < nleg; l++) {
+    leg *g = &legs[l];
+    forces[l] = malloc(sizeof(double) * (size_t)nrow * g->m);
+    rates[l] = malloc(sizeof(double) * (size_t)nrow);
+    stat[l] = malloc(sizeof(ms_status) * (size_t)nrow);
+    if (!forces[l] || !rates[l] || !stat[l] ||
+        ms_solve_run(g->pb, (int)nrow, taus[l], forces[l], infos) < 0) {
+      gu_progress_end(&pr);
+      fprintf(stderr, "%s: out of memory for %ld rows\n", tpath, nrow);
+      goto done;
+    }
+    for (long k = 0; k < nrow; k++) {
+      const double *Fk = forces[l] + (size_t)k * g->m;
+      ms_stats_add(&g->stats, times[k], taus[l] + (size_t)k * g->n, &infos[k]);
+      stat[l][k] = infos[k].status;
+      rates[l][k] = NAN;
+      if (infos[k].status == MS_OK) {
+        rates[l][k] = ms_fatigue_rate(g->m, Fk, g->pcsa, p, unit, NULL);
+        ms_fatigue_add(&g->fat, times[k], Fk);
+      }
+    }
+    if (method == MS_IPOPT)
+      gu_progress_update(&pr, l + 1, nleg, NULL);
+  }
+  gu_progress_end(&pr);
+  if (have_out)
+    for (long k = 0; k < nrow; k++) {
+      fprintf(out.f, "%.9g", times[k]);
+      for (int l = 0; l < nleg; l++)
+        for (int i = 0; i < legs[l].m; i++)
+          fprintf(out.f, ",%.9g", forces[l][(size_t)k * legs[l].m + i]);
+      for (int l = 0; l < nleg; l++)
+        fprintf(out.f, ",%.9g", rates[l][k]);
+      for (int l = 0; l < nleg; l++)
+        fprintf(out.f, ",%s", ms_status_name(stat[l][k]));
+      fputc('\n', out.f);
+    }
   /* report */
   long nbad = 0;
   double total = 0.0;
@@ -536,8 +589,15 @@ done:
   gu_progress_end(&pr); /* cleared before any message below */
   if (have_out)
     gu_out_abort(&out);
-  for (int l = 0; l < nleg; l++)
+  for (int l = 0; l < nleg; l++) {
     ms_free(legs[l].pb);
+    free(taus[l]);
+    free(forces[l]);
+    free(rates[l]);
+    free(stat[l]);
+  }
+  free(times);
+  free(infos);
   free(line);
   free(hdr);
   fclose(tf);
