@@ -486,20 +486,8 @@ double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_met
     rt_musc_reset(mu); /* no warm start carried from another evaluation */
     long ns = 0;
     if (method == MS_IPOPT) {
-      /* the whole run as one batched NLP per leg (rt_musc_run) */
-      double *t = malloc(sizeof(double) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
-      const double **tau = malloc(sizeof(double *) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
-      long rc = -1;
-      if (t && tau) {
-        for (int k = 0; k < r->nsamp; k++) {
-          t[k] = r->s[k].t;
-          tau[k] = r->s[k].tau;
-        }
-        rc = rt_musc_run(mu, r->nsamp, t, tau, NULL, NULL);
-      }
-      free(t);
-      free(tau);
-      if (rc < 0) {
+      /* the whole run as batched NLPs per leg (rt_musc_run) */
+      if (rt_musc_run_sim(mu, r, NULL, NULL) < 0) {
         e->status = OPT_EVAL_FATAL;
         e->f = NAN;
         snprintf(e->message, sizeof e->message, "muscle solver: out of memory");

@@ -1,5 +1,6 @@
 /* rt_musc.c — a model's legs as muscle force distribution problems (rt_musc.h). */
 #include "rt_musc.h"
+#include "rt_sim_run.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -193,6 +194,24 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
   free(Fl);
   free(info);
   return bad;
+}
+
+long rt_musc_run_sim(rt_musc *mu, const rt_sim_result *r, double *F, double *rate)
+{
+  const int ns = r->nsamp;
+  double *t = malloc(sizeof(double) * (size_t)(ns > 0 ? ns : 1));
+  const double **tau = malloc(sizeof(double *) * (size_t)(ns > 0 ? ns : 1));
+  long rc = -1;
+  if (t && tau) {
+    for (int k = 0; k < ns; k++) {
+      t[k] = r->s[k].t;
+      tau[k] = r->s[k].tau;
+    }
+    rc = rt_musc_run(mu, ns, t, tau, F, rate);
+  }
+  free(t);
+  free(tau);
+  return rc;
 }
 
 void rt_musc_reset(rt_musc *mu)

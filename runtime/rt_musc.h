@@ -78,6 +78,10 @@ int rt_musc_sample(rt_musc *mu, double t, const double *tau, double *F,
 long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau, double *F,
                  double *rate);
 
+/* rt_musc_run over a simulation's samples (their times and torque vectors). */
+struct rt_sim_result;
+long rt_musc_run_sim(rt_musc *mu, const struct rt_sim_result *r, double *F, double *rate);
+
 /* Restart the integrals and statistics (and the warm start) for a new run. */
 void rt_musc_reset(rt_musc *mu);
 

@@ -30,6 +30,7 @@ int main(int argc, char **argv)
   if (!mkdtemp(dir))
     return 2;
   char cmd[2048];
+  double fat_exact = NAN;
   for (int solver = 0; solver < 2; solver++) {
     snprintf(cmd, sizeof cmd,
              "%s simulate --model %s/models/normal.yaml --time 1 --quiet --muscle-solver %s "
@@ -46,6 +47,12 @@ int main(int argc, char **argv)
     const double fat = json_num(sum, "fatigue"), phi = json_num(sum, "phi");
     const double dist = json_num(sum, "distance_m");
     CHECK(isfinite(fat) && fat > 0, "fatigue %g", fat);
+    /* Ipopt (the run as batched NLPs) against the exact dual Newton solver */
+    if (solver == 0)
+      fat_exact = fat;
+    else
+      CHECK(fabs(fat - fat_exact) <= 1e-7 * fat_exact, "fatigue ipopt %.9g vs exact %.9g", fat,
+            fat_exact);
     CHECK(dist > 0 && fabs(phi - fat / dist) <= 1e-6 * phi, "phi %.9g vs fatigue/distance %.9g",
           phi, fat / dist);
     CHECK(json_num(sum, "failed_leg_samples") == 0, "muscle failures");

@@ -90,19 +90,8 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
   else
     gu_progress_start_on(&pr, NULL, "", "");
   if (method == MS_IPOPT) {
-    /* the run as one batched NLP per leg */
-    double *t = malloc(sizeof(double) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
-    const double **tau = malloc(sizeof(double *) * (size_t)(r->nsamp > 0 ? r->nsamp : 1));
-    long rc = -1;
-    if (t && tau) {
-      for (int k = 0; k < r->nsamp; k++) {
-        t[k] = r->s[k].t;
-        tau[k] = r->s[k].tau;
-      }
-      rc = rt_musc_run(&mu, r->nsamp, t, tau, out->F, out->rate);
-    }
-    free(t);
-    free(tau);
+    /* the run as batched NLPs per leg */
+    const long rc = rt_musc_run_sim(&mu, r, out->F, out->rate);
     gu_progress_end(&pr);
     if (rc < 0) {
       rt_musc_free(&mu);
