@@ -6,6 +6,7 @@
  * Like OpenSim's static optimisation, but with the thesis's cost. */
 #include <ctype.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -504,6 +505,10 @@ static int cmd_muscles_run(int argc, char **argv)
   }
   /* solve: each leg's rows in time order (ms_solve_run: the Ipopt method as
      batched NLPs, one Ipopt start-up per batch instead of one per row) */
+  if (nrow > INT_MAX) {
+    fprintf(stderr, "%s: more than %d rows\n", tpath, INT_MAX);
+    goto done;
+  }
   infos = malloc(sizeof(ms_info) * (size_t)nrow);
   if (!infos) {
     fprintf(stderr, "%s: out of memory for %ld rows\n", tpath, nrow);
