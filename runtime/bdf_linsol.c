@@ -228,6 +228,7 @@ static int dense_setup(bdf_linsol *ls, const double *J)
     ls->n_setups++;
     ls->n_full++;
     d->reduced = 0;
+    d->pk = -1; /* the core / tail layout below is not the parts' any more */
     const int n = d->n, nk = d->nk;
     if (nk > 0) {
         /* do rows i < nk read cj e_i - e_{nk+i}? */

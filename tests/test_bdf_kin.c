@@ -228,6 +228,22 @@ static void test_parts(void)
         res = fmax(res, fabs(r));
     }
     CHECK(res < 1e-12, "residual after the singular cj: %g", res);
+    /* a setup from a formed matrix in between (another layout): the next
+       setup from the same parts, changed = 0, still solves them */
+    double Jo[N * N];
+    for (int p = 0; p < N * N; p++) Jo[p] = JA[p] + 7.0 * JB[p];
+    Jo[(N - 2) + (N - 1) * N] = 0.5; /* the decoupled unknown read by row N - 2 */
+    CHECK(pr.setup(&pr, Jo) == 0, "setup from a formed matrix");
+    CHECK(pr.setup_parts(&pr, JA, JB, 3.0, 0) == 0, "the parts again");
+    for (int i = 0; i < N; i++) b[i] = x2[i] = urand();
+    pr.solve(&pr, x2);
+    res = 0.0;
+    for (int i = 0; i < N; i++) {
+        double r = -b[i];
+        for (int j = 0; j < N; j++) r += (JA[i + j * N] + 3.0 * JB[i + j * N]) * x2[j];
+        res = fmax(res, fabs(r));
+    }
+    CHECK(res < 1e-12, "residual after a formed-matrix setup in between: %g", res);
     bdf_linsol_destroy(&pr);
 }
 
