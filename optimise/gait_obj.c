@@ -484,29 +484,18 @@ double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_met
       return e->f;
     }
     rt_musc_reset(mu); /* no warm start carried from another evaluation */
-    long ns = 0;
-    if (method == MS_IPOPT) {
-      /* the whole run as batched NLPs per leg (rt_musc_run) */
-      if (rt_musc_run_sim(mu, r, NULL, NULL) < 0) {
-        e->status = OPT_EVAL_FATAL;
-        e->f = NAN;
-        snprintf(e->message, sizeof e->message, "muscle solver: out of memory");
-        return e->f;
-      }
-      for (int s = 0; s < RT_MUSC_NLEG; s++)
-        ns += (long)r->nsamp * (mu->leg[s].pb != NULL);
-      if (c->progress)
-        gu_progress_update(c->progress, r->nsamp, r->nsamp, NULL);
-    } else {
-      for (int k = 0; k < r->nsamp; k++) {
-        double F[GM_MAX_MUSCLES], rate[RT_MUSC_NLEG];
-        rt_musc_sample(mu, r->s[k].t, r->s[k].tau, F, rate);
-        for (int s = 0; s < RT_MUSC_NLEG; s++)
-          ns += mu->leg[s].pb != NULL;
-        if (c->progress)
-          gu_progress_update(c->progress, k + 1, r->nsamp, NULL);
-      }
+    /* the whole run per leg (rt_musc_run: Ipopt as batched NLPs) */
+    if (rt_musc_run_sim(mu, r, NULL, NULL) < 0) {
+      e->status = OPT_EVAL_FATAL;
+      e->f = NAN;
+      snprintf(e->message, sizeof e->message, "muscle solver: out of memory");
+      return e->f;
     }
+    long ns = 0;
+    for (int s = 0; s < RT_MUSC_NLEG; s++)
+      ns += (long)r->nsamp * (mu->leg[s].pb != NULL);
+    if (c->progress)
+      gu_progress_update(c->progress, r->nsamp, r->nsamp, NULL);
     const double fat = rt_musc_fatigue(mu);
     const long bad = rt_musc_failures(mu);
     e->fatigue = fat;

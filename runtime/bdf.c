@@ -60,8 +60,7 @@ struct bdf {
     int jac_valid;           /* a factorised Newton matrix exists             */
     int jcur;                /* the matrix was built in this Newton solve     */
     int parts_valid;         /* JA, JB hold the parts at some earlier state    */
-    long parts_gen;          /* parts evaluations so far                       */
-    long parts_gen_ls;       /* ... when the linear solver last saw them       */
+    int parts_new;           /* JA, JB evaluated since the last setup_parts     */
     long nst_parts;          /* nst when JA, JB were evaluated                 */
     int initialized;
     int h_chosen;            /* initial step already chosen                   */
@@ -455,7 +454,7 @@ static int eval_jac(bdf *s, int fresh)
             s->parts_valid = 1;
             s->nst_parts = s->nst;
             s->jcur = 1;
-            s->parts_gen++;
+            s->parts_new = 1;
         }
         if (!s->ls.setup_parts) form_from_parts(s);
         return 0;
@@ -698,8 +697,8 @@ static int newton_setup(bdf *s, int fresh, bdf_status *fatal)
     s->st.factorizations++;
     long full = s->ls.n_full, red = s->ls.n_reduced;
     if (s->cfg.jacobian_parts && s->ls.setup_parts) {
-        rc = s->ls.setup_parts(&s->ls, s->JA, s->JB, s->cj, s->parts_gen != s->parts_gen_ls);
-        s->parts_gen_ls = s->parts_gen;
+        rc = s->ls.setup_parts(&s->ls, s->JA, s->JB, s->cj, s->parts_new);
+        s->parts_new = 0;
     } else {
         rc = s->ls.setup(&s->ls, s->J);
     }

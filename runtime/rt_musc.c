@@ -106,7 +106,6 @@ int rt_musc_init(rt_musc *mu, const gm_model *m, const rt_musc_def *def,
   mu->nmuscle = m->nmuscle;
   mu->p = dd.p;
   mu->stress_unit = dd.stress_unit;
-  mu->method = dd.method;
   for (int s = 0; s < RT_MUSC_NLEG; s++)
     if (build_leg(&mu->leg[s], m, s == 0 ? 1 : -1, &dd, column, user, err, errlen)) {
       rt_musc_free(mu);
@@ -165,7 +164,7 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
   double *tl = malloc(sizeof(double) * (size_t)ns * MS_MAX_JOINTS);
   double *Fl = malloc(sizeof(double) * (size_t)ns * MS_MAX_MUSCLES);
   ms_info *info = malloc(sizeof(ms_info) * (size_t)ns);
-  long bad = 0;
+  long bad = tl && Fl && info ? 0 : -1;
   for (int s = 0; s < RT_MUSC_NLEG && bad >= 0; s++) {
     rt_musc_leg *L = &mu->leg[s];
     if (!L->pb) {
@@ -175,10 +174,6 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
       continue;
     }
     const int n = L->n, m = L->m;
-    if (!tl || !Fl || !info) {
-      bad = -1;
-      break;
-    }
     for (int k = 0; k < ns; k++)
       for (int r = 0; r < n; r++)
         tl[(size_t)k * n + r] = tau[k][L->column[r]];

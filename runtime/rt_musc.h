@@ -40,7 +40,6 @@ typedef struct rt_musc {
   int nmuscle;                       /* gm_model.nmuscle */
   double p;                          /* objective exponent */
   double stress_unit;                /* Pa per fatigue stress unit (MS_STRESS_*) */
-  ms_method method;                  /* the legs' solver */
   rt_musc_leg leg[RT_MUSC_NLEG];
 } rt_musc;
 

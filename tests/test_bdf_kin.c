@@ -28,10 +28,37 @@ static double urand(void)
     return ((rng >> 8) & 0xffffff) / (double)0x1000000 * 2.0 - 1.0;
 }
 
+/* Largest |J x - b| over the rows (J column-major n x n). */
+static double residual(const double *J, int n, const double *x, const double *b)
+{
+    double res = 0.0;
+    for (int i = 0; i < n; i++) {
+        double r = -b[i];
+        for (int j = 0; j < n; j++) r += J[i + j * n] * x[j];
+        res = fmax(res, fabs(r));
+    }
+    return res;
+}
+
+/* Solve J x = b (n <= 32) with `full` (the reference LU) and `ls`, both set
+ * up for J; raise *dx to the largest |x_full - x_ls| / (1 + |x_full|) and *res
+ * to ls's residual over `scale`. */
+static void compare_solves(bdf_linsol *full, bdf_linsol *ls, const double *J, int n,
+                           const double *b, double scale, double *dx, double *res)
+{
+    double x1[32], x2[32];
+    memcpy(x1, b, sizeof(double) * (size_t)n);
+    memcpy(x2, b, sizeof(double) * (size_t)n);
+    full->solve(full, x1);
+    ls->solve(ls, x2);
+    for (int i = 0; i < n; i++) *dx = fmax(*dx, fabs(x1[i] - x2[i]) / (1.0 + fabs(x1[i])));
+    *res = fmax(*res, residual(J, n, x2, b) / scale);
+}
+
 static void test_solver(void)
 {
     enum { N = 11, NK = 4 };
-    double J[N * N], Jc[N * N], b[N], x1[N], x2[N];
+    double J[N * N], Jc[N * N], b[N], x2[N];
     double worst = 0.0, worst_res = 0.0;
     for (int trial = 0; trial < 200; trial++) {
         const double alpha = 10.0 + 1000.0 * fabs(urand());
@@ -45,16 +72,7 @@ static void test_solver(void)
         CHECK(bdf_linsol_dense_init_k(&red, N, NULL, NULL, NULL, NK) == 0, "reduced init");
         memcpy(Jc, J, sizeof J);
         CHECK(full.setup(&full, Jc) == 0 && red.setup(&red, J) == 0, "setup");
-        memcpy(x1, b, sizeof b);
-        memcpy(x2, b, sizeof b);
-        full.solve(&full, x1);
-        red.solve(&red, x2);
-        for (int i = 0; i < N; i++) {
-            worst = fmax(worst, fabs(x1[i] - x2[i]) / (1.0 + fabs(x1[i])));
-            double r = -b[i];
-            for (int j = 0; j < N; j++) r += J[i + j * N] * x2[j];
-            worst_res = fmax(worst_res, fabs(r));
-        }
+        compare_solves(&full, &red, J, N, b, 1.0, &worst, &worst_res);
         bdf_linsol_destroy(&full);
         bdf_linsol_destroy(&red);
     }
@@ -76,12 +94,7 @@ static void test_solver(void)
     CHECK(red.setup(&red, A) == 0, "setup");
     memcpy(x2, b, sizeof b);
     red.solve(&red, x2);
-    double res = 0.0;
-    for (int i = 0; i < N; i++) {
-        double r = -b[i];
-        for (int j = 0; j < N; j++) r += A[i + j * N] * x2[j];
-        res = fmax(res, fabs(r));
-    }
+    const double res = residual(A, N, x2, b);
     bdf_linsol_destroy(&red);
     printf("a matrix without the form: residual %.2e\n", res);
     CHECK(res < 1e-12, "matrix without the kinematic form solved wrongly: %g", res);
@@ -113,16 +126,7 @@ static void test_solver(void)
         CHECK(bdf_linsol_dense_init_k(&r2, N, NULL, NULL, NULL, NK) == 0, "reduced init");
         memcpy(Jc, J, sizeof J);
         CHECK(full.setup(&full, Jc) == 0 && r2.setup(&r2, J) == 0, "setup (decoupled)");
-        memcpy(x1, b, sizeof b);
-        memcpy(x2, b, sizeof b);
-        full.solve(&full, x1);
-        r2.solve(&r2, x2);
-        for (int i = 0; i < N; i++) {
-            wd = fmax(wd, fabs(x1[i] - x2[i]) / (1.0 + fabs(x1[i])));
-            double r = -b[i];
-            for (int j = 0; j < N; j++) r += J[i + j * N] * x2[j];
-            wr = fmax(wr, fabs(r));
-        }
+        compare_solves(&full, &r2, J, N, b, 1.0, &wd, &wr);
         bdf_linsol_destroy(&full);
         bdf_linsol_destroy(&r2);
     }
@@ -149,7 +153,7 @@ static void test_solver(void)
 static void test_parts(void)
 {
     enum { N = 11, NK = 3 };
-    double JA[N * N], JB[N * N], J[N * N], b[N], x1[N], x2[N];
+    double JA[N * N], JB[N * N], J[N * N], b[N], x2[N];
     double worst = 0.0, worst_res = 0.0;
     int reduced = 0, nsetup = 0;
     for (int trial = 0; trial < 100; trial++) {
@@ -187,16 +191,7 @@ static void test_parts(void)
             reduced += pr.n_reduced > red0;
             nsetup++;
             CHECK((pr.n_reduced > red0) == !plain, "trial %d: reduced %d", trial, !plain);
-            memcpy(x1, b, sizeof b);
-            memcpy(x2, b, sizeof b);
-            full.solve(&full, x1);
-            pr.solve(&pr, x2);
-            for (int i = 0; i < N; i++) {
-                worst = fmax(worst, fabs(x1[i] - x2[i]) / (1.0 + fabs(x1[i])));
-                double r = -b[i];
-                for (int j = 0; j < N; j++) r += J[i + j * N] * x2[j];
-                worst_res = fmax(worst_res, fabs(r) / (1.0 + cj));
-            }
+            compare_solves(&full, &pr, J, N, b, 1.0 + cj, &worst, &worst_res);
             bdf_linsol_destroy(&full);
         }
         bdf_linsol_destroy(&pr);
@@ -219,14 +214,10 @@ static void test_parts(void)
     CHECK(bdf_linsol_dense_init_k(&pr, N, NULL, NULL, NULL, NK) == 0, "reduced init");
     CHECK(pr.setup_parts(&pr, JA, JB, 2.0, 1) > 0, "a vanishing decoupled diagonal not singular");
     CHECK(pr.setup_parts(&pr, JA, JB, 3.0, 0) == 0, "the same parts at another cj");
+    for (int p = 0; p < N * N; p++) J[p] = JA[p] + 3.0 * JB[p];
     for (int i = 0; i < N; i++) b[i] = x2[i] = urand();
     pr.solve(&pr, x2);
-    double res = 0.0;
-    for (int i = 0; i < N; i++) {
-        double r = -b[i];
-        for (int j = 0; j < N; j++) r += (JA[i + j * N] + 3.0 * JB[i + j * N]) * x2[j];
-        res = fmax(res, fabs(r));
-    }
+    double res = residual(J, N, x2, b);
     CHECK(res < 1e-12, "residual after the singular cj: %g", res);
     /* a setup from a formed matrix in between (another layout): the next
        setup from the same parts, changed = 0, still solves them */
@@ -237,12 +228,7 @@ static void test_parts(void)
     CHECK(pr.setup_parts(&pr, JA, JB, 3.0, 0) == 0, "the parts again");
     for (int i = 0; i < N; i++) b[i] = x2[i] = urand();
     pr.solve(&pr, x2);
-    res = 0.0;
-    for (int i = 0; i < N; i++) {
-        double r = -b[i];
-        for (int j = 0; j < N; j++) r += (JA[i + j * N] + 3.0 * JB[i + j * N]) * x2[j];
-        res = fmax(res, fabs(r));
-    }
+    res = residual(J, N, x2, b);
     CHECK(res < 1e-12, "residual after a formed-matrix setup in between: %g", res);
     bdf_linsol_destroy(&pr);
 }

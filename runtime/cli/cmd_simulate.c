@@ -89,22 +89,13 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
     gu_progress_start(&pr, method == MS_IPOPT ? "muscles (ipopt)" : "muscles", "samples");
   else
     gu_progress_start_on(&pr, NULL, "", "");
-  if (method == MS_IPOPT) {
-    /* the run as batched NLPs per leg */
-    const long rc = rt_musc_run_sim(&mu, r, out->F, out->rate);
-    gu_progress_end(&pr);
-    if (rc < 0) {
-      rt_musc_free(&mu);
-      fprintf(stderr, "gait simulate: out of memory\n");
-      return -1;
-    }
-  } else {
-    for (int k = 0; k < r->nsamp; k++) {
-      rt_musc_sample(&mu, r->s[k].t, r->s[k].tau, out->F + (size_t)k * out->nm,
-                     out->rate + (size_t)k * 2);
-      gu_progress_update(&pr, k + 1, r->nsamp, NULL);
-    }
-    gu_progress_end(&pr);
+  /* the run per leg (rt_musc_run: Ipopt as batched NLPs) */
+  const long rc = rt_musc_run_sim(&mu, r, out->F, out->rate);
+  gu_progress_end(&pr);
+  if (rc < 0) {
+    rt_musc_free(&mu);
+    fprintf(stderr, "gait simulate: out of memory\n");
+    return -1;
   }
   out->fatigue = rt_musc_fatigue(&mu);
   out->phi = ms_phi(out->fatigue, distance);
