@@ -160,11 +160,25 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
   if (F)
     for (size_t k = 0; k < (size_t)ns * nm; k++)
       F[k] = NAN; /* muscles on no leg's problem stay NaN */
-  /* per leg: its rows of every sample, then ms_solve_run */
-  double *tl = malloc(sizeof(double) * (size_t)ns * MS_MAX_JOINTS);
-  double *Fl = malloc(sizeof(double) * (size_t)ns * MS_MAX_MUSCLES);
-  ms_info *info = malloc(sizeof(ms_info) * (size_t)ns);
-  long bad = tl && Fl && info ? 0 : -1;
+  /* per leg: its rows of every sample, then ms_solve_run, in the kept
+     workspace (grown to the longest run so far) */
+  if (ns > mu->wk_cap) {
+    double *a = realloc(mu->wk_tau, sizeof(double) * (size_t)ns * MS_MAX_JOINTS);
+    if (a)
+      mu->wk_tau = a;
+    double *b = realloc(mu->wk_F, sizeof(double) * (size_t)ns * MS_MAX_MUSCLES);
+    if (b)
+      mu->wk_F = b;
+    ms_info *c = realloc(mu->wk_info, sizeof(ms_info) * (size_t)ns);
+    if (c)
+      mu->wk_info = c;
+    if (!a || !b || !c)
+      return -1;
+    mu->wk_cap = ns;
+  }
+  double *tl = mu->wk_tau, *Fl = mu->wk_F;
+  ms_info *info = mu->wk_info;
+  long bad = 0;
   for (int s = 0; s < RT_MUSC_NLEG && bad >= 0; s++) {
     rt_musc_leg *L = &mu->leg[s];
     if (!L->pb) {
@@ -185,9 +199,6 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
       bad += record(mu, L, t[k], tl + (size_t)k * n, Fl + (size_t)k * m, &info[k],
                     F ? F + (size_t)k * nm : NULL, rate ? rate + (size_t)k * RT_MUSC_NLEG + s : NULL);
   }
-  free(tl);
-  free(Fl);
-  free(info);
   return bad;
 }
 
@@ -256,4 +267,10 @@ void rt_musc_free(rt_musc *mu)
     ms_free(mu->leg[s].pb);
     mu->leg[s].pb = NULL;
   }
+  free(mu->wk_tau);
+  free(mu->wk_F);
+  free(mu->wk_info);
+  mu->wk_tau = mu->wk_F = NULL;
+  mu->wk_info = NULL;
+  mu->wk_cap = 0;
 }

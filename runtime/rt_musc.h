@@ -41,6 +41,11 @@ typedef struct rt_musc {
   double p;                          /* objective exponent */
   double stress_unit;                /* Pa per fatigue stress unit (MS_STRESS_*) */
   rt_musc_leg leg[RT_MUSC_NLEG];
+  /* rt_musc_run's workspace for one leg's run, kept between runs (an
+     optimiser evaluates thousands): cap samples of torques, forces, infos */
+  int wk_cap;
+  double *wk_tau, *wk_F;
+  ms_info *wk_info;
 } rt_musc;
 
 typedef struct rt_musc_def {
