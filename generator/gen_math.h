@@ -1,5 +1,5 @@
 /* gen_math.h — sine and cosine for the emitted code and the runtime's hot
- * paths: inline, so a sin and a cos of the same argument share one range
+ * paths, and the hyperbolic tangent of the controller's saturations: inline, so a sin and a cos of the same argument share one range
  * reduction after inlining, and without the libm call's rounding-mode save
  * and restore.
  *
@@ -106,6 +106,30 @@ GEN_MATH_INLINE double gen_cos(double x)
   case 2: return -gen__kcos(y, yy);
   default: return gen__ksin(y, yy);
   }
+}
+
+
+/* tanh: |x| < 0.625: x + x s P(s) / Q(s), s = x^2, with Cephes's rational
+ * approximation (S. L. Moshier, Cephes Math Library, tanh.c; relative error
+ * about 2e-16); 0.625 <= |x| < 22: 1 - 2 / (exp(2|x|) + 1); beyond: +-1
+ * (|1 - tanh x| < 2^-63).  Within 1.4 ulp of the exact value (tests/test_gen_math.c). */
+GEN_MATH_INLINE double gen_tanh(double x)
+{
+  const double ax = fabs(x);
+  if (ax < 0.625) {
+    if (ax < 3.7252902984e-09) /* 2^-28: x^3 / 3 is below half an ulp of x; keeps -0 */
+      return x;
+    const double P0 = -9.64399179425052238628e-1, P1 = -9.92877231001918586564e1,
+                 P2 = -1.61468768441708447952e3;
+    const double Q1 = 1.12811678491632931402e2, Q2 = 2.23548839060100448583e3,
+                 Q3 = 4.84406305325125486048e3;
+    const double s = x * x;
+    const double r = (P2 + s * (P1 + s * P0)) / (Q3 + s * (Q2 + s * (Q1 + s)));
+    return x + x * s * r;
+  }
+  if (ax < 22.0)
+    return copysign(1.0 - 2.0 / (exp(2.0 * ax) + 1.0), x);
+  return ax == ax ? copysign(1.0, x) : x; /* +-1 for large x and +-Inf; NaN */
 }
 
 #endif /* GEN_MATH_H */

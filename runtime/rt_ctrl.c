@@ -1,5 +1,6 @@
 /* rt_ctrl.c — walking controller (see rt_ctrl.h and docs/model-notes.md). */
 #include "rt_ctrl.h"
+#include "gen_math.h"
 
 #include <math.h>
 #include <string.h>
@@ -122,7 +123,7 @@ void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const 
   out->theta1_des = th1_des;
   if (p->balance) {
     double cmd = -p->pitch_sign * (p->kp_pitch * th1_err + p->ki_pitch * z[1]);
-    cmd = p->tofs_max * tanh(cmd / p->tofs_max);
+    cmd = p->tofs_max * gen_tanh(cmd / p->tofs_max);
     rate = (cmd - t_ofs) / p->tofs_tau;
     out->zdot[0] = verr;
     out->zdot[1] = th1_err;
@@ -130,9 +131,9 @@ void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const 
   } else {
     out->zdot[0] = out->zdot[1] = out->zdot[2] = 0.0;
     if (p->k_clock != 0.0 && p->rate_max > 0.0)
-      rate = p->rate_max * tanh(p->k_clock * (p->v_des - in->v_com) / p->rate_max);
+      rate = p->rate_max * gen_tanh(p->k_clock * (p->v_des - in->v_com) / p->rate_max);
     if (p->contact_switch && p->resync_rate > 0.0)
-      rate += p->resync_rate * tanh((z[4] - t_ofs) / (p->tofs_tau * p->resync_rate));
+      rate += p->resync_rate * gen_tanh((z[4] - t_ofs) / (p->tofs_tau * p->resync_rate));
     out->zdot[2] = rate;
   }
   out->zdot[3] = out->zdot[4] = out->zdot[5] = 0.0;
@@ -209,7 +210,7 @@ void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const 
      trunk needs beyond the swing laws) with a[s]. */
   double pdes = p->pitch_des;
   if (p->k_lean != 0.0 && p->lean_max > 0.0)
-    pdes += p->lean_max * tanh(p->k_lean * (in->v_com - p->v_des) / p->lean_max);
+    pdes += p->lean_max * gen_tanh(p->k_lean * (in->v_com - p->v_des) / p->lean_max);
   const double tau_tr = p->kp_trunk * (pdes - in->pitch) - p->kd_trunk * in->pitch_rate;
   double trk[2], rest = -tau_tr;
   for (int s = 0; s < 2; s++) {
@@ -220,7 +221,7 @@ void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const 
     trk[s] = p->kp[RT_HIP] * (tgt - in->thigh[s]) +
              p->kd[RT_HIP] * (out->qd_des[s][RT_HIP] - in->thigh_rate[s]);
     if (p->swing_tau_max > 0.0)
-      trk[s] = p->swing_tau_max * tanh(trk[s] / p->swing_tau_max);
+      trk[s] = p->swing_tau_max * gen_tanh(trk[s] / p->swing_tau_max);
     rest -= (1.0 - a[s]) * trk[s];
   }
   for (int s = 0; s < 2; s++)
