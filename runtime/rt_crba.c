@@ -316,12 +316,13 @@ int rt_crba_eval(const rt_plant *p, const double *q, const double *qd, rt_plant_
     o->cpos[c][1] = pc[1];
     o->cvel[c][0] = vo[e][0] - w[e] * r[1];
     o->cvel[c][1] = vo[e][1] + w[e] * r[0];
+    double *cjx = RT_PLANT_CJ(o, nf, c, 0), *cjy = RT_PLANT_CJ(o, nf, c, 1);
     for (int j = 0; j < nf; j++)
-      o->cJ[c][0][j] = o->cJ[c][1][j] = 0.0;
+      cjx[j] = cjy[j] = 0.0;
     for (int h = 0; h < p->nheld; h++)
       o->held_cJ[c][0][h] = o->held_cJ[c][1][h] = 0.0;
-    o->cJ[c][0][n->free_of_full[0]] = 1.0;
-    o->cJ[c][1][n->free_of_full[1]] = 1.0;
+    cjx[n->free_of_full[0]] = 1.0;
+    cjy[n->free_of_full[1]] = 1.0;
     for (int a = 0; a < nb; a++) {
       if (!n->anc[e][a])
         continue;
@@ -329,8 +330,8 @@ int rt_crba_eval(const rt_plant *p, const double *q, const double *qd, rt_plant_
       double jx = -(pc[1] - org[a][1]), jy = pc[0] - org[a][0];
       int f = n->free_of_full[k];
       if (f >= 0) {
-        o->cJ[c][0][f] = jx;
-        o->cJ[c][1][f] = jy;
+        cjx[f] = jx;
+        cjy[f] = jy;
       } else {
         o->held_cJ[c][0][-f - 1] = jx;
         o->held_cJ[c][1][-f - 1] = jy;

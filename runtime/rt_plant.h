@@ -47,7 +47,10 @@ typedef struct rt_plant_out {
   double bias[RT_PLANT_MAXQ];              /* n, N or N m */
   double cpos[RT_PLANT_MAXC][2];           /* contact point positions, m */
   double cvel[RT_PLANT_MAXC][2];           /* velocities, m/s */
-  double cJ[RT_PLANT_MAXC][2][RT_PLANT_MAXQ]; /* d(vel)/d(qd), 2 x n per point */
+  /* d(vel)/d(qd): 2 rows of n per point, row 2 c + a (a = 0: x, 1: y) at
+     cJ + (2 c + a) n (RT_PLANT_CJ), the generated code's own layout, so the
+     generated plant writes it in place */
+  double cJ[RT_PLANT_MAXC * 2 * RT_PLANT_MAXQ];
   double com[2], comv[2];                  /* whole-body COM position m, velocity m/s */
   double trunk_com[2], trunk_comv[2];      /* root body COM, m, m/s */
   double phi[RT_PLANT_MAXB];               /* absolute angle of each effective body, rad */
@@ -62,9 +65,13 @@ typedef struct rt_plant_out {
   /* Generated plant only (has_dvel = 1): d(cvel)/dq per point, 2 x n, and the
      state the evaluation was made at (for the weld torque). */
   int has_dvel;
-  double cD[RT_PLANT_MAXC][2][RT_PLANT_MAXQ];
+  double cD[RT_PLANT_MAXC * 2 * RT_PLANT_MAXQ]; /* rows like cJ (RT_PLANT_CD) */
   double q[RT_PLANT_MAXQ], qd[RT_PLANT_MAXQ];
 } rt_plant_out;
+
+/* row a (0: x, 1: y) of contact point c's cJ / cD, n = nq */
+#define RT_PLANT_CJ(o, n, c, a) ((o)->cJ + (size_t)(2 * (c) + (a)) * (size_t)(n))
+#define RT_PLANT_CD(o, n, c, a) ((o)->cD + (size_t)(2 * (c) + (a)) * (size_t)(n))
 
 #define RT_PLANT_MAXP 256  /* generated plant: parameter vector length */
 
@@ -75,6 +82,8 @@ typedef struct rt_plant_genmap {
   int np;
   double p[RT_PLANT_MAXP];         /* parameters filled from the model */
   int contact[RT_PLANT_MAXC];      /* plant contact c -> generated contact */
+  int contact_same;                /* contact[c] == c for every c: positions,
+                                      velocities and cJ / cD are written in place */
   int body[RT_PLANT_MAXB];         /* effective body e -> generated body */
   int weld[4];                     /* held coordinate h -> generated weld */
 } rt_plant_genmap;

@@ -23,29 +23,37 @@ static int gen_eval_kind(const rt_plant *p, const double *q, const double *qd, r
   const rt_plant_genmap *g = &p->gen;
   const gen_desc *d = g->desc;
   const int n = p->nq, nc = p->ncontact, nb = p->nbody;
-  double pos[2 * RT_PLANT_MAXC], vel[2 * RT_PLANT_MAXC];
-  double J[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ], D[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ];
+  double pos_g[2 * RT_PLANT_MAXC], vel_g[2 * RT_PLANT_MAXC];
+  double J_g[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ], D_g[2 * RT_PLANT_MAXC * RT_PLANT_MAXQ];
   double X[3 * RT_PLANT_MAXB], V[3 * RT_PLANT_MAXB], c[4], E[2] = {NAN, NAN};
   if (!full && !d->plant_step)
     full = 1;
   /* one call: the trigonometry and kinematics are shared by every output;
-     M is n x n row-major like o->M, so it is written in place */
+     M is n x n row-major like o->M, so it is written in place, and so are the
+     contact outputs when the numberings agree (cpos / cvel are [c][2] like
+     the generated pos / vel, cJ / cD rows of n like J / D) */
+  const int same = g->contact_same;
+  double *pos = same ? &o->cpos[0][0] : pos_g, *vel = same ? &o->cvel[0][0] : vel_g;
+  double *J = same ? o->cJ : J_g, *D = same ? o->cD : D_g;
   if (full)
     d->plant(q, qd, g->p, o->M, o->bias, pos, vel, J, D, X, V, c, E);
   else
     d->plant_step(q, qd, g->p, o->M, o->bias, pos, vel, J, X, V, c);
-  for (int k = 0; k < nc; k++) {
-    const int gk = g->contact[k];
-    for (int a = 0; a < 2; a++) {
-      o->cpos[k][a] = pos[2 * gk + a];
-      o->cvel[k][a] = vel[2 * gk + a];
-      const double *Jr = J + (size_t)(2 * gk + a) * n; /* short rows: a loop, not memcpy */
-      for (int j = 0; j < n; j++)
-        o->cJ[k][a][j] = Jr[j];
-      if (full)
-        memcpy(o->cD[k][a], D + (size_t)(2 * gk + a) * n, sizeof(double) * (size_t)n);
+  if (!same)
+    for (int k = 0; k < nc; k++) {
+      const int gk = g->contact[k];
+      for (int a = 0; a < 2; a++) {
+        o->cpos[k][a] = pos[2 * gk + a];
+        o->cvel[k][a] = vel[2 * gk + a];
+        const double *Jr = J + (size_t)(2 * gk + a) * n; /* short rows: a loop, not memcpy */
+        double *Jo = RT_PLANT_CJ(o, n, k, a);
+        for (int j = 0; j < n; j++)
+          Jo[j] = Jr[j];
+        if (full)
+          memcpy(RT_PLANT_CD(o, n, k, a), D + (size_t)(2 * gk + a) * n,
+                 sizeof(double) * (size_t)n);
+      }
     }
-  }
   for (int e = 0; e < nb; e++) {
     const int ge = g->body[e];
     o->body_com[e][0] = X[3 * ge];
@@ -117,6 +125,10 @@ int rt_plant_generated(rt_plant *p, const gm_model *m, char *err, size_t errlen)
       return -1;
     }
   }
+  g->contact_same = 1;
+  for (int k = 0; k < p->ncontact; k++)
+    if (g->contact[k] != k)
+      g->contact_same = 0;
   for (int e = 0; e < p->nbody; e++) {
     g->body[e] = -1;
     for (int j = 0; j < d->nbody; j++)

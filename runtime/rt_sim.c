@@ -302,7 +302,7 @@ static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
   for (int i = 0; i < n; i++) {
     double r = d->tau[i] - o->bias[i];
     for (int c = 0; c < p->ncontact; c++)
-      r += o->cJ[c][0][i] * d->f[c][0] + o->cJ[c][1][i] * d->f[c][1];
+      r += RT_PLANT_CJ(o, n, c, 0)[i] * d->f[c][0] + RT_PLANT_CJ(o, n, c, 1)[i] * d->f[c][1];
     d->rhs[i] = r;
   }
   return vec_all_finite(d->rhs, (size_t)n) ? 0 : 1;

@@ -105,14 +105,16 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
     for (int c = 0; c < p->ncontact; c++) {
       const rt_contact_force *cf = &d->cf[c];
       double dfq[2][RT_PLANT_MAXQ], dfv[2][RT_PLANT_MAXQ];
+      const double *cjx = RT_PLANT_CJ(&d->po, n, c, 0), *cjy = RT_PLANT_CJ(&d->po, n, c, 1);
+      const double *cdx = RT_PLANT_CD(&d->po, n, c, 0), *cdy = RT_PLANT_CD(&d->po, n, c, 1);
       for (int a = 0; a < 2; a++)
         for (int j = 0; j < n; j++) {
-          dfq[a][j] = cf->dfdp[a][0] * d->po.cJ[c][0][j] + cf->dfdp[a][1] * d->po.cJ[c][1][j] +
-                      cf->dfdv[a][0] * d->po.cD[c][0][j] + cf->dfdv[a][1] * d->po.cD[c][1][j];
-          dfv[a][j] = cf->dfdv[a][0] * d->po.cJ[c][0][j] + cf->dfdv[a][1] * d->po.cJ[c][1][j];
+          dfq[a][j] = cf->dfdp[a][0] * cjx[j] + cf->dfdp[a][1] * cjy[j] +
+                      cf->dfdv[a][0] * cdx[j] + cf->dfdv[a][1] * cdy[j];
+          dfv[a][j] = cf->dfdv[a][0] * cjx[j] + cf->dfdv[a][1] * cjy[j];
         }
       for (int i = 0; i < n; i++) {
-        const double jx = d->po.cJ[c][0][i], jy = d->po.cJ[c][1][i];
+        const double jx = cjx[i], jy = cjy[i];
         if (jx == 0.0 && jy == 0.0)
           continue;
         for (int j = 0; j < n; j++) {

@@ -77,7 +77,7 @@ static void plants(const char *stem)
       worst[2] = fmax(worst[2], relerr(og.cpos[c], on.cpos[c], 2));
       worst[3] = fmax(worst[3], relerr(og.cvel[c], on.cvel[c], 2));
       for (int a = 0; a < 2; a++)
-        worst[4] = fmax(worst[4], relerr(og.cJ[c][a], on.cJ[c][a], n));
+        worst[4] = fmax(worst[4], relerr(RT_PLANT_CJ(&og, n, c, a), RT_PLANT_CJ(&on, n, c, a), n));
     }
     double e1[4] = {og.com[0], og.com[1], og.ke, og.pe}, e2[4] = {on.com[0], on.com[1], on.ke, on.pe};
     worst[5] = fmax(worst[5], relerr(e1, e2, 4));

@@ -86,8 +86,8 @@ static void test_mass_matrix(void)
       for (int c = 0; c < sm.plant.ncontact; c++)
         for (int a = 0; a < 2; a++) {
           double fd = (o2.cpos[c][a] - d.po.cpos[c][a]) / h;
-          CHECK(fabs(fd - d.po.cJ[c][a][j]) < 1e-5, "contact J [%d][%d][%d] %g vs fd %g", c, a,
-                j, d.po.cJ[c][a][j], fd);
+          const double cj = RT_PLANT_CJ(&d.po, n, c, a)[j];
+          CHECK(fabs(fd - cj) < 1e-5, "contact J [%d][%d][%d] %g vs fd %g", c, a, j, cj, fd);
         }
     }
   }
