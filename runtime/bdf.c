@@ -156,7 +156,7 @@ bdf_config bdf_config_default(void)
     c.max_conv_fails = 10;
     c.max_err_fails = 10;
     c.jac_rebuild_steps = 20;
-    c.jac_eval_steps = 50;
+    c.jac_eval_steps = 25;
     c.alpha_change_max = 0.25;
     c.newton_tol = 0.33;
     return c;

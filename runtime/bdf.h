@@ -189,7 +189,7 @@ typedef struct bdf_config {
     int jac_rebuild_steps;       /* rebuild the Newton matrix at least every ... steps (20) */
     int jac_eval_steps;          /* with jacobian_parts: evaluate A, B again at
                                     the first Newton-matrix rebuild this many
-                                    steps after the last evaluation (50), and
+                                    steps after the last evaluation (25), and
                                     after a Newton failure with parts not
                                     evaluated in that solve                  */
     double alpha_change_max;     /* rebuild when alpha/alpha_used is outside
