@@ -168,6 +168,7 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
     cp->kp[j] *= gs;
     cp->kd[j] *= gs;
   }
+  rt_sim_jac_meas_check(sm);
   return 0;
 }
 

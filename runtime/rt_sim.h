@@ -41,6 +41,12 @@ typedef struct rt_sim_model {
   int ankle_c[2][2];
   double ankle_iu2[2];
   double body_weight;              /* N */
+  /* the Newton matrix's measurement partials (rt_sim_jac): 1 when the
+     controller's position measurements are differentiated in closed form
+     (checked against differences by rt_sim_model_init), 0: by differences
+     of the generated kinematics */
+  int meas_closed;
+  double thigh_dq[2][RT_PLANT_MAXQ]; /* d(thigh angle)/dq: 1 on its chain's coordinates */
 } rt_sim_model;
 
 typedef struct rt_sim_data {
@@ -88,6 +94,14 @@ void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, con
  * residual; relative error ~1e-4).  Returns 0, 1 on failure. */
 #define RT_SIM_JAC_MAXNNZ ((RT_SIM_MAXY + 2) * (RT_SIM_MAXY + 2))
 int rt_sim_jac_pattern(const rt_sim_model *sm, int nextra, int *col_ptr, int *row_idx);
+/* Sets sm->meas_closed: 1 when the closed-form measurement partials agree
+ * with the differences at three states near the pattern (within 1e-5 of
+ * the largest partial, or of 1), on the generated plant with both thighs and
+ * both ankles' contact points.  Returns that largest difference relative to
+ * max(1, largest partial), or -1 when the closed form does not apply.
+ * Called by rt_sim_model_init. */
+double rt_sim_jac_meas_check(rt_sim_model *sm);
+
 int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, const double *y,
                const double *yd, double alpha, const int *col_ptr, const int *row_idx,
                double *J);

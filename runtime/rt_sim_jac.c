@@ -15,8 +15,10 @@
  * tau and f held fixed.
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "gen_desc.h"
 #include "rt_sim.h"
 #include "vec_finite.h"
 
@@ -50,6 +52,145 @@ static void u_set(rt_ctrl_in *in, const double u[NU])
   in->com_x = u[8];
   in->ankle_x[0] = u[9];
   in->ankle_x[1] = u[10];
+}
+
+/* The q-partials of the measurements (u_get's order, and u[NU] = the trunk
+ * COM's x) by one-sided differences of the generated kinematics in q (step
+ * 1e-6 relative, truncation O(1e-6), plenty for a Newton matrix); o is the
+ * plant evaluated at (q, qd). */
+static void meas_diff(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,
+                      const double *qd, double duq[NU + 1][RT_PLANT_MAXQ])
+{
+  const int n = sm->nq;
+  rt_plant_out ko;
+  rt_ctrl_in in;
+  double u0[NU + 1], up[NU + 1], qq[RT_PLANT_MAXQ], vv[RT_PLANT_MAXQ];
+  rt_sim_ctrl_in(sm, o, t, q, qd, &in);
+  u_get(&in, u0);
+  u0[NU] = o->trunk_com[0];
+  memcpy(qq, q, sizeof(double) * (size_t)n);
+  memcpy(vv, qd, sizeof(double) * (size_t)n);
+  for (int j = 0; j < n; j++) {
+    const double x0 = qq[j], h = 1e-6 * (1.0 + fabs(x0));
+    qq[j] = x0 + h;
+    const double hh = qq[j] - x0; /* the step actually taken */
+    rt_plant_gen_kin(&sm->plant, qq, vv, &ko);
+    rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
+    u_get(&in, up);
+    up[NU] = ko.trunk_com[0];
+    qq[j] = x0;
+    for (int k = 0; k <= NU; k++)
+      duq[k][j] = (up[k] - u0[k]) / hh;
+  }
+}
+
+/* The same in closed form from the plant's outputs at (q, qd), but for the
+ * whole-body COM (u[7] = its x velocity, u[8] = its x), which is differenced
+ * through the generated COM function alone:
+ *   pitch = q[2], pitch rate = qd[2]: e_2 and 0;
+ *   thigh angle: the sum of its chain's coordinates (thigh_dq), its rate 0;
+ *   trunk COM x = q[0] + r_x, r = R(phi_0) c the trunk's rotated COM offset:
+ *     e_0 - r_y e_2; its velocity qd[0] - r_y qd[2]: -r_x qd[2] e_2;
+ *   ankle x = H_x - (c h_x - s h_y), c = u.(T - H) / |u|^2,
+ *     s = u x (T - H) / |u|^2 (rt_sim_ctrl_in), with d(H, T)/dq the
+ *     contact Jacobian rows of its two points.
+ * rt_sim_jac_meas_check compares this with meas_diff. */
+static void meas_closed(const rt_sim_model *sm, const rt_plant_out *o, const double *q,
+                        const double *qd, double duq[NU + 1][RT_PLANT_MAXQ])
+{
+  const rt_plant *p = &sm->plant;
+  const int n = sm->nq;
+  for (int k = 0; k <= NU; k++)
+    for (int j = 0; j < n; j++)
+      duq[k][j] = 0.0;
+  duq[0][2] = 1.0;
+  for (int s = 0; s < 2; s++)
+    for (int j = 0; j < n; j++)
+      duq[2 + s][j] = sm->thigh_dq[s][j];
+  const double *cm = p->num.com[0], ph = o->phi[0];
+  const double cs = cos(ph), sn = sin(ph);
+  const double rx = cs * cm[0] - sn * cm[1], ry = sn * cm[0] + cs * cm[1];
+  duq[NU][0] = 1.0;
+  duq[NU][2] = -ry;
+  duq[6][2] = -rx * qd[2];
+  for (int s = 0; s < 2; s++) {
+    const int *ac = sm->ankle_c[s];
+    const double *h = p->num.cpos[ac[0]], *t2 = p->num.cpos[ac[1]];
+    const double ux = t2[0] - h[0], uy = t2[1] - h[1];
+    const double *Hx = RT_PLANT_CJ(o, n, ac[0], 0), *Hy = RT_PLANT_CJ(o, n, ac[0], 1);
+    const double *Tx = RT_PLANT_CJ(o, n, ac[1], 0), *Ty = RT_PLANT_CJ(o, n, ac[1], 1);
+    for (int j = 0; j < n; j++) {
+      const double dvx = Tx[j] - Hx[j], dvy = Ty[j] - Hy[j];
+      const double dc = (ux * dvx + uy * dvy) * sm->ankle_iu2[s];
+      const double ds = (ux * dvy - uy * dvx) * sm->ankle_iu2[s];
+      duq[9 + s][j] = Hx[j] - (dc * h[0] - ds * h[1]);
+    }
+  }
+  /* the whole-body COM: differences of the generated COM function */
+  const gen_desc *gd = p->gen.desc;
+  double qq[RT_PLANT_MAXQ], c0[4], c1[4];
+  memcpy(qq, q, sizeof(double) * (size_t)n);
+  gd->com(qq, qd, p->gen.p, c0);
+  for (int j = 0; j < n; j++) {
+    const double x0 = qq[j], hj = 1e-6 * (1.0 + fabs(x0));
+    qq[j] = x0 + hj;
+    const double hh = qq[j] - x0;
+    gd->com(qq, qd, p->gen.p, c1);
+    qq[j] = x0;
+    duq[7][j] = (c1[2] - c0[2]) / hh;
+    duq[8][j] = (c1[0] - c0[0]) / hh;
+  }
+}
+
+double rt_sim_jac_meas_check(rt_sim_model *sm)
+{
+  sm->meas_closed = 0;
+  const rt_plant *p = &sm->plant;
+  const int n = sm->nq;
+  if (!p->gen.desc || !sm->ctrl_on || n < 3 || p->ckind[0] != RT_COORD_ROOT_X ||
+      p->ckind[1] != RT_COORD_ROOT_Y || p->ckind[2] != RT_COORD_ROOT_PITCH)
+    return -1.0;
+  for (int s = 0; s < 2; s++)
+    if (sm->ankle_c[s][0] < 0 || sm->thigh_body[s] < 0)
+      return -1.0;
+  /* the thighs' chains: phi_e = phi_parent + aoff + q (rt_crba) */
+  const rt_crba_model *nm = &p->num;
+  for (int s = 0; s < 2; s++) {
+    for (int j = 0; j < RT_PLANT_MAXQ; j++)
+      sm->thigh_dq[s][j] = 0.0;
+    const int e = sm->thigh_body[s];
+    for (int a = 0; a < p->nbody; a++)
+      if (nm->anc[e][a]) {
+        const int f = nm->free_of_full[nm->coord[a]];
+        if (f >= 0 && f < n)
+          sm->thigh_dq[s][f] += 1.0;
+      }
+  }
+  /* both ways at three states near the pattern start, velocities varied */
+  rt_sim_data *d = calloc(1, sizeof *d);
+  if (!d)
+    return -1.0;
+  double y[RT_SIM_MAXY];
+  double worst = 0.0, scale = 0.0;
+  for (int k = 0; k < 3; k++) {
+    rt_sim_initial_state(sm, d, 0.1 + 0.3 * k, y);
+    for (int j = 0; j < n; j++)
+      y[n + j] += 0.3 * (k + 1) * ((j % 3) - 1.0);
+    if (p->eval(p, y, y + n, &d->po))
+      break;
+    double a[NU + 1][RT_PLANT_MAXQ], b[NU + 1][RT_PLANT_MAXQ];
+    meas_closed(sm, &d->po, y, y + n, a);
+    meas_diff(sm, &d->po, 0.0, y, y + n, b);
+    for (int r = 0; r <= NU; r++)
+      for (int j = 0; j < n; j++) {
+        worst = fmax(worst, fabs(a[r][j] - b[r][j]));
+        scale = fmax(scale, fabs(b[r][j]));
+      }
+    if (k == 2)
+      sm->meas_closed = worst <= 1e-5 * fmax(1.0, scale);
+  }
+  free(d);
+  return worst / fmax(1.0, scale);
 }
 
 int rt_sim_jac_pattern(const rt_sim_model *sm, int nextra, int *col_ptr, int *row_idx)
@@ -145,28 +286,18 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
        position one, v = (dpos/dq) qd (rt_sim_ctrl_in), so its qd-partials
        are that position's q-partials: no differences in qd.  u[NU] is the
        trunk COM's x, the position whose rate is v_trunk. */
-    rt_plant_out ko;
     rt_ctrl_in in0, in;
     rt_sim_ctrl_in(sm, &d->po, t, q, qd, &in0);
-    double u0[NU + 1], up[NU + 1];
+    double u0[NU];
     u_get(&in0, u0);
-    u0[NU] = d->po.trunk_com[0];
     double duq[NU + 1][RT_PLANT_MAXQ], duv[NU][RT_PLANT_MAXQ];
     double qq[RT_PLANT_MAXQ], vv[RT_PLANT_MAXQ];
     memcpy(qq, q, sizeof(double) * (size_t)n);
     memcpy(vv, qd, sizeof(double) * (size_t)n);
-    for (int j = 0; j < n; j++) {
-      const double x0 = qq[j], h = 1e-6 * (1.0 + fabs(x0));
-      qq[j] = x0 + h;
-      const double hh = qq[j] - x0; /* the step actually taken */
-      rt_plant_gen_kin(p, qq, vv, &ko);
-      rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
-      u_get(&in, up);
-      up[NU] = ko.trunk_com[0];
-      qq[j] = x0;
-      for (int k = 0; k <= NU; k++)
-        duq[k][j] = (up[k] - u0[k]) / hh;
-    }
+    if (sm->meas_closed)
+      meas_closed(sm, &d->po, q, qd, duq);
+    else
+      meas_diff(sm, &d->po, t, q, qd, duq);
     /* the position each velocity measurement is the rate of, in u_get's order
        (-1: a position): pitch_rate <- pitch, thigh_rate <- thigh, v_trunk <-
        the trunk COM's x (u[NU]), v_com <- com_x */
@@ -191,10 +322,12 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
     double Tq[RT_PLANT_MAXQ][RT_PLANT_MAXQ], Tv[RT_PLANT_MAXQ][RT_PLANT_MAXQ];
     double Zq[RT_CTRL_NZ][RT_PLANT_MAXQ], Zv[RT_CTRL_NZ][RT_PLANT_MAXQ];
     double Tz[RT_PLANT_MAXQ][RT_CTRL_NZ], Zz[RT_CTRL_NZ][RT_CTRL_NZ];
-    memset(Tq, 0, sizeof Tq);
-    memset(Tv, 0, sizeof Tv);
-    memset(Zq, 0, sizeof Zq);
-    memset(Zv, 0, sizeof Zv);
+    for (int i = 0; i < n; i++) /* the n x n and nz x n blocks used */
+      for (int j = 0; j < n; j++)
+        Tq[i][j] = Tv[i][j] = 0.0;
+    for (int m = 0; m < nz; m++)
+      for (int j = 0; j < n; j++)
+        Zq[m][j] = Zv[m][j] = 0.0;
     /* direct dependence on q, qd (PD terms; u held fixed): the controller
        reads in->q, in->qd only at its joints' coordinates (coord), so the
        other columns are zero and are skipped */

@@ -12,7 +12,10 @@
  *    scale: the Newton matrix takes the controller's sensitivities by
  *    forward differences (step 1e-6 relative; measured 1.0-2.2e-4 against
  *    these central ones, which are good to ~1e-7), and a wrong term shows
- *    as an O(1) error.
+ *    as an O(1) error.  Both ways of taking the controller measurements'
+ *    partials are checked: in closed form (the default on the shipped
+ *    walkers, which rt_sim_model_init must select) and by differences of the
+ *    generated kinematics.
  */
 #include <math.h>
 #include <stdio.h>
@@ -106,6 +109,16 @@ static void newton(const char *stem)
   static double Js[RT_SIM_JAC_MAXNNZ];
   static int cp[RT_SIM_MAXY + 3], ri[RT_SIM_JAC_MAXNNZ];
   const int nnz = rt_sim_jac_pattern(&sm, 0, cp, ri);
+  const double dev = rt_sim_jac_meas_check(&sm);
+  if (!sm.meas_closed) {
+    printf("FAIL %-10s closed-form measurement partials not selected (deviation %.2e)\n", stem,
+           dev);
+    fails++;
+  } else {
+    check("measurements: closed vs differenced", stem, dev, 1e-5);
+  }
+  for (int closed = 1; closed >= 0; closed--) {
+  sm.meas_closed = closed;
   unsigned seed = 777u;
   double worst = 0, worst_s = 0;
   for (int trial = 0; trial < 10; trial++) {
@@ -150,8 +163,9 @@ static void newton(const char *stem)
         dense_from_csc[ri[k] + j * N] = Js[k];
     worst_s = fmax(worst_s, relerr(dense_from_csc, Ja, N * N));
   }
-  check("Newton vs differences", stem, worst, 1e-3);
+  check(closed ? "Newton vs differences" : "Newton (differenced u) vs diff.", stem, worst, 1e-3);
   check("CSC vs dense", stem, worst_s, 0.0);
+  }
   printf("     %-10s pattern %d of %d entries\n", stem, nnz, N * N);
 }
 
