@@ -1,7 +1,7 @@
 /* gen_math.h — sine and cosine for the emitted code and the runtime's hot
- * paths, and the hyperbolic tangent of the controller's saturations: inline, so a sin and a cos of the same argument share one range
- * reduction after inlining, and without the libm call's rounding-mode save
- * and restore.
+ * paths, and the hyperbolic tangent of the controller's saturations: inline,
+ * so a sin and a cos of the same argument share one range reduction after
+ * inlining, and without the libm call's rounding-mode save and restore.
  *
  * Method (Sun's fdlibm, the freely distributable reference libm: "Developed
  * at SunPro, a Sun Microsystems, Inc. business.  Permission to use, copy,
@@ -108,16 +108,16 @@ GEN_MATH_INLINE double gen_cos(double x)
   }
 }
 
-
 /* tanh: |x| < 0.625: x + x s P(s) / Q(s), s = x^2, with Cephes's rational
  * approximation (S. L. Moshier, Cephes Math Library, tanh.c; relative error
  * about 2e-16); 0.625 <= |x| < 22: 1 - 2 / (exp(2|x|) + 1); beyond: +-1
- * (|1 - tanh x| < 2^-63).  Within 1.4 ulp of the exact value (tests/test_gen_math.c). */
+ * (|1 - tanh x| < 2^-63).  Within 1.5 ulp of the exact value (measured 1.3,
+ * tests/test_gen_math.c). */
 GEN_MATH_INLINE double gen_tanh(double x)
 {
   const double ax = fabs(x);
   if (ax < 0.625) {
-    if (ax < 3.7252902984e-09) /* 2^-28: x^3 / 3 is below half an ulp of x; keeps -0 */
+    if (ax < 0x1p-28) /* x^3 / 3 is below half an ulp of x; keeps -0 */
       return x;
     const double P0 = -9.64399179425052238628e-1, P1 = -9.92877231001918586564e1,
                  P2 = -1.61468768441708447952e3;

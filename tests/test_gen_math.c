@@ -96,7 +96,7 @@ int main(void)
       CHECK(gen_tanh(-x) == -gen_tanh(x), "tanh is odd at %.17g", x);
       nt++;
     }
-  const double bp[] = {3.7252902984e-09, 0.625, 22.0};
+  const double bp[] = {0x1p-28, 0.625, 22.0};
   for (int b = 0; b < 3; b++) {
     double x = bp[b];
     for (int i = 0; i < 40; i++) x = nextafter(x, 0.0);
