@@ -81,7 +81,7 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
   for (int s = 0; s < 2; s++) {
     int *ac = sm->ankle_c[s], nc = 0;
     ac[0] = ac[1] = -1;
-    sm->ankle_iu2[s] = 0.0;
+    sm->ankle_iu2[s] = sm->ankle_u[s][0] = sm->ankle_u[s][1] = 0.0;
     for (int k = 0; k < p->ncontact && nc < 2 && sm->ankle_body[s] >= 0; k++)
       if (p->contact_body[k] == sm->ankle_body[s])
         ac[nc++] = k;
@@ -89,8 +89,11 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
     const double uy = nc == 2 ? p->num.cpos[ac[1]][1] - p->num.cpos[ac[0]][1] : 0.0;
     if (!(ux * ux + uy * uy > 1e-6)) /* fewer than two points, or (nearly) coincident */
       ac[0] = ac[1] = -1;
-    else
+    else {
+      sm->ankle_u[s][0] = ux;
+      sm->ankle_u[s][1] = uy;
       sm->ankle_iu2[s] = 1.0 / (ux * ux + uy * uy);
+    }
   }
 
   /* controller */
@@ -214,12 +217,20 @@ int rt_dense_solve(double *A, int n, double *b)
   return 0;
 }
 
-void rt_sim_body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
+void rt_sim_body_com_offset(const rt_sim_model *sm, const rt_plant_out *o, int e, double r[2])
 {
   const double *cm = sm->plant.num.com[e];
   const double ph = o->phi[e];
-  out[0] = o->body_com[e][0] - (cos(ph) * cm[0] - sin(ph) * cm[1]);
-  out[1] = o->body_com[e][1] - (sin(ph) * cm[0] + cos(ph) * cm[1]);
+  r[0] = cos(ph) * cm[0] - sin(ph) * cm[1];
+  r[1] = sin(ph) * cm[0] + cos(ph) * cm[1];
+}
+
+void rt_sim_body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
+{
+  double r[2];
+  rt_sim_body_com_offset(sm, o, e, r);
+  out[0] = o->body_com[e][0] - r[0];
+  out[1] = o->body_com[e][1] - r[1];
 }
 
 void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,
@@ -244,8 +255,8 @@ void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, con
     const int *ac = sm->ankle_c[s];
     if (ac[0] >= 0) {
       const double *H = o->cpos[ac[0]], *T = o->cpos[ac[1]];
-      const double *h = p->num.cpos[ac[0]], *t2 = p->num.cpos[ac[1]];
-      const double ux = t2[0] - h[0], uy = t2[1] - h[1];
+      const double *h = p->num.cpos[ac[0]];
+      const double ux = sm->ankle_u[s][0], uy = sm->ankle_u[s][1];
       const double vx = T[0] - H[0], vy = T[1] - H[1];
       const double c = (ux * vx + uy * vy) * sm->ankle_iu2[s];
       const double sn = (ux * vy - uy * vx) * sm->ankle_iu2[s];

@@ -37,8 +37,9 @@ typedef struct rt_sim_model {
   int ankle_body[2];               /* effective body of each foot (ankle origin), -1 */
   /* the ankle from two contact points of its foot, without trigonometry
      (rt_sim_ctrl_in): contacts ankle_c[s][0..1] (-1: none, use the foot's
-     angle) and 1 / |u|^2 of their body-frame difference u */
+     angle), their body-frame difference u = c1 - c0 and 1 / |u|^2 */
   int ankle_c[2][2];
+  double ankle_u[2][2];
   double ankle_iu2[2];
   double body_weight;              /* N */
   /* the Newton matrix's measurement partials (rt_sim_jac): 1 when the
@@ -74,6 +75,10 @@ int rt_sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const double *
 
 /* Frame origin (joint position) of effective body e, from its COM and angle in o. */
 void rt_sim_body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2]);
+
+/* Effective body e's COM offset from its frame origin in world axes, R(phi_e) c_e
+ * (the body's COM is its origin plus this). */
+void rt_sim_body_com_offset(const rt_sim_model *sm, const rt_plant_out *o, int e, double r[2]);
 
 /* The controller's measurements from a plant evaluation o at (q, qd). */
 void rt_sim_ctrl_in(const rt_sim_model *sm, const rt_plant_out *o, double t, const double *q,

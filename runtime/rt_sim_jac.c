@@ -107,16 +107,15 @@ static void meas_closed(const rt_sim_model *sm, const rt_plant_out *o, const dou
   for (int s = 0; s < 2; s++)
     for (int j = 0; j < n; j++)
       duq[2 + s][j] = sm->thigh_dq[s][j];
-  const double *cm = p->num.com[0], ph = o->phi[0];
-  const double cs = cos(ph), sn = sin(ph);
-  const double rx = cs * cm[0] - sn * cm[1], ry = sn * cm[0] + cs * cm[1];
+  double r[2];
+  rt_sim_body_com_offset(sm, o, 0, r);
   duq[NU][0] = 1.0;
-  duq[NU][2] = -ry;
-  duq[6][2] = -rx * qd[2];
+  duq[NU][2] = -r[1];
+  duq[6][2] = -r[0] * qd[2];
   for (int s = 0; s < 2; s++) {
     const int *ac = sm->ankle_c[s];
-    const double *h = p->num.cpos[ac[0]], *t2 = p->num.cpos[ac[1]];
-    const double ux = t2[0] - h[0], uy = t2[1] - h[1];
+    const double *h = p->num.cpos[ac[0]];
+    const double ux = sm->ankle_u[s][0], uy = sm->ankle_u[s][1];
     const double *Hx = RT_PLANT_CJ(o, n, ac[0], 0), *Hy = RT_PLANT_CJ(o, n, ac[0], 1);
     const double *Tx = RT_PLANT_CJ(o, n, ac[1], 0), *Ty = RT_PLANT_CJ(o, n, ac[1], 1);
     for (int j = 0; j < n; j++) {
@@ -172,7 +171,8 @@ double rt_sim_jac_meas_check(rt_sim_model *sm)
     return -1.0;
   double y[RT_SIM_MAXY];
   double worst = 0.0, scale = 0.0;
-  for (int k = 0; k < 3; k++) {
+  int k = 0;
+  for (; k < 3; k++) {
     rt_sim_initial_state(sm, d, 0.1 + 0.3 * k, y);
     for (int j = 0; j < n; j++)
       y[n + j] += 0.3 * (k + 1) * ((j % 3) - 1.0);
@@ -186,10 +186,9 @@ double rt_sim_jac_meas_check(rt_sim_model *sm)
         worst = fmax(worst, fabs(a[r][j] - b[r][j]));
         scale = fmax(scale, fabs(b[r][j]));
       }
-    if (k == 2)
-      sm->meas_closed = worst <= 1e-5 * fmax(1.0, scale);
   }
   free(d);
+  sm->meas_closed = k == 3 && worst <= 1e-5 * fmax(1.0, scale);
   return worst / fmax(1.0, scale);
 }
 
