@@ -43,7 +43,10 @@ typedef enum rt_coord_kind {
 
 /* Results of one evaluation at (q, qd). Shapes in comments; n = nq (free). */
 typedef struct rt_plant_out {
-  double M[RT_PLANT_MAXQ * RT_PLANT_MAXQ]; /* n x n, row-major, kg, kg m, kg m^2 */
+  double M[RT_PLANT_MAXQ * RT_PLANT_MAXQ]; /* n x n, row-major, kg, kg m, kg m^2; exactly
+                                              symmetric (both plants write M[i][j] and
+                                              M[j][i] from one value; rt_sim_residual
+                                              relies on it) */
   double bias[RT_PLANT_MAXQ];              /* n, N or N m */
   double cpos[RT_PLANT_MAXC][2];           /* contact point positions, m */
   double cvel[RT_PLANT_MAXC][2];           /* velocities, m/s */

@@ -59,9 +59,11 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
   sm->knee_coord[0] = sm->knee_coord[1] = -1;
   sm->thigh_body[0] = sm->thigh_body[1] = -1;
   sm->ankle_body[0] = sm->ankle_body[1] = -1;
+  sm->nspring = 0;
   for (int i = 0; i < p->nq; i++) {
     if (p->ckind[i] == RT_COORD_PASSIVE) {
       const gm_body *B = &m->bodies[p->cgm[i]];
+      sm->spring_idx[sm->nspring++] = i;
       sm->spring_k[i] = B->spring_k;
       sm->spring_c[i] = B->spring_c;
       sm->spring_rest[i] = B->spring_rest;
@@ -296,7 +298,6 @@ static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
     }
   }
   /* controller */
-  memset(d->tau, 0, sizeof(double) * (size_t)n);
   if (sm->ctrl_on) {
     rt_ctrl_in in;
     rt_sim_ctrl_in(sm, o, t, q, qd, &in);
@@ -306,17 +307,25 @@ static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
     memcpy(d->tau, d->co.tau, sizeof(double) * (size_t)n);
   } else {
     memset(&d->co, 0, sizeof d->co);
+    memset(d->tau, 0, sizeof(double) * (size_t)n);
   }
+  for (int k = 0; k < sm->nspring; k++) {
+    const int i = sm->spring_idx[k];
+    d->tau[i] += sm->spring_k[i] * (sm->spring_rest[i] - q[i]) - sm->spring_c[i] * qd[i];
+  }
+  /* rhs = tau + J^T f - bias: contact by contact over the contiguous rows of
+     cJ (each rhs[i] sums the same terms in the same order as a loop over i
+     outside) */
+  double r[RT_PLANT_MAXQ];
   for (int i = 0; i < n; i++)
-    if (sm->spring_k[i] != 0.0 || sm->spring_c[i] != 0.0)
-      d->tau[i] += sm->spring_k[i] * (sm->spring_rest[i] - q[i]) - sm->spring_c[i] * qd[i];
-  /* rhs = tau + J^T f - bias */
-  for (int i = 0; i < n; i++) {
-    double r = d->tau[i] - o->bias[i];
-    for (int c = 0; c < p->ncontact; c++)
-      r += RT_PLANT_CJ(o, n, c, 0)[i] * d->f[c][0] + RT_PLANT_CJ(o, n, c, 1)[i] * d->f[c][1];
-    d->rhs[i] = r;
+    r[i] = d->tau[i] - o->bias[i];
+  for (int c = 0; c < p->ncontact; c++) {
+    const double fx = d->f[c][0], fy = d->f[c][1];
+    const double *jx = RT_PLANT_CJ(o, n, c, 0), *jy = RT_PLANT_CJ(o, n, c, 1);
+    for (int i = 0; i < n; i++)
+      r[i] += jx[i] * fx + jy[i] * fy;
   }
+  memcpy(d->rhs, r, sizeof(double) * (size_t)n);
   return vec_all_finite(d->rhs, (size_t)n) ? 0 : 1;
 }
 
@@ -348,14 +357,23 @@ int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
   const int n = sm->nq;
   if (sim_eval(sm, d, t, y, 0))
     return 1;
+  /* F_v = M qdd - rhs, column by column: M is exactly symmetric (both
+     triangles hold the same values, rt_plant.h), so M[j n + i] is row i's
+     entry j, and each F_v[i] sums the same products in the same order as a
+     dot product along row i would */
   const double *M = d->po.M;
+  double r[RT_PLANT_MAXQ];
   for (int i = 0; i < n; i++) {
     F[i] = yd[i] - y[n + i];
-    double r = -d->rhs[i];
-    for (int j = 0; j < n; j++)
-      r += M[i * n + j] * yd[n + j];
-    F[n + i] = r;
+    r[i] = -d->rhs[i];
   }
+  for (int j = 0; j < n; j++) {
+    const double a = yd[n + j];
+    const double *Mj = M + (size_t)j * (size_t)n;
+    for (int i = 0; i < n; i++)
+      r[i] += Mj[i] * a;
+  }
+  memcpy(F + n, r, sizeof(double) * (size_t)n);
   for (int k = 0; k < RT_CTRL_NZ; k++)
     F[2 * n + k] = yd[2 * n + k] - d->co.zdot[k];
   return vec_all_finite(F, (size_t)sm->ny) ? 0 : 1;

@@ -32,6 +32,8 @@ typedef struct rt_sim_model {
   double spring_k[RT_PLANT_MAXQ];  /* N m/rad, passive coordinates (else 0) */
   double spring_c[RT_PLANT_MAXQ];  /* N m s/rad */
   double spring_rest[RT_PLANT_MAXQ]; /* rad */
+  int nspring;                     /* the passive coordinates (their spring_* */
+  int spring_idx[RT_PLANT_MAXQ];   /* may be set after init), in order */
   int knee_coord[2];               /* for fall detection: free coords, -1 */
   int thigh_body[2];               /* effective body of each thigh, -1 */
   int ankle_body[2];               /* effective body of each foot (ankle origin), -1 */
