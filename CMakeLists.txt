@@ -39,6 +39,16 @@ if(GAIT_NATIVE)
     add_compile_options(${GAIT_NATIVE_FLAGS})
   endif()
 endif()
+# Code alignment: functions start on 64-byte and loop heads on 32-byte
+# boundaries, so that a change in one function does not shift every other hot
+# loop against the processor's fetch blocks.  Without it the wall time of
+# unchanged code moved by up to 5 % with the link layout (bench/bench_sim;
+# docs/model-notes.md, "Sixteenth stop").  Results are unaffected.
+check_c_compiler_flag("-falign-functions=64" GAIT_HAVE_ALIGN_FUNCTIONS)
+check_c_compiler_flag("-falign-loops=32" GAIT_HAVE_ALIGN_LOOPS)
+if(GAIT_HAVE_ALIGN_FUNCTIONS AND GAIT_HAVE_ALIGN_LOOPS)
+  add_compile_options(-falign-functions=64 -falign-loops=32)
+endif()
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 if(GAIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
