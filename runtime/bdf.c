@@ -689,7 +689,7 @@ static void restore(bdf *s, double saved_t)
 
 /* Build and factorise the Newton matrix at (tn, yy, yp) (s->F holds the
  * residual there).  0 ok, > 0 recoverable, < 0 fatal (status in *fatal). */
-static int newton_setup(bdf *s, int fresh, bdf_status *fatal)
+static int newton_setup(bdf *s, int fresh, double ss_after, bdf_status *fatal)
 {
     int rc = eval_jac(s, fresh);
     if (rc < 0) { *fatal = BDF_ERR_JAC_FATAL; return -1; }
@@ -709,7 +709,7 @@ static int newton_setup(bdf *s, int fresh, bdf_status *fatal)
     if (rc > 0) return 1;
     s->cjold = s->cj;
     s->cjratio = 1.0;
-    s->ss = 20.0;
+    s->ss = ss_after;
     s->nst_setup = s->nst;
     return 0;
 }
@@ -724,6 +724,12 @@ static int newton_solve(bdf *s, bdf_status *fatal)
     s->cjratio = s->jac_valid ? s->cj / s->cjold : 1.0;
     int call_setup = !s->jac_valid || s->nst >= s->nst_setup + c->jac_rebuild_steps ||
                      s->cjratio < (1.0 - x) / (1.0 + x) || s->cjratio > (1.0 + x) / (1.0 - x);
+    /* The rate factor ss: a new cj makes the last measured rate stale for the
+       old matrix (IDA: ss = 100).  A matrix rebuilt on schedule or for the
+       new cj is formed from the same (or fresher) Jacobian as the one the
+       rate was measured with, so it keeps that rate (at most IDA's 20, also
+       when none was measured); a rebuild after a failed iteration takes 20. */
+    const double ss_rebuilt = fmin(s->ss, 20.0);
     if (s->cj != s->cjlast) s->ss = 100.0;
     s->jcur = 0;
     for (;;) {
@@ -732,7 +738,7 @@ static int newton_solve(bdf *s, bdf_status *fatal)
         if (rc < 0) { *fatal = BDF_ERR_RES_FATAL; return -1; }
         if (rc > 0) return 1;
         if (call_setup) {
-            rc = newton_setup(s, call_setup > 1, fatal);
+            rc = newton_setup(s, call_setup > 1, call_setup > 1 ? 20.0 : ss_rebuilt, fatal);
             if (rc) return rc;
         }
         double oldnrm = 0.0;
