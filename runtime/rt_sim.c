@@ -1,5 +1,6 @@
 /* rt_sim.c — the walking simulation's equations (see rt_sim.h). */
 #include "rt_sim.h"
+#include "gen_math.h"
 #include "vec_finite.h"
 
 #include <math.h>
@@ -222,9 +223,9 @@ int rt_dense_solve(double *A, int n, double *b)
 void rt_sim_body_com_offset(const rt_sim_model *sm, const rt_plant_out *o, int e, double r[2])
 {
   const double *cm = sm->plant.num.com[e];
-  const double ph = o->phi[e];
-  r[0] = cos(ph) * cm[0] - sin(ph) * cm[1];
-  r[1] = sin(ph) * cm[0] + cos(ph) * cm[1];
+  const double ph = o->phi[e], c = gen_cos(ph), sn = gen_sin(ph);
+  r[0] = c * cm[0] - sn * cm[1];
+  r[1] = sn * cm[0] + c * cm[1];
 }
 
 void rt_sim_body_origin(const rt_sim_model *sm, const rt_plant_out *o, int e, double out[2])
@@ -316,7 +317,7 @@ static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
   /* rhs = tau + J^T f - bias: contact by contact over the contiguous rows of
      cJ (each rhs[i] sums the same terms in the same order as a loop over i
      outside) */
-  double r[RT_PLANT_MAXQ];
+  double *restrict r = d->rhs;
   for (int i = 0; i < n; i++)
     r[i] = d->tau[i] - o->bias[i];
   for (int c = 0; c < p->ncontact; c++) {
@@ -325,7 +326,6 @@ static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
     for (int i = 0; i < n; i++)
       r[i] += jx[i] * fx + jy[i] * fy;
   }
-  memcpy(d->rhs, r, sizeof(double) * (size_t)n);
   return vec_all_finite(d->rhs, (size_t)n) ? 0 : 1;
 }
 
@@ -362,7 +362,7 @@ int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
      entry j, and each F_v[i] sums the same products in the same order as a
      dot product along row i would */
   const double *M = d->po.M;
-  double r[RT_PLANT_MAXQ];
+  double *restrict r = F + n;
   for (int i = 0; i < n; i++) {
     F[i] = yd[i] - y[n + i];
     r[i] = -d->rhs[i];
@@ -373,7 +373,6 @@ int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
     for (int i = 0; i < n; i++)
       r[i] += Mj[i] * a;
   }
-  memcpy(F + n, r, sizeof(double) * (size_t)n);
   for (int k = 0; k < RT_CTRL_NZ; k++)
     F[2 * n + k] = yd[2 * n + k] - d->co.zdot[k];
   return vec_all_finite(F, (size_t)sm->ny) ? 0 : 1;
