@@ -43,10 +43,11 @@ rt_sim_opts rt_sim_opts_default(const gm_model *m)
   return o;
 }
 
-/* The run's ODE: the simulation's y plus two quadratures of the total
- * contact force (for the impulse-momentum check). */
+/* The run's ODE: the simulation's y plus, with rt_sim_opts.impulse, two
+ * quadratures of the total contact force (for the impulse-momentum check). */
 typedef struct run_ctx {
   const rt_sim_model *sm;
+  int nextra;                   /* 2 with the quadratures, else 0 */
   rt_sim_data d;
   const int *col_ptr, *row_idx; /* Newton-matrix pattern, NULL: dense */
   int cp[RT_SIM_MAXY + 3];
@@ -76,13 +77,15 @@ static int run_res(double t, const double *y, const double *yd, double *F, void 
     return 1;
   }
   note_last(c, 1, t, y, yd);
-  double fx = 0, fy = 0;
-  for (int k = 0; k < c->sm->plant.ncontact; k++) {
-    fx += c->d.f[k][0];
-    fy += c->d.f[k][1];
+  if (c->nextra) {
+    double fx = 0, fy = 0;
+    for (int k = 0; k < c->sm->plant.ncontact; k++) {
+      fx += c->d.f[k][0];
+      fy += c->d.f[k][1];
+    }
+    F[ny] = yd[ny] - fx;
+    F[ny + 1] = yd[ny + 1] - fy;
   }
-  F[ny] = yd[ny] - fx;
-  F[ny + 1] = yd[ny + 1] - fy;
   return 0;
 }
 
@@ -90,7 +93,7 @@ static int run_jac(double t, const double *y, const double *yd, double alpha, do
                    void *user)
 {
   run_ctx *c = user;
-  const int rc = rt_sim_jac(c->sm, &c->d, 2, t, y, yd, alpha, c->col_ptr, c->row_idx, J);
+  const int rc = rt_sim_jac(c->sm, &c->d, c->nextra, t, y, yd, alpha, c->col_ptr, c->row_idx, J);
   note_last(c, rc == 0, t, y, yd);
   return rc;
 }
@@ -100,7 +103,7 @@ static int run_jac_parts(double t, const double *y, const double *yd, double *A,
                          void *user)
 {
   run_ctx *c = user;
-  if (rt_sim_jac_parts(c->sm, &c->d, 2, t, y, yd, c->col_ptr, c->row_idx, A, B)) {
+  if (rt_sim_jac_parts(c->sm, &c->d, c->nextra, t, y, yd, c->col_ptr, c->row_idx, A, B)) {
     c->last_ok = 0;
     return 1;
   }
@@ -252,6 +255,7 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
     so.settle = 0.0;
     so.progress = o->progress ? 2 : 0;
     so.out_rate = 10.0;
+    so.impulse = 0;
     rt_sim_status st = rt_sim_run_from(sm, &so, y0, r);
     if (st != RT_SIM_DONE || !r->have_capture) {
       char m[sizeof r->message];
@@ -292,7 +296,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
 {
   memset(r, 0, sizeof *r);
   const double wall0 = gu_now();
-  const int n = sm->nq, ny = sm->ny, nrun = ny + 2;
+  const int n = sm->nq, ny = sm->ny, nextra = o->impulse ? 2 : 0, nrun = ny + nextra;
   r->ny = ny;
   r->body_weight = sm->body_weight;
   r->mass = sm->plant.total_mass;
@@ -320,6 +324,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     return r->status;
   }
   ctx->sm = sm;
+  ctx->nextra = nextra;
   double y[RT_SIM_MAXY + 2], yd[RT_SIM_MAXY + 2];
   memcpy(y, y0, sizeof(double) * (size_t)ny);
   y[ny] = y[ny + 1] = 0.0;
@@ -373,7 +378,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     else
       cfg.jacobian = run_jac;
     if (o->klu) {
-      cfg.nnz = rt_sim_jac_pattern(sm, 2, ctx->cp, ctx->ri);
+      cfg.nnz = rt_sim_jac_pattern(sm, ctx->nextra, ctx->cp, ctx->ri);
       cfg.col_ptr = ctx->col_ptr = ctx->cp;
       cfg.row_idx = ctx->row_idx = ctx->ri;
       cfg.linsol = BDF_LINSOL_KLU;
@@ -564,8 +569,8 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   const double *yn = bdf_y(b);
   memcpy(r->y_final, yn, sizeof(double) * (size_t)ny);
   r->t_final = bdf_time(b);
-  r->impulse[0] = yn[ny];
-  r->impulse[1] = yn[ny + 1];
+  r->impulse[0] = nextra ? yn[ny] : NAN;
+  r->impulse[1] = nextra ? yn[ny + 1] : NAN;
   rt_sim_eval(sm, ev, r->t_final, yn);
   r->p1[0] = r->mass * ev->po.comv[0];
   r->p1[1] = r->mass * ev->po.comv[1];

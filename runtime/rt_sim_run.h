@@ -54,6 +54,10 @@ typedef struct rt_sim_opts {
   double settle_phase;   /* pattern phase the settling run starts from (default
                             0.25, where every shipped walker starts well); the
                             recorded run still starts at phase0 */
+  int impulse;           /* 1: the recorded run also integrates the total contact
+                            force (two more unknowns of the stepper, F = yd - sum f)
+                            into rt_sim_result.impulse, for the impulse-momentum
+                            check; 0 (default): not (impulse is NaN) */
 } rt_sim_opts;
 
 rt_sim_opts rt_sim_opts_default(const gm_model *m);

@@ -139,6 +139,7 @@ static void test_impulse(void)
   rt_sim_opts o = rt_sim_opts_default(&model);
   o.t_end = 2.0;
   o.rtol = 1e-6;
+  o.impulse = 1;
   static rt_sim_result r;
   rt_sim_run(&w, &o, &r);
   const double T = r.t_final, mg = w.plant.total_mass * w.plant.gravity;
@@ -149,6 +150,13 @@ static void test_impulse(void)
          rel);
   CHECK(T > 0.5, "run too short to test (%s)", r.message);
   CHECK(rel <= 1e-3, "impulse-momentum mismatch %.3g", rel);
+  rt_sim_result_free(&r);
+  /* without the quadratures the run reports no impulse rather than zeros */
+  o.impulse = 0;
+  o.t_end = 0.2;
+  rt_sim_run(&w, &o, &r);
+  CHECK(r.status == RT_SIM_DONE && isnan(r.impulse[0]) && isnan(r.impulse[1]),
+        "impulse without the quadratures: %g %g (%s)", r.impulse[0], r.impulse[1], r.message);
   rt_sim_result_free(&r);
 }
 
