@@ -192,6 +192,8 @@ void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const 
       const double kp = p->kp_st[j] > 0.0 ? p->kp[j] + sg[s] * (p->kp_st[j] - p->kp[j]) : p->kp[j];
       const double kd = p->kd_st[j] > 0.0 ? p->kd[j] + sg[s] * (p->kd_st[j] - p->kd[j]) : p->kd[j];
       out->tau[k] = kp * (out->q_des[s][j] - in->q[k]) + kd * (out->qd_des[s][j] - in->qd[k]);
+      out->dtau_dq[k] = -kp;
+      out->dtau_dqd[k] = -kd;
     }
   /* Hips. */
   const int kh[2] = {c->coord[0][RT_HIP], c->coord[1][RT_HIP]};
@@ -202,9 +204,14 @@ void rt_ctrl_eval_targets(const rt_ctrl *c, int nq, const rt_ctrl_in *in, const 
       double qdes = out->q_des[s][RT_HIP] - (p->hip_absolute ? p->pitch_des : 0.0);
       out->tau[kh[s]] = p->kp[RT_HIP] * (qdes - in->q[kh[s]]) +
                         p->kd[RT_HIP] * (out->qd_des[s][RT_HIP] - in->qd[kh[s]]);
+      out->dtau_dq[kh[s]] = -p->kp[RT_HIP];
+      out->dtau_dqd[kh[s]] = -p->kd[RT_HIP];
     }
     return;
   }
+  for (int s = 0; s < 2; s++) /* the trunk servo reads measurements only */
+    if (kh[s] >= 0)
+      out->dtau_dq[kh[s]] = out->dtau_dqd[kh[s]] = 0.0;
   /* Trunk servo through the stance hip; swing thigh in world angles.  The
      swing law of leg s acts with weight 1 - a[s]; the stance law (what the
      trunk needs beyond the swing laws) with a[s]. */

@@ -114,6 +114,11 @@ typedef struct rt_ctrl_in {
 
 typedef struct rt_ctrl_out {
   double tau[24];          /* generalised torque per free coordinate, N m */
+  /* the direct partials of the joint laws, d tau_k / d q_k and d tau_k / d qd_k
+     with the measurements held (minus the PD gains in use), written at every
+     joint coordinate the controller drives (c->coord; 0 where a law does not
+     read q_k itself, the trunk-servoed hips), undefined elsewhere */
+  double dtau_dq[24], dtau_dqd[24];
   double zdot[RT_CTRL_NZ];
   double q_des[2][3], qd_des[2][3]; /* model-coordinate targets */
   double t_ofs;            /* s */

@@ -328,30 +328,16 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
       for (int j = 0; j < n; j++)
         Zq[m][j] = Zv[m][j] = 0.0;
     /* direct dependence on q, qd (PD terms; u held fixed): the controller
-       reads in->q, in->qd only at its joints' coordinates (coord), so the
-       other columns are zero and are skipped */
-    int driven[RT_PLANT_MAXQ] = {0};
+       reads in->q, in->qd only at its joints' coordinates (coord), each law
+       its own coordinate, and reports those partials (dtau_dq, dtau_dqd;
+       the state derivatives zdot read measurements only) */
     for (int s2 = 0; s2 < 2; s2++)
-      for (int jj = 0; jj < 3; jj++)
-        if (sm->ctrl.coord[s2][jj] >= 0 && sm->ctrl.coord[s2][jj] < n)
-          driven[sm->ctrl.coord[s2][jj]] = 1;
-    for (int side = 0; side < 2; side++)
-      for (int j = 0; j < n; j++) {
-        if (!driven[j])
-          continue;
-        double *x = side ? &vv[j] : &qq[j];
-        const double x0 = *x, h0 = 1e-6 * (1.0 + fabs(x0));
-        in = in0;
-        in.q = qq;
-        in.qd = vv;
-        *x = x0 + h0;
-        const double h = *x - x0; /* the step actually taken */
-        rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cp);
-        *x = x0;
-        for (int i = 0; i < n; i++)
-          (side ? Tv : Tq)[i][j] = (cp.tau[i] - cm.tau[i]) / h;
-        for (int m = 0; m < nz; m++)
-          (side ? Zv : Zq)[m][j] = (cp.zdot[m] - cm.zdot[m]) / h;
+      for (int jj = 0; jj < 3; jj++) {
+        const int k = sm->ctrl.coord[s2][jj];
+        if (k >= 0 && k < n) {
+          Tq[k][k] = cm.dtau_dq[k];
+          Tv[k][k] = cm.dtau_dqd[k];
+        }
       }
     /* through the measurements */
     for (int k = 0; k < NU; k++) {
