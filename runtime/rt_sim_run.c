@@ -431,6 +431,14 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     for (int s = 0; s < 2; s++)
       if (sm->thigh_body[s] >= 0 && sm->plant.num.parent[e] == sm->thigh_body[s])
         shank[s] = e;
+  /* each knee (the shank's origin) is at most reach[s] from the root's origin
+     (q0, q1): the joint offsets along its chain; its height is computed only
+     when that bound lets it come near the floor test's height */
+  double reach[2] = {0.0, 0.0};
+  for (int s = 0; s < 2; s++)
+    for (int e = shank[s]; e >= 0 && sm->plant.num.parent[e] >= 0; e = sm->plant.num.parent[e])
+      reach[s] += hypot(sm->plant.num.jpos[e][0], sm->plant.num.jpos[e][1]);
+  const double knee_floor = sm->contact.floor_y + 0.03; /* the knee-touch test */
   r->status = RT_SIM_DONE;
   while (t < o->t_end) {
     const double t_before = t;
@@ -448,14 +456,16 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
        was at t (its point is the accepted y_n or the Newton iterate before
        the last correction, within the Newton tolerance of it), else an
        evaluation at y_n; the fall measures come from the same evaluation */
-    if (ctx->last_ok && ctx->last_t == t)
+    const int from_last = ctx->last_ok && ctx->last_t == t;
+    const double *ye = from_last ? ctx->last_y : yn; /* the state ev was evaluated at */
+    if (from_last)
       sample_of(sm, ev, t, ctx->last_y, ctx->last_yd + n, &smp);
     else
       fill_sample(sm, ev, t, yn, &smp);
     const double th = ev->po.trunk_com[1] - sm->contact.floor_y;
     double knee_y[2] = {INFINITY, INFINITY};
     for (int s = 0; s < 2; s++)
-      if (shank[s] >= 0) {
+      if (shank[s] >= 0 && ye[1] - reach[s] < knee_floor + 1e-6) {
         double k[2];
         rt_sim_body_origin(sm, &ev->po, shank[s], k);
         knee_y[s] = k[1];
@@ -546,7 +556,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       for (int s = 0; s < 2; s++) {
         if (shank[s] < 0)
           continue;
-        if (knee_y[s] < sm->contact.floor_y + 0.03) {
+        if (knee_y[s] < knee_floor) {
           r->status = RT_SIM_FELL_TOUCH;
           snprintf(r->message, sizeof r->message, "%s knee at the floor at t = %.3f s",
                    s == 0 ? "right" : "left", t);

@@ -160,6 +160,44 @@ static void test_impulse(void)
   rt_sim_result_free(&r);
 }
 
+/* Kneeling: thighs vertical, knees flexed 90 degrees (shanks horizontal
+ * behind), the hip 0.46 m up, so each knee is 0.46 - 0.44 = 0.02 m above the
+ * floor (the thigh length, models/normal.yaml): the run ends at its first step
+ * with the knee-touch fall (the run loop computes a knee's height only when
+ * its reach from the hip could bring it that low). */
+static void test_knee_touch(void)
+{
+  static rt_sim_result r;
+  static rt_sim_data dk;
+  double y0[RT_SIM_MAXY] = {0};
+  const int n = sm.nq;
+  rt_sim_initial_state(&sm, &dk, 0.25, y0);
+  for (int i = 0; i < n; i++) {
+    y0[n + i] = 0.0;
+    if (i >= 2)
+      y0[i] = 0.0;
+  }
+  for (int s = 0; s < 2; s++)
+    y0[sm.ctrl.coord[s][RT_KNEE]] = -1.5707963267948966; /* -90 deg: knee + = extension */
+  y0[1] = 0.46;
+  rt_sim_eval(&sm, &dk, 0.0, y0);
+  int shank = -1;
+  for (int e = 1; e < sm.plant.nbody; e++)
+    if (sm.plant.num.parent[e] == sm.thigh_body[0])
+      shank = e;
+  double k[2] = {NAN, NAN};
+  if (shank >= 0)
+    rt_sim_body_origin(&sm, &dk.po, shank, k);
+  CHECK(fabs(k[1] - 0.02) < 1e-12, "kneeling start: right knee at %.6f m, expected 0.02", k[1]);
+  rt_sim_opts o = rt_sim_opts_default(&model);
+  o.t_end = 0.05;
+  const rt_sim_status st = rt_sim_run_from(&sm, &o, y0, &r);
+  printf("kneeling start: %s (%s)\n", rt_sim_status_str(st), r.message);
+  CHECK(st == RT_SIM_FELL_TOUCH && strstr(r.message, "knee at the floor"),
+        "kneeling start not detected as a knee touch: status %d (%s)", st, r.message);
+  rt_sim_result_free(&r);
+}
+
 static void test_bad_input(void)
 {
   static rt_sim_result r;
@@ -211,6 +249,7 @@ int main(void)
   test_mass_matrix();
   test_energy();
   test_impulse();
+  test_knee_touch();
   test_bad_input();
   printf("%s (%d failures)\n", fails ? "FAILED" : "ok", fails);
   return fails ? 1 : 0;
