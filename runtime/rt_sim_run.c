@@ -189,6 +189,33 @@ static void sample_of(const rt_sim_model *sm, const rt_sim_data *d, double t, co
   s->pitch = y[2];
 }
 
+/* The part of sample_of the run loop reads at every step end (the events,
+   the peaks, the progress line): t, t_ofs, tau, weld, foot_f, trunk_x,
+   trunk_v and pitch; the other fields keep what they held. */
+static void step_sample_of(const rt_sim_model *sm, const rt_sim_data *d, double t,
+                           const double *y, const double *qdd, rt_sim_sample *s)
+{
+  const int n = sm->nq;
+  s->t = t;
+  s->t_ofs = y[2 * n + 2];
+  memcpy(s->tau, d->tau, sizeof(double) * (size_t)n);
+  for (int h = 0; h < sm->plant.nheld; h++)
+    s->weld[h] = rt_plant_weld_torque(&sm->plant, &d->po, h, qdd,
+                                      (const double (*)[2])d->f);
+  double ff[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+  for (int c = 0; c < sm->plant.ncontact; c++) {
+    const int ft = sm->plant.foot_of_contact[c];
+    if (ft) {
+      ff[ft > 0 ? 0 : 1][0] += d->f[c][0];
+      ff[ft > 0 ? 0 : 1][1] += d->f[c][1];
+    }
+  }
+  memcpy(s->foot_f, ff, sizeof ff);
+  s->trunk_x = d->po.trunk_com[0];
+  s->trunk_v = d->po.trunk_comv[0];
+  s->pitch = y[2];
+}
+
 /* Evaluate at (t, y) and take the sample. */
 static void fill_sample(const rt_sim_model *sm, rt_sim_data *d, double t, const double *y,
                         rt_sim_sample *s)
@@ -459,7 +486,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     const int from_last = ctx->last_ok && ctx->last_t == t;
     const double *ye = from_last ? ctx->last_y : yn; /* the state ev was evaluated at */
     if (from_last)
-      sample_of(sm, ev, t, ctx->last_y, ctx->last_yd + n, &smp);
+      step_sample_of(sm, ev, t, ctx->last_y, ctx->last_yd + n, &smp);
     else
       fill_sample(sm, ev, t, yn, &smp);
     const double th = ev->po.trunk_com[1] - sm->contact.floor_y;
