@@ -317,14 +317,16 @@ static int sim_eval(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
   /* rhs = tau + J^T f - bias: contact by contact over the contiguous rows of
      cJ (each rhs[i] sums the same terms in the same order as a loop over i
      outside) */
-  double *restrict r = d->rhs;
-  for (int i = 0; i < n; i++)
-    r[i] = d->tau[i] - o->bias[i];
-  for (int c = 0; c < p->ncontact; c++) {
-    const double fx = d->f[c][0], fy = d->f[c][1];
-    const double *jx = RT_PLANT_CJ(o, n, c, 0), *jy = RT_PLANT_CJ(o, n, c, 1);
+  { /* the block ends r's restrict scope before rhs is read through d */
+    double *restrict r = d->rhs;
     for (int i = 0; i < n; i++)
-      r[i] += jx[i] * fx + jy[i] * fy;
+      r[i] = d->tau[i] - o->bias[i];
+    for (int c = 0; c < p->ncontact; c++) {
+      const double fx = d->f[c][0], fy = d->f[c][1];
+      const double *jx = RT_PLANT_CJ(o, n, c, 0), *jy = RT_PLANT_CJ(o, n, c, 1);
+      for (int i = 0; i < n; i++)
+        r[i] += jx[i] * fx + jy[i] * fy;
+    }
   }
   return vec_all_finite(d->rhs, (size_t)n) ? 0 : 1;
 }
@@ -362,16 +364,18 @@ int rt_sim_residual(const rt_sim_model *sm, rt_sim_data *d, double t, const doub
      entry j, and each F_v[i] sums the same products in the same order as a
      dot product along row i would */
   const double *M = d->po.M;
-  double *restrict r = F + n;
-  for (int i = 0; i < n; i++) {
-    F[i] = yd[i] - y[n + i];
-    r[i] = -d->rhs[i];
-  }
-  for (int j = 0; j < n; j++) {
-    const double a = yd[n + j];
-    const double *Mj = M + (size_t)j * (size_t)n;
-    for (int i = 0; i < n; i++)
-      r[i] += Mj[i] * a;
+  { /* the block ends r's restrict scope before F is read as a whole */
+    double *restrict r = F + n;
+    for (int i = 0; i < n; i++) {
+      F[i] = yd[i] - y[n + i];
+      r[i] = -d->rhs[i];
+    }
+    for (int j = 0; j < n; j++) {
+      const double a = yd[n + j];
+      const double *Mj = M + (size_t)j * (size_t)n;
+      for (int i = 0; i < n; i++)
+        r[i] += Mj[i] * a;
+    }
   }
   for (int k = 0; k < RT_CTRL_NZ; k++)
     F[2 * n + k] = yd[2 * n + k] - d->co.zdot[k];
