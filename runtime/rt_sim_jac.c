@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "gen_desc.h"
+#include "gen_math.h"
 #include "rt_sim.h"
 #include "vec_finite.h"
 
@@ -84,22 +85,25 @@ static void meas_diff(const rt_sim_model *sm, const rt_plant_out *o, double t, c
   }
 }
 
-/* The same in closed form from the plant's outputs at (q, qd), but for the
- * whole-body COM (u[7] = its x velocity, u[8] = its x), which is differenced
- * through the generated COM function alone:
+/* The same in closed form from the plant's outputs at (q, qd):
  *   pitch = q[2], pitch rate = qd[2]: e_2 and 0;
  *   thigh angle: the sum of its chain's coordinates (thigh_dq), its rate 0;
  *   trunk COM x = q[0] + r_x, r = R(phi_0) c the trunk's rotated COM offset:
  *     e_0 - r_y e_2; its velocity qd[0] - r_y qd[2]: -r_x qd[2] e_2;
  *   ankle x = H_x - (c h_x - s h_y), c = u.(T - H) / |u|^2,
  *     s = u x (T - H) / |u|^2 (rt_sim_ctrl_in), with d(H, T)/dq the
- *     contact Jacobian rows of its two points.
+ *     contact Jacobian rows of its two points;
+ *   whole-body COM x = q[0] + sum_e [R(phi_e) L_e]_x (L_e = com_lever, rt_sim.h):
+ *     e_0 - sum_e phi_dq[e] [R L_e]_y; its velocity qd[0] - sum_e w_e [R L_e]_y
+ *     (w_e the body's angular velocity, which depends on qd only):
+ *     -sum_e phi_dq[e] w_e [R L_e]_x.
  * rt_sim_jac_meas_check compares this with meas_diff. */
 static void meas_closed(const rt_sim_model *sm, const rt_plant_out *o, const double *q,
                         const double *qd, double duq[NU + 1][RT_PLANT_MAXQ])
 {
   const rt_plant *p = &sm->plant;
   const int n = sm->nq;
+  (void)q; /* the state enters through the plant's outputs o */
   for (int k = 0; k <= NU; k++)
     for (int j = 0; j < n; j++)
       duq[k][j] = 0.0;
@@ -125,19 +129,20 @@ static void meas_closed(const rt_sim_model *sm, const rt_plant_out *o, const dou
       duq[9 + s][j] = Hx[j] - (dc * h[0] - ds * h[1]);
     }
   }
-  /* the whole-body COM: differences of the generated COM function */
-  const gen_desc *gd = p->gen.desc;
-  double qq[RT_PLANT_MAXQ], c0[4], c1[4];
-  memcpy(qq, q, sizeof(double) * (size_t)n);
-  gd->com(qq, qd, p->gen.p, c0);
-  for (int j = 0; j < n; j++) {
-    const double x0 = qq[j], hj = 1e-6 * (1.0 + fabs(x0));
-    qq[j] = x0 + hj;
-    const double hh = qq[j] - x0;
-    gd->com(qq, qd, p->gen.p, c1);
-    qq[j] = x0;
-    duq[7][j] = (c1[2] - c0[2]) / hh;
-    duq[8][j] = (c1[0] - c0[0]) / hh;
+  /* the whole-body COM */
+  duq[8][0] = 1.0;
+  for (int e = 0; e < p->nbody; e++) {
+    const double c = gen_cos(o->phi[e]), sn = gen_sin(o->phi[e]);
+    const double *L = sm->com_lever[e];
+    const double rx = c * L[0] - sn * L[1], ry = sn * L[0] + c * L[1];
+    const double w = o->omega[e];
+    for (int j = 0; j < n; j++) {
+      const double a = sm->phi_dq[e][j];
+      if (a == 0.0)
+        continue;
+      duq[8][j] -= a * ry;
+      duq[7][j] -= a * w * rx;
+    }
   }
 }
 
@@ -164,6 +169,30 @@ double rt_sim_jac_meas_check(rt_sim_model *sm)
         if (f >= 0 && f < n)
           sm->thigh_dq[s][f] += 1.0;
       }
+  }
+  /* every body's chain, and the COM levers (see rt_sim.h) */
+  for (int e = 0; e < p->nbody; e++) {
+    for (int j = 0; j < RT_PLANT_MAXQ; j++)
+      sm->phi_dq[e][j] = 0.0;
+    for (int a = 0; a < p->nbody; a++)
+      if (nm->anc[e][a]) {
+        const int f = nm->free_of_full[nm->coord[a]];
+        if (f >= 0 && f < n)
+          sm->phi_dq[e][f] += 1.0;
+      }
+    double L[2] = {nm->mass[e] * nm->com[e][0], nm->mass[e] * nm->com[e][1]};
+    for (int ch = 0; ch < p->nbody; ch++) {
+      if (nm->parent[ch] != e)
+        continue;
+      double msub = 0.0;
+      for (int b = 0; b < p->nbody; b++)
+        if (nm->anc[b][ch])
+          msub += nm->mass[b];
+      L[0] += msub * nm->jpos[ch][0];
+      L[1] += msub * nm->jpos[ch][1];
+    }
+    sm->com_lever[e][0] = L[0] / p->total_mass;
+    sm->com_lever[e][1] = L[1] / p->total_mass;
   }
   /* both ways at three states near the pattern start, velocities varied */
   rt_sim_data *d = calloc(1, sizeof *d);
