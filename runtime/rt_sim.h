@@ -49,11 +49,11 @@ typedef struct rt_sim_model {
      (checked against differences by rt_sim_model_init), 0: by differences
      of the generated kinematics */
   int meas_closed;
-  double thigh_dq[2][RT_PLANT_MAXQ]; /* d(thigh angle)/dq: 1 on its chain's coordinates */
-  /* the whole-body COM in closed form: com = (q0, q1) + sum_e R(phi_e) com_lever[e]
-     over the effective bodies, com_lever[e] = (m_e c_e + sum over e's children ch
-     of the mass of ch's subtree times ch's joint position) / total mass, in e's
-     frame; phi_dq[e][j] = d(phi_e)/dq_j (1 on e's chain's coordinates) */
+  /* for the closed form: phi_dq[e][j] = d(phi_e)/dq_j (1 on effective body e's
+     chain's coordinates; a thigh's angle is its body's phi); the whole-body COM
+     com = (q0, q1) + sum_e R(phi_e) com_lever[e] over the effective bodies,
+     com_lever[e] = (m_e c_e + sum over e's children ch of the mass of ch's
+     subtree times ch's joint position) / total mass, in e's frame */
   double com_lever[RT_PLANT_MAXB][2];
   double phi_dq[RT_PLANT_MAXB][RT_PLANT_MAXQ];
 } rt_sim_model;

@@ -65,18 +65,17 @@ static void meas_diff(const rt_sim_model *sm, const rt_plant_out *o, double t, c
   const int n = sm->nq;
   rt_plant_out ko;
   rt_ctrl_in in;
-  double u0[NU + 1], up[NU + 1], qq[RT_PLANT_MAXQ], vv[RT_PLANT_MAXQ];
+  double u0[NU + 1], up[NU + 1], qq[RT_PLANT_MAXQ];
   rt_sim_ctrl_in(sm, o, t, q, qd, &in);
   u_get(&in, u0);
   u0[NU] = o->trunk_com[0];
   memcpy(qq, q, sizeof(double) * (size_t)n);
-  memcpy(vv, qd, sizeof(double) * (size_t)n);
   for (int j = 0; j < n; j++) {
     const double x0 = qq[j], h = 1e-6 * (1.0 + fabs(x0));
     qq[j] = x0 + h;
     const double hh = qq[j] - x0; /* the step actually taken */
-    rt_plant_gen_kin(&sm->plant, qq, vv, &ko);
-    rt_sim_ctrl_in(sm, &ko, t, qq, vv, &in);
+    rt_plant_gen_kin(&sm->plant, qq, qd, &ko);
+    rt_sim_ctrl_in(sm, &ko, t, qq, qd, &in);
     u_get(&in, up);
     up[NU] = ko.trunk_com[0];
     qq[j] = x0;
@@ -87,7 +86,7 @@ static void meas_diff(const rt_sim_model *sm, const rt_plant_out *o, double t, c
 
 /* The same in closed form from the plant's outputs at (q, qd):
  *   pitch = q[2], pitch rate = qd[2]: e_2 and 0;
- *   thigh angle: the sum of its chain's coordinates (thigh_dq), its rate 0;
+ *   thigh angle: the sum of its chain's coordinates (phi_dq), its rate 0;
  *   trunk COM x = q[0] + r_x, r = R(phi_0) c the trunk's rotated COM offset:
  *     e_0 - r_y e_2; its velocity qd[0] - r_y qd[2]: -r_x qd[2] e_2;
  *   ankle x = H_x - (c h_x - s h_y), c = u.(T - H) / |u|^2,
@@ -110,7 +109,7 @@ static void meas_closed(const rt_sim_model *sm, const rt_plant_out *o, const dou
   duq[0][2] = 1.0;
   for (int s = 0; s < 2; s++)
     for (int j = 0; j < n; j++)
-      duq[2 + s][j] = sm->thigh_dq[s][j];
+      duq[2 + s][j] = sm->phi_dq[sm->thigh_body[s]][j];
   double r[2];
   rt_sim_body_com_offset(sm, o, 0, r);
   duq[NU][0] = 1.0;
@@ -157,20 +156,9 @@ double rt_sim_jac_meas_check(rt_sim_model *sm)
   for (int s = 0; s < 2; s++)
     if (sm->ankle_c[s][0] < 0 || sm->thigh_body[s] < 0)
       return -1.0;
-  /* the thighs' chains: phi_e = phi_parent + aoff + q (rt_crba) */
+  /* every body's chain (phi_e = phi_parent + aoff + q, rt_crba) and the COM
+     levers (see rt_sim.h) */
   const rt_crba_model *nm = &p->num;
-  for (int s = 0; s < 2; s++) {
-    for (int j = 0; j < RT_PLANT_MAXQ; j++)
-      sm->thigh_dq[s][j] = 0.0;
-    const int e = sm->thigh_body[s];
-    for (int a = 0; a < p->nbody; a++)
-      if (nm->anc[e][a]) {
-        const int f = nm->free_of_full[nm->coord[a]];
-        if (f >= 0 && f < n)
-          sm->thigh_dq[s][f] += 1.0;
-      }
-  }
-  /* every body's chain, and the COM levers (see rt_sim.h) */
   for (int e = 0; e < p->nbody; e++) {
     for (int j = 0; j < RT_PLANT_MAXQ; j++)
       sm->phi_dq[e][j] = 0.0;
@@ -307,21 +295,18 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
   for (int m = 0; m < nz; m++)
     AT(2 * n + m, 2 * n + m) += alpha;
   if (sm->ctrl_on) {
-    /* measurements u(q, qd) and their partials by one-sided differences of
-       the generated kinematics in q (step 1e-6 relative, truncation O(1e-6),
-       plenty for a Newton matrix).  The position measurements do not depend
-       on qd, and each velocity measurement is the time derivative of a
-       position one, v = (dpos/dq) qd (rt_sim_ctrl_in), so its qd-partials
-       are that position's q-partials: no differences in qd.  u[NU] is the
-       trunk COM's x, the position whose rate is v_trunk. */
+    /* measurements u(q, qd) and their q-partials, in closed form
+       (meas_closed) when rt_sim_jac_meas_check selected it, else by
+       differences of the generated kinematics (meas_diff).  The position
+       measurements do not depend on qd, and each velocity measurement is the
+       time derivative of a position one, v = (dpos/dq) qd (rt_sim_ctrl_in),
+       so its qd-partials are that position's q-partials.  u[NU] is the trunk
+       COM's x, the position whose rate is v_trunk. */
     rt_ctrl_in in0, in;
     rt_sim_ctrl_in(sm, &d->po, t, q, qd, &in0);
     double u0[NU];
     u_get(&in0, u0);
     double duq[NU + 1][RT_PLANT_MAXQ], duv[NU][RT_PLANT_MAXQ];
-    double qq[RT_PLANT_MAXQ], vv[RT_PLANT_MAXQ];
-    memcpy(qq, q, sizeof(double) * (size_t)n);
-    memcpy(vv, qd, sizeof(double) * (size_t)n);
     if (sm->meas_closed)
       meas_closed(sm, &d->po, q, qd, duq);
     else
@@ -343,10 +328,7 @@ int rt_sim_jac(const rt_sim_model *sm, rt_sim_data *d, int nextra, double t, con
        difference but those in z[2] */
     rt_ctrl_targets tg0;
     rt_ctrl_targets_eval(&sm->ctrl, t, z[2], &tg0);
-    in = in0;
-    in.q = qq;
-    in.qd = vv;
-    rt_ctrl_eval_targets(&sm->ctrl, n, &in, zz, &tg0, &cm);
+    rt_ctrl_eval_targets(&sm->ctrl, n, &in0, zz, &tg0, &cm);
     double Tq[RT_PLANT_MAXQ][RT_PLANT_MAXQ], Tv[RT_PLANT_MAXQ][RT_PLANT_MAXQ];
     double Zq[RT_CTRL_NZ][RT_PLANT_MAXQ], Zv[RT_CTRL_NZ][RT_PLANT_MAXQ];
     double Tz[RT_PLANT_MAXQ][RT_CTRL_NZ], Zz[RT_CTRL_NZ][RT_CTRL_NZ];

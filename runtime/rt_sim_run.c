@@ -58,6 +58,16 @@ typedef struct run_ctx {
   double last_y[RT_SIM_MAXY + 2], last_yd[RT_SIM_MAXY + 2];
 } run_ctx;
 
+/* The total contact force of d's evaluation (the quadratures' rates). */
+static void total_contact_force(const rt_sim_model *sm, const rt_sim_data *d, double f[2])
+{
+  f[0] = f[1] = 0.0;
+  for (int k = 0; k < sm->plant.ncontact; k++) {
+    f[0] += d->f[k][0];
+    f[1] += d->f[k][1];
+  }
+}
+
 static void note_last(run_ctx *c, int ok, double t, const double *y, const double *yd)
 {
   c->last_ok = ok;
@@ -78,13 +88,10 @@ static int run_res(double t, const double *y, const double *yd, double *F, void 
   }
   note_last(c, 1, t, y, yd);
   if (c->nextra) {
-    double fx = 0, fy = 0;
-    for (int k = 0; k < c->sm->plant.ncontact; k++) {
-      fx += c->d.f[k][0];
-      fy += c->d.f[k][1];
-    }
-    F[ny] = yd[ny] - fx;
-    F[ny + 1] = yd[ny + 1] - fy;
+    double f[2];
+    total_contact_force(c->sm, &c->d, f);
+    F[ny] = yd[ny] - f[0];
+    F[ny + 1] = yd[ny + 1] - f[1];
   }
   return 0;
 }
@@ -361,15 +368,8 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
     free(ctx);
     return r->status;
   }
-  {
-    double fx = 0, fy = 0;
-    for (int k = 0; k < sm->plant.ncontact; k++) {
-      fx += ctx->d.f[k][0];
-      fy += ctx->d.f[k][1];
-    }
-    yd[ny] = fx;
-    yd[ny + 1] = fy;
-  }
+  if (nextra)
+    total_contact_force(sm, &ctx->d, yd + ny);
   r->p0[0] = r->mass * ctx->d.po.comv[0];
   r->p0[1] = r->mass * ctx->d.po.comv[1];
   r->e0 = ctx->d.po.ke + ctx->d.po.pe;
@@ -381,7 +381,8 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
   const double vs = o->vel_atol_scale > 0 ? o->vel_atol_scale : 1.0;
   for (int i = 0; i < nrun; i++)
     atolv[i] = i >= n && i < 2 * n ? vs * o->atol : o->atol;
-  atolv[ny] = atolv[ny + 1] = 1e3 * o->atol; /* impulses, N s */
+  if (nextra)
+    atolv[ny] = atolv[ny + 1] = 1e3 * o->atol; /* impulses, N s */
   bdf_config cfg = bdf_config_default();
   cfg.n = nrun;
   cfg.residual = run_res;
@@ -553,13 +554,8 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
         yr[2 * n + 4] = rt_ctrl_resync_target(&sm->ctrl, t, sw, z[2]);
         yr[2 * n + 5] = t;
         if (rt_sim_deriv(sm, ev, t, yr, ydr) == 0) {
-          double fx = 0, fy = 0;
-          for (int k = 0; k < sm->plant.ncontact; k++) {
-            fx += ev->f[k][0];
-            fy += ev->f[k][1];
-          }
-          ydr[ny] = fx;
-          ydr[ny + 1] = fy;
+          if (nextra)
+            total_contact_force(sm, ev, ydr + ny);
           if (bdf_init(b, t, yr, ydr) >= 0) {
             bdf_set_stop_time(b, o->t_end);
             r->nswitch++;
