@@ -348,6 +348,7 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       snprintf(r->message, sizeof r->message, "initial state component %d is not finite", i);
       return r->status;
     }
+  memcpy(r->y_start, y0, sizeof(double) * (size_t)ny);
   run_ctx *ctx = calloc(1, sizeof *ctx);
   r->cap = (int)(o->t_end * o->out_rate) + 2;
   r->s = calloc((size_t)r->cap, sizeof *r->s);

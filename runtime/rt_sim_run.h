@@ -107,6 +107,9 @@ typedef struct rt_sim_result {
      starts from) */
   int have_capture;
   double t_capture;
+  /* the state the recorded run started from (after settling: the settled
+     state, time shifted to 0; rt_sim_run_from starts from it exactly) */
+  double y_start[RT_SIM_MAXY];
   double y_capture[RT_SIM_MAXY];
   double settled;                /* s of settling before this run (opts.settle) */
   double settle_wall;            /* s, wall time of the settling run (not in wall) */
