@@ -5,7 +5,14 @@
  * hash of each final point (they must agree).
  *
  *   bench_gait_opt [--model models/normal.yaml] [--time 10] [--evals 67] [--rounds 3]
- *                  [--study]
+ *                  [--screen] [--study]
+ *
+ * The rounds poll ordinarily (every candidate settled, then its recorded
+ * run), as `gait optimise` and `gait study` do by default.  Each round also
+ * runs the poll screened (opt_settings.screen, `--screen`) on 1 thread: its
+ * candidates evaluated by their recorded 10 s run from the base point's
+ * settled state, the best one then in full; the ratio of the two rates is
+ * printed.  --screen makes the rounds screened (and the extra run ordinary).
  *
  * Each round runs 1 thread, 2 threads, mpirun -np 2 and 1 thread again back
  * to back; every efficiency is against the mean of its own round's two
@@ -39,6 +46,7 @@
 
 typedef struct run_out {
   double rate, seconds;
+  long screens;    /* screening evaluations (recorded run from the base point's state) */
   double busy;     /* the workers' time inside evaluations / (wall x workers) */
   long evals;
   long full;       /* evaluations that walked the whole run (not penalised) */
@@ -67,7 +75,8 @@ static double timed_f(const double *x, void *user, opt_eval_info *info)
   return v;
 }
 
-static int run(const char *model, double t_end, long evals, int threads, int mpi, run_out *o)
+static int run(const char *model, double t_end, long evals, int threads, int mpi, int screen,
+               run_out *o)
 {
   static gm_model m;
   static gobj_problem P;
@@ -92,6 +101,8 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
   s.delta0 = g_delta0;
   s.delta_min = g_delta0 < 0.0025 ? g_delta0 : 0.0025;
   s.progress = 0;
+  s.screen = screen && p.center_size > 0;
+  s.screen_delta = GOBJ_SCREEN_DELTA;
   double x[GOBJ_MAXVAR];
   opt_result r;
   opt_status st;
@@ -119,6 +130,7 @@ static int run(const char *model, double t_end, long evals, int threads, int mpi
     return -1;
   }
   o->evals = r.session_evals;
+  o->screens = r.screens;
   o->seconds = r.seconds;
   o->rate = r.seconds > 0 ? r.session_evals / r.seconds : 0;
   o->hash = gu_fnv1a(14695981039346656037ULL, x, sizeof(double) * (size_t)P.n);
@@ -196,10 +208,12 @@ int main(int argc, char **argv)
   const char *model = "models/normal.yaml";
   double t_end = 10.0;
   long evals = 67;
-  int child = 0, study = 0, rounds = 3;
+  int child = 0, study = 0, rounds = 3, screen = 0;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--mpi-child"))
       child = 1;
+    else if (!strcmp(argv[i], "--screen"))
+      screen = 1;
     else if (i + 1 < argc && !strcmp(argv[i], "--model"))
       model = argv[++i];
     else if (i + 1 < argc && !strcmp(argv[i], "--time"))
@@ -219,7 +233,7 @@ int main(int argc, char **argv)
       g_delta0 = atof(argv[++i]);
     else {
       fprintf(stderr, "usage: bench_gait_opt [--model FILE] [--time T] [--evals N] [--rounds R] "
-                      "[--study]\n");
+                      "[--screen] [--study]\n");
       return 2;
     }
   }
@@ -230,7 +244,7 @@ int main(int argc, char **argv)
     MPI_Init_thread(NULL, NULL, MPI_THREAD_FUNNELED, &provided);
     int rank;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    const int rc = run(model, t_end, evals, 1, 1, &o);
+    const int rc = run(model, t_end, evals, 1, 1, screen, &o);
     if (rank == 0 && !rc)
       printf("RESULT %.6f %ld %.6f %016llx %.6f\n", o.rate, o.evals, o.seconds,
              (unsigned long long)o.hash, o.busy);
@@ -253,13 +267,14 @@ int main(int argc, char **argv)
      machine's speed drifts between minutes and even between the seconds of
      one round, so the baseline brackets the parallel runs it is compared
      with */
-  double r1[16], e2[16], em[16], b2[16], bm[16];
-  int nm = 0;
+  double r1[16], e2[16], em[16], b2[16], bm[16], ro[16], rs[16];
+  int nm = 0, no = 0;
   uint64_t hash0 = 0;
   int same = 1;
   for (int k = 0; k < rounds; k++) {
-    run_out o1, o2, o1b;
-    if (run(model, t_end, evals, 1, 0, &o1) || run(model, t_end, evals, 2, 0, &o2))
+    run_out o1, o2, o1b, oo;
+    if (run(model, t_end, evals, 1, 0, screen, &o1) ||
+        run(model, t_end, evals, 2, 0, screen, &o2))
       return 1;
     if (k == 0)
       hash0 = o1.hash;
@@ -274,8 +289,8 @@ int main(int argc, char **argv)
       char cmd[2048];
       snprintf(cmd, sizeof cmd,
                "%s --allow-run-as-root --oversubscribe -np 2 %s --mpi-child --model %s --time %g "
-               "--evals %ld",
-               GOPT_MPIEXEC, argv[0], model, t_end, evals);
+               "--evals %ld%s",
+               GOPT_MPIEXEC, argv[0], model, t_end, evals, screen ? " --screen" : "");
       FILE *p = popen(cmd, "r");
       char line[512];
       while (p && fgets(line, sizeof line, p)) {
@@ -295,15 +310,32 @@ int main(int argc, char **argv)
         pclose(p);
     }
 #endif
-    if (run(model, t_end, evals, 1, 0, &o1b))
+    if (run(model, t_end, evals, 1, 0, screen, &o1b))
       return 1;
     same &= o1b.hash == hash0;
+    /* the same poll polled the other way (screened / ordinary), 1 thread,
+       in the same round: what screening buys per evaluation */
+    if (run(model, t_end, evals, 1, 0, !screen, &oo))
+      return 1;
+    {
+      const run_out *os = screen ? &o1b : &oo, *oq = screen ? &oo : &o1b;
+      if (os->screens > 0) {
+        ro[no] = os->rate;
+        rs[no++] = os->rate / oq->rate;
+        printf("           %s polling, 1 thread %6.2f evaluations/s (%ld in %.2f s, %ld of "
+               "them screening), point %016llx, f %.10g; screened / ordinary %.2fx per "
+               "evaluation\n",
+               screen ? "ordinary" : "screened", oo.rate, oo.evals, oo.seconds, oo.screens,
+               (unsigned long long)oo.hash, oo.f, rs[no - 1]);
+      }
+    }
     const double base = 0.5 * (o1.rate + o1b.rate);
     r1[k] = base;
     e2[k] = 100.0 * o2.rate / (2.0 * base);
     printf("  round %d: 1 thread %6.2f and %6.2f evaluations/s before and after (%ld in %.2f "
-           "and %.2f s, %ld walked the whole run), point %016llx, f %.10g\n",
-           k + 1, o1.rate, o1b.rate, o1.evals, o1.seconds, o1b.seconds, o1.full,
+           "and %.2f s, %ld of them screening, %ld walked the whole run), point %016llx, "
+           "f %.10g\n",
+           k + 1, o1.rate, o1b.rate, o1.evals, o1.seconds, o1b.seconds, o1.screens, o1.full,
            (unsigned long long)o1.hash, o1.f);
     b2[k] = 100.0 * o2.busy;
     printf("           2 threads %6.2f evaluations/s (%ld in %.2f s), point %016llx, "
@@ -326,7 +358,11 @@ int main(int argc, char **argv)
 #if !(defined(GAIT_HAVE_MPI) && defined(GOPT_MPIEXEC))
   printf(" (mpirun: not built with MPI)");
 #endif
-  printf("\n  final point %s in every run\n", same ? "the same" : "NOT the same");
+  if (no > 0)
+    printf("\n  screened polling (--screen): 1 thread %.2f evaluations/s (median), %.2fx the "
+           "ordinary rate (median of the rounds' ratios)", median(ro, no), median(rs, no));
+  printf("\n  final point %s in every %s run\n", same ? "the same" : "NOT the same",
+         screen ? "screened" : "ordinary");
   printf("  targets: >= 50 evaluations/s per core, efficiency >= 85 %% at 2 workers\n");
   if (study)
     return full_study("models", "data");

@@ -276,6 +276,7 @@ struct gobj_ctx {
   rt_musc mus[2];             /* per muscle solver [MS_EXACT, MS_IPOPT]: the legs' problems */
   int mus_ok[2];              /* mus[k] built */
   int sim_ok;                 /* simulation model built */
+  int have_start;             /* r.y_start holds the last recorded run's start */
   gu_progress *progress;      /* muscle stage's progress line, or NULL */
   char err[256];
 };
@@ -417,7 +418,22 @@ static double range_excess(const gm_model *m)
 double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_method method,
                      gobj_eval *e)
 {
+  return gobj_evaluate_from(P, c, x, method, NULL, e);
+}
+
+int gobj_ctx_start(const gobj_ctx *c, double *y, int max)
+{
+  if (!c->have_start || c->r.ny > max)
+    return 0;
+  memcpy(y, c->r.y_start, sizeof(double) * (size_t)c->r.ny);
+  return c->r.ny;
+}
+
+double gobj_evaluate_from(const gobj_problem *P, gobj_ctx *c, const double *x,
+                          ms_method method, const double *y_start, gobj_eval *e)
+{
   memset(e, 0, sizeof *e);
+  c->have_start = 0;
   e->status = OPT_EVAL_OK;
   const double T = P->def.t_end;
   if (!c->sim_ok) {
@@ -457,7 +473,13 @@ double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_met
   rt_sim_result *r = &c->r;
   rt_sim_result_free(r);
   memset(r, 0, sizeof *r);
-  rt_sim_run(&c->sm, &o, r);
+  if (y_start) {
+    o.settle = 0.0; /* the recorded run starts from the given state */
+    rt_sim_run_from(&c->sm, &o, y_start, r);
+  } else {
+    rt_sim_run(&c->sm, &o, r);
+  }
+  c->have_start = r->status != RT_SIM_BAD_INPUT && !r->settle_fell;
   e->sim_status = r->status;
   e->t_final = r->t_final;
   if (r->status != RT_SIM_DONE) {
@@ -549,7 +571,15 @@ double gobj_opt_f(const double *x, void *user, opt_eval_info *info)
 {
   const gobj_problem *P = user;
   gobj_eval e;
-  gobj_evaluate(P, info->ctx, x, P->def.muscle_solver, &e);
+  gobj_evaluate_from(P, info->ctx, x, P->def.muscle_solver, info->center, &e);
+  if (info->center_out && !info->center) {
+    const int ny = gobj_ctx_start(info->ctx, info->center_out, RT_SIM_MAXY);
+    if (ny > 0) {
+      for (int i = ny; i < RT_SIM_MAXY; i++)
+        info->center_out[i] = 0.0;
+      info->center_written = 1;
+    }
+  }
   info->status = e.status;
   if (e.message[0])
     snprintf(info->message, sizeof info->message, "%s", e.message);
@@ -580,5 +610,9 @@ opt_problem gobj_opt_problem(const gobj_problem *P)
   p.user = (void *)P;
   p.ctx_create = gobj_opt_ctx_create;
   p.ctx_destroy = gobj_opt_ctx_destroy;
+  /* screened polling pays only when an evaluation settles first: a
+     candidate is screened by its recorded run alone, from the state the
+     base point settled to */
+  p.center_size = P->model.sim.settle > 0 ? RT_SIM_MAXY : 0;
   return p;
 }

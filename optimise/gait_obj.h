@@ -48,6 +48,13 @@
 #define GOBJ_W_MUSCLE 1000.0  /* times the fraction of leg-samples not solved */
 #define GOBJ_W_RANGE 10000.0  /* per rad outside the joint range, plus t_end s */
 
+/* Screened polling (opt_settings.screen) for a walker that settles: polls at
+ * Δ <= this are screened (with the thesis schedule 0.25 / 2^k: 0.0078 and
+ * 0.0039 rad), where a candidate's recorded run from the base point's settled
+ * state ranks the candidates as their full evaluations do; the larger steps
+ * are polled ordinarily (docs/optimise.md, "Screened polling"). */
+#define GOBJ_SCREEN_DELTA 0.008
+
 typedef enum gobj_mode { GOBJ_PHI = 0, GOBJ_PITCH, GOBJ_VEL, GOBJ_JOINTS } gobj_mode;
 
 /* What a search variable is. */
@@ -150,6 +157,17 @@ void gobj_ctx_set_progress(gobj_ctx *c, struct gu_progress *p);
  * it).  Fills e; returns e->f. */
 double gobj_evaluate(const gobj_problem *P, gobj_ctx *c, const double *x, ms_method method,
                      gobj_eval *e);
+
+/* The same from a given start state (y_start: the recorded run starts from
+ * it, without settling: a state captured by gobj_ctx_start, for this
+ * problem's model, possibly of another candidate), or as gobj_evaluate when
+ * y_start is NULL. */
+double gobj_evaluate_from(const gobj_problem *P, gobj_ctx *c, const double *x,
+                          ms_method method, const double *y_start, gobj_eval *e);
+/* The state the last evaluation's recorded run started from (after settling,
+ * the settled state) into y[max]: returns its length, or 0 when that run did
+ * not start (not simulated, fell while settling) or max is too small. */
+int gobj_ctx_start(const gobj_ctx *c, double *y, int max);
 
 /* The opt_problem callbacks (user = const gobj_problem *). */
 double gobj_opt_f(const double *x, void *user, opt_eval_info *info);

@@ -11,6 +11,7 @@ gobj_study_cfg gobj_study_default_cfg(int quick)
 {
   gobj_study_cfg c;
   c.threads = 1;
+  c.screen = 0;
   c.quick = quick;
   c.max_evals = quick ? -1 : 0; /* -1: 1 + 2n, set once n is known */
   c.ckpt_dir = NULL;
@@ -80,6 +81,8 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   opt_settings s = opt_default_settings();
   s.delta_min = cfg->quick ? 0.0625 : 0.0025;
   s.threads = cfg->threads > 0 ? cfg->threads : 1;
+  s.screen = cfg->screen && p.center_size > 0;
+  s.screen_delta = GOBJ_SCREEN_DELTA;
   s.max_evals = cfg->max_evals < 0 ? 1 + 2L * P->n : cfg->max_evals;
   char label[96];
   snprintf(label, sizeof label, "study: %s", m->name);
@@ -160,9 +163,9 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   }
   snprintf(out->message, sizeof out->message,
            "%spattern search over %d variables (%.3g s runs, delta 0.25 -> %.4g): %s, %ld "
-           "evaluations, %ld polls, %ld accepted; f %.6g -> %.6g%s",
+           "evaluations (+%ld screened), %ld polls, %ld accepted; f %.6g -> %.6g%s",
            ok ? "" : "optimisation not used: ", P->n, d.t_end, s.delta_min, opt_status_name(st),
-           r.evals, r.polls, r.accepted, out->obj0, out->obj1,
+           r.evals, r.screens, r.polls, r.accepted, out->obj0, out->obj1,
            r.f_status == OPT_EVAL_PENALISED ? " (penalised: the answer fails the walking verdict)"
                                             : "");
   free(P);

@@ -15,6 +15,9 @@ typedef struct gobj_study_cfg {
                            atomically after every poll */
   int resume;       /* 1: continue each walker's search from its checkpoint
                        (a finished one returns its answer at once) */
+  int screen;       /* 1: screened polling at Δ <= GOBJ_SCREEN_DELTA when the
+                       walker settles (opt_settings.screen, docs/optimise.md);
+                       0 (default): ordinary */
 } gobj_study_cfg;
 
 /* Defaults: 1 thread; quick: budget 1 + 2n (the start and one complete poll). */

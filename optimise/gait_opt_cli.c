@@ -54,7 +54,15 @@ static void usage(int tune, FILE *f)
           "  --delta0 D          initial step, rad (default 0.25)\n"
           "  --delta-min D       final step, rad (default 0.0025)\n"
           "  --max-evals N       evaluation budget (default none)\n"
-          "  --poll-batch K      opportunistic polling in chunks of K (default 0: complete)\n"
+          "  --poll-batch K      opportunistic polling in chunks of K (default 0: complete;\n"
+          "                      K > 0 polls without screening)\n"
+          "  --screen            screened polling for a model that settles (default: off,\n"
+          "                      every candidate settled and run in full): the polls at\n"
+          "                      delta <= --screen-delta rank their candidates by the\n"
+          "                      recorded run from the base point's settled state, about\n"
+          "                      1.8x cheaper, and evaluate the best ones in full; the\n"
+          "                      answer can differ (docs/optimise.md)\n"
+          "  --screen-delta D    screen the polls at delta <= D (default 0.008)\n"
           "  --plant KIND        generated | numeric (default generated)\n"
           "  --quiet             no summary on stdout\n"
           "MPI: mpirun -np N %s ... (rank 0 writes every file).\n"
@@ -171,9 +179,9 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   const char *cmd = tune ? "gait tune-gains" : "gait optimise";
   const char *model = NULL, *out = NULL, *ckpt = NULL, *logf = NULL, *vars = NULL,
              *solver = NULL, *block = NULL, *plant = NULL;
-  double t_end = -1, delta0 = 0.25, delta_min = -1;
+  double t_end = -1, delta0 = 0.25, delta_min = -1, screen_delta = GOBJ_SCREEN_DELTA;
   long threads = 1, max_evals = 0, poll_batch = 0;
-  int resume = 0, quick = 0, quiet = 0, balance_on = 0;
+  int resume = 0, quick = 0, quiet = 0, balance_on = 0, screen = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -190,6 +198,10 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     }
     if (!strcmp(a, "--quiet")) {
       quiet = 1;
+      continue;
+    }
+    if (!strcmp(a, "--screen")) {
+      screen = 1;
       continue;
     }
     if (tune && !strcmp(a, "--balance-on")) {
@@ -222,6 +234,8 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       dp = &delta0;
     else if (!strcmp(a, "--delta-min"))
       dp = &delta_min;
+    else if (!strcmp(a, "--screen-delta"))
+      dp = &screen_delta;
     else if (!strcmp(a, "--threads"))
       lp = &threads, llo = 1, lhi = 1024;
     else if (!strcmp(a, "--max-evals"))
@@ -352,6 +366,8 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   s.poll_batch = (int)poll_batch;
   s.max_evals = max_evals;
   s.threads = (int)threads;
+  s.screen = screen && p.center_size > 0 && poll_batch == 0;
+  s.screen_delta = screen_delta;
   s.checkpoint = ckpt;
   s.resume = resume;
   s.identity = gobj_identity(P); /* a checkpoint of another model or setting is refused */
@@ -466,10 +482,12 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     fprintf(f,
             "  \"t_end_s\": %g,\n  \"delta0\": %g,\n  \"delta_min\": %g,\n  \"delta_final\": %g,\n"
             "  \"polls\": %ld,\n  \"evals\": %ld,\n  \"cache_hits\": %ld,\n  \"skipped\": %ld,\n"
-            "  \"failures\": %ld,\n  \"accepted\": %ld,\n  \"resumed\": %s,\n"
+            "  \"failures\": %ld,\n  \"accepted\": %ld,\n  \"screened\": %s,\n"
+            "  \"screens\": %ld,\n  \"rejected\": %ld,\n  \"resumed\": %s,\n"
             "  \"muscle_solver\": \"%s\",\n",
             d.t_end, delta0, delta_min, r.delta, r.polls, r.evals, r.cache_hits, r.skipped,
-            r.failures, r.accepted, r.resumed ? "true" : "false",
+            r.failures, r.accepted, s.screen ? "true" : "false", r.screens, r.rejected,
+            r.resumed ? "true" : "false",
             d.muscle_solver == MS_IPOPT ? "ipopt" : "exact");
     fprintf(f, "  \"variables\": [");
     for (int i = 0; i < P->n; i++)
@@ -494,10 +512,10 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     }
   }
   if (!quiet) {
-    printf("%s: %s, %s: %ld evaluations (%ld this session, %.1f s), %ld polls, %ld accepted, "
-           "%ld penalised, final delta %.4g\n",
-           cmd, m->name, opt_status_name(st), r.evals, r.session_evals, r.seconds, r.polls,
-           r.accepted, r.failures, r.delta);
+    printf("%s: %s, %s: %ld evaluations and %ld screenings (%ld this session, %.1f s), %ld "
+           "polls, %ld accepted, %ld penalised, final delta %.4g\n",
+           cmd, m->name, opt_status_name(st), r.evals, r.screens, r.session_evals, r.seconds,
+           r.polls, r.accepted, r.failures, r.delta);
     print_eval("start:", &e0, d.mode);
     print_eval("answer:", &e1, d.mode);
     if (certify)

@@ -11,7 +11,7 @@
 #include "gu_util.h"
 
 #define CKPT_MAGIC "gait-opt-checkpoint"
-#define CKPT_VERSION 1
+#define CKPT_VERSION 2
 
 int opt_state_init(opt_state *st, int n)
 {
@@ -48,6 +48,8 @@ int opt_ckpt_write(const char *path, uint64_t hash, const opt_state *st)
   fprintf(f, "poll %ld\n", st->poll);
   fprintf(f, "evals %ld cache_hits %ld skipped %ld failures %ld accepted %ld\n", st->evals,
           st->cache_hits, st->skipped, st->failures, st->accepted);
+  fprintf(f, "screens %ld rejected %ld fallbacks %ld\n", st->screens, st->rejected,
+          st->fallbacks);
   fprintf(f, "log_bytes %ld\n", st->log_bytes);
   fprintf(f, "state %s\n", st->level > st->last_level ? "converged" : "running");
   fprintf(f, "k");
@@ -179,6 +181,9 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
     st->skipped = named(&r, "skipped");
     st->failures = named(&r, "failures");
     st->accepted = named(&r, "accepted");
+    st->screens = named(&r, "screens");
+    st->rejected = named(&r, "rejected");
+    st->fallbacks = named(&r, "fallbacks");
     st->log_bytes = named(&r, "log_bytes");
     word(&r, "state");
     skip_space(&r);

@@ -45,6 +45,9 @@ typedef struct mpi_ev {
   mpi_rec *recv;            /* rank 0: [size][threads], one request buffer per rank */
   MPI_Request *req;         /* rank 0: [size-1] */
   int *due, *ended;         /* rank 0: [size] per-batch message bookkeeping */
+  int cn;                   /* opt_problem.center_size */
+  double *center;           /* [cn] a screening batch's base-point state */
+  int has_center;           /* the current batch is a screening one */
 } mpi_ev;
 
 /* A rank other than 0, after the batch's broadcast.  It sends AHEAD
@@ -70,7 +73,8 @@ static void remote_batch(mpi_ev *E, long poll)
              (size_t)n * sizeof *E->x);
       E->lid[t] = (long)E->ids[j];
     }
-    opt_batch b = {k, n, E->lx, E->lid, poll, E->lf, E->ls, E->lmsg};
+    opt_batch b = {k, n, E->lx, E->lid, poll, E->lf, E->ls, E->lmsg,
+                   E->has_center ? E->center : NULL, NULL, NULL, E->cn};
     char err[OPT_MSG_LEN];
     opt_pool_run(E->pool, &b, err, (int)sizeof err);
     memset(E->send, 0, (size_t)k * sizeof *E->send);
@@ -100,8 +104,17 @@ static int rank0_run(void *self, opt_batch *b, char *err, int errlen)
   mpi_ev *E = self;
   if (b->m <= 0)
     return 0;
-  long long hdr[3] = {CMD_BATCH, b->m, b->poll};
-  MPI_Bcast(hdr, 3, MPI_LONG_LONG, 0, E->comm);
+  if (b->center_out) {
+    /* an evaluation that leaves its state (one point at a time, in a
+       screened search): here, on rank 0's own workers */
+    opt_pool_start(E->pool, b);
+    opt_pool_wait(E->pool);
+    return 0;
+  }
+  long long hdr[4] = {CMD_BATCH, b->m, b->poll, b->center != NULL};
+  MPI_Bcast(hdr, 4, MPI_LONG_LONG, 0, E->comm);
+  if (b->center)
+    MPI_Bcast((void *)b->center, E->cn, MPI_DOUBLE, 0, E->comm);
   memcpy(E->x, b->x, (size_t)b->m * (size_t)b->n * sizeof *E->x);
   for (int j = 0; j < b->m; j++)
     E->ids[j] = b->eval_id[j];
@@ -174,6 +187,7 @@ static void free_ev(mpi_ev *E)
   free(E->req);
   free(E->due);
   free(E->ended);
+  free(E->center);
 }
 
 opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm comm,
@@ -209,6 +223,8 @@ opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm 
   E.n = p->n;
   E.cap = 2 * p->n;
   E.threads = s->threads;
+  E.cn = p->center_size > 0 ? p->center_size : 0;
+  E.center = E.cn > 0 ? malloc((size_t)E.cn * sizeof *E.center) : NULL;
   size_t cap = (size_t)E.cap, n = (size_t)p->n, T = (size_t)s->threads;
   char msg[OPT_MSG_LEN] = "out of memory";
   E.pool = E.rank == 0 ? opt_pool_new_async(p, s->threads, 0, msg, (int)sizeof msg)
@@ -227,7 +243,8 @@ opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm 
   E.due = E.rank == 0 ? malloc((size_t)E.size * sizeof *E.due) : NULL;
   E.ended = E.rank == 0 ? malloc((size_t)E.size * sizeof *E.ended) : NULL;
   int ok = E.pool && E.x && E.ids && E.lx && E.lid && E.lf && E.ls && E.lmsg && E.assign &&
-           E.send && (E.rank != 0 || (E.recv && E.due && E.ended && (E.size == 1 || E.req)));
+           E.send && (E.cn == 0 || E.center) &&
+           (E.rank != 0 || (E.recv && E.due && E.ended && (E.size == 1 || E.req)));
   int all_ok = 0;
   MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, comm);
   if (!all_ok) {
@@ -239,14 +256,17 @@ opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm 
   if (E.rank == 0) {
     opt_evaluator ev = {rank0_run, &E, E.size * s->threads};
     opt_search_with(p, s, &ev, x_out, r);
-    long long hdr[3] = {CMD_STOP, 0, 0};
-    MPI_Bcast(hdr, 3, MPI_LONG_LONG, 0, comm);
+    long long hdr[4] = {CMD_STOP, 0, 0, 0};
+    MPI_Bcast(hdr, 4, MPI_LONG_LONG, 0, comm);
   } else {
     for (;;) {
-      long long hdr[3];
-      MPI_Bcast(hdr, 3, MPI_LONG_LONG, 0, comm);
+      long long hdr[4];
+      MPI_Bcast(hdr, 4, MPI_LONG_LONG, 0, comm);
       if (hdr[0] != CMD_BATCH)
         break;
+      E.has_center = hdr[3] != 0;
+      if (E.has_center)
+        MPI_Bcast(E.center, E.cn, MPI_DOUBLE, 0, comm);
       MPI_Bcast(E.x, (int)hdr[1] * p->n, MPI_DOUBLE, 0, comm);
       MPI_Bcast(E.ids, (int)hdr[1], MPI_LONG_LONG, 0, comm);
       remote_batch(&E, (long)hdr[2]);

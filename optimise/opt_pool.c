@@ -42,7 +42,11 @@ void opt_eval_one(const opt_problem *p, int worker, void *ctx, opt_batch *b, int
   info.eval_id = b->eval_id[j];
   info.poll = b->poll;
   info.status = OPT_EVAL_OK;
+  info.center = b->center;
+  info.center_out = b->center_out ? b->center_out + (size_t)j * (size_t)b->center_size : NULL;
   double v = p->f(b->x + (size_t)j * (size_t)b->n, p->user, &info);
+  if (b->center_ok)
+    b->center_ok[j] = b->center_out && info.center_written;
   int st = info.status;
   if (st != OPT_EVAL_OK && st != OPT_EVAL_PENALISED && st != OPT_EVAL_FATAL) {
     st = OPT_EVAL_FATAL;

@@ -94,6 +94,12 @@ int opt_check(const opt_problem *p, const opt_settings *s, char *msg, int msglen
         MAX_LEVELS);
   if (s->poll_batch < 0)
     BAD("poll_batch = %d: must be >= 0", s->poll_batch);
+  if (s->screen && p->center_size <= 0)
+    BAD("screen: the objective has no state to screen from (center_size %d)", p->center_size);
+  if (s->screen && !(s->screen_delta >= 0 && isfinite(s->screen_delta)))
+    BAD("screen_delta = %g: must be finite and >= 0", s->screen_delta);
+  if (s->screen && s->poll_batch != 0)
+    BAD("screen: needs complete polling (poll_batch %d)", s->poll_batch);
   if (s->max_evals < 0)
     BAD("max_evals = %ld: must be >= 0", s->max_evals);
   if (s->resume && !s->checkpoint)
@@ -115,6 +121,10 @@ uint64_t opt_problem_hash(const opt_problem *p, const opt_settings *s)
   h = gu_fnv1a(h, &s->delta0, sizeof s->delta0);
   h = gu_fnv1a(h, &s->delta_min, sizeof s->delta_min);
   h = gu_fnv1a(h, &s->poll_batch, sizeof s->poll_batch);
+  if (s->screen) { /* 0 leaves the hash of an ordinary search as it was */
+    h = gu_fnv1a(h, "screen", 6);
+    h = gu_fnv1a(h, &s->screen_delta, sizeof s->screen_delta);
+  }
   if (s->identity) /* 0 leaves the hash of a search without one as it was */
     h = gu_fnv1a(h, &s->identity, sizeof s->identity);
   return h;
@@ -161,6 +171,15 @@ typedef struct search {
   double *bf;               /* [2n] */
   int *bs;                  /* [2n] */
   char (*bmsg)[OPT_MSG_LEN];/* [2n] */
+  /* screened polling */
+  int screen;               /* s->screen: the search screens */
+  int cn;                   /* p->center_size */
+  double *center;           /* [cn] the base point's state */
+  int have_center;          /* center holds it (else the poll is ordinary) */
+  double *bcenter;          /* [2n][cn] states left by evaluations proper */
+  int *bcok;                /* [2n] */
+  int *known;               /* [2n] candidate value from the cache (proper) */
+  int *order;               /* [2n] candidates by screening value */
   /* progress */
   int progress;
   double t0;
@@ -193,7 +212,7 @@ static void show_progress(search *S)
     return;
   const opt_state *st = &S->st;
   double el = gu_now() - S->t0;
-  long ev = st->evals - S->evals0;
+  long ev = S->r->session_evals;
   double rate = el > 0 ? (double)ev / el : 0;
   /* Time left from the halvings left, at this session's time per halving. */
   int done = st->level - S->level0;
@@ -234,27 +253,64 @@ static int commit(search *S, int accepted_now)
   return 0;
 }
 
-/* Evaluate batch entries [0, m) and store them in the cache and candidates.
- * Returns OPT_CONVERGED (meaning: fine), OPT_FATAL or OPT_ERR_*. */
-static opt_status run_batch(search *S, int m)
+/* How a batch is evaluated. */
+enum {
+  BATCH_PROPER = 0,  /* the objective; values into the cache */
+  BATCH_STATE = 1,   /* the same, each leaving its state (screened search) */
+  BATCH_SCREEN = 2,  /* screening from the base point's state; not cached */
+  BATCH_RESTORE = 3  /* the base point again, for its state (not counted) */
+};
+
+/* Evaluate batch entries [0, m) and store them in the cache (proper
+ * evaluations) and candidates.  Returns OPT_CONVERGED (meaning: fine),
+ * OPT_FATAL or OPT_ERR_*. */
+static opt_status run_batch(search *S, int m, int kind)
 {
   opt_state *st = &S->st;
   int n = S->p->n;
   if (m == 0)
     return OPT_CONVERGED;
+  const int counted = kind == BATCH_PROPER || kind == BATCH_STATE;
   for (int j = 0; j < m; j++) {
-    S->bid[j] = st->evals + j;
+    S->bid[j] = counted ? st->evals + j : -1;
     S->bf[j] = 0;
     S->bs[j] = OPT_EVAL_OK;
     S->bmsg[j][0] = '\0';
   }
-  opt_batch b = {m, n, S->bx, S->bid, st->poll, S->bf, S->bs, S->bmsg};
+  if (S->bcok) /* one entry: only single evaluations leave their state */
+    S->bcok[0] = 0;
+  opt_batch b = {m, n, S->bx, S->bid, st->poll, S->bf, S->bs, S->bmsg, NULL, NULL, NULL,
+                 S->cn};
+  if (kind == BATCH_SCREEN) {
+    b.center = S->center;
+  } else if (S->screen && (kind == BATCH_STATE || kind == BATCH_RESTORE) && m == 1) {
+    b.center_out = S->bcenter;
+    b.center_ok = S->bcok;
+  }
   char err[OPT_MSG_LEN] = "";
   if (S->ev->run(S->ev->self, &b, err, (int)sizeof err) != 0) {
     snprintf(S->r->message, sizeof S->r->message, "evaluation failed: %s", err);
     return OPT_ERR_WORKER;
   }
-  st->evals += m;
+  if (kind == BATCH_RESTORE) {
+    if (S->bs[0] == OPT_EVAL_FATAL) {
+      snprintf(S->r->message, sizeof S->r->message, "base point (poll %ld) failed: %s",
+               st->poll, S->bmsg[0][0] ? S->bmsg[0] : "fatal error");
+      return OPT_FATAL;
+    }
+    if (S->bf[0] != st->fx) {
+      snprintf(S->r->message, sizeof S->r->message,
+               "resume: the base point evaluates to %.17g, the checkpoint says %.17g: the "
+               "objective is not the one the checkpoint was made with",
+               S->bf[0], st->fx);
+      return OPT_ERR_IO;
+    }
+    return OPT_CONVERGED;
+  }
+  if (counted)
+    st->evals += m;
+  else
+    st->screens += m;
   S->r->session_evals += m;
   /* The first fatal result in candidate order stops the search; nothing of
    * this poll is committed, so a resume repeats it. */
@@ -272,10 +328,121 @@ static opt_status run_batch(search *S, int m)
     S->cs[c] = S->bs[j];
     if (S->bs[j] == OPT_EVAL_PENALISED)
       st->failures++;
+    if (!counted)
+      continue;
     if (opt_cache_add(&st->cache, S->bx + (size_t)j * (size_t)n, S->bf[j], S->bs[j]) < 0) {
       snprintf(S->r->message, sizeof S->r->message, "out of memory (point cache)");
       return OPT_ERR_WORKER;
     }
+  }
+  return OPT_CONVERGED;
+}
+
+/* The base point's state from batch entry j of the last BATCH_STATE or
+ * BATCH_RESTORE batch (none: the next polls are ordinary until a point that
+ * leaves one is accepted). */
+static void take_center(search *S, int j)
+{
+  S->have_center = S->screen && S->bcok && S->bcok[j];
+  if (S->have_center)
+    memcpy(S->center, S->bcenter + (size_t)j * (size_t)S->cn, (size_t)S->cn * sizeof *S->center);
+}
+
+/* The base point's state by evaluating it again (after a resume, or when it
+ * was accepted without one), uncounted; it must give the value on record. */
+static opt_status restore_center(search *S)
+{
+  memcpy(S->bx, S->st.x, (size_t)S->p->n * sizeof *S->bx);
+  S->bmap[0] = 0;
+  opt_status rc = run_batch(S, 1, BATCH_RESTORE);
+  if (rc == OPT_CONVERGED)
+    take_center(S, 0);
+  return rc;
+}
+
+static int cmp_order(const void *a, const void *b, const double *f)
+{
+  const int i = *(const int *)a, j = *(const int *)b;
+  if (f[i] < f[j])
+    return -1;
+  if (f[i] > f[j])
+    return 1;
+  return (i > j) - (i < j);
+}
+
+/* Candidates in order of value, ties by index (insertion sort: 2n is small,
+ * and the order must not depend on a library's sort). */
+static void sort_candidates(int *idx, int m, const double *f)
+{
+  for (int a = 1; a < m; a++) {
+    int v = idx[a], b = a;
+    while (b > 0 && cmp_order(&v, &idx[b - 1], f) < 0) {
+      idx[b] = idx[b - 1];
+      b--;
+    }
+    idx[b] = v;
+  }
+}
+
+/* Screened poll (opt_settings.screen), the candidates already set up: screen
+ * the uncached ones from the base point's state, then evaluate properly, in
+ * screening order, those screened below the base point until one is. */
+static opt_status screened_poll(search *S, long *hits, long *skipped, int *best, int *fresh)
+{
+  opt_state *st = &S->st;
+  int n = S->p->n, nc = 2 * n, m = 0;
+  for (int c = 0; c < nc; c++) {
+    S->known[c] = 0;
+    if (S->cs[c] < 0) {
+      (*skipped)++;
+      continue;
+    }
+    const double *x = S->cx + (size_t)c * (size_t)n;
+    long e = opt_cache_find(&st->cache, x);
+    if (e >= 0) {
+      (*hits)++;
+      S->cf[c] = st->cache.f[e];
+      S->cs[c] = st->cache.status[e];
+      S->known[c] = 1;
+      continue;
+    }
+    memcpy(S->bx + (size_t)m * (size_t)n, x, (size_t)n * sizeof *x);
+    S->bmap[m++] = c;
+  }
+  if (S->s->max_evals > 0 && st->evals + st->screens + m > S->s->max_evals) {
+    snprintf(S->r->message, sizeof S->r->message,
+             "evaluation budget: poll %ld needs %d more evaluations, %ld of %ld used",
+             st->poll + 1, m, st->evals + st->screens, S->s->max_evals);
+    return OPT_MAX_EVALS;
+  }
+  opt_status rc = run_batch(S, m, BATCH_SCREEN);
+  if (rc != OPT_CONVERGED)
+    return rc;
+  int k = 0;
+  for (int c = 0; c < nc; c++)
+    if (S->cs[c] >= 0 && S->cf[c] < st->fx)
+      S->order[k++] = c;
+  sort_candidates(S->order, k, S->cf);
+  for (int a = 0; a < k; a++) {
+    const int c = S->order[a];
+    if (S->known[c]) {
+      /* a value proper below the base point's, from the cache (without its
+         state: the caller evaluates it again for that) */
+      *best = c;
+      return OPT_CONVERGED;
+    }
+    memcpy(S->bx, S->cx + (size_t)c * (size_t)n, (size_t)n * sizeof *S->bx);
+    S->bmap[0] = c;
+    rc = run_batch(S, 1, BATCH_STATE);
+    if (rc != OPT_CONVERGED)
+      return rc;
+    if (S->cs[c] >= 0 && S->cf[c] < st->fx) {
+      *best = c;
+      take_center(S, 0);
+      *fresh = 1;
+      return OPT_CONVERGED;
+    }
+    st->rejected++;
   }
   return OPT_CONVERGED;
 }
@@ -289,11 +456,12 @@ static opt_status start_point(search *S)
   st->fx = NAN;
   memcpy(S->bx, st->x, (size_t)n * sizeof *st->x);
   S->bmap[0] = 0;
-  opt_status rc = run_batch(S, 1);
+  opt_status rc = run_batch(S, 1, BATCH_STATE);
   if (rc != OPT_CONVERGED)
     return rc;
   st->fx = S->cf[0];
   st->fstatus = S->cs[0];
+  take_center(S, 0);
   if (S->log) {
     fprintf(S->log, "# gait-opt log 1: poll evals delta f x[0..%d] as hex floats, one line "
                     "per accepted point\n", n - 1);
@@ -318,8 +486,35 @@ static opt_status poll_once(search *S)
     S->cs[c] = feasible(S, k, x) ? OPT_EVAL_OK : -1;
   }
   int chunk = S->s->poll_batch > 0 ? S->s->poll_batch : nc;
-  int best = -1;
-  for (int c0 = 0; c0 < nc && best < 0; c0 += chunk) {
+  int best = -1, fresh = 0;
+  const int screening = S->screen && (S->s->screen_delta <= 0 ||
+                                      ldexp(S->s->delta0, -st->level) <= S->s->screen_delta);
+  if (screening && !S->have_center) {
+    /* the base point's state, evaluating it again (uncounted) */
+    opt_status rc = restore_center(S);
+    if (rc != OPT_CONVERGED)
+      return rc;
+  }
+  if (screening && S->have_center) {
+    opt_status rc = screened_poll(S, &hits, &skipped, &best, &fresh);
+    if (rc != OPT_CONVERGED)
+      return rc;
+    if (best < 0) {
+      /* nothing screened below the base point was below it: the ordinary
+         poll decides, so that Δ is halved only where every candidate's
+         proper value says so (the candidates evaluated properly already
+         are cache hits there) */
+      hits = skipped = 0;
+      for (int c = 0; c < nc; c++)
+        S->cs[c] = feasible(S, S->ck + (size_t)c * (size_t)n, S->cx + (size_t)c * (size_t)n)
+                       ? OPT_EVAL_OK
+                       : -1;
+      st->fallbacks++;
+    } else {
+      chunk = nc + 1; /* found: no ordinary poll */
+    }
+  }
+  for (int c0 = 0; c0 < nc && best < 0 && chunk <= nc; c0 += chunk) {
     int c1 = c0 + chunk < nc ? c0 + chunk : nc;
     int m = 0;
     for (int c = c0; c < c1; c++) {
@@ -338,13 +533,13 @@ static opt_status poll_once(search *S)
       memcpy(S->bx + (size_t)m * (size_t)n, x, (size_t)n * sizeof *x);
       S->bmap[m++] = c;
     }
-    if (S->s->max_evals > 0 && st->evals + m > S->s->max_evals) {
+    if (S->s->max_evals > 0 && st->evals + st->screens + m > S->s->max_evals) {
       snprintf(S->r->message, sizeof S->r->message,
                "evaluation budget: poll %ld needs %d more evaluations, %ld of %ld used",
-               st->poll + 1, m, st->evals, S->s->max_evals);
+               st->poll + 1, m, st->evals + st->screens, S->s->max_evals);
       return OPT_MAX_EVALS;
     }
-    opt_status rc = run_batch(S, m);
+    opt_status rc = run_batch(S, m, BATCH_PROPER);
     if (rc != OPT_CONVERGED)
       return rc;
     /* Best strict improvement in this chunk; ties go to the lower index. */
@@ -365,6 +560,8 @@ static opt_status poll_once(search *S)
     st->fx = S->cf[best];
     st->fstatus = S->cs[best];
     st->accepted++;
+    if (!fresh) /* accepted without its state: a screened poll gets it again */
+      S->have_center = 0;
   } else {
     st->level++;
   }
@@ -423,6 +620,16 @@ static int alloc_scratch(search *S)
   if (!h || !S->ck || !S->cx || !S->cf || !S->cs || !S->bx || !S->bid || !S->bmap ||
       !S->bf || !S->bs || !S->bmsg)
     return -1;
+  if (S->screen) {
+    size_t cn = (size_t)S->cn;
+    S->center = malloc(cn * sizeof *S->center);
+    S->bcenter = malloc(cn * sizeof *S->bcenter);
+    S->bcok = malloc(sizeof *S->bcok);
+    S->known = malloc(nc * sizeof *S->known);
+    S->order = malloc(nc * sizeof *S->order);
+    if (!S->center || !S->bcenter || !S->bcok || !S->known || !S->order)
+      return -1;
+  }
   double u = ldexp(S->s->delta0, -S->st.last_level);
   for (size_t i = 0; i < n; i++)
     h[i] = u * scale_of(S->p, (int)i);
@@ -442,6 +649,11 @@ static void free_scratch(search *S)
   free(S->bf);
   free(S->bs);
   free(S->bmsg);
+  free(S->center);
+  free(S->bcenter);
+  free(S->bcok);
+  free(S->known);
+  free(S->order);
 }
 
 static void init_result(opt_result *r)
@@ -466,6 +678,8 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
   S.ev = ev;
   S.r = r;
   S.hash = opt_problem_hash(p, s);
+  S.screen = s->screen;
+  S.cn = p->center_size;
   opt_status rc = OPT_CONVERGED;
   if (opt_state_init(&S.st, p->n) != 0) {
     snprintf(r->message, sizeof r->message, "out of memory");
@@ -532,6 +746,9 @@ out:
   r->skipped = S.st.skipped;
   r->failures = S.st.failures;
   r->accepted = S.st.accepted;
+  r->screens = S.st.screens;
+  r->fallbacks = S.st.fallbacks;
+  r->rejected = S.st.rejected;
   r->seconds = gu_now() - t0;
   free_scratch(&S);
   opt_state_free(&S.st);

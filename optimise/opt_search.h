@@ -47,6 +47,16 @@ typedef struct opt_eval_info {
   long poll;                /* poll index (0 = evaluation of the start point) */
   opt_eval_status status;   /* out: OPT_EVAL_OK unless the callback says so */
   char message[OPT_MSG_LEN];/* out: optional reason for a failure */
+  /* Screened polling (opt_problem.center_size > 0, opt_settings.screen):
+   * center: NULL for an evaluation of the objective proper; otherwise this is
+   * a screening evaluation (eval_id -1) and center is the state the poll's
+   * base point left (center_size doubles) for the objective to start from.
+   * center_out: in an evaluation proper, NULL or where the objective may
+   * write this point's state (center_size doubles) for later screening, and
+   * then set center_written = 1. */
+  const double *center;
+  double *center_out;
+  int center_written;       /* out */
 } opt_eval_info;
 
 /* The objective.  x: [n] candidate point (read only).  user: the problem's
@@ -71,6 +81,11 @@ typedef struct opt_problem {
    * same thread when the search ends. */
   void *(*ctx_create)(int worker, void *user);
   void (*ctx_destroy)(void *ctx, void *user);
+  /* Screened polling (optional, used when opt_settings.screen is set): the
+   * objective can also be evaluated cheaply from a state another point left
+   * (info->center), and that cheap value orders a poll's candidates (see
+   * opt_settings.screen).  center_size: doubles of that state; 0: none. */
+  int center_size;
 } opt_problem;
 
 /* How the search runs.  Fields marked [defines] change the answer and are
@@ -84,7 +99,10 @@ typedef struct opt_settings {
                                chunks of k candidates: accept the best of the
                                first chunk that improves */
   long max_evals;           /* stop before a poll whose new evaluations would
-                               exceed this total (0 = no limit) */
+                               exceed this total (0 = no limit); screening
+                               evaluations count, and a screened poll's proper
+                               evaluations of its best candidates may go past
+                               it */
   int threads;              /* evaluation threads per process (>= 1) */
   const char *checkpoint;   /* file rewritten atomically after every poll, or NULL */
   const char *log;          /* file of accepted points, appended per poll, or NULL */
@@ -92,6 +110,22 @@ typedef struct opt_settings {
   int progress;             /* -1: a progress line when stderr is a terminal
                                (default); 0: never; 1: always */
   const char *progress_label; /* the line's first word(s) (NULL: "optimise") */
+  int screen;               /* [defines] 1: screened polling (needs
+                               opt_problem.center_size > 0; complete polling
+                               only): each poll's candidates are screened from
+                               the base point's state (info->center), then, in
+                               the order of their screening values (ties: the
+                               lower index), the candidates screened below the
+                               base point's value are evaluated properly one at
+                               a time until one is below it, which is accepted;
+                               when none is, the ordinary poll follows (the
+                               candidates evaluated properly already from the
+                               cache), so Δ is halved only as in an ordinary
+                               search.  Every accepted value is the objective
+                               proper.  0: ordinary polling */
+  double screen_delta;      /* [defines] with screen: screen only the polls at
+                               Δ <= this (0: every poll); the larger steps are
+                               polled ordinarily */
   uint64_t identity;        /* what the objective is besides x (e.g. a hash of the
                                model file and the run length; 0: none), folded into
                                the checkpoint's hash, so that a resume refuses a
@@ -118,8 +152,13 @@ typedef struct opt_result {
   long skipped;             /* candidates outside the bounds (not evaluated) */
   long failures;            /* evaluations that reported OPT_EVAL_PENALISED */
   long accepted;            /* accepted moves */
-  long session_evals;       /* evaluations done by this call (after a resume,
-                               only the new ones) */
+  long screens;             /* screening evaluations (opt_settings.screen) */
+  long rejected;            /* candidates screened below the base point whose
+                               proper evaluation was not */
+  long fallbacks;           /* screened polls that found nothing, so that the
+                               ordinary poll decided */
+  long session_evals;       /* evaluations done by this call, screening ones
+                               included (after a resume, only the new ones) */
   double seconds;           /* wall time of this call */
   int resumed;              /* 1 when the run continued from a checkpoint */
   long fatal_eval_id;       /* eval_id that reported OPT_EVAL_FATAL, else -1 */
@@ -148,6 +187,12 @@ typedef struct opt_batch {
   double *f;                /* [m] out */
   int *status;              /* [m] out: opt_eval_status */
   char (*msg)[OPT_MSG_LEN]; /* [m] out */
+  const double *center;     /* screening batch: the base point's state, else NULL */
+  double *center_out;       /* [m][center_size] for evaluations proper that
+                               should leave their state, else NULL; such a batch
+                               is evaluated on this process alone */
+  int *center_ok;           /* [m] out, with center_out: state written */
+  int center_size;
 } opt_batch;
 
 typedef struct opt_evaluator {

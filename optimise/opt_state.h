@@ -18,6 +18,7 @@ typedef struct opt_state {
   int last_level;           /* finest level: delta0·2^-last_level >= delta_min */
   long poll;                /* completed polls (0 after the start point) */
   long evals, cache_hits, skipped, failures, accepted;
+  long screens, rejected, fallbacks; /* screened polling (opt_settings.screen) */
   long log_bytes;           /* length of the log after the last poll */
   int64_t *k;               /* [n] mesh coordinates of the base point */
   double *x;                /* [n] base point */

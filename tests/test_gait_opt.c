@@ -80,7 +80,9 @@ static void a_add(args *a, const char *s)
   a->v[a->n] = NULL;
 }
 
-/* The common short search: normal walker, hip coefficients, 1 s runs. */
+/* The common short search: normal walker, hip coefficients, 1 s runs,
+ * screened polling (g_screen; the ordinary search: threads case). */
+static int g_screen = 1;
 static void base_args(args *a, const char *out, int threads)
 {
   char m[512], t[16];
@@ -95,6 +97,11 @@ static void base_args(args *a, const char *out, int threads)
   a_add(a, "hip");
   a_add(a, "--delta-min");
   a_add(a, "0.0625");
+  if (g_screen) {
+    a_add(a, "--screen"); /* screened polling, at every step (default: <= 0.008) */
+    a_add(a, "--screen-delta");
+    a_add(a, "0.25");
+  }
   a_add(a, "--max-evals");
   a_add(a, "67");
   a_add(a, "--threads");
@@ -137,6 +144,15 @@ static int same_outputs(const char *d1, const char *d2)
   return ok;
 }
 
+/* The integer value of "key": in a summary.json (-1 when absent). */
+static long json_long(const char *s, const char *key)
+{
+  char k[64];
+  snprintf(k, sizeof k, "\"%s\": ", key);
+  const char *q = s ? strstr(s, k) : NULL;
+  return q ? strtol(q + strlen(k), NULL, 10) : -1;
+}
+
 static int run_search(const char *name, int threads, char *dir, size_t dlen)
 {
   snprintf(dir, dlen, "%s/%s", scratch, name);
@@ -163,12 +179,32 @@ static void case_threads(void)
   char p[700];
   snprintf(p, sizeof p, "%s/summary.json", d1);
   char *s = slurp(p, NULL);
-  long ev = 0;
-  const char *q = s ? strstr(s, "\"evals\": ") : NULL;
-  if (q)
-    ev = strtol(q + 9, NULL, 10);
-  CHECK(ev > 23 && ev <= 67, "%ld evaluations in %s: expected more than one poll (23), at most "
-        "the budget (67)", ev, p);
+  const long ev = json_long(s, "evals"), sc = json_long(s, "screens"),
+             acc = json_long(s, "accepted"), rej = json_long(s, "rejected");
+  /* screened polling (the model settles): every poll's candidates screened,
+     the budget checked before each poll, whose proper evaluations of its
+     best candidates (accepted + rejected ones) may go past it */
+  CHECK(s && strstr(s, "\"screened\": true"), "%s: the search did not screen", p);
+  CHECK(sc > 22 && ev + sc > 23 && ev + sc <= 67 + acc + rej,
+        "%ld evaluations + %ld screenings (%ld accepted, %ld rejected) in %s: expected more "
+        "than one poll (23), within the budget (67) plus the proper evaluations",
+        ev, sc, acc, rej, p);
+  free(s);
+  /* the ordinary search (the default): the same for 1 and 2 threads, and
+     every evaluation a proper one */
+  char o1[600], o2[600];
+  g_screen = 0;
+  run_search("o1", 1, o1, sizeof o1);
+  run_search("o2", 2, o2, sizeof o2);
+  g_screen = 1;
+  CHECK(same_outputs(o1, o2), "ordinary search: 1 vs 2 threads differ");
+  snprintf(p, sizeof p, "%s/summary.json", o1);
+  s = slurp(p, NULL);
+  const long oev = json_long(s, "evals");
+  CHECK(s && strstr(s, "\"screened\": false") && json_long(s, "screens") == 0 && oev > 23 &&
+            oev <= 67,
+        "ordinary search: %ld evaluations in %s (expected more than one poll, at most 67)", oev,
+        p);
   free(s);
 }
 
@@ -389,7 +425,9 @@ static void case_tune(void)
   CHECK(gm_model_load(p, &mm, err, sizeof err) == 0, "tuned model does not load: %s", err);
   snprintf(p, sizeof p, "%s/summary.json", out);
   char *s = slurp(p, NULL);
-  CHECK(s && strstr(s, "\"objective\": \"joints\"") && strstr(s, "\"evals\": 13"),
+  /* the default: ordinary polling, every evaluation a proper one */
+  CHECK(s && strstr(s, "\"objective\": \"joints\"") && strstr(s, "\"evals\": 13") &&
+            strstr(s, "\"screened\": false") && strstr(s, "\"screens\": 0"),
         "tune summary");
   free(s);
 }

@@ -37,6 +37,9 @@ static void usage(FILE *f)
           "                     (default: none; quick: the start and one poll)\n"
           "  --opt-threads N    evaluation threads of the search (default: the\n"
           "                     processors online; the answer does not depend on it)\n"
+          "  --screen           screened polling at the small steps (gait optimise\n"
+          "                     --screen; default off: every candidate settled and\n"
+          "                     run in full)\n"
           "  --resume           continue each walker's search from DIR/checkpoints\n"
           "                     (written after every poll; a finished search returns\n"
           "                     its answer at once): a killed study loses at most one\n"
@@ -52,7 +55,7 @@ static int run(int argc, char **argv)
 {
   const char *out = "out/study", *models = "normal,flexible-ankle,sach", *mdir = "models",
              *data = "data", *cyc = "pattern";
-  int quick = 0, no_opt = -1, resume = 0; /* no_opt -1: optimise unless --quick */
+  int quick = 0, no_opt = -1, resume = 0, screen = 0; /* no_opt -1: optimise unless --quick */
   long opt_evals = 0, opt_threads = gu_ncpu();
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
@@ -67,6 +70,10 @@ static int run(int argc, char **argv)
     }
     if (!strcmp(a, "--resume")) {
       resume = 1;
+      continue;
+    }
+    if (!strcmp(a, "--screen")) {
+      screen = 1;
       continue;
     }
     if (!strcmp(a, "--no-optimise") || !strcmp(a, "--optimise")) {
@@ -172,6 +179,7 @@ static int run(int argc, char **argv)
     ocfg.threads = (int)opt_threads;
     ocfg.ckpt_dir = ckdir;
     ocfg.resume = resume;
+    ocfg.screen = screen;
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
     if (study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg, w[nw], err,
