@@ -12,3 +12,10 @@ if(TARGET gait_opt AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/bench_gait_opt.c)
     target_link_libraries(bench_gait_opt PRIVATE gait_opt)
   endif()
 endif()
+
+# bench_screen: full against screened evaluations of one poll (how faithfully
+# screened polling ranks the candidates; docs/optimise.md).
+if(TARGET gait_opt AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/bench_screen.c)
+  add_executable(bench_screen ${CMAKE_CURRENT_LIST_DIR}/bench_screen.c)
+  target_link_libraries(bench_screen PRIVATE gait_opt)
+endif()

@@ -12,6 +12,7 @@ gobj_study_cfg gobj_study_default_cfg(int quick)
   gobj_study_cfg c;
   c.threads = 1;
   c.screen = 0;
+  c.screen_delta = GOBJ_SCREEN_DELTA;
   c.quick = quick;
   c.max_evals = quick ? -1 : 0; /* -1: 1 + 2n, set once n is known */
   c.ckpt_dir = NULL;
@@ -82,7 +83,7 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   s.delta_min = cfg->quick ? 0.0625 : 0.0025;
   s.threads = cfg->threads > 0 ? cfg->threads : 1;
   s.screen = cfg->screen && p.center_size > 0;
-  s.screen_delta = GOBJ_SCREEN_DELTA;
+  s.screen_delta = cfg->screen_delta;
   s.max_evals = cfg->max_evals < 0 ? 1 + 2L * P->n : cfg->max_evals;
   char label[96];
   snprintf(label, sizeof label, "study: %s", m->name);

@@ -18,6 +18,7 @@ typedef struct gobj_study_cfg {
   int screen;       /* 1: screened polling at Δ <= GOBJ_SCREEN_DELTA when the
                        walker settles (opt_settings.screen, docs/optimise.md);
                        0 (default): ordinary */
+  double screen_delta; /* with screen: the steps screened (Δ <= this; 0: all) */
 } gobj_study_cfg;
 
 /* Defaults: 1 thread; quick: budget 1 + 2n (the start and one complete poll). */

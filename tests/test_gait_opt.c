@@ -490,10 +490,32 @@ static void case_penalty(void)
   CHECK(e.sim_status == RT_SIM_DONE && e.p_stab == 0, "normal 1 s");
   CHECK(e.muscle_bad == 0 && e.muscle_samples > 100, "muscles");
   CHECK(fabs(e.J - e.fatigue / e.distance) <= 1e-12 * e.J, "Phi = fatigue / distance");
+  /* screening (gobj_evaluate_from): the recorded run from the state the
+     settling run reached is the full evaluation's recorded run, bit for bit;
+     the state is really used (another start, another value); a walker that
+     does not settle offers no state */
+  double y[RT_SIM_MAXY];
+  const int ny = gobj_ctx_start(c, y, RT_SIM_MAXY);
+  CHECK(ny > 0 && m.sim.settle > 0, "no settled state after a full evaluation (ny %d)", ny);
+  gobj_eval es;
+  gobj_evaluate_from(&P, c, P.x0, MS_EXACT, y, &es);
+  CHECK(!memcmp(&es.f, &e.f, sizeof e.f), "screened from its own settled state: %.17g, full "
+        "%.17g", es.f, e.f);
+  y[ny / 2] += 0.05; /* a joint velocity (q, then qd, then the controller) */
+  gobj_evaluate_from(&P, c, P.x0, MS_EXACT, y, &es);
+  CHECK(es.f != e.f && isfinite(es.f), "another start state gives the same value %.17g", es.f);
+  opt_problem op = gobj_opt_problem(&P);
+  CHECK(op.center_size == RT_SIM_MAXY, "a settling walker offers its state (center_size %d)",
+        op.center_size);
   gobj_evaluate(&P, c, P.x0, MS_IPOPT, &e2);
   fprintf(stderr, "normal 1 s: Phi exact %.17g, ipopt %.17g\n", e.J, e2.J);
   CHECK(fabs(e2.J - e.J) <= 1e-6 * e.J, "the two muscle solvers disagree on Phi");
   gobj_ctx_free(c);
+  m.sim.settle = 0.0;
+  CHECK(gobj_problem_init(&P2, &m, &d, err, sizeof err) == 0, "%s", err);
+  op = gobj_opt_problem(&P2);
+  CHECK(op.center_size == 0, "a walker that does not settle offers a state (%d)",
+        op.center_size);
 }
 
 int main(int argc, char **argv)

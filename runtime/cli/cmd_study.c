@@ -1,6 +1,7 @@
 /* cmd_study.c — `gait study`: the study of thesis Chapter 7 for the shipped
  * walkers; every output is described in docs/study.md. */
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,6 +9,7 @@
 
 #include "cycle_avg.h"
 #include "gait_cli.h"
+#include "gait_obj.h"
 #include "gait_obj_study.h"
 #include "gu_util.h"
 #include "study.h"
@@ -40,6 +42,8 @@ static void usage(FILE *f)
           "  --screen           screened polling at the small steps (gait optimise\n"
           "                     --screen; default off: every candidate settled and\n"
           "                     run in full)\n"
+          "  --screen-delta D   with --screen: the steps screened, delta <= D (default\n"
+          "                     0.008; 0: every step)\n"
           "  --resume           continue each walker's search from DIR/checkpoints\n"
           "                     (written after every poll; a finished search returns\n"
           "                     its answer at once): a killed study loses at most one\n"
@@ -56,6 +60,7 @@ static int run(int argc, char **argv)
   const char *out = "out/study", *models = "normal,flexible-ankle,sach", *mdir = "models",
              *data = "data", *cyc = "pattern";
   int quick = 0, no_opt = -1, resume = 0, screen = 0; /* no_opt -1: optimise unless --quick */
+  double screen_delta = GOBJ_SCREEN_DELTA;
   long opt_evals = 0, opt_threads = gu_ncpu();
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
@@ -103,6 +108,12 @@ static int run(int argc, char **argv)
       data = v;
     else if (!strcmp(a, "--cycle"))
       cyc = v;
+    else if (!strcmp(a, "--screen-delta")) {
+      if (gu_parse_double(v, &screen_delta) || !(screen_delta >= 0) || !isfinite(screen_delta)) {
+        fprintf(stderr, "gait study: --screen-delta: '%s' is not a finite number >= 0\n", v);
+        return GAIT_EXIT_USAGE;
+      }
+    }
     else if (!strcmp(a, "--time") || !strcmp(a, "--skip")) {
       double *d = a[2] == 't' ? &t_end : &skip;
       if (gu_parse_double(v, d) || !(*d >= 0) || (d == &t_end && !(*d > 0))) {
@@ -180,6 +191,7 @@ static int run(int argc, char **argv)
     ocfg.ckpt_dir = ckdir;
     ocfg.resume = resume;
     ocfg.screen = screen;
+    ocfg.screen_delta = screen_delta;
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
     if (study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg, w[nw], err,
