@@ -684,6 +684,11 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
   snprintf(line, sizeof line, "Ordering: ours %s < %s < %s; thesis normal < flexible < SACH (%s).",
            nm[o[0]], nm[o[1]], nm[o[2]], same ? "reproduced" : "not reproduced");
   stab_note(t, line);
+  if (wn->optimised && wf->optimised && ws->optimised)
+    stab_note(t, "Each optimised value is the local minimum its pattern search reached from the "
+                 "Table A.2 start; searches along other paths reach other minima, and one of "
+                 "them put the flexible walker below the normal one (docs/study.md, \"How "
+                 "robust the ordering is\").");
   const double rf = (pf / pn) / (T72[2][1] / T72[2][0]), rs = (ps / pn) / (T72[2][2] / T72[2][0]);
   const int marked = fabs(rf - 1.0) > 0.25 || fabs(rs - 1.0) > 0.25;
   if (same && !marked) {
