@@ -176,8 +176,11 @@ typedef struct search {
   int cn;                   /* p->center_size */
   double *center;           /* [cn] the base point's state */
   int have_center;          /* center holds it (else the poll is ordinary) */
-  double *bcenter;          /* [2n][cn] states left by evaluations proper */
-  int *bcok;                /* [2n] */
+  int no_center;            /* evaluated again, the base point left none (it
+                               fell while settling): ordinary polls until the
+                               next accepted point */
+  double *bcenter;          /* [cn] the state a single evaluation left */
+  int *bcok;                /* [1] it did */
   int *known;               /* [2n] candidate value from the cache (proper) */
   int *order;               /* [2n] candidates by screening value */
   /* progress */
@@ -300,8 +303,9 @@ static opt_status run_batch(search *S, int m, int kind)
     }
     if (S->bf[0] != st->fx) {
       snprintf(S->r->message, sizeof S->r->message,
-               "resume: the base point evaluates to %.17g, the checkpoint says %.17g: the "
-               "objective is not the one the checkpoint was made with",
+               "the base point evaluates to %.17g again, %.17g on record: the objective is "
+               "not deterministic, or (after a resume) not the one the checkpoint was made "
+               "with",
                S->bf[0], st->fx);
       return OPT_ERR_IO;
     }
@@ -489,11 +493,12 @@ static opt_status poll_once(search *S)
   int best = -1, fresh = 0;
   const int screening = S->screen && (S->s->screen_delta <= 0 ||
                                       ldexp(S->s->delta0, -st->level) <= S->s->screen_delta);
-  if (screening && !S->have_center) {
+  if (screening && !S->have_center && !S->no_center) {
     /* the base point's state, evaluating it again (uncounted) */
     opt_status rc = restore_center(S);
     if (rc != OPT_CONVERGED)
       return rc;
+    S->no_center = !S->have_center;
   }
   if (screening && S->have_center) {
     opt_status rc = screened_poll(S, &hits, &skipped, &best, &fresh);
@@ -562,6 +567,7 @@ static opt_status poll_once(search *S)
     st->accepted++;
     if (!fresh) /* accepted without its state: a screened poll gets it again */
       S->have_center = 0;
+    S->no_center = 0;
   } else {
     st->level++;
   }
