@@ -33,6 +33,8 @@ typedef struct sobj {
   tobj base;                /* the proper objective (tobj_f) */
   double bias;              /* screening value = f + bias · g(x, state) */
   long kill_screen;         /* SIGKILL at this screening call (-1: off) */
+  double no_state_below;    /* points with x[0] below this leave no state (as a
+                               walker that fell while settling) */
 } sobj;
 
 static pthread_mutex_t g_mu = PTHREAD_MUTEX_INITIALIZER;
@@ -72,7 +74,7 @@ static double sobj_f(const double *x, void *user, opt_eval_info *info)
   g_proper++;
   pthread_mutex_unlock(&g_mu);
   const double f = tobj_f(x, (void *)&o->base, info);
-  if (info->center_out) {
+  if (info->center_out && !(x[0] < o->no_state_below)) {
     memcpy(info->center_out, x, N * sizeof *x);
     info->center_out[N] = f;
     info->center_written = 1;
@@ -158,6 +160,7 @@ int main(void)
 {
   g_obj.base = tobj_make(TOBJ_WIGGLY, N);
   g_obj.kill_screen = -1;
+  g_obj.no_state_below = -INFINITY;
 
   /* bias 0: the ordinary search's path exactly */
   g_obj.bias = 0.0;
@@ -198,6 +201,23 @@ int main(void)
               r.screens < rs.screens && r.evals > rs.evals && g_bad_center == 0,
           "screen_delta: answer differs or screened where it should not (%ld screenings, %ld "
           "at every step; %ld proper)", r.screens, rs.screens, r.evals);
+  }
+
+  /* points that leave no state (as walkers that fall while settling): their
+     polls are ordinary, and each such base point is evaluated again for its
+     state at most once (not at every poll) */
+  {
+    double x[N];
+    opt_result r;
+    g_obj.no_state_below = INFINITY; /* no point leaves one */
+    counters_reset();
+    search(1, 1, NULL, NULL, 0, x, &r);
+    g_obj.no_state_below = -INFINITY;
+    CHECK(same_bits(xo, x, N) && r.polls == ro.polls && r.screens == 0 && r.evals == ro.evals,
+          "stateless: answer differs, or screened without a state (%ld screenings)", r.screens);
+    CHECK(g_proper - r.evals <= r.accepted + 1 && r.polls > r.accepted + 1,
+          "stateless: %ld uncounted evaluations for %ld accepted points (%ld polls)",
+          g_proper - r.evals, r.accepted, r.polls);
   }
 
   /* a misleading bias: rejections, proper values only, thread-count free */
