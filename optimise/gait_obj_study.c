@@ -162,11 +162,15 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
     out->ncoef = k;
     out->ran = 1;
   }
+  char screened[48] = "";
+  if (cfg->screen)
+    snprintf(screened, sizeof screened, s.screen ? ", %ld screened" : ", unscreened: no settling",
+             r.screens);
   snprintf(out->message, sizeof out->message,
            "%spattern search over %d variables (%.3g s runs, delta 0.25 -> %.4g): %s, %ld "
-           "evaluations (+%ld screened), %ld polls, %ld accepted; f %.6g -> %.6g%s",
+           "evaluations%s, %ld polls, %ld accepted; f %.6g -> %.6g%s",
            ok ? "" : "optimisation not used: ", P->n, d.t_end, s.delta_min, opt_status_name(st),
-           r.evals, r.screens, r.polls, r.accepted, out->obj0, out->obj1,
+           r.evals, screened, r.polls, r.accepted, out->obj0, out->obj1,
            r.f_status == OPT_EVAL_PENALISED ? " (penalised: the answer fails the walking verdict)"
                                             : "");
   free(P);

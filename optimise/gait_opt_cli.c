@@ -54,8 +54,7 @@ static void usage(int tune, FILE *f)
           "  --delta0 D          initial step, rad (default 0.25)\n"
           "  --delta-min D       final step, rad (default 0.0025)\n"
           "  --max-evals N       evaluation budget (default none)\n"
-          "  --poll-batch K      opportunistic polling in chunks of K (default 0: complete;\n"
-          "                      K > 0 polls without screening)\n"
+          "  --poll-batch K      opportunistic polling in chunks of K (default 0: complete)\n"
           "  --screen            screened polling for a model that settles (default: off,\n"
           "                      every candidate settled and run in full): the polls at\n"
           "                      delta <= --screen-delta rank their candidates by the\n"
@@ -366,7 +365,19 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   s.poll_batch = (int)poll_batch;
   s.max_evals = max_evals;
   s.threads = (int)threads;
-  s.screen = screen && p.center_size > 0 && poll_batch == 0;
+  if (screen && p.center_size == 0) {
+    fprintf(stderr, "%s: --screen: %s does not settle (simulation.settle is 0): there is no "
+                    "settled state to screen candidates from\n", cmd, model);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  if (screen && poll_batch > 0) {
+    fprintf(stderr, "%s: --screen needs complete polling (--poll-batch 0), got --poll-batch %ld\n",
+            cmd, poll_batch);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  s.screen = screen;
   s.screen_delta = screen_delta;
   s.checkpoint = ckpt;
   s.resume = resume;

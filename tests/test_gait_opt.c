@@ -320,6 +320,8 @@ static void case_badinput(void)
     {"tune-gains", "--model", m, NULL},
     {"tune-gains", "--model", m, "--block", "elbow", NULL},
     {"tune-gains", "--model", m, "--block", "pitch", NULL}, /* balance loops off */
+    {"optimise", "--model", m, "--screen", "--poll-batch", "4", NULL},
+    {"optimise", "--model", m, "--screen", "--screen-delta", "abc", NULL},
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     args a;
@@ -335,6 +337,37 @@ static void case_badinput(void)
           cases[c][1] ? cases[c][1] : "", rc);
     CHECK(s && strlen(s) > 10, "case %zu: no message", c);
     free(s);
+  }
+  /* --screen on a walker that does not settle: named, exit 2 */
+  {
+    size_t len = 0;
+    char *txt = gu_read_file(m, &len);
+    char *at = txt ? strstr(txt, "settle: 10.0") : NULL;
+    CHECK(at != NULL, "%s: no 'settle: 10.0' to change", m);
+    if (at) {
+      memcpy(at, "settle: 00.0", 12);
+      char ns[700];
+      snprintf(ns, sizeof ns, "%s/nosettle.yaml", scratch);
+      FILE *g = fopen(ns, "w");
+      CHECK(g && fwrite(txt, 1, len, g) == len, "%s: cannot write", ns);
+      if (g)
+        fclose(g);
+      args a;
+      a_init(&a);
+      a_add(&a, drv);
+      a_add(&a, "optimise");
+      a_add(&a, "--model");
+      a_add(&a, ns);
+      a_add(&a, "--screen");
+      a_add(&a, "--out");
+      a_add(&a, out);
+      const int rc = run_argv(a.v, log);
+      char *msg = slurp(log, NULL);
+      CHECK(rc == 2 && msg && strstr(msg, "does not settle"),
+            "--screen without settling: exit %d, message %s", rc, msg ? msg : "(none)");
+      free(msg);
+    }
+    free(txt);
   }
   /* a model file with an error: the reader's message, exit 2 */
   char bad[700];
