@@ -787,6 +787,28 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   CHECK(err && strstr(err, "normal.ckpt") && strstr(err, "different search"),
         "refusal does not name the checkpoint: %s", err ? err : "");
   free(err);
+  /* the same study with screened polling (at every step): it runs, screens,
+     and the report says how many candidates it screened */
+  {
+    char scr[1100];
+    snprintf(scr, sizeof scr, "%s/screened", dir);
+    resume_argv(drv, models, data, scr, "normal", 0, v);
+    int k = 0;
+    while (v[k])
+      k++;
+    v[k++] = "--screen";
+    v[k++] = "--screen-delta";
+    v[k++] = "0.25";
+    v[k] = NULL;
+    CHECK(run_quiet(v, NULL) == 0, "screened study failed");
+    snprintf(path, sizeof path, "%s/report.html", scr);
+    char *rep = slurp(path);
+    const char *q = rep ? strstr(rep, "evaluations, ") : NULL;
+    const long ns = q ? strtol(q + 13, NULL, 10) : -1;
+    CHECK(q && ns > 0 && strstr(q, " screened, "), "screened study: the report says %.60s",
+          q ? q : "(no search message)");
+    free(rep);
+  }
   return 0;
 }
 
