@@ -187,7 +187,6 @@ typedef struct search {
   int progress;
   double t0;
   int level0;
-  long evals0;
   long poll0;
 } search;
 
@@ -388,15 +387,18 @@ static void sort_candidates(int *idx, int m, const double *f)
   }
 }
 
-/* Screened poll (opt_settings.screen), the candidates already set up: screen
- * the uncached ones from the base point's state, then evaluate properly, in
- * screening order, those screened below the base point until one is. */
-static opt_status screened_poll(search *S, long *hits, long *skipped, int *best, int *fresh)
+/* Candidates [c0, c1) of this poll: those outside the bounds counted as
+ * skipped, the cached ones given their values (and marked in known[], when
+ * given), the others copied into the batch.  Returns the batch size, or -1
+ * when evaluating it would exceed the budget (message set). */
+static int gather(search *S, int c0, int c1, long *hits, long *skipped, int *known)
 {
   opt_state *st = &S->st;
-  int n = S->p->n, nc = 2 * n, m = 0;
-  for (int c = 0; c < nc; c++) {
-    S->known[c] = 0;
+  const int n = S->p->n;
+  int m = 0;
+  for (int c = c0; c < c1; c++) {
+    if (known)
+      known[c] = 0;
     if (S->cs[c] < 0) {
       (*skipped)++;
       continue;
@@ -407,7 +409,8 @@ static opt_status screened_poll(search *S, long *hits, long *skipped, int *best,
       (*hits)++;
       S->cf[c] = st->cache.f[e];
       S->cs[c] = st->cache.status[e];
-      S->known[c] = 1;
+      if (known)
+        known[c] = 1;
       continue;
     }
     memcpy(S->bx + (size_t)m * (size_t)n, x, (size_t)n * sizeof *x);
@@ -417,8 +420,30 @@ static opt_status screened_poll(search *S, long *hits, long *skipped, int *best,
     snprintf(S->r->message, sizeof S->r->message,
              "evaluation budget: poll %ld needs %d more evaluations, %ld of %ld used",
              st->poll + 1, m, st->evals + st->screens, S->s->max_evals);
-    return OPT_MAX_EVALS;
+    return -1;
   }
+  return m;
+}
+
+/* The poll's candidates that lie inside the bounds: cs 0 (else -1). */
+static void mark_feasible(search *S)
+{
+  const int n = S->p->n;
+  for (int c = 0; c < 2 * n; c++)
+    S->cs[c] = feasible(S, S->ck + (size_t)c * (size_t)n, S->cx + (size_t)c * (size_t)n)
+                   ? OPT_EVAL_OK
+                   : -1;
+}
+
+/* Screened poll (opt_settings.screen), the candidates already set up: screen
+ * the uncached ones from the base point's state, then evaluate properly, in
+ * screening order, those screened below the base point until one is. */
+static opt_status screened_poll(search *S, long *hits, long *skipped, int *best, int *fresh)
+{
+  opt_state *st = &S->st;
+  const int n = S->p->n, nc = 2 * n, m = gather(S, 0, nc, hits, skipped, S->known);
+  if (m < 0)
+    return OPT_MAX_EVALS;
   opt_status rc = run_batch(S, m, BATCH_SCREEN);
   if (rc != OPT_CONVERGED)
     return rc;
@@ -483,12 +508,11 @@ static opt_status poll_once(search *S)
   long hits = 0, skipped = 0;
   for (int c = 0; c < nc; c++) {
     int64_t *k = S->ck + (size_t)c * (size_t)n;
-    double *x = S->cx + (size_t)c * (size_t)n;
     memcpy(k, st->k, (size_t)n * sizeof *k);
     k[c / 2] += (c % 2 == 0) ? step : -step; /* order: +e0, -e0, +e1, -e1, ... */
-    mesh_point(S, k, x);
-    S->cs[c] = feasible(S, k, x) ? OPT_EVAL_OK : -1;
+    mesh_point(S, k, S->cx + (size_t)c * (size_t)n);
   }
+  mark_feasible(S);
   int chunk = S->s->poll_batch > 0 ? S->s->poll_batch : nc;
   int best = -1, fresh = 0;
   const int screening = S->screen && (S->s->screen_delta <= 0 ||
@@ -510,10 +534,7 @@ static opt_status poll_once(search *S)
          proper value says so (the candidates evaluated properly already
          are cache hits there) */
       hits = skipped = 0;
-      for (int c = 0; c < nc; c++)
-        S->cs[c] = feasible(S, S->ck + (size_t)c * (size_t)n, S->cx + (size_t)c * (size_t)n)
-                       ? OPT_EVAL_OK
-                       : -1;
+      mark_feasible(S);
       st->fallbacks++;
     } else {
       chunk = nc + 1; /* found: no ordinary poll */
@@ -521,29 +542,9 @@ static opt_status poll_once(search *S)
   }
   for (int c0 = 0; c0 < nc && best < 0 && chunk <= nc; c0 += chunk) {
     int c1 = c0 + chunk < nc ? c0 + chunk : nc;
-    int m = 0;
-    for (int c = c0; c < c1; c++) {
-      if (S->cs[c] < 0) {
-        skipped++;
-        continue;
-      }
-      const double *x = S->cx + (size_t)c * (size_t)n;
-      long e = opt_cache_find(&st->cache, x);
-      if (e >= 0) {
-        hits++;
-        S->cf[c] = st->cache.f[e];
-        S->cs[c] = st->cache.status[e];
-        continue;
-      }
-      memcpy(S->bx + (size_t)m * (size_t)n, x, (size_t)n * sizeof *x);
-      S->bmap[m++] = c;
-    }
-    if (S->s->max_evals > 0 && st->evals + st->screens + m > S->s->max_evals) {
-      snprintf(S->r->message, sizeof S->r->message,
-               "evaluation budget: poll %ld needs %d more evaluations, %ld of %ld used",
-               st->poll + 1, m, st->evals + st->screens, S->s->max_evals);
+    const int m = gather(S, c0, c1, &hits, &skipped, NULL);
+    if (m < 0)
       return OPT_MAX_EVALS;
-    }
     opt_status rc = run_batch(S, m, BATCH_PROPER);
     if (rc != OPT_CONVERGED)
       return rc;
@@ -725,7 +726,6 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
   S.progress = s->progress < 0 ? gu_stderr_is_tty() : s->progress;
   S.t0 = t0;
   S.level0 = S.st.level;
-  S.evals0 = S.st.evals;
   S.poll0 = S.st.poll;
   if (!r->resumed)
     rc = start_point(&S);
