@@ -11,7 +11,7 @@
 #include "gu_util.h"
 
 #define CKPT_MAGIC "gait-opt-checkpoint"
-#define CKPT_VERSION 2
+#define CKPT_VERSION 3 /* 2: the same without the restarts line */
 
 int opt_state_init(opt_state *st, int n)
 {
@@ -50,6 +50,7 @@ int opt_ckpt_write(const char *path, uint64_t hash, const opt_state *st)
           st->cache_hits, st->skipped, st->failures, st->accepted);
   fprintf(f, "screens %ld rejected %ld fallbacks %ld\n", st->screens, st->rejected,
           st->fallbacks);
+  fprintf(f, "restarts %d cycle_accepted %ld\n", st->restarts, st->cycle_accepted);
   fprintf(f, "log_bytes %ld\n", st->log_bytes);
   fprintf(f, "state %s\n", st->level > st->last_level ? "converged" : "running");
   fprintf(f, "k");
@@ -143,7 +144,8 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
   int n = st->n;
   const char *field = CKPT_MAGIC;
   word(&r, CKPT_MAGIC);
-  if (!r.bad && integer(&r) != CKPT_VERSION)
+  const long long version = r.bad ? 0 : integer(&r);
+  if (version != CKPT_VERSION && version != 2)
     r.bad = 1;
   if (!r.bad) {
     field = "problem";
@@ -158,7 +160,7 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
       snprintf(msg, (size_t)msglen,
                "%s: checkpoint is of a different search (problem %016" PRIx64
                ", this one %016" PRIx64 "): x0, bounds, scale, delta0, delta_min, "
-               "poll batch or the objective (model file, run settings) differ",
+               "poll batch, screening, restarts or the objective (model file, run settings) differ",
                path, h, hash);
       free(text);
       return -1;
@@ -184,6 +186,12 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
     st->screens = named(&r, "screens");
     st->rejected = named(&r, "rejected");
     st->fallbacks = named(&r, "fallbacks");
+    if (version >= 3) {
+      st->restarts = (int)named(&r, "restarts");
+      st->cycle_accepted = named(&r, "cycle_accepted");
+      if (st->restarts < 0 || st->cycle_accepted < 0 || st->cycle_accepted > st->accepted)
+        r.bad = 1;
+    }
     st->log_bytes = named(&r, "log_bytes");
     word(&r, "state");
     skip_space(&r);

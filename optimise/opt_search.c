@@ -100,6 +100,8 @@ int opt_check(const opt_problem *p, const opt_settings *s, char *msg, int msglen
     BAD("screen_delta = %g: must be finite and >= 0", s->screen_delta);
   if (s->screen && s->poll_batch != 0)
     BAD("screen: needs complete polling (poll_batch %d)", s->poll_batch);
+  if (s->restarts < 0 || s->restarts > 1000000)
+    BAD("restarts = %d: must be between 0 and 1000000", s->restarts);
   if (s->max_evals < 0)
     BAD("max_evals = %ld: must be >= 0", s->max_evals);
   if (s->resume && !s->checkpoint)
@@ -124,6 +126,10 @@ uint64_t opt_problem_hash(const opt_problem *p, const opt_settings *s)
   if (s->screen) { /* 0 leaves the hash of an ordinary search as it was */
     h = gu_fnv1a(h, "screen", 6);
     h = gu_fnv1a(h, &s->screen_delta, sizeof s->screen_delta);
+  }
+  if (s->restarts) { /* 0 leaves the hash of a search without restarts as it was */
+    h = gu_fnv1a(h, "restarts", 8);
+    h = gu_fnv1a(h, &s->restarts, sizeof s->restarts);
   }
   if (s->identity) /* 0 leaves the hash of a search without one as it was */
     h = gu_fnv1a(h, &s->identity, sizeof s->identity);
@@ -186,7 +192,8 @@ typedef struct search {
   /* progress */
   int progress;
   double t0;
-  int level0;
+  double tc;                /* when this session's part of the current cycle began */
+  int level0;               /* the level then */
   long poll0;
 } search;
 
@@ -223,13 +230,16 @@ static void show_progress(search *S)
   if (left <= 0)
     snprintf(eta, sizeof eta, "0s");
   else if (done > 0)
-    gu_fmt_duration(el / done * left, eta, sizeof eta);
+    gu_fmt_duration((gu_now() - S->tc) / done * left, eta, sizeof eta);
   else
     snprintf(eta, sizeof eta, "?");
   const int level = st->level > st->last_level ? st->last_level : st->level;
+  char cyc[48] = "";
+  if (S->s->restarts > 0) /* the time left is that of the current cycle */
+    snprintf(cyc, sizeof cyc, "  restart %d/%d", st->restarts, S->s->restarts);
   fprintf(stderr,
-          "\r%s: poll %ld  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
-          S->s->progress_label ? S->s->progress_label : "optimise", st->poll,
+          "\r%s: poll %ld%s  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
+          S->s->progress_label ? S->s->progress_label : "optimise", st->poll, cyc,
           ldexp(S->s->delta0, -level), st->fx, rate, left > 0 ? left : 0, eta);
   fflush(stderr);
 }
@@ -575,6 +585,26 @@ static opt_status poll_once(search *S)
   return commit(S, best >= 0) == 0 ? OPT_CONVERGED : OPT_ERR_IO;
 }
 
+/* Δ fell below delta_min: start a new cycle at delta0 from the best point
+ * (*again = 1) when restarts are left and the cycle that ended accepted a
+ * move; a cycle without one polled this point at every level, and another
+ * would only repeat those polls.  The restart is checkpointed (a kill before
+ * that repeats the same decision on resume). */
+static opt_status restart(search *S, int *again)
+{
+  opt_state *st = &S->st;
+  *again = 0;
+  if (st->restarts >= S->s->restarts || st->accepted == st->cycle_accepted)
+    return OPT_CONVERGED;
+  st->restarts++;
+  st->cycle_accepted = st->accepted;
+  st->level = 0;
+  S->level0 = 0; /* the progress line's time left: this cycle's */
+  S->tc = gu_now();
+  *again = 1;
+  return commit(S, 0) == 0 ? OPT_CONVERGED : OPT_ERR_IO;
+}
+
 /* Open the log: fresh (truncate), or after a resume cut back to the length
  * the checkpoint recorded, so polls done after that checkpoint vanish. */
 static int open_log(search *S, int resumed)
@@ -725,11 +755,18 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
   }
   S.progress = s->progress < 0 ? gu_stderr_is_tty() : s->progress;
   S.t0 = t0;
+  S.tc = t0;
   S.level0 = S.st.level;
   S.poll0 = S.st.poll;
   if (!r->resumed)
     rc = start_point(&S);
-  while (rc == OPT_CONVERGED && S.st.level <= S.st.last_level) {
+  while (rc == OPT_CONVERGED) {
+    if (S.st.level > S.st.last_level) {
+      int again = 0;
+      rc = restart(&S, &again);
+      if (rc != OPT_CONVERGED || !again)
+        break;
+    }
     rc = poll_once(&S);
     show_progress(&S);
   }
@@ -755,6 +792,7 @@ out:
   r->screens = S.st.screens;
   r->fallbacks = S.st.fallbacks;
   r->rejected = S.st.rejected;
+  r->restarts = S.st.restarts;
   r->seconds = gu_now() - t0;
   free_scratch(&S);
   opt_state_free(&S.st);

@@ -126,6 +126,14 @@ typedef struct opt_settings {
   double screen_delta;      /* [defines] with screen: screen only the polls at
                                Δ <= this (0: every poll); the larger steps are
                                polled ordinarily */
+  int restarts;             /* [defines] once Δ falls below delta_min, start
+                               polling again at delta0 from the best point, at
+                               most this many times; a cycle (delta0 down to
+                               delta_min) that accepts no move ends the search,
+                               since another would repeat its polls.  The first
+                               cycle is the search without restarts, so the
+                               answer is never worse than its (0: none, the
+                               thesis's search) */
   uint64_t identity;        /* what the objective is besides x (e.g. a hash of the
                                model file and the run length; 0: none), folded into
                                the checkpoint's hash, so that a resume refuses a
@@ -133,7 +141,7 @@ typedef struct opt_settings {
 } opt_settings;
 
 typedef enum opt_status {
-  OPT_CONVERGED = 0,        /* Δ fell below delta_min */
+  OPT_CONVERGED = 0,        /* Δ fell below delta_min (after the last restart) */
   OPT_MAX_EVALS = 1,        /* the evaluation budget would be exceeded */
   OPT_FATAL = 2,            /* an evaluation reported OPT_EVAL_FATAL */
   OPT_ERR_INPUT = 3,        /* bad problem or settings (message says which) */
@@ -157,6 +165,7 @@ typedef struct opt_result {
                                proper evaluation was not */
   long fallbacks;           /* screened polls that found nothing, so that the
                                ordinary poll decided */
+  long restarts;            /* restarts done (opt_settings.restarts) */
   long session_evals;       /* evaluations done by this call, screening ones
                                included (after a resume, only the new ones) */
   double seconds;           /* wall time of this call */

@@ -19,6 +19,8 @@ typedef struct opt_state {
   long poll;                /* completed polls (0 after the start point) */
   long evals, cache_hits, skipped, failures, accepted;
   long screens, rejected, fallbacks; /* screened polling (opt_settings.screen) */
+  int restarts;             /* restarts done (opt_settings.restarts) */
+  long cycle_accepted;      /* `accepted` when the current cycle began */
   long log_bytes;           /* length of the log after the last poll */
   int64_t *k;               /* [n] mesh coordinates of the base point */
   double *x;                /* [n] base point */

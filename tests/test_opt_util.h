@@ -108,7 +108,7 @@ static double quad_rotated(const double *x, const double *c, int n)
   return f;
 }
 
-static double tobj_f(const double *x, void *user, opt_eval_info *info)
+static inline double tobj_f(const double *x, void *user, opt_eval_info *info)
 {
   const tobj *o = user;
   tctx *c = info->ctx;
