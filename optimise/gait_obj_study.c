@@ -13,6 +13,7 @@ gobj_study_cfg gobj_study_default_cfg(int quick)
   c.threads = 1;
   c.screen = 0;
   c.screen_delta = GOBJ_SCREEN_DELTA;
+  c.restarts = 0;
   c.quick = quick;
   c.max_evals = quick ? -1 : 0; /* -1: 1 + 2n, set once n is known */
   c.ckpt_dir = NULL;
@@ -84,6 +85,7 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   s.threads = cfg->threads > 0 ? cfg->threads : 1;
   s.screen = cfg->screen && p.center_size > 0;
   s.screen_delta = cfg->screen_delta;
+  s.restarts = cfg->restarts;
   s.max_evals = cfg->max_evals < 0 ? 1 + 2L * P->n : cfg->max_evals;
   char label[96];
   snprintf(label, sizeof label, "study: %s", m->name);
@@ -162,10 +164,15 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
     out->ncoef = k;
     out->ran = 1;
   }
-  char screened[48] = "";
+  char screened[96] = "";
   if (cfg->screen)
     snprintf(screened, sizeof screened, s.screen ? ", %ld screened" : ", unscreened: no settling",
              r.screens);
+  if (s.restarts > 0) {
+    const size_t len = strlen(screened);
+    snprintf(screened + len, sizeof screened - len, ", %ld of %d restarts", r.restarts,
+             s.restarts);
+  }
   snprintf(out->message, sizeof out->message,
            "%spattern search over %d variables (%.3g s runs, delta 0.25 -> %.4g): %s, %ld "
            "evaluations%s, %ld polls, %ld accepted; f %.6g -> %.6g%s",

@@ -19,6 +19,8 @@ typedef struct gobj_study_cfg {
                        walker settles (opt_settings.screen, docs/optimise.md);
                        0 (default): ordinary */
   double screen_delta; /* with screen: the steps screened (Δ <= this; 0: all) */
+  int restarts;     /* opt_settings.restarts: new cycles from delta0 at the best
+                       point once Δ falls below delta_min (0, default: none) */
 } gobj_study_cfg;
 
 /* Defaults: 1 thread; quick: budget 1 + 2n (the start and one complete poll). */

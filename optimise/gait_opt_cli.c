@@ -62,6 +62,10 @@ static void usage(int tune, FILE *f)
           "                      1.8x cheaper, and evaluate the best ones in full; the\n"
           "                      answer can differ (docs/optimise.md)\n"
           "  --screen-delta D    screen the polls at delta <= D (default 0.008)\n"
+          "  --restarts R        once delta falls below delta-min, poll again from\n"
+          "                      delta0 at the best point, up to R times; a cycle that\n"
+          "                      moves nowhere ends the search (default 0: none; the\n"
+          "                      answer is never worse than without)\n"
           "  --plant KIND        generated | numeric (default generated)\n"
           "  --quiet             no summary on stdout\n"
           "MPI: mpirun -np N %s ... (rank 0 writes every file).\n"
@@ -179,7 +183,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   const char *model = NULL, *out = NULL, *ckpt = NULL, *logf = NULL, *vars = NULL,
              *solver = NULL, *block = NULL, *plant = NULL;
   double t_end = -1, delta0 = 0.25, delta_min = -1, screen_delta = GOBJ_SCREEN_DELTA;
-  long threads = 1, max_evals = 0, poll_batch = 0;
+  long threads = 1, max_evals = 0, poll_batch = 0, restarts = 0;
   int resume = 0, quick = 0, quiet = 0, balance_on = 0, screen = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -241,6 +245,8 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       lp = &max_evals, llo = 1, lhi = 1000000000L;
     else if (!strcmp(a, "--poll-batch"))
       lp = &poll_batch, llo = 0, lhi = 100000;
+    else if (!strcmp(a, "--restarts"))
+      lp = &restarts, llo = 0, lhi = 1000;
     else {
       fprintf(stderr, "%s: unknown option '%s' (see --help)\n", cmd, a);
       return EXIT_USAGE;
@@ -379,6 +385,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   }
   s.screen = screen;
   s.screen_delta = screen_delta;
+  s.restarts = (int)restarts;
   s.checkpoint = ckpt;
   s.resume = resume;
   s.identity = gobj_identity(P); /* a checkpoint of another model or setting is refused */
@@ -462,12 +469,13 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   snprintf(path, sizeof path, "%s/%s", outdir, base_name(model));
   snprintf(header, sizeof header,
            "Written by `%s` from %s (FNV-1a %016llx).\n"
-           "Objective %s, %d variables, %.3g s runs, delta %.4g -> %.4g: %s after %ld "
-           "evaluations, %ld polls.\n"
+           "Objective %s, %d variables, %.3g s runs, delta %.4g -> %.4g (%ld of %d "
+           "restarts): %s after %ld evaluations, %ld polls.\n"
            "f = %.10g at the start, %.10g here%s; lines marked '# optimised' hold the "
            "searched values.",
            cmd, model, (unsigned long long)m->file_hash, gobj_mode_name(d.mode), P->n, d.t_end,
-           delta0, delta_min, opt_status_name(st), r.evals, r.polls, e0.f, r.f,
+           delta0, delta_min, r.restarts, s.restarts, opt_status_name(st), r.evals, r.polls,
+           e0.f, r.f,
            r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "");
   if (gobj_write_model(P, x, path, header, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
@@ -494,11 +502,12 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
             "  \"t_end_s\": %g,\n  \"delta0\": %g,\n  \"delta_min\": %g,\n  \"delta_final\": %g,\n"
             "  \"polls\": %ld,\n  \"evals\": %ld,\n  \"cache_hits\": %ld,\n  \"skipped\": %ld,\n"
             "  \"failures\": %ld,\n  \"accepted\": %ld,\n  \"screened\": %s,\n"
-            "  \"screens\": %ld,\n  \"rejected\": %ld,\n  \"resumed\": %s,\n"
+            "  \"screens\": %ld,\n  \"rejected\": %ld,\n  \"restarts_max\": %d,\n"
+            "  \"restarts\": %ld,\n  \"resumed\": %s,\n"
             "  \"muscle_solver\": \"%s\",\n",
             d.t_end, delta0, delta_min, r.delta, r.polls, r.evals, r.cache_hits, r.skipped,
             r.failures, r.accepted, s.screen ? "true" : "false", r.screens, r.rejected,
-            r.resumed ? "true" : "false",
+            s.restarts, r.restarts, r.resumed ? "true" : "false",
             d.muscle_solver == MS_IPOPT ? "ipopt" : "exact");
     fprintf(f, "  \"variables\": [");
     for (int i = 0; i < P->n; i++)
@@ -524,9 +533,12 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   }
   if (!quiet) {
     printf("%s: %s, %s: %ld evaluations and %ld screenings (%ld this session, %.1f s), %ld "
-           "polls, %ld accepted, %ld penalised, final delta %.4g\n",
+           "polls, %ld accepted, %ld penalised, final delta %.4g",
            cmd, m->name, opt_status_name(st), r.evals, r.screens, r.session_evals, r.seconds,
            r.polls, r.accepted, r.failures, r.delta);
+    if (s.restarts > 0)
+      printf(", %ld of %d restarts", r.restarts, s.restarts);
+    printf("\n");
     print_eval("start:", &e0, d.mode);
     print_eval("answer:", &e1, d.mode);
     if (certify)

@@ -25,7 +25,7 @@
 #define STUDY_MAXJ 24        /* joints in the joint-power sum */
 #define STUDY_NCOEF_JOINT 11 /* c0, a1..a5, b1..b5 */
 #define STUDY_MAXCOEF 33     /* 3 joints x 11 (thesis: 33 Fourier coefficients) */
-#define STUDY_MAXHIST 8192
+#define STUDY_MAXHIST 65536 /* evaluations in a walker's history figure */
 #define STUDY_MAXEV 512
 
 /* Options (d = study_default_opts(); set fields). */

@@ -17,6 +17,11 @@
  *   reader       the written model file loads with the model reader and holds
  *                the final point of the history bit for bit
  *   tune         tune-gains --block joints runs and writes a loadable model
+ *   restarts     --restarts 1 on a two-step search (delta 0.125 -> 0.0625): the
+ *                search without restarts is its first cycle (its log a prefix
+ *                of the restarted one's), a restart follows the cycle that
+ *                moved, and a restart cycle that moves nowhere polls once per
+ *                step; the answer is no worse; summary and model header say so
  */
 #include <errno.h>
 #include <math.h>
@@ -322,6 +327,8 @@ static void case_badinput(void)
     {"tune-gains", "--model", m, "--block", "pitch", NULL}, /* balance loops off */
     {"optimise", "--model", m, "--screen", "--poll-batch", "4", NULL},
     {"optimise", "--model", m, "--screen", "--screen-delta", "abc", NULL},
+    {"optimise", "--model", m, "--restarts", "-1", NULL},
+    {"optimise", "--model", m, "--restarts", "two", NULL},
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     args a;
@@ -434,6 +441,77 @@ static void case_reader(void)
   const int tk = gm_model_traj(&m, "knee");
   CHECK(m.traj[tk].c0 == m0.traj[tk].c0 && m.traj[tk].a[0] == m0.traj[tk].a[0], "knee changed");
   CHECK(!memcmp(&m.ctrl.kp, &m0.ctrl.kp, sizeof m.ctrl.kp), "gains changed");
+}
+
+/* The number after "key": in a summary.json (NaN when absent). */
+static double json_num(const char *s, const char *key)
+{
+  char k[64];
+  snprintf(k, sizeof k, "\"%s\": ", key);
+  const char *q = s ? strstr(s, k) : NULL;
+  return q ? strtod(q + strlen(k), NULL) : NAN;
+}
+
+static void case_restarts(void)
+{
+  char d[2][600];
+  char *sum[2], *logs[2];
+  size_t loglen[2];
+  for (int k = 0; k < 2; k++) {
+    snprintf(d[k], sizeof d[k], "%s/%s", scratch, k ? "restarted" : "plain");
+    char m[512];
+    snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+    args a;
+    a_init(&a);
+    a_add(&a, drv);
+    const char *v[] = {"optimise", "--model", m, "--time", "1", "--vars", "hip", "--delta0",
+                       "0.125", "--delta-min", "0.0625", "--out", d[k], NULL};
+    for (int i = 0; v[i]; i++)
+      a_add(&a, v[i]);
+    if (k) {
+      a_add(&a, "--restarts");
+      a_add(&a, "1");
+    }
+    char out[1300], p[1300];
+    snprintf(out, sizeof out, "%s.out", d[k]);
+    CHECK(run_argv(a.v, out) == 0, "%s: exit not 0 (see %s)", d[k], out);
+    snprintf(p, sizeof p, "%s/summary.json", d[k]);
+    sum[k] = slurp(p, NULL);
+    snprintf(p, sizeof p, "%s/search.log", d[k]);
+    logs[k] = slurp(p, &loglen[k]);
+  }
+  CHECK(sum[0] && sum[1] && logs[0] && logs[1], "missing summary or log");
+  if (sum[0] && sum[1] && logs[0] && logs[1]) {
+    const long acc0 = json_long(sum[0], "accepted"), acc1 = json_long(sum[1], "accepted");
+    const long polls0 = json_long(sum[0], "polls"), polls1 = json_long(sum[1], "polls");
+    const long r0 = json_long(sum[0], "restarts"), r1 = json_long(sum[1], "restarts");
+    CHECK(json_long(sum[0], "restarts_max") == 0 && r0 == 0 &&
+              json_long(sum[1], "restarts_max") == 1,
+          "summary: restarts_max / restarts not as asked (%ld)", r0);
+    CHECK(acc0 > 0 && r1 == 1, "%ld accepted in the first cycle, %ld restarts (expected 1: the "
+                               "first cycle moved)", acc0, r1);
+    CHECK(loglen[0] <= loglen[1] && !memcmp(logs[0], logs[1], loglen[0]),
+          "the first cycle's log is not the search without restarts");
+    if (acc1 == acc0)
+      CHECK(polls1 == polls0 + 2, "a restart cycle without a move took %ld polls, expected 2 "
+                                  "(one per step)", polls1 - polls0);
+    else
+      CHECK(acc1 > acc0 && loglen[1] > loglen[0], "moves not logged (%ld / %ld accepted)", acc1,
+            acc0);
+    const char *f0 = strstr(sum[0], "\"final\": {"), *f1 = strstr(sum[1], "\"final\": {");
+    const double v0 = json_num(f0, "f"), v1 = json_num(f1, "f");
+    CHECK(f0 && f1 && v1 <= v0, "restarted answer %.17g worse than %.17g", v1, v0);
+    char p[1300];
+    snprintf(p, sizeof p, "%s/normal.yaml", d[1]);
+    char *hdr = slurp(p, NULL);
+    CHECK(hdr && strstr(hdr, "(1 of 1 restarts)"), "%s: the header does not give the restarts",
+          p);
+    free(hdr);
+  }
+  for (int k = 0; k < 2; k++) {
+    free(sum[k]);
+    free(logs[k]);
+  }
 }
 
 static void case_tune(void)
@@ -586,6 +664,8 @@ int main(int argc, char **argv)
     case_reader();
   else if (!strcmp(c, "tune"))
     case_tune();
+  else if (!strcmp(c, "restarts"))
+    case_restarts();
   else {
     fprintf(stderr, "unknown case %s\n", c);
     return 2;

@@ -44,6 +44,9 @@ static void usage(FILE *f)
           "                     run in full)\n"
           "  --screen-delta D   with --screen: the steps screened, delta <= D (default\n"
           "                     0.008; 0: every step)\n"
+          "  --restarts R       after each walker's search, poll again from delta 0.25 at\n"
+          "                     its answer, up to R times (gait optimise --restarts;\n"
+          "                     default 0)\n"
           "  --resume           continue each walker's search from DIR/checkpoints\n"
           "                     (written after every poll; a finished search returns\n"
           "                     its answer at once): a killed study loses at most one\n"
@@ -61,7 +64,7 @@ static int run(int argc, char **argv)
              *data = "data", *cyc = "pattern";
   int quick = 0, no_opt = -1, resume = 0, screen = 0; /* no_opt -1: optimise unless --quick */
   double screen_delta = GOBJ_SCREEN_DELTA;
-  long opt_evals = 0, opt_threads = gu_ncpu();
+  long opt_evals = 0, opt_threads = gu_ncpu(), restarts = 0;
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -83,6 +86,13 @@ static int run(int argc, char **argv)
     }
     if (!strcmp(a, "--no-optimise") || !strcmp(a, "--optimise")) {
       no_opt = a[2] == 'n';
+      continue;
+    }
+    if (!strcmp(a, "--restarts") && i + 1 < argc) {
+      if (gu_parse_int(argv[++i], 0, 1000, &restarts)) {
+        fprintf(stderr, "gait study: --restarts: '%s' is not an integer in [0, 1000]\n", argv[i]);
+        return GAIT_EXIT_USAGE;
+      }
       continue;
     }
     if ((!strcmp(a, "--opt-evals") || !strcmp(a, "--opt-threads")) && i + 1 < argc) {
@@ -150,6 +160,11 @@ static int run(int argc, char **argv)
                     "--optimise (the default without --quick)\n");
     return GAIT_EXIT_USAGE;
   }
+  if (restarts > 0 && no_opt) {
+    fprintf(stderr, "gait study: --restarts %ld restarts the walkers' searches: it needs "
+                    "--optimise (the default without --quick)\n", restarts);
+    return GAIT_EXIT_USAGE;
+  }
   /* each walker's search checkpoints into DIR/checkpoints after every poll,
      so an interrupted study loses at most one poll (gait study --resume) */
   char ckdir[1100];
@@ -192,6 +207,7 @@ static int run(int argc, char **argv)
     ocfg.resume = resume;
     ocfg.screen = screen;
     ocfg.screen_delta = screen_delta;
+    ocfg.restarts = (int)restarts;
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
     if (study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg, w[nw], err,
