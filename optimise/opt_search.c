@@ -127,10 +127,6 @@ uint64_t opt_problem_hash(const opt_problem *p, const opt_settings *s)
     h = gu_fnv1a(h, "screen", 6);
     h = gu_fnv1a(h, &s->screen_delta, sizeof s->screen_delta);
   }
-  if (s->restarts) { /* 0 leaves the hash of a search without restarts as it was */
-    h = gu_fnv1a(h, "restarts", 8);
-    h = gu_fnv1a(h, &s->restarts, sizeof s->restarts);
-  }
   if (s->identity) /* 0 leaves the hash of a search without one as it was */
     h = gu_fnv1a(h, &s->identity, sizeof s->identity);
   return h;
@@ -737,6 +733,14 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
       goto out;
     }
     r->resumed = got == 1;
+    if (r->resumed && S.st.restarts > s->restarts) {
+      /* a search with fewer restarts would have ended before this state */
+      snprintf(r->message, sizeof r->message,
+               "%s: checkpoint has %d restarts done, more than the %d allowed", s->checkpoint,
+               S.st.restarts, s->restarts);
+      rc = OPT_ERR_IO;
+      goto out;
+    }
     if (r->resumed) {
       /* The stored point must be the mesh point its coordinates name. */
       double *x = S.bx;

@@ -133,7 +133,10 @@ typedef struct opt_settings {
                                since another would repeat its polls.  The first
                                cycle is the search without restarts, so the
                                answer is never worse than its (0: none, the
-                               thesis's search) */
+                               thesis's search).  Not part of the checkpoint's
+                               identity: a checkpoint resumes under any count
+                               at least the restarts it has done (a finished
+                               search goes on with more) */
   uint64_t identity;        /* what the objective is besides x (e.g. a hash of the
                                model file and the run length; 0: none), folded into
                                the checkpoint's hash, so that a resume refuses a

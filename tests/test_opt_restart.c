@@ -18,8 +18,10 @@
  *   - 1, 2 and 3 threads give the same answer, counters and log;
  *   - killed with SIGKILL in a restart cycle, then resumed: the uninterrupted
  *     run's answer, counters, log and checkpoint;
- *   - a checkpoint of a search without restarts is refused by one with them;
- *     a version-2 checkpoint (before restarts) still resumes;
+ *   - a finished search without restarts, resumed with them, ends as the
+ *     restarted search does (answer, counters, log, checkpoint); a checkpoint
+ *     with more restarts done than allowed is refused; a version-2
+ *     checkpoint (before restarts) still resumes;
  *   - restarts < 0 is refused. */
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -231,11 +233,25 @@ int main(void)
     remove(ck);
     double x[2];
     opt_result r;
+    const char *lg = "plain2.log";
+    remove(lg);
+    basin_search(0, 1, ck, lg, 0, x, &r);
+    /* a finished search without restarts, resumed with them: the restarted
+       search's answer, counters, log and checkpoint */
+    basin_search(5, 1, ck, lg, 1, x, &r);
+    CHECK(r.resumed && r.status == OPT_CONVERGED && same_bits(x, x1r, 2) &&
+              same_counts(&r, &r1) && r.session_evals == r1.evals - r0.evals,
+          "resumed with restarts: %s resumed %d evals %ld/%ld session %ld: %s",
+          opt_status_name(r.status), r.resumed, r.evals, r1.evals, r.session_evals, r.message);
+    CHECK(same_file(lg, log1), "resumed with restarts: log differs");
+    CHECK(same_file(ck, ck1), "resumed with restarts: checkpoint differs");
+    /* fewer restarts than it has done: refused */
+    basin_search(1, 1, ck, lg, 1, x, &r);
+    CHECK(r.status == OPT_ERR_IO && strstr(r.message, "2 restarts done"),
+          "a checkpoint with 2 restarts done resumed with 1 allowed: %s %s",
+          opt_status_name(r.status), r.message);
+    remove(lg);
     basin_search(0, 1, ck, NULL, 0, x, &r);
-    basin_search(5, 1, ck, NULL, 1, x, &r);
-    CHECK(r.status == OPT_ERR_IO && strstr(r.message, "different search"),
-          "a checkpoint without restarts resumed with them: %s %s", opt_status_name(r.status),
-          r.message);
     /* the same file as version 2 wrote it: no restarts line */
     size_t len;
     char *t = gu_read_file(ck, &len);
