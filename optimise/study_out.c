@@ -684,11 +684,33 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
   snprintf(line, sizeof line, "Ordering: ours %s < %s < %s; thesis normal < flexible < SACH (%s).",
            nm[o[0]], nm[o[1]], nm[o[2]], same ? "reproduced" : "not reproduced");
   stab_note(t, line);
-  if (wn->optimised && wf->optimised && ws->optimised)
+  if (wn->optimised && wf->optimised && ws->optimised) {
     stab_note(t, "Each optimised value is the local minimum its pattern search reached from the "
-                 "Table A.2 start; searches along other paths reach other minima, and one of "
-                 "them put the flexible walker below the normal one (docs/study.md, \"How "
-                 "robust the ordering is\").");
+                 "Table A.2 start; searches along other paths reach other minima, some of "
+                 "them with the flexible walker below the normal one, while the lowest "
+                 "minimum found for each walker over those searches keeps normal < flexible < "
+                 "SACH (docs/study.md, "
+                 "\"How robust the ordering is\").");
+    const study_opt_out *op[3] = {wn->opt, wf->opt, ws->opt};
+    if (op[0] && op[1] && op[2] &&
+        (op[0]->restarts_max > 0 || op[1]->restarts_max > 0 || op[2]->restarts_max > 0)) {
+      char part[3][96];
+      int moveless = 1;
+      for (int k = 0; k < 3; k++) {
+        snprintf(part[k], sizeof part[k], "%s %ld of %d", nm[k], op[k]->restarts,
+                 op[k]->restarts_max);
+        moveless &= op[k]->restarts < op[k]->restarts_max;
+      }
+      snprintf(line, sizeof line,
+               "Restarts (--restarts): after its descent each search polled again from delta "
+               "0.25 at its answer, until a cycle moved nowhere: %s, %s, %s restarts used. %s",
+               part[0], part[1], part[2],
+               moveless ? "Every search ended by a cycle without a move: no coordinate step of "
+                          "any size in its ladder improves its answer."
+                        : "A search that used all its restarts may still improve with more.");
+      stab_note(t, line);
+    }
+  }
   const double rf = (pf / pn) / (T72[2][1] / T72[2][0]), rs = (ps / pn) / (T72[2][2] / T72[2][0]);
   const int marked = fabs(rf - 1.0) > 0.25 || fabs(rs - 1.0) > 0.25;
   if (same && !marked) {

@@ -222,6 +222,7 @@ static int run(int argc, char **argv)
            w[nw]->fatigue_total);
     if (w[nw]->opt && w[nw]->opt->message[0])
       printf("  %s\n", w[nw]->opt->message);
+    fflush(stdout); /* each walker's line as it finishes, also into a file or pipe */
     nw++;
   }
   if (rc == GAIT_EXIT_OK) {
