@@ -48,8 +48,11 @@ static void usage(int tune, FILE *f)
           "  --time T            simulated seconds per evaluation (default 10, quick 3)\n"
           "  --quick             coarse search: delta-min 0.0625, 3 s runs\n"
           "  --threads N         evaluation threads per process (default 1)\n"
-          "  --checkpoint FILE   rewritten atomically after every poll\n"
-          "  --resume            continue from --checkpoint when it exists\n"
+          "  --checkpoint FILE   rewritten atomically after every poll (default\n"
+          "                      DIR/search.ckpt)\n"
+          "  --resume            continue from the checkpoint when it exists (a killed\n"
+          "                      run loses at most one poll; without --resume a run\n"
+          "                      starts afresh)\n"
           "  --log FILE          accepted points (default DIR/search.log)\n"
           "  --delta0 D          initial step, rad (default 0.25)\n"
           "  --delta-min D       final step, rad (default 0.0025)\n"
@@ -70,7 +73,7 @@ static void usage(int tune, FILE *f)
           "  --quiet             no summary on stdout\n"
           "MPI: mpirun -np N %s ... (rank 0 writes every file).\n"
           "writes DIR/<model file name> (the optimised model), DIR/history.csv,\n"
-          "DIR/summary.json.\n"
+          "DIR/summary.json, and DIR/search.log and DIR/search.ckpt as it goes.\n"
           "exit status: 0 search finished (converged or budget), 1 the search failed,\n"
           "             2 bad usage or input\n",
           tune ? "tune" : "opt", cmd);
@@ -270,10 +273,6 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     fprintf(stderr, "%s: --model FILE is required (see --help)\n", cmd);
     return EXIT_USAGE;
   }
-  if (resume && !ckpt) {
-    fprintf(stderr, "%s: --resume needs --checkpoint FILE\n", cmd);
-    return EXIT_USAGE;
-  }
   gobj_def d = gobj_default_def();
   d.plant = plant;
   if (plant && strcmp(plant, "generated") && strcmp(plant, "numeric")) {
@@ -363,6 +362,11 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   else
     snprintf(outdir, sizeof outdir, "%s-%s", tune ? "tune" : "opt", m->name);
   snprintf(logpath, sizeof logpath, "%s", logf ? logf : "");
+  char ckpath[1200];
+  if (!ckpt) { /* always checkpointed: a killed run continues with --resume */
+    snprintf(ckpath, sizeof ckpath, "%s/search.ckpt", outdir);
+    ckpt = ckpath;
+  }
 
   opt_problem p = gobj_opt_problem(P);
   opt_settings s = opt_default_settings();

@@ -11,8 +11,8 @@
  *   threads      1, 2 and 3 threads: identical log, history, summary and model
  *                file, byte for byte
  *   mpi          `mpirun -np 2` against 1 thread, byte for byte
- *   resume       SIGKILL after the first checkpoint, --resume: the same files
- *                as an uninterrupted run
+ *   resume       SIGKILL after the first checkpoint (the default one, DIR/search.ckpt),
+ *                --resume: the same files as an uninterrupted run
  *   badinput     missing model, bad option values: a message and exit 2
  *   reader       the written model file loads with the model reader and holds
  *                the final point of the history bit for bit
@@ -237,14 +237,12 @@ static void case_resume(void)
   run_search("r_ref", 1, ref, sizeof ref);
   char dir[600], ck[700];
   snprintf(dir, sizeof dir, "%s/r_kill", scratch);
-  snprintf(ck, sizeof ck, "%s/r_kill.ckpt", scratch);
+  snprintf(ck, sizeof ck, "%s/search.ckpt", dir); /* the default checkpoint */
   unlink(ck);
   args a;
   a_init(&a);
   a_add(&a, drv);
   base_args(&a, dir, 1);
-  a_add(&a, "--checkpoint");
-  a_add(&a, ck);
   pid_t pid = fork();
   if (pid == 0) {
     FILE *f = freopen("/dev/null", "w", stdout);
@@ -319,7 +317,7 @@ static void case_badinput(void)
     {"optimise", "--model", m, "--delta-min", "-1", NULL},
     {"optimise", "--model", m, "--vars", "elbow", NULL},
     {"optimise", "--model", m, "--muscle-solver", "simplex", NULL},
-    {"optimise", "--model", m, "--resume", NULL},
+    {"optimise", "--model", m, "--checkpoint", NULL},
     {"optimise", "--model", m, "--bogus", NULL},
     {"optimise", "--model", m, "--time", NULL},
     {"tune-gains", "--model", m, NULL},
