@@ -414,6 +414,10 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   s.log = logpath;
   if (rank != 0)
     s.progress = 0;
+  struct stat ckst;
+  if (rank == 0 && !resume && stat(ckpt, &ckst) == 0)
+    fprintf(stderr, "%s: %s is an earlier search's checkpoint: starting afresh and "
+                    "overwriting it (--resume continues it)\n", cmd, ckpt);
   double x[GOBJ_MAXVAR];
   opt_result r;
   opt_status st = be->search(&p, &s, x, &r);
