@@ -64,7 +64,8 @@ static void usage(int tune, FILE *f)
           "                      recorded run from the base point's settled state, about\n"
           "                      1.8x cheaper, and evaluate the best ones in full; the\n"
           "                      answer can differ (docs/optimise.md)\n"
-          "  --screen-delta D    screen the polls at delta <= D (default 0.008)\n"
+          "  --screen-delta D    screen the polls at delta <= D (default 0.008; 0: every\n"
+          "                      poll, as gait study --screen-delta 0)\n"
           "  --restarts R        once delta falls below delta-min, poll again from\n"
           "                      delta0 at the best point, up to R times; a cycle that\n"
           "                      moves nowhere ends the search (default 0: none; the\n"
@@ -261,7 +262,12 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     i++;
     if (sp)
       *sp = v;
-    else if (dp && (gu_parse_double(v, dp) || !(*dp > 0) || !isfinite(*dp))) {
+    else if (dp && dp == &screen_delta &&
+             (gu_parse_double(v, dp) || !(*dp >= 0) || !isfinite(*dp))) {
+      fprintf(stderr, "%s: %s: '%s' is not a finite number >= 0\n", cmd, a, v);
+      return EXIT_USAGE;
+    } else if (dp && dp != &screen_delta &&
+               (gu_parse_double(v, dp) || !(*dp > 0) || !isfinite(*dp))) {
       fprintf(stderr, "%s: %s: '%s' is not a finite number > 0\n", cmd, a, v);
       return EXIT_USAGE;
     } else if (lp && gu_parse_int(v, llo, lhi, lp)) {

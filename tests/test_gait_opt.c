@@ -105,7 +105,7 @@ static void base_args(args *a, const char *out, int threads)
   if (g_screen) {
     a_add(a, "--screen"); /* screened polling, at every step (default: <= 0.008) */
     a_add(a, "--screen-delta");
-    a_add(a, "0.25");
+    a_add(a, "0");
   }
   a_add(a, "--max-evals");
   a_add(a, "67");
@@ -325,6 +325,7 @@ static void case_badinput(void)
     {"tune-gains", "--model", m, "--block", "pitch", NULL}, /* balance loops off */
     {"optimise", "--model", m, "--screen", "--poll-batch", "4", NULL},
     {"optimise", "--model", m, "--screen", "--screen-delta", "abc", NULL},
+    {"optimise", "--model", m, "--screen", "--screen-delta", "-0.1", NULL},
     {"optimise", "--model", m, "--restarts", "-1", NULL},
     {"optimise", "--model", m, "--restarts", "two", NULL},
   };
