@@ -47,7 +47,9 @@ static void usage(int tune, FILE *f)
           "  --out DIR           output directory (default %s-<model>)\n"
           "  --time T            simulated seconds per evaluation (default 10, quick 3)\n"
           "  --quick             coarse search: delta-min 0.0625, 3 s runs\n"
-          "  --threads N         evaluation threads per process (default 1)\n"
+          "  --threads N         evaluation threads per process (default: the processors\n"
+          "                      online; 1 per rank under mpirun; the answer does not\n"
+          "                      depend on it)\n"
           "  --checkpoint FILE   rewritten atomically after every poll (default\n"
           "                      DIR/search.ckpt)\n"
           "  --resume            continue from the checkpoint when it exists (a killed\n"
@@ -187,7 +189,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   const char *model = NULL, *out = NULL, *ckpt = NULL, *logf = NULL, *vars = NULL,
              *solver = NULL, *block = NULL, *plant = NULL;
   double t_end = -1, delta0 = 0.25, delta_min = -1, screen_delta = GOBJ_SCREEN_DELTA;
-  long threads = 1, max_evals = 0, poll_batch = 0, restarts = 0;
+  long threads = 0, max_evals = 0, poll_batch = 0, restarts = 0; /* threads 0: the default */
   int resume = 0, quick = 0, quiet = 0, balance_on = 0, screen = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -279,6 +281,8 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     fprintf(stderr, "%s: --model FILE is required (see --help)\n", cmd);
     return EXIT_USAGE;
   }
+  if (threads == 0)
+    threads = be->default_threads ? be->default_threads() : 1;
   gobj_def d = gobj_default_def();
   d.plant = plant;
   if (plant && strcmp(plant, "generated") && strcmp(plant, "numeric")) {
@@ -546,10 +550,10 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     }
   }
   if (!quiet) {
-    printf("%s: %s, %s: %ld evaluations and %ld screenings (%ld this session, %.1f s), %ld "
-           "polls, %ld accepted, %ld penalised, final delta %.4g",
+    printf("%s: %s, %s: %ld evaluations and %ld screenings (%ld this session, %.1f s, %ld "
+           "threads), %ld polls, %ld accepted, %ld penalised, final delta %.4g",
            cmd, m->name, opt_status_name(st), r.evals, r.screens, r.session_evals, r.seconds,
-           r.polls, r.accepted, r.failures, r.delta);
+           threads, r.polls, r.accepted, r.failures, r.delta);
     if (s.restarts > 0)
       printf(", %ld of %d restarts", r.restarts, s.restarts);
     printf("\n");

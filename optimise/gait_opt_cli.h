@@ -14,6 +14,7 @@ typedef struct gopt_backend {
   opt_status (*search)(const opt_problem *p, const opt_settings *s, double *x,
                        opt_result *r);
   void (*stop)(void);
+  int (*default_threads)(void); /* threads per process without --threads (NULL: 1) */
 } gopt_backend;
 
 /* tune = 0: `gait optimise`; 1: `gait tune-gains`.  Returns the exit status. */

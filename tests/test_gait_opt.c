@@ -21,7 +21,8 @@
  *                search without restarts is its first cycle (its log a prefix
  *                of the restarted one's), a restart follows the cycle that
  *                moved, and a restart cycle that moves nowhere polls once per
- *                step; the answer is no worse; summary and model header say so
+ *                step; the answer is no worse; summary and model header say so;
+ *                without --threads the search uses every processor online
  */
 #include <errno.h>
 #include <math.h>
@@ -484,6 +485,15 @@ static void case_restarts(void)
     const long acc0 = json_long(sum[0], "accepted"), acc1 = json_long(sum[1], "accepted");
     const long polls0 = json_long(sum[0], "polls"), polls1 = json_long(sum[1], "polls");
     const long r0 = json_long(sum[0], "restarts"), r1 = json_long(sum[1], "restarts");
+    /* run without --threads: every processor online (no mpirun here), as the
+       summary line on stdout says */
+    const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    char want[64], outp[1300];
+    snprintf(want, sizeof want, " s, %ld threads)", ncpu >= 1 && ncpu <= 1024 ? ncpu : 1);
+    snprintf(outp, sizeof outp, "%s.out", d[0]);
+    char *o = slurp(outp, NULL);
+    CHECK(o && strstr(o, want), "%s: no '%s' (processors online %ld)", outp, want, ncpu);
+    free(o);
     CHECK(json_long(sum[0], "restarts_max") == 0 && r0 == 0 &&
               json_long(sum[1], "restarts_max") == 1,
           "summary: restarts_max / restarts not as asked (%ld)", r0);

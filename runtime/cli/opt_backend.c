@@ -8,6 +8,7 @@
 
 #include "gait_cli.h"
 #include "gait_opt_cli.h"
+#include "gu_util.h"
 #ifdef GAIT_HAVE_MPI
 #include "opt_mpi.h"
 #endif
@@ -76,8 +77,18 @@ static void be_stop(void)
   mpi_on = 0;
 }
 
+/* Every processor for a plain run; under mpirun one thread per rank, since the
+ * launcher places one rank per processor. */
+static int be_default_threads(void)
+{
+  if (launched_by_mpirun())
+    return 1;
+  const int n = gu_ncpu();
+  return n >= 1 && n <= 1024 ? n : 1;
+}
+
 const gopt_backend *gait_opt_backend(void)
 {
-  static const gopt_backend be = {be_start, be_search, be_stop};
+  static const gopt_backend be = {be_start, be_search, be_stop, be_default_threads};
   return &be;
 }
