@@ -142,3 +142,39 @@ int gu_parse_int(const char *s, long lo, long hi, long *out)
   *out = v;
   return 0;
 }
+
+static volatile sig_atomic_t g_interrupted;
+static struct sigaction g_old_int, g_old_term;
+static int g_armed;
+
+static void on_interrupt(int sig)
+{
+  g_interrupted = sig;
+}
+
+volatile sig_atomic_t *gu_interrupt_flag(void)
+{
+  return &g_interrupted;
+}
+
+void gu_interrupt_arm(void)
+{
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND | SA_RESTART; /* the second signal: the default action */
+  g_interrupted = 0;
+  sigaction(SIGINT, &sa, &g_old_int);
+  sigaction(SIGTERM, &sa, &g_old_term);
+  g_armed = 1;
+}
+
+void gu_interrupt_disarm(void)
+{
+  if (!g_armed)
+    return;
+  sigaction(SIGINT, &g_old_int, NULL);
+  sigaction(SIGTERM, &g_old_term, NULL);
+  g_armed = 0;
+}

@@ -3,6 +3,7 @@
 #ifndef GU_UTIL_H
 #define GU_UTIL_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -34,6 +35,15 @@ int gu_ncpu(void);
 
 /* 1 when stderr is a terminal (progress lines are shown only then). */
 int gu_stderr_is_tty(void);
+
+/* Graceful interruption of long work (gait optimise, gait study): after
+ * gu_interrupt_arm, the first SIGINT or SIGTERM sets the flag to the signal's
+ * number (the work stops at its next safe point, e.g. between polls, and says
+ * how to resume); a second one acts as it would without the handler.
+ * gu_interrupt_disarm restores the previous handlers. */
+volatile sig_atomic_t *gu_interrupt_flag(void);
+void gu_interrupt_arm(void);
+void gu_interrupt_disarm(void);
 
 /* Parse a finite double / positive integer option value; 0 on success. */
 int gu_parse_double(const char *s, double *out);

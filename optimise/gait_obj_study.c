@@ -14,6 +14,7 @@ gobj_study_cfg gobj_study_default_cfg(int quick)
   c.screen = 0;
   c.screen_delta = GOBJ_SCREEN_DELTA;
   c.restarts = 0;
+  c.interrupt = NULL;
   c.quick = quick;
   c.max_evals = quick ? -1 : 0; /* -1: 1 + 2n, set once n is known */
   c.ckpt_dir = NULL;
@@ -86,6 +87,7 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   s.screen = cfg->screen && p.center_size > 0;
   s.screen_delta = cfg->screen_delta;
   s.restarts = cfg->restarts;
+  s.interrupt = cfg->interrupt;
   s.max_evals = cfg->max_evals < 0 ? 1 + 2L * P->n : cfg->max_evals;
   char label[96];
   snprintf(label, sizeof label, "study: %s", m->name);
@@ -103,10 +105,10 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   for (long k = 0; k < STUDY_MAXHIST; k++)
     out->hist_eval[k] = -1;
   const opt_status st = opt_search(&p, &s, x, &r);
-  if (st == OPT_ERR_IO || st == OPT_ERR_INPUT) {
+  if (st == OPT_ERR_IO || st == OPT_ERR_INPUT || st == OPT_INTERRUPTED) {
     snprintf(out->message, sizeof out->message, "%.240s", r.message);
     free(P);
-    return -1;
+    return st == OPT_INTERRUPTED ? -2 : -1;
   }
   if (r.resumed && s.checkpoint) {
     /* the earlier sessions' evaluations, from the checkpoint's evaluated

@@ -4,6 +4,8 @@
 #ifndef GAIT_OBJ_STUDY_H
 #define GAIT_OBJ_STUDY_H
 
+#include <signal.h>
+
 #include "study.h"
 
 typedef struct gobj_study_cfg {
@@ -21,6 +23,8 @@ typedef struct gobj_study_cfg {
   double screen_delta; /* with screen: the steps screened (Δ <= this; 0: all) */
   int restarts;     /* opt_settings.restarts: new cycles from delta0 at the best
                        point once Δ falls below delta_min (0, default: none) */
+  volatile sig_atomic_t *interrupt; /* opt_settings.interrupt (NULL: none); an
+                       interrupted search returns -1, its message saying so */
 } gobj_study_cfg;
 
 /* Defaults: 1 thread; quick: budget 1 + 2n (the start and one complete poll). */
@@ -30,9 +34,11 @@ gobj_study_cfg gobj_study_default_cfg(int quick);
  * study).  Returns 0 when the search ran (out->ran = 1 only when it converged
  * or accepted at least one move), 1 when it could not run (out->message says
  * why; the study then shows the initial gait, labelled so), -1 when a
- * checkpoint cannot be read or written (out->message names it).  After a
- * resume the objective history of the earlier sessions comes from the
- * checkpoint's evaluated points (their poll numbers are not kept: -1). */
+ * checkpoint cannot be read or written (out->message names it), -2 when the
+ * search was interrupted (cfg->interrupt; out->message says after which
+ * poll).  After a resume the objective history of the earlier sessions comes
+ * from the checkpoint's evaluated points (their poll numbers are not kept:
+ * -1). */
 int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_opts *o,
                         void *user, study_opt_out *out);
 

@@ -78,7 +78,9 @@ static void usage(int tune, FILE *f)
           "writes DIR/<model file name> (the optimised model), DIR/history.csv,\n"
           "DIR/summary.json, and DIR/search.log and DIR/search.ckpt as it goes.\n"
           "exit status: 0 search finished (converged or budget), 1 the search failed,\n"
-          "             2 bad usage or input\n",
+          "             2 bad usage or input, 128 + the signal's number when interrupted\n"
+          "             (Ctrl-C, SIGTERM: the search stops after its current poll and\n"
+          "             --resume continues it; a second signal stops it at once)\n",
           tune ? "tune" : "opt", cmd);
 }
 
@@ -430,8 +432,18 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
                     "overwriting it (--resume continues it)\n", cmd, ckpt);
   double x[GOBJ_MAXVAR];
   opt_result r;
+  s.interrupt = gu_interrupt_flag(); /* Ctrl-C, SIGTERM: stop between polls */
+  gu_interrupt_arm();
   opt_status st = be->search(&p, &s, x, &r);
+  gu_interrupt_disarm();
   be->stop();
+  if (st == OPT_INTERRUPTED) {
+    if (rank == 0)
+      fprintf(stderr, "%s: %s\n  to continue it: the same command with --resume\n", cmd,
+              r.message);
+    rc = 128 + (int)*s.interrupt;
+    goto out;
+  }
   if (rank != 0) {
     rc = st == OPT_CONVERGED || st == OPT_MAX_EVALS ? EXIT_OK
          : st == OPT_ERR_INPUT                      ? EXIT_USAGE

@@ -46,6 +46,7 @@ const char *opt_status_name(opt_status st)
   case OPT_ERR_INPUT: return "bad-input";
   case OPT_ERR_IO: return "io-error";
   case OPT_ERR_WORKER: return "worker-error";
+  case OPT_INTERRUPTED: return "interrupted";
   }
   return "unknown";
 }
@@ -770,6 +771,13 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
       rc = restart(&S, &again);
       if (rc != OPT_CONVERGED || !again)
         break;
+    }
+    if (s->interrupt && *s->interrupt) { /* a poll is left: stop before it */
+      snprintf(r->message, sizeof r->message, "interrupted after poll %ld (%ld evaluations)%s%s",
+               S.st.poll, S.st.evals, s->checkpoint ? "; the checkpoint holds it: " : "",
+               s->checkpoint ? s->checkpoint : "");
+      rc = OPT_INTERRUPTED;
+      break;
     }
     rc = poll_once(&S);
     show_progress(&S);

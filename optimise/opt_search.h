@@ -20,6 +20,7 @@
 #ifndef OPT_SEARCH_H
 #define OPT_SEARCH_H
 
+#include <signal.h>
 #include <stdint.h>
 
 #define OPT_MSG_LEN 160
@@ -137,6 +138,11 @@ typedef struct opt_settings {
                                identity: a checkpoint resumes under any count
                                at least the restarts it has done (a finished
                                search goes on with more) */
+  volatile sig_atomic_t *interrupt; /* NULL, or a flag (set by a signal handler):
+                               once it is nonzero the search stops before its
+                               next poll with OPT_INTERRUPTED; the checkpoint
+                               then holds every completed poll, and a resume
+                               continues as if uninterrupted */
   uint64_t identity;        /* what the objective is besides x (e.g. a hash of the
                                model file and the run length; 0: none), folded into
                                the checkpoint's hash, so that a resume refuses a
@@ -149,7 +155,8 @@ typedef enum opt_status {
   OPT_FATAL = 2,            /* an evaluation reported OPT_EVAL_FATAL */
   OPT_ERR_INPUT = 3,        /* bad problem or settings (message says which) */
   OPT_ERR_IO = 4,           /* checkpoint or log could not be read/written */
-  OPT_ERR_WORKER = 5        /* a worker could not start (thread, context, MPI) */
+  OPT_ERR_WORKER = 5,       /* a worker could not start (thread, context, MPI) */
+  OPT_INTERRUPTED = 6       /* *settings.interrupt was set: stopped between polls */
 } opt_status;
 
 typedef struct opt_result {

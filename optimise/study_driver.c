@@ -21,6 +21,11 @@ int study_run_model(const char *path, const study_opts *o, study_optimise_fn hoo
   if (rt_sim_model_init(sm, m, o->plant, err, errlen))
     goto out;
   const int hr = (hook ? hook : study_optimise_unavailable)(m, sm, o, user, op);
+  if (hr == -2) {
+    snprintf(err, errlen, "%s: search %s", path, op->message);
+    rc = -2;
+    goto out;
+  }
   if (hr < 0) {
     snprintf(err, errlen, "%s: optimisation failed: %s", path, op->message);
     goto out;

@@ -23,6 +23,9 @@
  *                moved, and a restart cycle that moves nowhere polls once per
  *                step; the answer is no worse; summary and model header say so;
  *                without --threads the search uses every processor online
+ *   interrupt    SIGINT mid-search: exit 130 after the current poll, a message
+ *                naming the checkpoint and --resume, no summary; --resume then
+ *                writes an uninterrupted run's files
  */
 #include <errno.h>
 #include <math.h>
@@ -523,6 +526,93 @@ static void case_restarts(void)
   }
 }
 
+/* SIGINT mid-search: the search stops after its current poll, exits 130 and
+ * says how to continue; --resume then ends as an uninterrupted run.  The
+ * walker here does not settle (simulation.settle 0), so a poll is short and
+ * the search long enough (about 600 evaluations) to be interrupted. */
+static void case_interrupt(void)
+{
+  char m[512], ns[700];
+  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+  snprintf(ns, sizeof ns, "%s/nosettle.yaml", scratch);
+  size_t len = 0;
+  char *txt = gu_read_file(m, &len);
+  char *at = txt ? strstr(txt, "settle: 10.0") : NULL;
+  CHECK(at != NULL, "%s: no 'settle: 10.0' to change", m);
+  if (!at) {
+    free(txt);
+    return;
+  }
+  memcpy(at, "settle: 00.0", 12);
+  FILE *g = fopen(ns, "w");
+  CHECK(g && fwrite(txt, 1, len, g) == len && fclose(g) == 0, "%s: cannot write", ns);
+  free(txt);
+  char dir[2][700];
+  args a[2];
+  for (int k = 0; k < 2; k++) {
+    snprintf(dir[k], sizeof dir[k], "%s/%s", scratch, k ? "intr" : "intr_ref");
+    a_init(&a[k]);
+    a_add(&a[k], drv);
+    const char *v[] = {"optimise", "--model", ns, "--time", "1", "--vars", "hip", "--delta-min",
+                       "0.0039", "--threads", "1", "--out", dir[k], NULL};
+    for (int i = 0; v[i]; i++)
+      a_add(&a[k], v[i]);
+  }
+  char out[800];
+  snprintf(out, sizeof out, "%s.out", dir[0]);
+  CHECK(run_argv(a[0].v, out) == 0, "reference run: exit not 0 (see %s)", out);
+  char ck[800], sp[800];
+  snprintf(ck, sizeof ck, "%s/search.ckpt", dir[1]);
+  snprintf(sp, sizeof sp, "%s/summary.json", dir[1]);
+  unlink(ck);
+  unlink(sp); /* of an earlier run of this test */
+  snprintf(out, sizeof out, "%s.out", dir[1]);
+  fflush(stdout);
+  fflush(stderr);
+  pid_t pid = fork();
+  if (pid == 0) {
+    FILE *f = freopen(out, "w", stdout);
+    (void)f;
+    dup2(fileno(stdout), 2);
+    execv(a[1].v[0], a[1].v);
+    _exit(127);
+  }
+  /* SIGINT once the checkpoint holds a completed poll */
+  int sent = 0, st = 0;
+  for (int k = 0; k < 20000 && !sent; k++) {
+    char *s = slurp(ck, NULL);
+    if (s && strstr(s, "\npoll ") && !strstr(s, "\npoll 0\n")) {
+      kill(pid, SIGINT);
+      sent = 1;
+    }
+    free(s);
+    if (!sent && waitpid(pid, &st, WNOHANG) == pid) {
+      pid = -1;
+      break;
+    }
+    struct timespec ts = {0, 1000000};
+    nanosleep(&ts, NULL);
+  }
+  if (pid > 0)
+    waitpid(pid, &st, 0);
+  CHECK(sent, "the run finished before it could be interrupted");
+  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 128 + SIGINT, "interrupted run: exit %d, expected %d",
+        WIFEXITED(st) ? WEXITSTATUS(st) : -1, 128 + SIGINT);
+  char *msg = slurp(out, NULL);
+  CHECK(msg && strstr(msg, "interrupted after poll") && strstr(msg, "--resume") &&
+            strstr(msg, ck),
+        "interrupted run: no message naming the checkpoint and --resume (%s)",
+        msg ? msg : "(none)");
+  free(msg);
+  CHECK(access(sp, F_OK) != 0, "an interrupted run wrote %s", sp);
+  a_add(&a[1], "--resume");
+  CHECK(run_argv(a[1].v, out) == 0, "resume: exit not 0 (see %s)", out);
+  CHECK(same_file(dir[0], dir[1], "search.log"), "resumed log differs");
+  CHECK(same_file(dir[0], dir[1], "history.csv"), "resumed history differs");
+  CHECK(same_file(dir[0], dir[1], "nosettle.yaml"), "resumed model differs");
+  CHECK(same_file(dir[0], dir[1], "search.ckpt"), "resumed checkpoint differs");
+}
+
 static void case_tune(void)
 {
   char m[512], out[600], log[700];
@@ -675,6 +765,8 @@ int main(int argc, char **argv)
     case_tune();
   else if (!strcmp(c, "restarts"))
     case_restarts();
+  else if (!strcmp(c, "interrupt"))
+    case_interrupt();
   else {
     fprintf(stderr, "unknown case %s\n", c);
     return 2;

@@ -16,8 +16,9 @@
  *     by a cycle without a move has no better coordinate neighbour at any of
  *     the cycle's steps (evaluated here);
  *   - 1, 2 and 3 threads give the same answer, counters and log;
- *   - killed with SIGKILL in a restart cycle, then resumed: the uninterrupted
- *     run's answer, counters, log and checkpoint;
+ *   - killed with SIGKILL in a restart cycle, or interrupted there through
+ *     settings.interrupt (stopped between polls, OPT_INTERRUPTED), then resumed:
+ *     the uninterrupted run's answer, counters, log and checkpoint;
  *   - a finished search without restarts, resumed with them, ends as the
  *     restarted search does (answer, counters, log, checkpoint); a checkpoint
  *     with more restarts done than allowed is refused; a version-2
@@ -32,12 +33,16 @@
 /* ---- the two-basin objective ---------------------------------------------- */
 
 static long g_kill_at = -1; /* SIGKILL at this eval_id (-1: off) */
+static long g_interrupt_at = -1; /* set g_interrupt at this eval_id (-1: off) */
+static volatile sig_atomic_t g_interrupt;
 
 static double basins(const double *x, void *user, opt_eval_info *info)
 {
   (void)user;
   if (g_kill_at >= 0 && info->eval_id == g_kill_at)
     raise(SIGKILL);
+  if (g_interrupt_at >= 0 && info->eval_id == g_interrupt_at)
+    g_interrupt = 1; /* what a SIGINT handler does */
   const double a = x[0] * x[0] + x[1] * x[1];
   const double b = 100.0 * (x[0] * x[0] + (x[1] - 1.0) * (x[1] - 1.0)) - 1.0;
   return a < b ? a : b;
@@ -57,6 +62,7 @@ static opt_settings basin_settings(int restarts, int threads, const char *ckpt,
   s.log = log;
   s.resume = resume;
   s.progress = 0;
+  s.interrupt = &g_interrupt;
   return s;
 }
 
@@ -223,6 +229,40 @@ int main(void)
     CHECK(r.session_evals < r1.evals, "resume: redid everything (%ld)", r.session_evals);
     CHECK(same_file(log, log1), "resume: log differs");
     CHECK(same_file(ck, ck1), "resume: checkpoint differs");
+    remove(ck);
+    remove(log);
+  }
+
+  /* interrupted (the flag a signal handler sets) in the restart cycle, then
+     resumed: stopped between polls, and the uninterrupted run's answer,
+     counters, log and checkpoint */
+  {
+    const char *ck = "intr.ckpt", *log = "intr.log";
+    remove(ck);
+    remove(log);
+    double x[2];
+    opt_result r;
+    g_interrupt = 0;
+    g_interrupt_at = r0.evals + 1;
+    const opt_status st = basin_search(5, 2, ck, log, 0, x, &r);
+    g_interrupt_at = -1;
+    CHECK(st == OPT_INTERRUPTED && strstr(r.message, "interrupted after poll") &&
+              strstr(r.message, ck) && r.evals > r0.evals && r.evals < r1.evals,
+          "interrupt: %s after %ld evaluations (%ld in the first cycle, %ld in all): %s",
+          opt_status_name(st), r.evals, r0.evals, r1.evals, r.message);
+    /* set before the first poll: only the start point */
+    opt_result r2;
+    basin_search(5, 1, NULL, NULL, 0, x, &r2);
+    CHECK(r2.status == OPT_INTERRUPTED && r2.evals == 1 && r2.polls == 0,
+          "interrupt set before the search: %s, %ld evaluations, %ld polls",
+          opt_status_name(r2.status), r2.evals, r2.polls);
+    g_interrupt = 0;
+    basin_search(5, 1, ck, log, 1, x, &r);
+    CHECK(r.resumed && r.status == OPT_CONVERGED && same_bits(x, x1r, 2) &&
+              same_counts(&r, &r1),
+          "interrupt, resume: %s, evals %ld/%ld", opt_status_name(r.status), r.evals, r1.evals);
+    CHECK(same_file(log, log1), "interrupt, resume: log differs");
+    CHECK(same_file(ck, ck1), "interrupt, resume: checkpoint differs");
     remove(ck);
     remove(log);
   }

@@ -707,6 +707,51 @@ static int run_quiet(const char *const *v, const char *err)
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+/* The resume test's outputs in cut are those of ref, byte for byte. */
+static void same_study(const char *ref, const char *cut, const char *what)
+{
+  static const char *const files[] = {"table7_1.csv", "table7_2.csv", "table_energy.csv",
+                                      "normal_cycle.csv", "normal_timeseries.csv", "normal.mot",
+                                      "fig_opt_history_normal.png", "report.html",
+                                      "checkpoints/normal.ckpt"};
+  for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+    char a[1200], b[1200];
+    snprintf(a, sizeof a, "%s/%s", ref, files[i]);
+    snprintf(b, sizeof b, "%s/%s", cut, files[i]);
+    size_t na = 0, nb = 0;
+    char *fa = gu_read_file(a, &na), *fb = gu_read_file(b, &nb);
+    CHECK(fa && fb && na == nb && !memcmp(fa, fb, na), "%s: %s differs from uninterrupted",
+          files[i], what);
+    free(fa);
+    free(fb);
+  }
+}
+
+/* Start v, send sig once checkpoint ck holds a completed poll, wait; the exit
+ * status (-1: not exited), *sent whether the signal went. */
+static int signal_at_poll(const char *const *v, const char *ck, const char *err, int sig,
+                          int *sent)
+{
+  pid_t pid = spawn(v, err);
+  *sent = 0;
+  int st = 0;
+  for (int k = 0; k < 600000 && !*sent && pid > 0; k++) {
+    char *s = slurp(ck);
+    if (s && strstr(s, "\npoll 1\n")) {
+      kill(pid, sig);
+      *sent = 1;
+    }
+    free(s);
+    if (!*sent && waitpid(pid, &st, WNOHANG) == pid)
+      pid = -1;
+    struct timespec ts = {0, 500000};
+    nanosleep(&ts, NULL);
+  }
+  if (pid > 0)
+    waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
 static int t_resume(const char *drv, const char *models, const char *data, const char *dir)
 {
   mkdir(dir, 0777);
@@ -723,23 +768,8 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   unlink(ck);
   unlink(path); /* of an earlier run of this test */
   resume_argv(drv, models, data, cut, "normal", 0, v);
-  pid_t pid = spawn(v, NULL);
   int killed = 0;
-  for (int k = 0; k < 600000 && !killed && pid > 0; k++) {
-    char *s = slurp(ck);
-    if (s && strstr(s, "\npoll 1\n")) {
-      kill(pid, SIGKILL);
-      killed = 1;
-    }
-    free(s);
-    int st;
-    if (!killed && waitpid(pid, &st, WNOHANG) == pid)
-      pid = -1;
-    struct timespec ts = {0, 500000};
-    nanosleep(&ts, NULL);
-  }
-  if (pid > 0)
-    waitpid(pid, NULL, 0);
+  signal_at_poll(v, ck, NULL, SIGKILL, &killed);
   CHECK(killed, "the study finished before it could be killed (no interruption tested)");
   CHECK(access(path, F_OK) != 0, "the killed study got as far as its report");
   /* resumed: the same files as the uninterrupted study, the objective
@@ -747,20 +777,33 @@ static int t_resume(const char *drv, const char *models, const char *data, const
      checkpoint) */
   resume_argv(drv, models, data, cut, "normal", 1, v);
   CHECK(run_quiet(v, NULL) == 0, "resumed study failed");
-  static const char *const files[] = {"table7_1.csv", "table7_2.csv", "table_energy.csv",
-                                      "normal_cycle.csv", "normal_timeseries.csv", "normal.mot",
-                                      "fig_opt_history_normal.png", "report.html",
-                                      "checkpoints/normal.ckpt"};
-  for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
-    char a[1200], b[1200];
-    snprintf(a, sizeof a, "%s/%s", ref, files[i]);
-    snprintf(b, sizeof b, "%s/%s", cut, files[i]);
-    size_t na = 0, nb = 0;
-    char *fa = gu_read_file(a, &na), *fb = gu_read_file(b, &nb);
-    CHECK(fa && fb && na == nb && !memcmp(fa, fb, na), "%s: resumed differs from uninterrupted",
-          files[i]);
-    free(fa);
-    free(fb);
+  same_study(ref, cut, "resumed after SIGKILL");
+  /* SIGINT: the search stops after its current poll, the study exits 130
+     naming --resume and the checkpoints, writes no report; --resume then
+     writes the uninterrupted study's files */
+  {
+    char intr[1100], ick[1200], ierr[1200], irep[1200];
+    snprintf(intr, sizeof intr, "%s/interrupted", dir);
+    snprintf(ick, sizeof ick, "%s/checkpoints/normal.ckpt", intr);
+    snprintf(ierr, sizeof ierr, "%s/interrupted.err", dir);
+    snprintf(irep, sizeof irep, "%s/report.html", intr);
+    unlink(ick);
+    unlink(irep);
+    resume_argv(drv, models, data, intr, "normal", 0, v);
+    int sent = 0;
+    const int rc = signal_at_poll(v, ick, ierr, SIGINT, &sent);
+    CHECK(sent, "the study finished before it could be interrupted");
+    CHECK(rc == 128 + SIGINT, "interrupted study: exit %d (%d expected)", rc, 128 + SIGINT);
+    char *e = slurp(ierr);
+    CHECK(e && strstr(e, "interrupted after poll") && strstr(e, "--resume") &&
+              strstr(e, "checkpoints"),
+          "interrupted study: no message naming --resume and the checkpoints (%s)",
+          e ? e : "(none)");
+    free(e);
+    CHECK(access(irep, F_OK) != 0, "the interrupted study wrote its report");
+    resume_argv(drv, models, data, intr, "normal", 1, v);
+    CHECK(run_quiet(v, NULL) == 0, "study resumed after SIGINT failed");
+    same_study(ref, intr, "resumed after SIGINT");
   }
   /* a resume of another model file's checkpoint (the same walker name, a
      comment line added: other bytes, another objective) is refused, naming

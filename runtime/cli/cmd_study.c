@@ -55,7 +55,9 @@ static void usage(FILE *f)
           "optimise's search over the trajectory coefficients; with --quick: delta-min\n"
           "0.0625, 3 s runs); only a search that converged or improved is labelled\n"
           "\"optimised gait\", everything else \"initial gait\".\n"
-          "exit status: 0 every output written, 1 some output missing, 2 bad usage or input\n");
+          "exit status: 0 every output written, 1 some output missing, 2 bad usage or input,\n"
+          "128 + the signal's number when interrupted (Ctrl-C, SIGTERM: the walker's search\n"
+          "stops after its current poll; --resume continues the study)\n");
 }
 
 static int run(int argc, char **argv)
@@ -208,10 +210,21 @@ static int run(int argc, char **argv)
     ocfg.screen = screen;
     ocfg.screen_delta = screen_delta;
     ocfg.restarts = (int)restarts;
+    ocfg.interrupt = gu_interrupt_flag();
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
-    if (study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg, w[nw], err,
-                        sizeof err)) {
+    gu_interrupt_arm(); /* Ctrl-C, SIGTERM: the search stops after its current poll */
+    const int failed = study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg,
+                                       w[nw], err, sizeof err);
+    gu_interrupt_disarm();
+    if (failed == -2) {
+      fprintf(stderr, "gait study: %s\n  to continue the study: the same command with --resume "
+                      "(the searches' checkpoints are in %s)\n", err, ckdir);
+      free(w[nw]);
+      rc = 128 + (int)*ocfg.interrupt;
+      break;
+    }
+    if (failed) {
       fprintf(stderr, "gait study: %s\n", err);
       free(w[nw]);
       rc = GAIT_EXIT_USAGE;
