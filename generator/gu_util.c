@@ -164,7 +164,6 @@ void gu_interrupt_arm(void)
   sa.sa_handler = on_interrupt;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESETHAND | SA_RESTART; /* the second signal: the default action */
-  g_interrupted = 0;
   sigaction(SIGINT, &sa, &g_old_int);
   sigaction(SIGTERM, &sa, &g_old_term);
   g_armed = 1;

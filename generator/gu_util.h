@@ -39,8 +39,9 @@ int gu_stderr_is_tty(void);
 /* Graceful interruption of long work (gait optimise, gait study): after
  * gu_interrupt_arm, the first SIGINT or SIGTERM sets the flag to the signal's
  * number (the work stops at its next safe point, e.g. between polls, and says
- * how to resume); a second one acts as it would without the handler.
- * gu_interrupt_disarm restores the previous handlers. */
+ * how to resume); a second one acts as it would without the handler.  The
+ * flag stays set (a later arm does not clear it).  gu_interrupt_disarm
+ * restores the previous handlers. */
 volatile sig_atomic_t *gu_interrupt_flag(void);
 void gu_interrupt_arm(void);
 void gu_interrupt_disarm(void);

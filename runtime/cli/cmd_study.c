@@ -230,6 +230,15 @@ static int run(int argc, char **argv)
       rc = GAIT_EXIT_USAGE;
       break;
     }
+    if (*ocfg.interrupt) { /* came after the search, while the walker was simulated */
+      fprintf(stderr, "gait study: interrupted after %s\n  to continue the study: the same "
+                      "command with --resume (the searches' checkpoints are in %s)\n",
+              path, ckdir);
+      study_walker_free(w[nw]);
+      free(w[nw]);
+      rc = 128 + (int)*ocfg.interrupt;
+      break;
+    }
     printf("%s: %s, simulated %.2f s (%s), distance %.2f m, fatigue %.4g MPa s\n", w[nw]->name,
            w[nw]->gait, w[nw]->t[w[nw]->n - 1], w[nw]->sim_status, w[nw]->distance,
            w[nw]->fatigue_total);
