@@ -41,7 +41,11 @@ static void usage(int tune, FILE *f)
             "docs/optimise.md (falls: 10000 P_stab; walking verdict; muscles).\n\n"
             "  --vars LIST         hip,knee,ankle,spring (default: all the model has)\n"
             "  --muscle-solver S   exact (default) | ipopt; the answer is re-evaluated\n"
-            "                      with the other one (certificate)\n");
+            "                      with the other one (certificate)\n"
+            "  --start FILE        start from FILE's trajectory coefficients (e.g. another\n"
+            "                      walker's optimised model file) instead of the model's\n"
+            "  --start-joints LIST the trajectories taken from FILE (default: all the\n"
+            "                      model has), e.g. hip,knee\n");
   fprintf(f,
           "  --model FILE        model file (required)\n"
           "  --out DIR           output directory (default %s-<model>)\n"
@@ -185,11 +189,63 @@ static void print_eval(const char *label, const gobj_eval *e, gobj_mode mode)
          e->message[0] ? e->message : rt_sim_status_str(e->sim_status));
 }
 
+/* --start FILE [--start-joints LIST]: the search starts from FILE's Fourier
+ * coefficients (c0, a, b) of the listed trajectories (default: every
+ * trajectory m has) instead of m's own.  0, or -1 with a message naming the
+ * file and the joint.  said: "started from FILE (hip, knee)" for the outputs. */
+static int start_from(const char *cmd, gm_model *m, const char *model, const char *file,
+                      const char *joints, char *said, size_t saidlen)
+{
+  gm_model *src = malloc(sizeof *src);
+  char err[1024];
+  if (!src) {
+    fprintf(stderr, "%s: out of memory\n", cmd);
+    return -1;
+  }
+  if (gm_model_load(file, src, err, sizeof err)) {
+    fprintf(stderr, "%s: --start: %s\n", cmd, err);
+    free(src);
+    return -1;
+  }
+  char list[512] = "";
+  if (joints)
+    snprintf(list, sizeof list, "%s", joints);
+  else
+    for (int t = 0; t < m->ntraj; t++)
+      snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", t ? "," : "",
+               m->traj[t].joint);
+  int rc = 0, n = 0;
+  size_t len = (size_t)snprintf(said, saidlen, "started from %s (", file);
+  char *save = NULL;
+  for (char *j = strtok_r(list, ",", &save); j && !rc; j = strtok_r(NULL, ",", &save)) {
+    const int t = gm_model_traj(m, j), u = gm_model_traj(src, j);
+    if (t < 0 || u < 0) {
+      fprintf(stderr, "%s: --start: %s has no trajectory '%s' (trajectories.joints)%s\n", cmd,
+              t < 0 ? model : file, j, joints ? "" : "; name the joints with --start-joints");
+      rc = -1;
+    } else if (m->traj[t].nharm != src->traj[u].nharm) {
+      fprintf(stderr, "%s: --start: %s:%d: trajectories.joints.%s has %d harmonics, %s has %d\n",
+              cmd, file, src->traj[u].line, j, src->traj[u].nharm, model, m->traj[t].nharm);
+      rc = -1;
+    } else {
+      m->traj[t].c0 = src->traj[u].c0;
+      memcpy(m->traj[t].a, src->traj[u].a, sizeof m->traj[t].a);
+      memcpy(m->traj[t].b, src->traj[u].b, sizeof m->traj[t].b);
+      if (len < saidlen)
+        len += (size_t)snprintf(said + len, saidlen - len, "%s%s", n++ ? ", " : "", j);
+    }
+  }
+  if (len < saidlen)
+    snprintf(said + len, saidlen - len, ")");
+  free(src);
+  return rc;
+}
+
 int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
 {
   const char *cmd = tune ? "gait tune-gains" : "gait optimise";
   const char *model = NULL, *out = NULL, *ckpt = NULL, *logf = NULL, *vars = NULL,
-             *solver = NULL, *block = NULL, *plant = NULL;
+             *solver = NULL, *block = NULL, *plant = NULL, *start = NULL, *start_joints = NULL;
   double t_end = -1, delta0 = 0.25, delta_min = -1, screen_delta = GOBJ_SCREEN_DELTA;
   long threads = 0, max_evals = 0, poll_batch = 0, restarts = 0; /* threads 0: the default */
   int resume = 0, quick = 0, quiet = 0, balance_on = 0, screen = 0;
@@ -237,6 +293,10 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       sp = &vars;
     else if (!tune && !strcmp(a, "--muscle-solver"))
       sp = &solver;
+    else if (!tune && !strcmp(a, "--start"))
+      sp = &start;
+    else if (!tune && !strcmp(a, "--start-joints"))
+      sp = &start_joints;
     else if (tune && !strcmp(a, "--block"))
       sp = &block;
     else if (!strcmp(a, "--time"))
@@ -338,6 +398,16 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   }
   if (gm_model_load(model, m, err, sizeof err)) {
     fprintf(stderr, "%s\n", err);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  char started[600] = "";
+  if (start_joints && !start) {
+    fprintf(stderr, "%s: --start-joints needs --start FILE\n", cmd);
+    rc = EXIT_USAGE;
+    goto out;
+  }
+  if (start && start_from(cmd, m, model, start, start_joints, started, sizeof started)) {
     rc = EXIT_USAGE;
     goto out;
   }
@@ -498,12 +568,13 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   int werr = 0;
   snprintf(path, sizeof path, "%s/%s", outdir, base_name(model));
   snprintf(header, sizeof header,
-           "Written by `%s` from %s (FNV-1a %016llx).\n"
+           "Written by `%s` from %s (FNV-1a %016llx)%s%s.\n"
            "Objective %s, %d variables, %.3g s runs, delta %.4g -> %.4g (%ld of %d "
            "restarts): %s after %ld evaluations, %ld polls.\n"
            "f = %.10g at the start, %.10g here%s; lines marked '# optimised' hold the "
            "searched values.",
-           cmd, model, (unsigned long long)m->file_hash, gobj_mode_name(d.mode), P->n, d.t_end,
+           cmd, model, (unsigned long long)m->file_hash, started[0] ? ", " : "", started,
+           gobj_mode_name(d.mode), P->n, d.t_end,
            delta0, delta_min, r.restarts, s.restarts, opt_status_name(st), r.evals, r.polls,
            e0.f, r.f,
            r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "");
@@ -526,6 +597,8 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     FILE *f = o.f;
     fprintf(f, "{\n  \"command\": \"%s\",\n  \"model\": \"%s\",\n  \"objective\": \"%s\",\n",
             cmd, model, gobj_mode_name(d.mode));
+    if (started[0])
+      fprintf(f, "  \"started_from\": \"%s\",\n", started);
     fprintf(f, "  \"status\": \"%s\",\n  \"message\": \"%s\",\n", opt_status_name(st),
             r.message);
     fprintf(f,

@@ -23,6 +23,8 @@
  *                moved, and a restart cycle that moves nowhere polls once per
  *                step; the answer is no worse; summary and model header say so;
  *                without --threads the search uses every processor online
+ *   start        --start FILE: the start evaluation is FILE's own, bit for bit; the
+ *                summary and header say so; a missing trajectory is refused
  *   interrupt    SIGINT mid-search: exit 130 after the current poll, a message
  *                naming the checkpoint and --resume, no summary; --resume then
  *                writes an uninterrupted run's files
@@ -332,6 +334,9 @@ static void case_badinput(void)
     {"optimise", "--model", m, "--screen", "--screen-delta", "-0.1", NULL},
     {"optimise", "--model", m, "--restarts", "-1", NULL},
     {"optimise", "--model", m, "--restarts", "two", NULL},
+    {"optimise", "--model", m, "--start-joints", "hip", NULL},
+    {"optimise", "--model", m, "--start", "/nonexistent/start.yaml", NULL},
+    {"optimise", "--model", m, "--start", m, "--start-joints", "elbow", NULL},
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     args a;
@@ -613,6 +618,93 @@ static void case_interrupt(void)
   CHECK(same_file(dir[0], dir[1], "search.ckpt"), "resumed checkpoint differs");
 }
 
+/* --start FILE: the search starts from FILE's coefficients.  Oracle: the
+ * start evaluation equals, bit for bit, that of a search of FILE itself (the
+ * same coefficients, the same objective); the summary and the header say
+ * where it started; a start file without a trajectory the model has is
+ * refused unless --start-joints leaves it out. */
+static void case_start(void)
+{
+  char m[512], alt[700];
+  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+  snprintf(alt, sizeof alt, "%s/hip_moved.yaml", scratch);
+  size_t len = 0;
+  char *txt = gu_read_file(m, &len);
+  char *at = txt ? strstr(txt, "c0: -0.101071") : NULL;
+  CHECK(at != NULL, "%s: no hip 'c0: -0.101071' to change", m);
+  if (!at) {
+    free(txt);
+    return;
+  }
+  memcpy(at, "c0: -0.131071", 13);
+  FILE *g = fopen(alt, "w");
+  CHECK(g && fwrite(txt, 1, len, g) == len && fclose(g) == 0, "%s: cannot write", alt);
+  free(txt);
+  char d[2][700], *sum[2];
+  /* paths: scratch (< 600) plus a short name */
+  for (int k = 0; k < 2; k++) {
+    snprintf(d[k], sizeof d[k], "%s/%s", scratch, k ? "of_file" : "started");
+    args a;
+    a_init(&a);
+    a_add(&a, drv);
+    const char *v[] = {"optimise", "--model", k ? alt : m, "--time", "1", "--vars", "hip",
+                       "--max-evals", "1", "--threads", "1", "--out", d[k], NULL};
+    for (int i = 0; v[i]; i++)
+      a_add(&a, v[i]);
+    if (!k) {
+      a_add(&a, "--start");
+      a_add(&a, alt);
+      a_add(&a, "--start-joints");
+      a_add(&a, "hip");
+    }
+    char out[1600], p[1600];
+    snprintf(out, sizeof out, "%s.out", d[k]);
+    CHECK(run_argv(a.v, out) == 0, "%s: exit not 0 (see %s)", d[k], out);
+    snprintf(p, sizeof p, "%s/summary.json", d[k]);
+    sum[k] = slurp(p, NULL);
+  }
+  CHECK(sum[0] && sum[1], "missing summaries");
+  if (sum[0] && sum[1]) {
+    const char *s0 = strstr(sum[0], "\"start\": {"), *s1 = strstr(sum[1], "\"start\": {");
+    const double f0 = json_num(s0, "f"), f1 = json_num(s1, "f");
+    CHECK(s0 && s1 && memcmp(&f0, &f1, sizeof f0) == 0,
+          "the --start search's start %.17g is not the start file's own %.17g", f0, f1);
+    const char *hc = strstr(sum[0], "\"name\": \"hip.c0\", ");
+    CHECK(hc && json_num(hc, "start") == strtod("-0.131071", NULL),
+          "summary: hip.c0 does not start at the start file's -0.131071 (%.17g)",
+          hc ? json_num(hc, "start") : NAN);
+    char want[1600];
+    snprintf(want, sizeof want, "\"started_from\": \"started from %s (hip)\"", alt);
+    CHECK(strstr(sum[0], want) != NULL, "summary: no %s", want);
+    CHECK(!strstr(sum[1], "started_from"), "a search without --start says it was started");
+  }
+  free(sum[0]);
+  free(sum[1]);
+  char p[1600];
+  snprintf(p, sizeof p, "%s/normal.yaml", d[0]);
+  char *hdr = slurp(p, NULL);
+  CHECK(hdr && strstr(hdr, "started from") && strstr(hdr, "hip_moved.yaml (hip)"),
+        "%s: the header does not say where the search started", p);
+  free(hdr);
+  /* the flexible ankle walker's file has no ankle trajectory: refused for
+     the normal walker's three unless --start-joints leaves it out */
+  char fl[512], log[1600];
+  snprintf(fl, sizeof fl, "%s/flexible-ankle.yaml", mdir);
+  snprintf(log, sizeof log, "%s/start_refused.out", scratch);
+  args a;
+  a_init(&a);
+  a_add(&a, drv);
+  const char *v[] = {"optimise", "--model", m, "--start", fl, "--max-evals", "1", "--out",
+                     d[0], NULL};
+  for (int i = 0; v[i]; i++)
+    a_add(&a, v[i]);
+  const int rc = run_argv(a.v, log);
+  char *msg = slurp(log, NULL);
+  CHECK(rc == 2 && msg && strstr(msg, "no trajectory 'ankle'") && strstr(msg, "--start-joints"),
+        "--start without the model's ankle: exit %d, %s", rc, msg ? msg : "(none)");
+  free(msg);
+}
+
 static void case_tune(void)
 {
   char m[512], out[600], log[700];
@@ -767,6 +859,8 @@ int main(int argc, char **argv)
     case_restarts();
   else if (!strcmp(c, "interrupt"))
     case_interrupt();
+  else if (!strcmp(c, "start"))
+    case_start();
   else {
     fprintf(stderr, "unknown case %s\n", c);
     return 2;
