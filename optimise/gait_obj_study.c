@@ -133,6 +133,7 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   out->nhist = r.evals < STUDY_MAXHIST ? (int)r.evals : STUDY_MAXHIST;
   out->obj0 = out->nhist > 0 ? out->hist_obj[0] : NAN;
   out->obj1 = r.f;
+  out->converged = st == OPT_CONVERGED;
   out->restarts_max = s.restarts;
   out->restarts = r.restarts;
   const int ok = st == OPT_CONVERGED || (st == OPT_MAX_EVALS && r.accepted > 0);

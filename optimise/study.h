@@ -56,6 +56,8 @@ typedef struct study_opt_out {
   int have_spring;                /* 1: spring holds a passive ankle's optimised values */
   double spring[3];               /* k (N m/rad), c (N m s/rad), rest (rad), both legs */
   double obj0, obj1;              /* objective at start / at the optimum */
+  int converged;                  /* 1: the search ran to delta_min (not stopped by its
+                                     budget) */
   int restarts_max;               /* opt_settings.restarts of the search */
   long restarts;                  /* restarts it did (a search that did fewer than
                                      restarts_max ended by a cycle without a move) */

@@ -694,19 +694,23 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
     const study_opt_out *op[3] = {wn->opt, wf->opt, ws->opt};
     if (op[0] && op[1] && op[2] &&
         (op[0]->restarts_max > 0 || op[1]->restarts_max > 0 || op[2]->restarts_max > 0)) {
-      char part[3][96];
-      int moveless = 1;
+      char part[3][128];
+      int moveless = 1, budget = 0;
       for (int k = 0; k < 3; k++) {
-        snprintf(part[k], sizeof part[k], "%s %ld of %d", nm[k], op[k]->restarts,
-                 op[k]->restarts_max);
-        moveless &= op[k]->restarts < op[k]->restarts_max;
+        snprintf(part[k], sizeof part[k], "%s %ld of %d%s", nm[k], op[k]->restarts,
+                 op[k]->restarts_max,
+                 op[k]->converged ? "" : " (stopped by its evaluation budget)");
+        /* fewer restarts than allowed, converged: the last cycle moved nowhere */
+        moveless &= op[k]->converged && op[k]->restarts < op[k]->restarts_max;
+        budget |= !op[k]->converged;
       }
       snprintf(line, sizeof line,
                "Restarts (--restarts): after its descent each search polled again from delta "
-               "0.25 at its answer, until a cycle moved nowhere: %s, %s, %s restarts used. %s",
+               "0.25 at its answer, until a cycle moved nowhere; restarts used: %s, %s, %s. %s",
                part[0], part[1], part[2],
                moveless ? "Every search ended by a cycle without a move: no coordinate step of "
                           "any size in its ladder improves its answer."
+               : budget ? "A search stopped by its budget did not finish its cycles."
                         : "A search that used all its restarts may still improve with more.");
       stab_note(t, line);
     }

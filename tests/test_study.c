@@ -854,6 +854,29 @@ static int t_resume(const char *drv, const char *models, const char *data, const
           q ? q : "(no search message)");
     free(rep);
   }
+  /* the three walkers with --restarts and a budget that stops every search
+     in its first cycle: Table 7.2's restart note says so, and does not claim
+     that the searches ended by a cycle without a move */
+  {
+    char rs[1100];
+    snprintf(rs, sizeof rs, "%s/restarts", dir);
+    resume_argv(drv, models, data, rs, "normal,flexible-ankle,sach", 0, v);
+    int k = 0;
+    while (v[k])
+      k++;
+    v[k++] = "--restarts";
+    v[k++] = "1";
+    v[k] = NULL;
+    CHECK(run_quiet(v, NULL) == 0, "study with --restarts failed");
+    snprintf(path, sizeof path, "%s/table7_2.txt", rs);
+    char *t = slurp(path);
+    CHECK(t && strstr(t, "Restarts (--restarts)") &&
+              strstr(t, "normal 0 of 1 (stopped by its evaluation budget)") &&
+              strstr(t, "A search stopped by its budget did not finish its cycles.") &&
+              !strstr(t, "Every search ended by a cycle without a move"),
+          "%s: the restart note is missing or claims finished cycles", path);
+    free(t);
+  }
   return 0;
 }
 
