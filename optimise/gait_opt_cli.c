@@ -567,16 +567,18 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   char path[1400], header[1024];
   int werr = 0;
   snprintf(path, sizeof path, "%s/%s", outdir, base_name(model));
+  char restarted[64] = "";
+  if (s.restarts > 0)
+    snprintf(restarted, sizeof restarted, " (%ld of %d restarts)", r.restarts, s.restarts);
   snprintf(header, sizeof header,
            "Written by `%s` from %s (FNV-1a %016llx)%s%s.\n"
-           "Objective %s, %d variables, %.3g s runs, delta %.4g -> %.4g (%ld of %d "
-           "restarts): %s after %ld evaluations, %ld polls.\n"
+           "Objective %s, %d variables, %.3g s runs, delta %.4g -> %.4g%s: %s after %ld "
+           "evaluations, %ld polls.\n"
            "f = %.10g at the start, %.10g here%s; lines marked '# optimised' hold the "
            "searched values.",
            cmd, model, (unsigned long long)m->file_hash, started[0] ? ", " : "", started,
-           gobj_mode_name(d.mode), P->n, d.t_end,
-           delta0, delta_min, r.restarts, s.restarts, opt_status_name(st), r.evals, r.polls,
-           e0.f, r.f,
+           gobj_mode_name(d.mode), P->n, d.t_end, delta0, delta_min, restarted,
+           opt_status_name(st), r.evals, r.polls, e0.f, r.f,
            r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "");
   if (gobj_write_model(P, x, path, header, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);

@@ -524,6 +524,11 @@ static void case_restarts(void)
     CHECK(hdr && strstr(hdr, "(1 of 1 restarts)"), "%s: the header does not give the restarts",
           p);
     free(hdr);
+    snprintf(p, sizeof p, "%s/normal.yaml", d[0]);
+    hdr = slurp(p, NULL);
+    CHECK(hdr && strstr(hdr, "# Objective phi") && !strstr(hdr, "restarts)"),
+          "%s: a search without restarts mentions them in its header", p);
+    free(hdr);
   }
   for (int k = 0; k < 2; k++) {
     free(sum[k]);
