@@ -164,6 +164,33 @@ static long json_long(const char *s, const char *key)
   return q ? strtol(q + strlen(k), NULL, 10) : -1;
 }
 
+/* Write scratch/<name>: mdir/normal.yaml with its first `find` replaced by
+ * `repl` (the same length, so every other line keeps its number) into out.
+ * 0, or -1 after a failed check. */
+static int edited_model(const char *name, const char *find, const char *repl, char *out,
+                        size_t outlen)
+{
+  char m[512];
+  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+  snprintf(out, outlen, "%s/%s", scratch, name);
+  size_t len = 0;
+  char *txt = gu_read_file(m, &len);
+  char *at = txt ? strstr(txt, find) : NULL;
+  CHECK(at != NULL && strlen(find) == strlen(repl), "%s: no '%s' to change into '%s'", m, find,
+        repl);
+  int rc = -1;
+  if (at && strlen(find) == strlen(repl)) {
+    memcpy(at, repl, strlen(repl));
+    FILE *g = fopen(out, "w");
+    rc = g && fwrite(txt, 1, len, g) == len ? 0 : -1;
+    if (g && fclose(g) != 0)
+      rc = -1;
+    CHECK(rc == 0, "%s: cannot write", out);
+  }
+  free(txt);
+  return rc;
+}
+
 static int run_search(const char *name, int threads, char *dir, size_t dlen)
 {
   snprintf(dir, dlen, "%s/%s", scratch, name);
@@ -355,18 +382,8 @@ static void case_badinput(void)
   }
   /* --screen on a walker that does not settle: named, exit 2 */
   {
-    size_t len = 0;
-    char *txt = gu_read_file(m, &len);
-    char *at = txt ? strstr(txt, "settle: 10.0") : NULL;
-    CHECK(at != NULL, "%s: no 'settle: 10.0' to change", m);
-    if (at) {
-      memcpy(at, "settle: 00.0", 12);
-      char ns[700];
-      snprintf(ns, sizeof ns, "%s/nosettle.yaml", scratch);
-      FILE *g = fopen(ns, "w");
-      CHECK(g && fwrite(txt, 1, len, g) == len, "%s: cannot write", ns);
-      if (g)
-        fclose(g);
+    char ns[700];
+    if (edited_model("nosettle.yaml", "settle: 10.0", "settle: 00.0", ns, sizeof ns) == 0) {
       args a;
       a_init(&a);
       a_add(&a, drv);
@@ -382,7 +399,6 @@ static void case_badinput(void)
             "--screen without settling: exit %d, message %s", rc, msg ? msg : "(none)");
       free(msg);
     }
-    free(txt);
   }
   /* a model file with an error: the reader's message, exit 2 */
   char bad[700];
@@ -542,21 +558,9 @@ static void case_restarts(void)
  * the search long enough (about 600 evaluations) to be interrupted. */
 static void case_interrupt(void)
 {
-  char m[512], ns[700];
-  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
-  snprintf(ns, sizeof ns, "%s/nosettle.yaml", scratch);
-  size_t len = 0;
-  char *txt = gu_read_file(m, &len);
-  char *at = txt ? strstr(txt, "settle: 10.0") : NULL;
-  CHECK(at != NULL, "%s: no 'settle: 10.0' to change", m);
-  if (!at) {
-    free(txt);
+  char ns[700];
+  if (edited_model("nosettle.yaml", "settle: 10.0", "settle: 00.0", ns, sizeof ns))
     return;
-  }
-  memcpy(at, "settle: 00.0", 12);
-  FILE *g = fopen(ns, "w");
-  CHECK(g && fwrite(txt, 1, len, g) == len && fclose(g) == 0, "%s: cannot write", ns);
-  free(txt);
   char dir[2][700];
   args a[2];
   for (int k = 0; k < 2; k++) {
@@ -632,19 +636,9 @@ static void case_start(void)
 {
   char m[512], alt[700];
   snprintf(m, sizeof m, "%s/normal.yaml", mdir);
-  snprintf(alt, sizeof alt, "%s/hip_moved.yaml", scratch);
-  size_t len = 0;
-  char *txt = gu_read_file(m, &len);
-  char *at = txt ? strstr(txt, "c0: -0.101071") : NULL;
-  CHECK(at != NULL, "%s: no hip 'c0: -0.101071' to change", m);
-  if (!at) {
-    free(txt);
+  /* the hip's c0, the first c0 of the file (its trajectories' order) */
+  if (edited_model("hip_moved.yaml", "c0: -0.101071", "c0: -0.131071", alt, sizeof alt))
     return;
-  }
-  memcpy(at, "c0: -0.131071", 13);
-  FILE *g = fopen(alt, "w");
-  CHECK(g && fwrite(txt, 1, len, g) == len && fclose(g) == 0, "%s: cannot write", alt);
-  free(txt);
   char d[2][700], *sum[2];
   /* paths: scratch (< 600) plus a short name */
   for (int k = 0; k < 2; k++) {

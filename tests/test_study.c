@@ -668,9 +668,11 @@ static int t_usage(const char *drv, const char *dir)
 }
 
 /* The driver with the resume test's study: the normal walker, quick runs,
- * two polls of the search (1 + 66 + 66 evaluations), into out. */
+ * two polls of the search (1 + 66 + 66 evaluations), into out; extra (NULL,
+ * or NULL-terminated) appended. */
 static void resume_argv(const char *drv, const char *models, const char *data, const char *out,
-                        const char *model, int resume, const char **v)
+                        const char *model, int resume, const char *const *extra,
+                        const char **v)
 {
   int k = 0;
   v[k++] = drv;
@@ -680,6 +682,8 @@ static void resume_argv(const char *drv, const char *models, const char *data, c
     v[k++] = a[i];
   if (resume)
     v[k++] = "--resume";
+  for (int i = 0; extra && extra[i]; i++)
+    v[k++] = extra[i];
   v[k] = NULL;
 }
 
@@ -760,14 +764,14 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   snprintf(cut, sizeof cut, "%s/killed", dir);
   snprintf(ck, sizeof ck, "%s/checkpoints/normal.ckpt", cut);
   const char *v[24];
-  resume_argv(drv, models, data, ref, "normal", 0, v);
+  resume_argv(drv, models, data, ref, "normal", 0, NULL, v);
   CHECK(run_quiet(v, NULL) == 0, "uninterrupted study failed");
   /* the killed one: SIGKILL once its checkpoint holds a completed poll */
   char path[1200];
   snprintf(path, sizeof path, "%s/report.html", cut);
   unlink(ck);
   unlink(path); /* of an earlier run of this test */
-  resume_argv(drv, models, data, cut, "normal", 0, v);
+  resume_argv(drv, models, data, cut, "normal", 0, NULL, v);
   int killed = 0;
   signal_at_poll(v, ck, NULL, SIGKILL, &killed);
   CHECK(killed, "the study finished before it could be killed (no interruption tested)");
@@ -775,7 +779,7 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   /* resumed: the same files as the uninterrupted study, the objective
      history figure too (the first session's evaluations come from the
      checkpoint) */
-  resume_argv(drv, models, data, cut, "normal", 1, v);
+  resume_argv(drv, models, data, cut, "normal", 1, NULL, v);
   CHECK(run_quiet(v, NULL) == 0, "resumed study failed");
   same_study(ref, cut, "resumed after SIGKILL");
   /* SIGINT: the search stops after its current poll, the study exits 130
@@ -789,7 +793,7 @@ static int t_resume(const char *drv, const char *models, const char *data, const
     snprintf(irep, sizeof irep, "%s/report.html", intr);
     unlink(ick);
     unlink(irep);
-    resume_argv(drv, models, data, intr, "normal", 0, v);
+    resume_argv(drv, models, data, intr, "normal", 0, NULL, v);
     int sent = 0;
     const int rc = signal_at_poll(v, ick, ierr, SIGINT, &sent);
     CHECK(sent, "the study finished before it could be interrupted");
@@ -801,7 +805,7 @@ static int t_resume(const char *drv, const char *models, const char *data, const
           e ? e : "(none)");
     free(e);
     CHECK(access(irep, F_OK) != 0, "the interrupted study wrote its report");
-    resume_argv(drv, models, data, intr, "normal", 1, v);
+    resume_argv(drv, models, data, intr, "normal", 1, NULL, v);
     CHECK(run_quiet(v, NULL) == 0, "study resumed after SIGINT failed");
     same_study(ref, intr, "resumed after SIGINT");
   }
@@ -824,7 +828,7 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   if (f)
     fclose(f);
   free(text);
-  resume_argv(drv, mdir, data, cut, "normal", 1, v);
+  resume_argv(drv, mdir, data, cut, "normal", 1, NULL, v);
   snprintf(path, sizeof path, "%s/refused.err", dir);
   const int rc = run_quiet(v, path);
   CHECK(rc == 2, "resume with another model: exit %d (2 expected)", rc);
@@ -837,14 +841,8 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   {
     char scr[1100];
     snprintf(scr, sizeof scr, "%s/screened", dir);
-    resume_argv(drv, models, data, scr, "normal", 0, v);
-    int k = 0;
-    while (v[k])
-      k++;
-    v[k++] = "--screen";
-    v[k++] = "--screen-delta";
-    v[k++] = "0.25";
-    v[k] = NULL;
+    static const char *const screened[] = {"--screen", "--screen-delta", "0.25", NULL};
+    resume_argv(drv, models, data, scr, "normal", 0, screened, v);
     CHECK(run_quiet(v, NULL) == 0, "screened study failed");
     snprintf(path, sizeof path, "%s/report.html", scr);
     char *rep = slurp(path);
@@ -860,13 +858,8 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   {
     char rs[1100];
     snprintf(rs, sizeof rs, "%s/restarts", dir);
-    resume_argv(drv, models, data, rs, "normal,flexible-ankle,sach", 0, v);
-    int k = 0;
-    while (v[k])
-      k++;
-    v[k++] = "--restarts";
-    v[k++] = "1";
-    v[k] = NULL;
+    static const char *const restarts[] = {"--restarts", "1", NULL};
+    resume_argv(drv, models, data, rs, "normal,flexible-ankle,sach", 0, restarts, v);
     CHECK(run_quiet(v, NULL) == 0, "study with --restarts failed");
     snprintf(path, sizeof path, "%s/table7_2.txt", rs);
     char *t = slurp(path);
