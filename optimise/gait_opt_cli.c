@@ -326,13 +326,10 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     i++;
     if (sp)
       *sp = v;
-    else if (dp && dp == &screen_delta &&
-             (gu_parse_double(v, dp) || !(*dp >= 0) || !isfinite(*dp))) {
-      fprintf(stderr, "%s: %s: '%s' is not a finite number >= 0\n", cmd, a, v);
-      return EXIT_USAGE;
-    } else if (dp && dp != &screen_delta &&
-               (gu_parse_double(v, dp) || !(*dp > 0) || !isfinite(*dp))) {
-      fprintf(stderr, "%s: %s: '%s' is not a finite number > 0\n", cmd, a, v);
+    else if (dp && (gu_parse_double(v, dp) || !isfinite(*dp) || *dp < 0 ||
+                    (*dp == 0 && dp != &screen_delta))) { /* --screen-delta 0: every poll */
+      fprintf(stderr, "%s: %s: '%s' is not a finite number %s 0\n", cmd, a, v,
+              dp == &screen_delta ? ">=" : ">");
       return EXIT_USAGE;
     } else if (lp && gu_parse_int(v, llo, lhi, lp)) {
       fprintf(stderr, "%s: %s: '%s' is not an integer in [%ld, %ld]\n", cmd, a, v, llo, lhi);
