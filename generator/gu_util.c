@@ -177,3 +177,45 @@ void gu_interrupt_disarm(void)
   sigaction(SIGTERM, &g_old_term, NULL);
   g_armed = 0;
 }
+
+void gu_json_str(FILE *f, const char *s)
+{
+  fputc('"', f);
+  for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+    switch (*c) {
+    case '"': fputs("\\\"", f); break;
+    case '\\': fputs("\\\\", f); break;
+    case '\n': fputs("\\n", f); break;
+    case '\t': fputs("\\t", f); break;
+    case '\r': fputs("\\r", f); break;
+    default:
+      if (*c < 0x20 || *c == 0x7f)
+        fprintf(f, "\\u%04x", *c);
+      else
+        fputc(*c, f);
+    }
+  }
+  fputc('"', f);
+}
+
+void gu_json_num(FILE *f, const char *fmt, double x)
+{
+  if (isfinite(x))
+    fprintf(f, fmt, x);
+  else
+    fputs("null", f);
+}
+
+void gu_json_kstr(FILE *f, const char *key, const char *v, const char *sep)
+{
+  fprintf(f, "\"%s\": ", key);
+  gu_json_str(f, v);
+  fputs(sep, f);
+}
+
+void gu_json_knum(FILE *f, const char *key, const char *fmt, double x, const char *sep)
+{
+  fprintf(f, "\"%s\": ", key);
+  gu_json_num(f, fmt, x);
+  fputs(sep, f);
+}

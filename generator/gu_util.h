@@ -50,4 +50,15 @@ void gu_interrupt_disarm(void);
 int gu_parse_double(const char *s, double *out);
 int gu_parse_int(const char *s, long lo, long hi, long *out);
 
+/* JSON output.  gu_json_str writes s as a JSON string literal: quote,
+ * backslash and control characters (< 0x20, 0x7f) escaped, every other byte
+ * as it is (a UTF-8 path stays readable).  gu_json_num writes x with the
+ * printf format fmt (one double conversion), or null when x is not finite
+ * (JSON has no NaN or infinity). */
+void gu_json_str(FILE *f, const char *s);
+void gu_json_num(FILE *f, const char *fmt, double x);
+/* "key": value, then sep (key: a plain identifier, written as it is). */
+void gu_json_kstr(FILE *f, const char *key, const char *v, const char *sep);
+void gu_json_knum(FILE *f, const char *key, const char *fmt, double x, const char *sep);
+
 #endif

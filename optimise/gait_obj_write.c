@@ -109,7 +109,7 @@ int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
   {
     const char *h = header;
     while (h && *h) {
-      const char *e = strchr(h, '\n');
+      const char *e = strpbrk(h, "\r\n"); /* YAML's line breaks: each line a comment */
       size_t l = e ? (size_t)(e - h) : strlen(h);
       sb_str(&b, "# ");
       sb_add(&b, h, l);

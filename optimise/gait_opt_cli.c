@@ -163,17 +163,22 @@ static int write_history(const char *logpath, const char *path, const gobj_probl
 
 static void json_eval(FILE *f, const char *key, const gobj_eval *e, const char *end)
 {
-  fprintf(f,
-          "  \"%s\": {\"f\": %.17g, \"penalised\": %s, \"objective\": %.17g, \"fatigue_MPa_s\": "
-          "%.10g, \"distance_m\": %.10g, \"p_stab_s\": %.10g, \"verdict_excess\": %.10g, "
-          "\"range_excess_rad\": %.10g, \"muscle_bad\": %ld, \"muscle_samples\": %ld, "
-          "\"walks\": %s, \"sim_status\": \"%s\", \"t_final_s\": %.6f, \"speed_mps\": %.6g, "
-          "\"message\": \"%s\"}%s\n",
-          key, e->f, e->status == OPT_EVAL_PENALISED ? "true" : "false",
-          isfinite(e->J) ? e->J : -1.0, e->fatigue, e->distance, e->p_stab, e->verdict_excess,
-          e->range_excess, e->muscle_bad, e->muscle_samples, e->walks ? "true" : "false",
-          rt_sim_status_str(e->sim_status), e->t_final, isfinite(e->speed) ? e->speed : -1.0,
-          e->message, end);
+  fprintf(f, "  \"%s\": {", key);
+  gu_json_knum(f, "f", "%.17g", e->f, ", ");
+  fprintf(f, "\"penalised\": %s, ", e->status == OPT_EVAL_PENALISED ? "true" : "false");
+  gu_json_knum(f, "objective", "%.17g", e->J, ", ");
+  gu_json_knum(f, "fatigue_MPa_s", "%.10g", e->fatigue, ", ");
+  gu_json_knum(f, "distance_m", "%.10g", e->distance, ", ");
+  gu_json_knum(f, "p_stab_s", "%.10g", e->p_stab, ", ");
+  gu_json_knum(f, "verdict_excess", "%.10g", e->verdict_excess, ", ");
+  gu_json_knum(f, "range_excess_rad", "%.10g", e->range_excess, ", ");
+  fprintf(f, "\"muscle_bad\": %ld, \"muscle_samples\": %ld, \"walks\": %s, ", e->muscle_bad,
+          e->muscle_samples, e->walks ? "true" : "false");
+  gu_json_kstr(f, "sim_status", rt_sim_status_str(e->sim_status), ", ");
+  gu_json_knum(f, "t_final_s", "%.6f", e->t_final, ", ");
+  gu_json_knum(f, "speed_mps", "%.6g", e->speed, ", ");
+  gu_json_kstr(f, "message", e->message, "}");
+  fprintf(f, "%s\n", end);
 }
 
 static void print_eval(const char *label, const gobj_eval *e, gobj_mode mode)
@@ -594,12 +599,14 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     werr++;
   } else {
     FILE *f = o.f;
-    fprintf(f, "{\n  \"command\": \"%s\",\n  \"model\": \"%s\",\n  \"objective\": \"%s\",\n",
-            cmd, model, gobj_mode_name(d.mode));
+    fputs("{\n  ", f);
+    gu_json_kstr(f, "command", cmd, ",\n  ");
+    gu_json_kstr(f, "model", model, ",\n  ");
+    gu_json_kstr(f, "objective", gobj_mode_name(d.mode), ",\n  ");
     if (started[0])
-      fprintf(f, "  \"started_from\": \"%s\",\n", started);
-    fprintf(f, "  \"status\": \"%s\",\n  \"message\": \"%s\",\n", opt_status_name(st),
-            r.message);
+      gu_json_kstr(f, "started_from", started, ",\n  ");
+    gu_json_kstr(f, "status", opt_status_name(st), ",\n  ");
+    gu_json_kstr(f, "message", r.message, ",\n");
     fprintf(f,
             "  \"t_end_s\": %g,\n  \"delta0\": %g,\n  \"delta_min\": %g,\n  \"delta_final\": %g,\n"
             "  \"polls\": %ld,\n  \"evals\": %ld,\n  \"cache_hits\": %ld,\n  \"skipped\": %ld,\n"
@@ -612,20 +619,26 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
             s.restarts, r.restarts, r.resumed ? "true" : "false",
             d.muscle_solver == MS_IPOPT ? "ipopt" : "exact");
     fprintf(f, "  \"variables\": [");
-    for (int i = 0; i < P->n; i++)
-      fprintf(f, "%s{\"name\": \"%s\", \"start\": %.17g, \"final\": %.17g, \"lo\": %g, "
-                 "\"hi\": %g, \"scale\": %g}",
-              i ? ", " : "", P->var[i].name, P->x0[i], x[i], P->lo[i], P->hi[i], P->scale[i]);
+    for (int i = 0; i < P->n; i++) {
+      fputs(i ? ", {" : "{", f);
+      gu_json_kstr(f, "name", P->var[i].name, ", ");
+      gu_json_knum(f, "start", "%.17g", P->x0[i], ", ");
+      gu_json_knum(f, "final", "%.17g", x[i], ", ");
+      gu_json_knum(f, "lo", "%g", P->lo[i], ", ");
+      gu_json_knum(f, "hi", "%g", P->hi[i], ", ");
+      gu_json_knum(f, "scale", "%g", P->scale[i], "}");
+    }
     fprintf(f, "],\n");
     json_eval(f, "start", &e0, ",");
     json_eval(f, "final", &e1, certify ? "," : "");
     if (certify) {
       json_eval(f, other == MS_IPOPT ? "final_ipopt" : "final_exact", &ec, ",");
       const double dphi = ec.J - e1.J;
-      fprintf(f, "  \"certificate\": {\"solver\": \"%s\", \"phi\": %.17g, \"difference\": %.6g, "
-                 "\"relative\": %.6g}\n",
-              other == MS_IPOPT ? "ipopt" : "exact", ec.J, dphi,
-              e1.J != 0 ? fabs(dphi / e1.J) : fabs(dphi));
+      fputs("  \"certificate\": {", f);
+      gu_json_kstr(f, "solver", other == MS_IPOPT ? "ipopt" : "exact", ", ");
+      gu_json_knum(f, "phi", "%.17g", ec.J, ", ");
+      gu_json_knum(f, "difference", "%.6g", dphi, ", ");
+      gu_json_knum(f, "relative", "%.6g", e1.J != 0 ? fabs(dphi / e1.J) : fabs(dphi), "}\n");
     }
     fprintf(f, "}\n");
     if (gu_out_commit(&o)) {

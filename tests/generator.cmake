@@ -58,4 +58,8 @@ if(TARGET gait_util)
   add_executable(test_progress ${CMAKE_CURRENT_LIST_DIR}/test_progress.c)
   target_link_libraries(test_progress PRIVATE gait_util ${M_LIBRARY})
   add_test(NAME progress COMMAND test_progress)
+  # JSON output (gu_json_*): escapes, non-finite numbers, against tests/test_json.h
+  add_executable(test_json ${CMAKE_CURRENT_LIST_DIR}/test_json.c)
+  target_link_libraries(test_json PRIVATE gait_util ${M_LIBRARY})
+  add_test(NAME json COMMAND test_json)
 endif()

@@ -24,7 +24,9 @@
  *                step; the answer is no worse; summary and model header say so;
  *                without --threads the search uses every processor online
  *   start        --start FILE: the start evaluation is FILE's own, bit for bit; the
- *                summary and header say so; a missing trajectory is refused
+ *                summary and header say so; a missing trajectory is refused;
+ *                FILE in a directory named with a quote, backslash, tab and
+ *                newline: summary.json is JSON and names it exactly
  *   interrupt    SIGINT mid-search: exit 130 after the current poll, a message
  *                naming the checkpoint and --resume, no summary; --resume then
  *                writes an uninterrupted run's files
@@ -43,6 +45,7 @@
 #include "gait_obj.h"
 #include "gm_model.h"
 #include "gu_util.h"
+#include "test_json.h"
 
 static int fails;
 #define CHECK(c, ...)                                                                     \
@@ -637,7 +640,13 @@ static void case_start(void)
   char m[512], alt[700];
   snprintf(m, sizeof m, "%s/normal.yaml", mdir);
   /* the hip's c0, the first c0 of the file (its trajectories' order) */
-  if (edited_model("hip_moved.yaml", "c0: -0.101071", "c0: -0.131071", alt, sizeof alt))
+  /* in a directory whose name has a quote, a backslash, a tab and a newline:
+     summary.json must still be JSON and name the file exactly */
+  char odd[700];
+  snprintf(odd, sizeof odd, "%s/we\"ird\\dir\tnew\nline", scratch);
+  CHECK(mkdir(odd, 0777) == 0 || errno == EEXIST, "%s: %s", odd, strerror(errno));
+  if (edited_model("we\"ird\\dir\tnew\nline/hip_moved.yaml", "c0: -0.101071", "c0: -0.131071",
+                   alt, sizeof alt))
     return;
   char d[2][700], *sum[2];
   /* paths: scratch (< 600) plus a short name */
@@ -672,9 +681,13 @@ static void case_start(void)
     CHECK(hc && json_num(hc, "start") == strtod("-0.131071", NULL),
           "summary: hip.c0 does not start at the start file's -0.131071 (%.17g)",
           hc ? json_num(hc, "start") : NAN);
-    char want[1600];
-    snprintf(want, sizeof want, "\"started_from\": \"started from %s (hip)\"", alt);
-    CHECK(strstr(sum[0], want) != NULL, "summary: no %s", want);
+    char want[1600], got[1600] = "";
+    snprintf(want, sizeof want, "started from %s (hip)", alt);
+    CHECK(tj_valid(sum[0]) && tj_valid(sum[1]), "summary.json is not JSON");
+    CHECK(tj_string(sum[0], "started_from", got, sizeof got) == 0 && !strcmp(got, want),
+          "summary: started_from '%s', not '%s'", got, want);
+    CHECK(tj_string(sum[1], "model", got, sizeof got) == 0 && !strcmp(got, alt),
+          "summary: model '%s', not '%s'", got, alt);
     CHECK(!strstr(sum[1], "started_from"), "a search without --start says it was started");
   }
   free(sum[0]);

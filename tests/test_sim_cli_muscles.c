@@ -1,8 +1,10 @@
 /* test_sim_cli_muscles.c — `gait simulate` distributes the joint torques over
  * the muscles: samples.csv carries per-muscle forces and stresses, the summary
  * carries the fatigue and Phi, and Phi = fatigue / distance (Eq. 5.11) with
- * the distance the same summary reports.  Also: a bad --muscle-solver value is
- * a usage error. */
+ * the distance the same summary reports.  Every summary.json is JSON
+ * (tests/test_json.h), also for a run too short for a stance fraction, whose
+ * non-finite values are null.  Also: a bad --muscle-solver value is a usage
+ * error. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +14,7 @@
 #include "gu_util.h"
 
 #include "test_check.h"
+#include "test_json.h"
 
 static double json_num(const char *s, const char *key)
 {
@@ -44,6 +47,7 @@ int main(int argc, char **argv)
     CHECK(sum != NULL, "no summary.json");
     if (!sum)
       break;
+    CHECK(tj_valid(sum), "summary.json is not JSON");
     const double fat = json_num(sum, "fatigue"), phi = json_num(sum, "phi");
     const double dist = json_num(sum, "distance_m");
     CHECK(isfinite(fat) && fat > 0, "fatigue %g", fat);
@@ -69,6 +73,26 @@ int main(int argc, char **argv)
       rows += *p == '\n';
     CHECK(rows == 102, "%d lines in samples.csv", rows);
     free(csv);
+  }
+  /* 0.5 s has no full stride: no stance fraction or clock rate (not finite),
+     and the summary is still JSON, with null for them */
+  snprintf(cmd, sizeof cmd,
+           "%s simulate --model %s/models/normal.yaml --time 0.5 --quiet --out %s > /dev/null 2>&1",
+           gait, root, dir);
+  int rc0 = system(cmd);
+  CHECK(rc0 != -1 && WEXITSTATUS(rc0) == 1, "0.5 s simulate exit %d (does not walk: 1)",
+        WEXITSTATUS(rc0));
+  {
+    char path[1200];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *sum = gu_read_file(path, NULL);
+    CHECK(sum && tj_valid(sum), "0.5 s summary.json is not JSON");
+    CHECK(sum && strstr(sum, "\"stance_fraction\": {\"right\": null, \"left\": null}"),
+          "0.5 s summary: stance fractions not null");
+    char st[64] = "";
+    CHECK(sum && tj_string(sum, "status", st, sizeof st) == 0 && !strcmp(st, "completed"),
+          "0.5 s summary: status '%s'", st);
+    free(sum);
   }
   snprintf(cmd, sizeof cmd,
            "%s simulate --model %s/models/normal.yaml --muscle-solver fast > /dev/null 2>&1", gait,

@@ -191,42 +191,55 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
     fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
     return -1;
   }
-  fprintf(o.f, "{\n  \"model\": \"%s\",\n  \"plant\": \"%s\",\n", m->name, sm->plant.kind);
-  fprintf(o.f, "  \"status\": \"%s\",\n  \"message\": \"%s\",\n  \"t_final\": %.6f,\n",
-          rt_sim_status_str(r->status), r->message, r->t_final);
-  fprintf(o.f, "  \"settled_s\": %.6f,\n  \"settle_fell\": %s,\n", r->settled,
-          r->settle_fell ? "true" : "false");
-  fprintf(o.f, "  \"walks\": %s,\n  \"distance_m\": %.6f,\n  \"mean_speed_mps\": %.6f,\n",
-          v->walks ? "true" : "false", v->distance, v->mean_speed);
-  fprintf(o.f, "  \"stance_fraction\": {\"right\": %.4f, \"left\": %.4f},\n",
-          v->stance_frac[0], v->stance_frac[1]);
-  for (int f = 0; f < 2; f++) {
-    fprintf(o.f, "  \"%s_heel_strikes\": [", f ? "left" : "right");
-    for (int k = 0; k < r->nhs[f]; k++)
-      fprintf(o.f, "%s%.4f", k ? ", " : "", r->hs[f][k]);
-    fprintf(o.f, "],\n  \"%s_toe_offs\": [", f ? "left" : "right");
-    for (int k = 0; k < r->nto[f]; k++)
-      fprintf(o.f, "%s%.4f", k ? ", " : "", r->to[f][k]);
-    fprintf(o.f, "],\n");
+  FILE *f = o.f;
+  fputs("{\n  ", f);
+  gu_json_kstr(f, "model", m->name, ",\n  ");
+  gu_json_kstr(f, "plant", sm->plant.kind, ",\n  ");
+  gu_json_kstr(f, "status", rt_sim_status_str(r->status), ",\n  ");
+  gu_json_kstr(f, "message", r->message, ",\n  ");
+  gu_json_knum(f, "t_final", "%.6f", r->t_final, ",\n  ");
+  gu_json_knum(f, "settled_s", "%.6f", r->settled, ",\n");
+  fprintf(f, "  \"settle_fell\": %s,\n  \"walks\": %s,\n  ", r->settle_fell ? "true" : "false",
+          v->walks ? "true" : "false");
+  gu_json_knum(f, "distance_m", "%.6f", v->distance, ",\n  ");
+  gu_json_knum(f, "mean_speed_mps", "%.6f", v->mean_speed, ",\n  ");
+  fputs("\"stance_fraction\": {", f);
+  gu_json_knum(f, "right", "%.4f", v->stance_frac[0], ", ");
+  gu_json_knum(f, "left", "%.4f", v->stance_frac[1], "},\n");
+  for (int s = 0; s < 2; s++) {
+    fprintf(f, "  \"%s_heel_strikes\": [", s ? "left" : "right");
+    for (int k = 0; k < r->nhs[s]; k++)
+      fprintf(f, "%s%.4f", k ? ", " : "", r->hs[s][k]);
+    fprintf(f, "],\n  \"%s_toe_offs\": [", s ? "left" : "right");
+    for (int k = 0; k < r->nto[s]; k++)
+      fprintf(f, "%s%.4f", k ? ", " : "", r->to[s][k]);
+    fprintf(f, "],\n");
   }
   if (mus->on) {
-    fprintf(o.f,
-            "  \"muscles\": {\"solver\": \"%s\", \"stress_unit\": \"MPa\", \"fatigue\": %.9g, "
-            "\"phi\": %.9g, \"failed_leg_samples\": %ld,\n    \"per_muscle\": [",
-            mus->solver, mus->fatigue, isfinite(mus->phi) ? mus->phi : -1.0, mus->failures);
-    for (int i = 0; i < mus->nm; i++)
-      fprintf(o.f, "%s\n      {\"name\": \"%s\", \"int_sigma3\": %.9g, \"share\": %.9g}",
-              i ? "," : "", m->muscles[i].name, mus->sigp[i], mus->share[i]);
-    fprintf(o.f, "]},\n");
+    fputs("  \"muscles\": {", f);
+    gu_json_kstr(f, "solver", mus->solver, ", ");
+    gu_json_kstr(f, "stress_unit", "MPa", ", ");
+    gu_json_knum(f, "fatigue", "%.9g", mus->fatigue, ", ");
+    gu_json_knum(f, "phi", "%.9g", mus->phi, ", ");
+    fprintf(f, "\"failed_leg_samples\": %ld,\n    \"per_muscle\": [", mus->failures);
+    for (int i = 0; i < mus->nm; i++) {
+      fputs(i ? ",\n      {" : "\n      {", f);
+      gu_json_kstr(f, "name", m->muscles[i].name, ", ");
+      gu_json_knum(f, "int_sigma3", "%.9g", mus->sigp[i], ", ");
+      gu_json_knum(f, "share", "%.9g", mus->share[i], "}");
+    }
+    fprintf(f, "]},\n");
   }
-  fprintf(o.f, "  \"checks\": [\n");
-  for (int i = 0; i < v->ncheck; i++)
-    fprintf(o.f,
-            "    {\"name\": \"%s\", \"pass\": %s, \"value\": %.6g, \"lo\": %.6g, \"hi\": %.6g, "
-            "\"detail\": \"%s\"}%s\n",
-            v->c[i].name, v->c[i].pass ? "true" : "false",
-            isfinite(v->c[i].value) ? v->c[i].value : -1.0, v->c[i].lo, v->c[i].hi,
-            v->c[i].detail, i + 1 < v->ncheck ? "," : "");
+  fprintf(f, "  \"checks\": [\n");
+  for (int i = 0; i < v->ncheck; i++) {
+    fputs("    {", f);
+    gu_json_kstr(f, "name", v->c[i].name, ", ");
+    fprintf(f, "\"pass\": %s, ", v->c[i].pass ? "true" : "false");
+    gu_json_knum(f, "value", "%.6g", v->c[i].value, ", ");
+    gu_json_knum(f, "lo", "%.6g", v->c[i].lo, ", ");
+    gu_json_knum(f, "hi", "%.6g", v->c[i].hi, ", ");
+    gu_json_kstr(f, "detail", v->c[i].detail, i + 1 < v->ncheck ? "},\n" : "}\n");
+  }
   fprintf(o.f, "  ],\n  \"stepper\": {\"steps\": %ld, \"residuals\": %ld, \"jacobians\": %ld, "
                "\"factorizations\": %ld, \"wall_s\": %.4f}\n}\n",
           r->steps, r->res_evals, r->jac_evals, r->factorizations, r->wall);
