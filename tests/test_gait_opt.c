@@ -25,8 +25,9 @@
  *                without --threads the search uses every processor online
  *   start        --start FILE: the start evaluation is FILE's own, bit for bit; the
  *                summary and header say so; a missing trajectory is refused;
- *                FILE in a directory named with a quote, backslash, tab and
- *                newline: summary.json is JSON and names it exactly
+ *                FILE in a directory named with a quote, backslash, tab,
+ *                newline and carriage return: summary.json is JSON and names
+ *                it exactly, and the written model (its header names FILE) loads
  *   interrupt    SIGINT mid-search: exit 130 after the current poll, a message
  *                naming the checkpoint and --resume, no summary; --resume then
  *                writes an uninterrupted run's files
@@ -643,9 +644,9 @@ static void case_start(void)
   /* in a directory whose name has a quote, a backslash, a tab and a newline:
      summary.json must still be JSON and name the file exactly */
   char odd[700];
-  snprintf(odd, sizeof odd, "%s/we\"ird\\dir\tnew\nline", scratch);
+  snprintf(odd, sizeof odd, "%s/we\"ird\\dir\tnew\nline\rcr", scratch);
   CHECK(mkdir(odd, 0777) == 0 || errno == EEXIST, "%s: %s", odd, strerror(errno));
-  if (edited_model("we\"ird\\dir\tnew\nline/hip_moved.yaml", "c0: -0.101071", "c0: -0.131071",
+  if (edited_model("we\"ird\\dir\tnew\nline\rcr/hip_moved.yaml", "c0: -0.101071", "c0: -0.131071",
                    alt, sizeof alt))
     return;
   char d[2][700], *sum[2];
@@ -698,6 +699,13 @@ static void case_start(void)
   CHECK(hdr && strstr(hdr, "started from") && strstr(hdr, "hip_moved.yaml (hip)"),
         "%s: the header does not say where the search started", p);
   free(hdr);
+  /* the header names a path with line breaks in it: still a model file */
+  {
+    static gm_model wm;
+    char err[512] = "";
+    CHECK(gm_model_load(p, &wm, err, sizeof err) == 0, "the written model does not load: %s",
+          err);
+  }
   /* the flexible ankle walker's file has no ankle trajectory: refused for
      the normal walker's three unless --start-joints leaves it out */
   char fl[512], log[1600];
