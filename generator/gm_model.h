@@ -169,6 +169,12 @@ typedef struct gm_controller {
   double kd[GM_MAX_TRAJ];  /* N m s/rad, [ntraj] */
 } gm_controller;
 
+/* At most this many output samples per run (t_end x out_rate, and the
+   settling run's settle x out_rate; a sample is about 1.3 KB, so 1.3 GB; at
+   100 Hz, 10 000 s of walking): the model reader refuses more, and so does
+   rt_sim_run for a run's options. */
+#define GM_MAX_SAMPLES 1e6
+
 typedef struct gm_sim {
   double t_end;        /* s */
   double rtol, atol;   /* stepper tolerances */

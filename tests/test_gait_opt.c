@@ -357,6 +357,7 @@ static void case_badinput(void)
     {"optimise", "--model", m, "--checkpoint", NULL},
     {"optimise", "--model", m, "--bogus", NULL},
     {"optimise", "--model", m, "--time", NULL},
+    {"optimise", "--model", m, "--time", "20000", NULL}, /* 2e6 samples at 100 Hz */
     {"tune-gains", "--model", m, NULL},
     {"tune-gains", "--model", m, "--block", "elbow", NULL},
     {"tune-gains", "--model", m, "--block", "pitch", NULL}, /* balance loops off */

@@ -256,6 +256,12 @@ static void in_memory_cases(void) {
   expect_sub("zero rtol", BASE, "rtol: 1.0e-6", "rtol: 0", 2, "simulation.rtol", "must be in (0, 1)");
   expect_sub("negative atol", BASE, "atol: 1.0e-8", "atol: -1e-8", 2, "simulation.atol", "must be > 0");
   expect_sub("zero t_end", BASE, "t_end: 1.0", "t_end: 0", 2, "simulation.t_end", "must be > 0");
+  expect_sub("t_end too long", BASE, "t_end: 1.0", "t_end: 1.0e5", 2, "simulation.t_end",
+             "1e+07 samples, more than the 1e+06 a run keeps");
+  expect_sub("settle too long", BASE, "gravity: 9.81", "gravity: 9.81, settle: 20000", 2,
+             "simulation.settle", "2e+06 samples");
+  expect_sub("out_rate too high", BASE, "out_rate: 100", "out_rate: 2e6", 2, "simulation.t_end",
+             "2e+06 samples");
   expect_sub("zero gravity", BASE, "gravity: 9.81", "gravity: 0", 2, "simulation.gravity", "must be > 0");
   expect_sub("zero period", DRIVEN, "period: 2.0", "period: 0", 11, "trajectories.period", "must be > 0");
   expect_sub("left_phase 1", DRIVEN, "period: 2.0", "period: 2.0\n  left_phase: 1.0", 12, "trajectories.left_phase",

@@ -3,8 +3,8 @@
  * carries the fatigue and Phi, and Phi = fatigue / distance (Eq. 5.11) with
  * the distance the same summary reports.  Every summary.json is JSON
  * (tests/test_json.h), also for a run too short for a stance fraction, whose
- * non-finite values are null.  Also: a bad --muscle-solver value is a usage
- * error. */
+ * non-finite values are null.  Also: a bad --muscle-solver value and a run
+ * longer than the samples a run keeps are usage errors. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -99,6 +99,20 @@ int main(int argc, char **argv)
            root);
   int rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "bad --muscle-solver exit %d", WEXITSTATUS(rc));
+  /* more samples than a run keeps (1e11 at 100 Hz): refused, with the reason */
+  snprintf(cmd, sizeof cmd,
+           "%s simulate --model %s/models/normal.yaml --time 1e9 --quiet > %s/long.txt 2>&1", gait,
+           root, dir);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "--time 1e9 exit %d", WEXITSTATUS(rc));
+  {
+    char path[1200];
+    snprintf(path, sizeof path, "%s/long.txt", dir);
+    char *msg = gu_read_file(path, NULL);
+    CHECK(msg && strstr(msg, "1e+11 samples, more than the 1e+06 a run keeps"),
+          "--time 1e9: %s", msg ? msg : "(no message)");
+    free(msg);
+  }
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd) != 0)
     fprintf(stderr, "could not remove %s\n", dir);
