@@ -6,7 +6,7 @@
 #                                                          -> out/simulate/<model>/
 #   3. the study: each walker's gait optimised (pattern search, every
 #      processor), then the figures, tables and report.html of thesis
-#      Chapter 7 (about 4 minutes on 2 cores; QUICK=1: initial gaits, short
+#      Chapter 7 (about 3.2 minutes on 2 cores; QUICK=1: initial gaits, short
 #      runs, seconds)                                      -> out/study/
 # Results go to out/ (override with OUT=dir).
 set -euo pipefail
