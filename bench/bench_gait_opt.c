@@ -255,10 +255,11 @@ int main(int argc, char **argv)
   if (child)
     return 2;
 #endif
+  double settle = 0.0;
   {
     static gm_model mm;
     char e2[256];
-    const double settle = gm_model_load(model, &mm, e2, sizeof e2) == 0 ? mm.sim.settle : 0.0;
+    settle = gm_model_load(model, &mm, e2, sizeof e2) == 0 ? mm.sim.settle : 0.0;
     printf("bench_gait_opt: %s, %.3g s runs (each after %.3g s of settling), budget %ld "
            "evaluations, poll step %.4g rad\n", model, t_end, settle, evals, g_delta0);
   }
@@ -364,6 +365,15 @@ int main(int argc, char **argv)
   printf("\n  final point %s in every %s run\n", same ? "the same" : "NOT the same",
          screen ? "screened" : "ordinary");
   printf("  targets: >= 50 evaluations/s per core, efficiency >= 85 %% at 2 workers\n");
+  /* the same rate as walking simulated: the target's 50 x 10 s = 500 s of
+     walking per second and core, against each evaluation's settling plus
+     its recorded run (an evaluation that falls simulates less) */
+  if (!screen)
+    printf("  walking simulated, 1 thread: %.0f s per s (%.2f evaluations/s x (%.3g s settling "
+           "+ %.3g s recorded), upper bound: a fall ends a run early); the target as simulated "
+           "time: 50 x %.3g s = %.0f s per s\n",
+           median(r1, rounds) * (settle + t_end), median(r1, rounds), settle, t_end, t_end,
+           50.0 * t_end);
   if (study)
     return full_study("models", "data");
   return 0;
