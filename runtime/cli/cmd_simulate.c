@@ -81,6 +81,9 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
   out->rate = malloc(sizeof(double) * (size_t)(r->nsamp > 0 ? r->nsamp : 1) * 2);
   if (!out->F || !out->rate) {
     rt_musc_free(&mu);
+    free(out->F);
+    free(out->rate);
+    out->F = out->rate = NULL;
     fprintf(stderr, "gait simulate: out of memory\n");
     return -1;
   }
@@ -94,6 +97,9 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
   gu_progress_end(&pr);
   if (rc < 0) {
     rt_musc_free(&mu);
+    free(out->F);
+    free(out->rate);
+    out->F = out->rate = NULL;
     fprintf(stderr, "gait simulate: out of memory\n");
     return -1;
   }
