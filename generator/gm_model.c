@@ -958,17 +958,19 @@ static int parse_model(rd *r) {
 
   yaml_node_t *sim = need_map(r, root, "", "simulation");
   if (!sim || read_fields(r, sim, "simulation", SIM_FIELDS, NF(SIM_FIELDS), NULL, 0)) return -1;
-  /* the samples a run keeps (t_end, and the settling run, at out_rate) */
+  /* the samples a run keeps (t_end at out_rate; the settling run at
+     GM_SETTLE_RATE) */
   for (int k = 0; k < 2; k++) {
     const double t = k ? m->sim.settle : m->sim.t_end;
-    if (t * m->sim.out_rate > GM_MAX_SAMPLES) {
+    const double rate = k ? GM_SETTLE_RATE : m->sim.out_rate;
+    if (t * rate > GM_MAX_SAMPLES) {
       const char *key = k ? "settle" : "t_end";
       yaml_node_t *v = get(r, sim, key);
       char f[64];
       snprintf(f, sizeof f, "simulation.%s", key);
       return fail(r, v ? line_of(v) : line_of(sim), f,
-                  "%g s at out_rate %g Hz is %.3g samples, more than the %g a run keeps", t,
-                  m->sim.out_rate, t * m->sim.out_rate, (double)GM_MAX_SAMPLES);
+                  "%g s at %s %g Hz is %.3g samples, more than the %g a run keeps", t,
+                  k ? "the settling run's" : "out_rate", rate, t * rate, (double)GM_MAX_SAMPLES);
     }
   }
 

@@ -170,10 +170,12 @@ typedef struct gm_controller {
 } gm_controller;
 
 /* At most this many output samples per run (t_end x out_rate, and the
-   settling run's settle x out_rate; a sample is about 1.3 KB, so 1.3 GB; at
-   100 Hz, 10 000 s of walking): the model reader refuses more, and so does
-   rt_sim_run for a run's options. */
+   settling run's settle x GM_SETTLE_RATE; a sample is about 1.3 KB, so
+   1.3 GB; at 100 Hz, 10 000 s of walking): the model reader refuses more, and
+   so does rt_sim_run for a run's options. */
 #define GM_MAX_SAMPLES 1e6
+/* Hz, the samples the (unrecorded) settling run keeps (rt_sim_run) */
+#define GM_SETTLE_RATE 10.0
 
 typedef struct gm_sim {
   double t_end;        /* s */

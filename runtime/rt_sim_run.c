@@ -288,7 +288,7 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
     so.t_end = o->settle;
     so.settle = 0.0;
     so.progress = o->progress ? 2 : 0;
-    so.out_rate = 10.0;
+    so.out_rate = GM_SETTLE_RATE;
     so.impulse = 0;
     rt_sim_status st = rt_sim_run_from(sm, &so, y0, r);
     if (st != RT_SIM_DONE || !r->have_capture) {

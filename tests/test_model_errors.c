@@ -258,8 +258,8 @@ static void in_memory_cases(void) {
   expect_sub("zero t_end", BASE, "t_end: 1.0", "t_end: 0", 2, "simulation.t_end", "must be > 0");
   expect_sub("t_end too long", BASE, "t_end: 1.0", "t_end: 1.0e5", 2, "simulation.t_end",
              "1e+07 samples, more than the 1e+06 a run keeps");
-  expect_sub("settle too long", BASE, "gravity: 9.81", "gravity: 9.81, settle: 20000", 2,
-             "simulation.settle", "2e+06 samples");
+  expect_sub("settle too long", BASE, "gravity: 9.81", "gravity: 9.81, settle: 2.0e5", 2,
+             "simulation.settle", "at the settling run's 10 Hz is 2e+06 samples");
   expect_sub("out_rate too high", BASE, "out_rate: 100", "out_rate: 2e6", 2, "simulation.t_end",
              "2e+06 samples");
   expect_sub("zero gravity", BASE, "gravity: 9.81", "gravity: 0", 2, "simulation.gravity", "must be > 0");
