@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -218,4 +219,41 @@ void gu_json_knum(FILE *f, const char *key, const char *fmt, double x, const cha
   fprintf(f, "\"%s\": ", key);
   gu_json_num(f, fmt, x);
   fputs(sep, f);
+}
+
+static int mkdir_one(const char *path)
+{
+  if (mkdir(path, 0777) == 0)
+    return 0;
+  if (errno != EEXIST)
+    return -1;
+  struct stat st;
+  if (stat(path, &st))
+    return -1;
+  if (!S_ISDIR(st.st_mode)) {
+    errno = ENOTDIR;
+    return -1;
+  }
+  return 0;
+}
+
+int gu_mkdir(const char *path)
+{
+  char p[4096];
+  const size_t n = strlen(path);
+  if (n == 0 || n >= sizeof p) {
+    errno = n ? ENAMETOOLONG : ENOENT;
+    return -1;
+  }
+  memcpy(p, path, n + 1);
+  /* each parent, then the path itself (as mkdir -p) */
+  for (size_t i = 1; i < n; i++)
+    if (p[i] == '/' && p[i - 1] != '/') {
+      p[i] = 0;
+      const int rc = mkdir_one(p);
+      p[i] = '/';
+      if (rc)
+        return -1;
+    }
+  return mkdir_one(p);
 }

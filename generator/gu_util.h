@@ -24,6 +24,11 @@ int gu_out_open(gu_out *o, const char *path);   /* 0 or -1 (errno set) */
 int gu_out_commit(gu_out *o);                   /* 0 or -1; temp removed on error */
 void gu_out_abort(gu_out *o);
 
+/* Make the directory path and its missing parents (as mkdir -p); a part
+ * that exists must be a directory: 0, or -1 with errno set (ENOTDIR when a
+ * part is something else). */
+int gu_mkdir(const char *path);
+
 /* Read a whole file into a NUL-terminated malloc'd buffer (caller frees). */
 char *gu_read_file(const char *path, size_t *len);
 

@@ -491,7 +491,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     goto out;
   }
   /* before MPI starts, so every rank takes the same way out */
-  if (mkdir(outdir, 0777) && errno != EEXIST) {
+  if (gu_mkdir(outdir)) {
     fprintf(stderr, "%s: %s: %s\n", cmd, outdir, strerror(errno));
     rc = EXIT_USAGE;
     goto out;

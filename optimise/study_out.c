@@ -1187,7 +1187,7 @@ int study_write_all(const char *dir, study_walker *const *w, int nw, const study
                     const char *data_dir, FILE *log)
 {
   outctx c = {dir, o, data_dir ? data_dir : "data", log, 0, "", {""}};
-  if (mkdir(dir, 0777) && errno != EEXIST) {
+  if (gu_mkdir(dir)) {
     if (log)
       fprintf(log, "%s: %s\n", dir, strerror(errno));
     return 1;

@@ -62,4 +62,8 @@ if(TARGET gait_util)
   add_executable(test_json ${CMAKE_CURRENT_LIST_DIR}/test_json.c)
   target_link_libraries(test_json PRIVATE gait_util ${M_LIBRARY})
   add_test(NAME json COMMAND test_json)
+  # gu_mkdir (mkdir -p, refusing files) against stat
+  add_executable(test_util ${CMAKE_CURRENT_LIST_DIR}/test_util.c)
+  target_link_libraries(test_util PRIVATE gait_util)
+  add_test(NAME util COMMAND test_util)
 endif()

@@ -385,6 +385,20 @@ static void case_badinput(void)
     CHECK(s && strlen(s) > 10, "case %zu: no message", c);
     free(s);
   }
+  /* --out onto a regular file (the model file itself): exit 2, named */
+  {
+    args a;
+    a_init(&a);
+    a_add(&a, drv);
+    const char *v[] = {"optimise", "--model", m, "--max-evals", "1", "--out", m, NULL};
+    for (int i = 0; v[i]; i++)
+      a_add(&a, v[i]);
+    const int rc = run_argv(a.v, log);
+    char *msg = slurp(log, NULL);
+    CHECK(rc == 2 && msg && strstr(msg, "Not a directory"), "--out onto a file: exit %d, %s", rc,
+          msg ? msg : "(none)");
+    free(msg);
+  }
   /* --screen on a walker that does not settle: named, exit 2 */
   {
     char ns[700];

@@ -3,8 +3,9 @@
  * carries the fatigue and Phi, and Phi = fatigue / distance (Eq. 5.11) with
  * the distance the same summary reports.  Every summary.json is JSON
  * (tests/test_json.h), also for a run too short for a stance fraction, whose
- * non-finite values are null.  Also: a bad --muscle-solver value and a run
- * longer than the samples a run keeps are usage errors. */
+ * non-finite values are null; --out makes missing parents.  Also: a bad
+ * --muscle-solver value, --out onto a regular file (refused before the run)
+ * and a run longer than the samples a run keeps are usage errors. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -77,14 +78,16 @@ int main(int argc, char **argv)
   /* 0.5 s has no full stride: no stance fraction or clock rate (not finite),
      and the summary is still JSON, with null for them */
   snprintf(cmd, sizeof cmd,
-           "%s simulate --model %s/models/normal.yaml --time 0.5 --quiet --out %s > /dev/null 2>&1",
+           "%s simulate --model %s/models/normal.yaml --time 0.5 --quiet --out %s/new/nested > "
+           "/dev/null 2>&1",
            gait, root, dir);
   int rc0 = system(cmd);
   CHECK(rc0 != -1 && WEXITSTATUS(rc0) == 1, "0.5 s simulate exit %d (does not walk: 1)",
         WEXITSTATUS(rc0));
   {
     char path[1200];
-    snprintf(path, sizeof path, "%s/summary.json", dir);
+    /* --out with missing parents: made, as mkdir -p */
+    snprintf(path, sizeof path, "%s/new/nested/summary.json", dir);
     char *sum = gu_read_file(path, NULL);
     CHECK(sum && tj_valid(sum), "0.5 s summary.json is not JSON");
     CHECK(sum && strstr(sum, "\"stance_fraction\": {\"right\": null, \"left\": null}"),
@@ -99,6 +102,20 @@ int main(int argc, char **argv)
            root);
   int rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "bad --muscle-solver exit %d", WEXITSTATUS(rc));
+  /* --out onto a regular file: refused before the run (no verdict printed) */
+  snprintf(cmd, sizeof cmd,
+           "%s simulate --model %s/models/normal.yaml --out %s/stdout.txt > %s/onfile.txt 2>&1",
+           gait, root, dir, dir);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "--out onto a file: exit %d", WEXITSTATUS(rc));
+  {
+    char path[1200];
+    snprintf(path, sizeof path, "%s/onfile.txt", dir);
+    char *msg = gu_read_file(path, NULL);
+    CHECK(msg && strstr(msg, "--out") && strstr(msg, "Not a directory") && !strstr(msg, "verdict"),
+          "--out onto a file: %s", msg ? msg : "(no message)");
+    free(msg);
+  }
   /* more samples than a run keeps (1e11 at 100 Hz): refused, with the reason */
   snprintf(cmd, sizeof cmd,
            "%s simulate --model %s/models/normal.yaml --time 1e9 --quiet > %s/long.txt 2>&1", gait,

@@ -662,6 +662,20 @@ static int t_usage(const char *drv, const char *dir)
     CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "'%s' exit %d (2 expected)", bad[i],
           WIFEXITED(st) ? WEXITSTATUS(st) : -1);
   }
+  /* --out onto a regular file, and through one: exit 2 before any work */
+  char file[1100];
+  snprintf(file, sizeof file, "%s/plain_file", dir);
+  FILE *g = fopen(file, "w");
+  CHECK(g != NULL, "cannot write %s", file);
+  if (g)
+    fclose(g);
+  for (int k = 0; k < 2; k++) {
+    snprintf(cmd, sizeof cmd, "%s --quick --models normal --out %s%s >/dev/null 2>&1", drv, file,
+             k ? "/sub" : "");
+    const int rc = system(cmd);
+    CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 2, "--out %s a file: exit %d (2 expected)",
+          k ? "through" : "onto", WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
+  }
   snprintf(cmd, sizeof cmd, "%s --help >/dev/null 2>&1", drv);
   const int st = system(cmd);
   CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0, "--help exit");

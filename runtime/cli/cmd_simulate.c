@@ -118,7 +118,7 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
 static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model *sm,
                          const rt_sim_result *r, const rt_verdict *v, const sim_muscles *mus)
 {
-  if (mkdir(dir, 0777) && errno != EEXIST) {
+  if (gu_mkdir(dir)) {
     fprintf(stderr, "gait simulate: %s: %s\n", dir, strerror(errno));
     return -1;
   }
@@ -348,6 +348,10 @@ static int run(int argc, char **argv)
   }
   if (rt_sim_model_init(&sm, &m, plant, err, sizeof err)) {
     fprintf(stderr, "gait simulate: %s\n", err);
+    return GAIT_EXIT_USAGE;
+  }
+  if (out && gu_mkdir(out)) { /* before the run, not after it */
+    fprintf(stderr, "gait simulate: --out %s: %s\n", out, strerror(errno));
     return GAIT_EXIT_USAGE;
   }
   rt_sim_opts o = rt_sim_opts_default(&m);

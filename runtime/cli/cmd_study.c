@@ -171,8 +171,11 @@ static int run(int argc, char **argv)
      so an interrupted study loses at most one poll (gait study --resume) */
   char ckdir[1100];
   snprintf(ckdir, sizeof ckdir, "%s/checkpoints", out);
-  if (!no_opt &&
-      ((mkdir(out, 0777) && errno != EEXIST) || (mkdir(ckdir, 0777) && errno != EEXIST))) {
+  if (gu_mkdir(out)) {
+    fprintf(stderr, "gait study: --out %s: %s\n", out, strerror(errno));
+    return GAIT_EXIT_USAGE;
+  }
+  if (!no_opt && gu_mkdir(ckdir)) {
     fprintf(stderr, "gait study: %s: %s\n", ckdir, strerror(errno));
     return GAIT_EXIT_USAGE;
   }
