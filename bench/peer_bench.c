@@ -1303,7 +1303,7 @@ int peer_bench_run(const peer_bench_opts *o)
 #endif
   gu_out csvo, mjo;
   if (o->out_dir) {
-    if (mkdir(o->out_dir, 0777) && errno != EEXIST) {
+    if (gu_mkdir(o->out_dir)) {
       fprintf(stderr, "gait bench: --out %s: %s\n", o->out_dir, strerror(errno));
       return 2;
     }

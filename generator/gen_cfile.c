@@ -5,7 +5,6 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "gen_cfile.h"
 #include "gen_desc.h"
@@ -427,8 +426,7 @@ int gen_cfile_write(const gen_mech *s, const gen_cfile_opts *o, char *err, size_
   if (snprintf(hp, sizeof hp, "%s/%s.h", o->dir, o->name) >= (int)sizeof hp ||
       snprintf(cp, sizeof cp, "%s/%s.c", o->dir, o->name) >= (int)sizeof cp)
     return fail(err, errlen, "%s: output path too long", o->dir);
-  struct stat sb;
-  if (stat(o->dir, &sb) != 0 && mkdir(o->dir, 0777) != 0 && errno != EEXIST)
+  if (gu_mkdir(o->dir))
     return fail(err, errlen, "%s: cannot create the output directory: %s", o->dir,
                 strerror(errno));
   gu_out oh, oc;

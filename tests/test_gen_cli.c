@@ -5,6 +5,7 @@
  *   - --help: exit 0, every option explained; unknown options and passes: 2;
  *   - two generations of the same model are byte-identical, gaitgen and
  *     `gait generate` agree, --check passes, --dump-after works per pass;
+ *   - -o makes missing parents and refuses a regular file;
  *   - inspect: the wrong number of values gives exit 2 and the coordinate
  *     names; its kinetic energy at a state equals the emitted energy().
  * usage: test_gen_cli SOURCE_DIR GAITGEN CLIDRV TMPDIR */
@@ -132,6 +133,14 @@ int main(int argc, char **argv)
   snprintf(a, sizeof a, "%s/normal_baked.c", d1);
   struct stat sb;
   expect(rc == 0 && stat(a, &sb) == 0, "--bake writes <name>_baked.c", err);
+
+  /* -o with missing parents is made; -o onto a regular file is refused */
+  snprintf(a, sizeof a, "%s/new/nested", tmp);
+  rc = sh(&out, &err, "'%s' generate '%s/models/normal.yaml' -o '%s'", drv, src, a);
+  snprintf(b, sizeof b, "%s/new/nested/normal.c", tmp);
+  expect(rc == 0 && stat(b, &sb) == 0, "gait generate -o a new nested directory", err);
+  rc = sh(&out, &err, "'%s' generate '%s/models/normal.yaml' -o '%s'", drv, src, b);
+  expect(rc != 0 && err && strstr(err, "Not a directory"), "gait generate -o onto a file", err);
 
   /* --dump-after, every pass */
   const char *const *passes = gen_driver_passes;
