@@ -730,7 +730,7 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
     int got = opt_ckpt_read(s->checkpoint, S.hash, &S.st, msg, (int)sizeof msg);
     if (got < 0) {
       snprintf(r->message, sizeof r->message, "%s", msg);
-      rc = OPT_ERR_IO;
+      rc = OPT_ERR_INPUT; /* a checkpoint this search cannot resume */
       goto out;
     }
     r->resumed = got == 1;
@@ -739,7 +739,7 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
       snprintf(r->message, sizeof r->message,
                "%s: checkpoint has %d restarts done, more than the %d allowed", s->checkpoint,
                S.st.restarts, s->restarts);
-      rc = OPT_ERR_IO;
+      rc = OPT_ERR_INPUT; /* a checkpoint this search cannot resume */
       goto out;
     }
     if (r->resumed) {
@@ -749,7 +749,7 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
       if (memcmp(x, S.st.x, (size_t)p->n * sizeof *x) != 0) {
         snprintf(r->message, sizeof r->message,
                  "%s: checkpoint point does not match its mesh coordinates", s->checkpoint);
-        rc = OPT_ERR_IO;
+        rc = OPT_ERR_INPUT; /* a checkpoint this search cannot resume */
         goto out;
       }
     }

@@ -153,8 +153,9 @@ typedef enum opt_status {
   OPT_CONVERGED = 0,        /* Δ fell below delta_min (after the last restart) */
   OPT_MAX_EVALS = 1,        /* the evaluation budget would be exceeded */
   OPT_FATAL = 2,            /* an evaluation reported OPT_EVAL_FATAL */
-  OPT_ERR_INPUT = 3,        /* bad problem or settings (message says which) */
-  OPT_ERR_IO = 4,           /* checkpoint or log could not be read/written */
+  OPT_ERR_INPUT = 3,        /* bad problem or settings, or a checkpoint the search
+                               cannot resume (message says which) */
+  OPT_ERR_IO = 4,           /* checkpoint or log could not be written */
   OPT_ERR_WORKER = 5,       /* a worker could not start (thread, context, MPI) */
   OPT_INTERRUPTED = 6       /* *settings.interrupt was set: stopped between polls */
 } opt_status;

@@ -335,7 +335,7 @@ static void case_resume(void)
   snprintf(log, sizeof log, "%s.refused", dir);
   const int rc2 = run_argv(b.v, log);
   char *e = slurp(log, NULL);
-  CHECK(rc2 == 1 && e && strstr(e, "different search"),
+  CHECK(rc2 == 2 && e && strstr(e, "different search"),
         "a checkpoint resumed against 2 s runs: exit %d, %s", rc2, e ? e : "(no output)");
   free(e);
 }

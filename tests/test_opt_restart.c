@@ -287,7 +287,7 @@ int main(void)
     CHECK(same_file(ck, ck1), "resumed with restarts: checkpoint differs");
     /* fewer restarts than it has done: refused */
     basin_search(1, 1, ck, lg, 1, x, &r);
-    CHECK(r.status == OPT_ERR_IO && strstr(r.message, "2 restarts done"),
+    CHECK(r.status == OPT_ERR_INPUT && strstr(r.message, "2 restarts done"),
           "a checkpoint with 2 restarts done resumed with 1 allowed: %s %s",
           opt_status_name(r.status), r.message);
     remove(lg);

@@ -151,7 +151,7 @@ int main(void)
     g_x0[2] = 0.25;
     st = search(1, R.ckpt, NULL, 1, 0, x, &r);
     g_x0[2] = keep;
-    CHECK(st == OPT_ERR_IO && strstr(r.message, "different search"), "%s: %s",
+    CHECK(st == OPT_ERR_INPUT && strstr(r.message, "different search"), "%s: %s",
           opt_status_name(st), r.message);
   }
 
@@ -171,7 +171,7 @@ int main(void)
     double x[5];
     opt_result r;
     st = search(1, bad, NULL, 1, 0, x, &r);
-    CHECK(st == OPT_ERR_IO && strstr(r.message, "damaged.ckpt:") &&
+    CHECK(st == OPT_ERR_INPUT && strstr(r.message, "damaged.ckpt:") &&
               strstr(r.message, "damaged or truncated"),
           "%s: %s", opt_status_name(st), r.message);
   }
