@@ -141,6 +141,13 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
     snprintf(err, errlen, "simulated time %g: must be a finite number > 0", d->t_end);
     return -1;
   }
+  if (d->t_end * m->sim.out_rate > GM_MAX_SAMPLES) { /* every run would be refused */
+    snprintf(err, errlen,
+             "simulated time %g s: at out_rate %g Hz that is %.3g samples, more than the %g a "
+             "run keeps",
+             d->t_end, m->sim.out_rate, d->t_end * m->sim.out_rate, (double)GM_MAX_SAMPLES);
+    return -1;
+  }
   P->limits = gobj_limits_for(P->prosthetic, d->t_end);
   char nm[32];
   if (d->mode == GOBJ_PHI) {

@@ -403,14 +403,6 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     rc = EXIT_USAGE;
     goto out;
   }
-  if (d.t_end * m->sim.out_rate > GM_MAX_SAMPLES) {
-    fprintf(stderr, "%s: --time %g: at %s's out_rate %g Hz that is %.3g samples, more than the %g "
-                    "a run keeps\n",
-            cmd, d.t_end, model, m->sim.out_rate, d.t_end * m->sim.out_rate,
-            (double)GM_MAX_SAMPLES);
-    rc = EXIT_USAGE;
-    goto out;
-  }
   char started[600] = "";
   if (start_joints && !start) {
     fprintf(stderr, "%s: --start-joints needs --start FILE\n", cmd);

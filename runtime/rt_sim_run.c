@@ -342,12 +342,12 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
              "bad run options: t_end, rtol, atol and out_rate must be finite and > 0");
     return r->status;
   }
-  if (o->t_end * o->out_rate > RT_SIM_MAX_SAMPLES) {
+  if (o->t_end * o->out_rate > GM_MAX_SAMPLES) {
     r->status = RT_SIM_BAD_INPUT;
     snprintf(r->message, sizeof r->message,
              "bad run options: %.6g s at %g Hz is %.3g samples, more than the %g a run keeps "
              "(shorten the time or lower the output rate)",
-             o->t_end, o->out_rate, o->t_end * o->out_rate, (double)RT_SIM_MAX_SAMPLES);
+             o->t_end, o->out_rate, o->t_end * o->out_rate, (double)GM_MAX_SAMPLES);
     return r->status;
   }
   for (int i = 0; i < ny; i++)

@@ -24,8 +24,6 @@ typedef enum rt_sim_status {
 
 const char *rt_sim_status_str(rt_sim_status s);
 
-#define RT_SIM_MAX_SAMPLES GM_MAX_SAMPLES /* gm_model.h */
-
 typedef struct rt_sim_opts {
   double t_end;          /* s, > 0 */
   double rtol, atol;     /* > 0; atol for positions, angles and controller states */

@@ -118,11 +118,7 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
 static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model *sm,
                          const rt_sim_result *r, const rt_verdict *v, const sim_muscles *mus)
 {
-  if (gu_mkdir(dir)) {
-    fprintf(stderr, "gait simulate: %s: %s\n", dir, strerror(errno));
-    return -1;
-  }
-  char path[1024];
+  char path[1024]; /* dir: made by run() before the simulation */
   gu_out o;
   const int n = sm->nq;
   snprintf(path, sizeof path, "%s/samples.csv", dir);
