@@ -108,6 +108,17 @@ static inline const char *tj_num(const char *p)
   return p;
 }
 
+/* An object member's key at p (whitespace first): `"key" :`, the key
+ * decoded into k (optional, kcap bytes); the end past the colon, or NULL. */
+static inline const char *tj_key(const char *p, char *k, size_t kcap)
+{
+  p = tj_str(tj_ws(p), k, kcap);
+  if (!p)
+    return NULL;
+  p = tj_ws(p);
+  return *p == ':' ? p + 1 : NULL;
+}
+
 static inline const char *tj_value(const char *p, int depth)
 {
   p = tj_ws(p);
@@ -120,15 +131,8 @@ static inline const char *tj_value(const char *p, int depth)
     if (*p == close)
       return p + 1;
     for (;;) {
-      if (obj) {
-        p = tj_str(tj_ws(p), NULL, 0);
-        if (!p)
-          return NULL;
-        p = tj_ws(p);
-        if (*p != ':')
-          return NULL;
-        p++;
-      }
+      if (obj && !(p = tj_key(p, NULL, 0)))
+        return NULL;
       p = tj_value(p, depth + 1);
       if (!p)
         return NULL;
@@ -169,13 +173,10 @@ static inline int tj_string(const char *s, const char *key, char *out, size_t ca
   p = tj_ws(p + 1);
   char k[256];
   while (*p == '"') {
-    p = tj_str(p, k, sizeof k);
+    p = tj_key(p, k, sizeof k);
     if (!p)
       return -1;
     p = tj_ws(p);
-    if (*p != ':')
-      return -1;
-    p = tj_ws(p + 1);
     if (!strcmp(k, key) && *p == '"')
       return tj_str(p, out, cap) ? 0 : -1;
     p = tj_value(p, 1);
