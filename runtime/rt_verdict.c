@@ -86,8 +86,9 @@ void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verd
            alt ? "alternating" : "NOT alternating");
 
   /* stance fraction per foot: over complete strides (heel strike to heel
-     strike) inside the window, time with the foot loaded / stride time */
-  double sf_min = 1e9, sf_max = -1e9;
+     strike) inside the window, time with the foot loaded / stride time; a
+     foot without one has none (NaN), and then the check fails, whichever
+     foot it is */
   for (int f = 0; f < 2; f++) {
     double st = 0, tot = 0;
     for (int k = 0; k + 1 < r->nhs[f]; k++) {
@@ -106,16 +107,21 @@ void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verd
       tot += b - a;
     }
     v->stance_frac[f] = tot > 0 ? st / tot : NAN;
-    if (!(v->stance_frac[f] >= sf_min))
-      sf_min = v->stance_frac[f];
-    if (!(v->stance_frac[f] <= sf_max))
-      sf_max = v->stance_frac[f];
   }
-  c = add(v, "stance fraction", sf_min, L->stance_lo, L->stance_hi);
-  if (!(sf_max <= L->stance_hi))
+  const double sr = v->stance_frac[0], sl = v->stance_frac[1];
+  const int both = isfinite(sr) && isfinite(sl);
+  c = add(v, "stance fraction", both ? fmin(sr, sl) : NAN, L->stance_lo, L->stance_hi);
+  if (!(both && fmax(sr, sl) <= L->stance_hi))
     c->pass = 0;
-  snprintf(c->detail, sizeof c->detail, "right %.3f, left %.3f", v->stance_frac[0],
-           v->stance_frac[1]);
+  {
+    char a[16] = "none", b[16] = "none";
+    if (isfinite(sr))
+      snprintf(a, sizeof a, "%.3f", sr);
+    if (isfinite(sl))
+      snprintf(b, sizeof b, "%.3f", sl);
+    snprintf(c->detail, sizeof c->detail, "right %s, left %s%s", a, b,
+             both ? "" : " (a foot without a complete stride in the window)");
+  }
 
   c = add(v, "mean speed", v->mean_speed, L->v_lo, L->v_hi);
   snprintf(c->detail, sizeof c->detail, "%.3f m/s over %.1f-%.1f s", v->mean_speed, t0, T);

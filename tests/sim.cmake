@@ -18,6 +18,11 @@ if(TARGET gait_rt AND TARGET gait_model)
     GAIT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   add_test(NAME sim_ctrl COMMAND test_sim_ctrl)
 
+  add_executable(test_verdict ${CMAKE_CURRENT_SOURCE_DIR}/test_verdict.c)
+  target_link_libraries(test_verdict PRIVATE gait_rt gait_model)
+  add_test(NAME verdict COMMAND test_verdict)
+  set_tests_properties(verdict PROPERTIES LABELS sim)
+
   add_executable(test_sim_walk ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_walk.c)
   target_link_libraries(test_sim_walk PRIVATE gait_rt gait_model)
   target_compile_definitions(test_sim_walk PRIVATE

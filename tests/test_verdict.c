@@ -1,0 +1,151 @@
+/* test_verdict.c — the walking verdict (runtime/rt_verdict.c) on runs built
+ * by hand, whose every measure is known in closed form:
+ *   a 10 s walk, strides of 1 s, each foot loaded 0.6 s of each, the legs half
+ *   a stride apart, the trunk at 1.2 m/s, the clock at rate 1: every check
+ *   passes, with stance 0.6 / 0.6, speed 1.2 and rate 1;
+ *   a foot without a complete stride in the window (either foot, or both)
+ *   has no stance fraction, and the stance check fails whichever foot it is;
+ *   a stance below or above the range on either foot fails it, and the
+ *   check's value is the smaller of the two;
+ *   a run shorter than the window is judged whole. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rt_verdict.h"
+
+static int fails;
+#define CHECK(c, ...)                                                                        \
+  do {                                                                                       \
+    if (!(c)) {                                                                              \
+      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
+      printf(__VA_ARGS__);                                                                   \
+      printf("\n");                                                                          \
+      fails++;                                                                               \
+    }                                                                                        \
+  } while (0)
+
+/* A walk of T s at 100 Hz: heel strikes of foot f at hs0[f] + k (k = 0, 1,
+ * ...), toe-offs stance[f] s after each. */
+static void build(rt_sim_result *r, double T, const double hs0[2], const double stance[2])
+{
+  rt_sim_sample *s = r->s;
+  memset(r, 0, sizeof *r);
+  r->s = s;
+  r->status = RT_SIM_DONE;
+  r->t_final = T;
+  r->nsamp = (int)lround(T * 100.0) + 1;
+  for (int k = 0; k < r->nsamp; k++) {
+    memset(&r->s[k], 0, sizeof r->s[k]);
+    r->s[k].t = k / 100.0;
+    r->s[k].trunk_x = 1.2 * r->s[k].t;
+  }
+  for (int f = 0; f < 2; f++) {
+    for (double t = hs0[f]; t <= T; t += 1.0) {
+      r->hs[f][r->nhs[f]] = t;
+      r->hs_tofs[f][r->nhs[f]++] = 0.0;
+      if (t + stance[f] <= T)
+        r->to[f][r->nto[f]++] = t + stance[f];
+    }
+  }
+  r->mass = 70.0;
+  r->body_weight = 70.0 * 9.81;
+  r->peak_fy[0] = r->peak_fy[1] = 1.2 * r->body_weight;
+  for (int j = 0; j < 3; j++)
+    r->peak_tau[0][j] = r->peak_tau[1][j] = 0.5 * rt_verdict_winter_peak[j];
+}
+
+static const rt_verdict_check *check_named(const rt_verdict *v, const char *name)
+{
+  for (int i = 0; i < v->ncheck; i++)
+    if (!strcmp(v->c[i].name, name))
+      return &v->c[i];
+  return NULL;
+}
+
+int main(void)
+{
+  static rt_sim_result r;
+  r.s = calloc(2001, sizeof *r.s);
+  if (!r.s) {
+    printf("FAIL out of memory\n");
+    return 1;
+  }
+  const rt_verdict_limits L = rt_verdict_limits_normal();
+  rt_verdict v;
+  const rt_verdict_check *c;
+
+  /* the walk every check passes */
+  build(&r, 10.0, (const double[2]){0.2, 0.7}, (const double[2]){0.6, 0.6});
+  rt_verdict_eval(&r, &L, &v);
+  CHECK(v.walks, "the constructed walk fails the verdict");
+  for (int i = 0; i < v.ncheck; i++)
+    CHECK(v.c[i].pass, "%s fails: %s", v.c[i].name, v.c[i].detail);
+  CHECK(fabs(v.stance_frac[0] - 0.6) < 1e-12 && fabs(v.stance_frac[1] - 0.6) < 1e-12,
+        "stance %.15g / %.15g, 0.6 expected", v.stance_frac[0], v.stance_frac[1]);
+  CHECK(fabs(v.mean_speed - 1.2) < 1e-12, "speed %.15g, 1.2 expected", v.mean_speed);
+  CHECK(fabs(v.rate_min - 1.0) < 1e-12 && fabs(v.rate_max - 1.0) < 1e-12, "rate %g .. %g",
+        v.rate_min, v.rate_max);
+
+  /* one foot without a complete stride in the window (the last 7 s, from
+     3 s): its heel strikes stop at the first one after 3 s; the other foot
+     walks on.  Either foot, and both: the check fails. */
+  for (int f = 0; f < 3; f++) {
+    build(&r, 10.0, (const double[2]){0.2, 0.7}, (const double[2]){0.6, 0.6});
+    for (int g = 0; g < 2; g++)
+      if (f == g || f == 2) {
+        int n = 0;
+        while (n < r.nhs[g] && r.hs[g][n] < 3.0)
+          n++;
+        r.nhs[g] = n + 1; /* one strike in the window */
+      }
+    rt_verdict_eval(&r, &L, &v);
+    c = check_named(&v, "stance fraction");
+    const int none0 = f == 0 || f == 2, none1 = f == 1 || f == 2;
+    CHECK(c && !c->pass && !v.walks, "%s without a stride in the window: the stance check "
+          "passes (%s)", f == 0 ? "right" : f == 1 ? "left" : "both",
+          c ? c->detail : "no check");
+    CHECK(isnan(v.stance_frac[0]) == none0 && isnan(v.stance_frac[1]) == none1,
+          "case %d: stance %g / %g", f, v.stance_frac[0], v.stance_frac[1]);
+    CHECK(c && strstr(c->detail, none0 ? "right none" : "right 0.600") &&
+              strstr(c->detail, none1 ? "left none" : "left 0.600"),
+          "case %d: detail '%s'", f, c ? c->detail : "");
+  }
+
+  /* out of range on either foot: fails, and the value is the smaller */
+  static const double bad[] = {0.5, 0.75};
+  for (int f = 0; f < 2; f++)
+    for (int b = 0; b < 2; b++) {
+      double st[2] = {0.6, 0.6};
+      st[f] = bad[b];
+      build(&r, 10.0, (const double[2]){0.2, 0.7}, st);
+      rt_verdict_eval(&r, &L, &v);
+      c = check_named(&v, "stance fraction");
+      CHECK(c && !c->pass && !v.walks, "foot %d stance %g passes", f, bad[b]);
+      CHECK(c && fabs(c->value - fmin(st[0], st[1])) < 1e-12, "foot %d stance %g: value %g",
+            f, bad[b], c ? c->value : NAN);
+    }
+
+  /* a 3 s run, shorter than the window: judged from its start (each foot
+     has two or three strikes in it, one or two complete strides) */
+  build(&r, 3.0, (const double[2]){0.2, 0.7}, (const double[2]){0.6, 0.6});
+  rt_verdict_limits L3 = L;
+  L3.min_heel_strikes = 5;
+  rt_verdict_eval(&r, &L3, &v);
+  c = check_named(&v, "stance fraction");
+  CHECK(c && c->pass && fabs(v.stance_frac[0] - 0.6) < 1e-12 &&
+            fabs(v.stance_frac[1] - 0.6) < 1e-12,
+        "3 s run: stance %g / %g", v.stance_frac[0], v.stance_frac[1]);
+  c = check_named(&v, "mean speed");
+  CHECK(c && c->pass && strstr(c->detail, "over 0.0-3.0 s"), "3 s run: speed '%s'",
+        c ? c->detail : "");
+  CHECK(v.walks, "3 s run fails the verdict");
+
+  free(r.s);
+  if (fails)
+    printf("%d failure(s)\n", fails);
+  else
+    printf("verdict: all checks passed\n");
+  return fails ? 1 : 0;
+}
