@@ -56,8 +56,10 @@ rt_verdict_limits gobj_limits_for(int prosthetic, double t_end)
     int hs = (int)ceil(L.min_heel_strikes * t_end / 10.0);
     L.min_heel_strikes = hs < 2 ? 2 : hs;
   }
-  if (L.window > 0.7 * t_end)
-    L.window = 0.7 * t_end;
+  /* the window stays the verdict's 7 s, as gait simulate and gait study judge
+     a run: a run shorter than that is judged whole.  (A window of 0.7 t_end
+     left a 3 s run 2.1 s, too short for a complete stride of each foot, so
+     the stance check had nothing to measure for one of them.) */
   return L;
 }
 

@@ -111,8 +111,8 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
                       size_t errlen);
 
 /* The verdict limits for a run of t_end seconds: the 10 s limits, with the
- * heel-strike count scaled by t_end / 10 s (at least 2) and the speed / stance
- * window shortened to at most 0.7 t_end. */
+ * heel-strike count scaled by t_end / 10 s (at least 2); the speed / stance
+ * window is the verdict's trailing 7 s (a shorter run: all of it). */
 rt_verdict_limits gobj_limits_for(int prosthetic, double t_end);
 
 /* What P's objective is besides x, for opt_settings.identity: the model

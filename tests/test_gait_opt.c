@@ -7,7 +7,9 @@
  *                value with P_stab = t_end - t_fall and f >= 10000 P_stab; a
  *                later end time (a longer P_stab) ranks worse; a trajectory
  *                outside the joint range ranks below every simulated run; the
- *                value does not depend on what the context evaluated before
+ *                value does not depend on what the context evaluated before;
+ *                the walking term is zero exactly when the verdict passes, and
+ *                each shipped walker's start walks at 3 s and 10 s runs (f = Phi)
  *   threads      1, 2 and 3 threads: identical log, history, summary and model
  *                file, byte for byte
  *   mpi          `mpirun -np 2` against 1 thread, byte for byte
@@ -853,6 +855,36 @@ static void case_penalty(void)
   op = gobj_opt_problem(&P2);
   CHECK(op.center_size == 0, "a walker that does not settle offers a state (%d)",
         op.center_size);
+  /* The walking term is zero exactly when the verdict passes
+     (docs/optimise.md): every evaluation above, and each shipped walker's
+     start at the --quick run length (3 s) and the default (10 s), which walk,
+     so that f is Phi itself.  A 1 s run has no complete stride of a foot:
+     it fails the verdict, with the term at least that check's 1. */
+  const gobj_eval *const seen[] = {&e, &e2, &e3, &er, &es};
+  for (size_t k = 0; k < sizeof seen / sizeof seen[0]; k++)
+    if (seen[k]->range_excess == 0)
+      CHECK(seen[k]->walks == (seen[k]->verdict_excess == 0), "evaluation %zu: walks %d, "
+            "verdict excess %g", k, seen[k]->walks, seen[k]->verdict_excess);
+  CHECK(!e.walks && e.verdict_excess >= 1.0, "normal 1 s: walks %d, verdict excess %g",
+        e.walks, e.verdict_excess);
+  static const char *const walker[] = {"normal", "flexible-ankle", "sach"};
+  static const double len[] = {3.0, 10.0};
+  for (int w = 0; w < 3; w++) {
+    snprintf(p, sizeof p, "%s/%s.yaml", mdir, walker[w]);
+    CHECK(gm_model_load(p, &m, err, sizeof err) == 0, "%s", err);
+    for (int k = 0; k < 2; k++) {
+      d.t_end = len[k];
+      CHECK(gobj_problem_init(&P, &m, &d, err, sizeof err) == 0, "%s", err);
+      c = gobj_ctx_new(&P);
+      gobj_evaluate(&P, c, P.x0, MS_EXACT, &e);
+      gobj_ctx_free(c);
+      fprintf(stderr, "%s %.0f s: walks %d, verdict excess %g, f %.10g, Phi %.10g\n",
+              walker[w], len[k], e.walks, e.verdict_excess, e.f, e.J);
+      CHECK(e.walks && e.status == OPT_EVAL_OK && e.verdict_excess == 0 && e.f == e.J,
+            "%s start, %.0f s runs: walks %d, verdict excess %g, f %.10g, Phi %.10g", walker[w],
+            len[k], e.walks, e.verdict_excess, e.f, e.J);
+    }
+  }
 }
 
 int main(int argc, char **argv)

@@ -683,15 +683,17 @@ static int t_usage(const char *drv, const char *dir)
 }
 
 /* The driver with the resume test's study: the normal walker, quick runs,
- * two polls of the search (1 + 66 + 66 evaluations), into out; extra (NULL,
- * or NULL-terminated) appended. */
+ * three polls of the search (1 + 3 x 66 evaluations; the budget of 210 has no
+ * room for a fourth), the third with its first accepted move, so the study
+ * uses the optimised gait; into out; extra (NULL, or NULL-terminated)
+ * appended. */
 static void resume_argv(const char *drv, const char *models, const char *data, const char *out,
                         const char *model, int resume, const char *const *extra,
                         const char **v)
 {
   int k = 0;
   v[k++] = drv;
-  const char *a[] = {"--quick", "--optimise", "--opt-evals", "133", "--opt-threads", "2",
+  const char *a[] = {"--quick", "--optimise", "--opt-evals", "210", "--opt-threads", "2",
                      "--models", model, "--models-dir", models, "--data", data, "--out", out};
   for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
     v[k++] = a[i];
@@ -781,6 +783,16 @@ static int t_resume(const char *drv, const char *models, const char *data, const
   const char *v[24];
   resume_argv(drv, models, data, ref, "normal", 0, NULL, v);
   CHECK(run_quiet(v, NULL) == 0, "uninterrupted study failed");
+  {
+    /* the search moved, so the files below hold an optimised gait and its
+       objective history (not the initial gait's) */
+    char t72[1200];
+    snprintf(t72, sizeof t72, "%s/table7_2.txt", ref);
+    char *t = slurp(t72);
+    CHECK(t && strstr(t, "Normal: optimised gait"), "%s: the normal walker's search did not "
+          "move within the resume test's budget", t72);
+    free(t);
+  }
   /* the killed one: SIGKILL once its checkpoint holds a completed poll */
   char path[1200];
   snprintf(path, sizeof path, "%s/report.html", cut);
