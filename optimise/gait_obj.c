@@ -49,20 +49,6 @@ const char *gobj_mode_name(gobj_mode m)
   return "?";
 }
 
-rt_verdict_limits gobj_limits_for(int prosthetic, double t_end)
-{
-  rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
-  if (t_end < 10.0) {
-    int hs = (int)ceil(L.min_heel_strikes * t_end / 10.0);
-    L.min_heel_strikes = hs < 2 ? 2 : hs;
-  }
-  /* the window stays the verdict's 7 s, as gait simulate and gait study judge
-     a run: a run shorter than that is judged whole.  (A window of 0.7 t_end
-     left a 3 s run 2.1 s, too short for a complete stride of each foot, so
-     the stance check had nothing to measure for one of them.) */
-  return L;
-}
-
 static int traj_generic(const gm_trajectory *T)
 {
   for (int j = 0; j < 3; j++)
@@ -150,7 +136,7 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
              d->t_end, m->sim.out_rate, d->t_end * m->sim.out_rate, (double)GM_MAX_SAMPLES);
     return -1;
   }
-  P->limits = gobj_limits_for(P->prosthetic, d->t_end);
+  P->limits = rt_verdict_limits_for(P->prosthetic, d->t_end);
   char nm[32];
   if (d->mode == GOBJ_PHI) {
     for (int t = 0; t < m->ntraj; t++) {

@@ -98,7 +98,7 @@ typedef struct gobj_problem {
   gobj_def def;
   gm_model model;           /* the start model (read only) */
   int prosthetic;           /* relaxed verdict limits */
-  rt_verdict_limits limits; /* scaled to t_end (see gobj_limits_for) */
+  rt_verdict_limits limits; /* for t_end (rt_verdict_limits_for) */
   int ankle_body[2];        /* passive ankle bodies (both legs), -1 */
   int n;
   gobj_var var[GOBJ_MAXVAR];
@@ -109,11 +109,6 @@ typedef struct gobj_problem {
  * (nothing to optimise, start point outside the bounds, ...). */
 int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, char *err,
                       size_t errlen);
-
-/* The verdict limits for a run of t_end seconds: the 10 s limits, with the
- * heel-strike count scaled by t_end / 10 s (at least 2); the speed / stance
- * window is the verdict's trailing 7 s (a shorter run: all of it). */
-rt_verdict_limits gobj_limits_for(int prosthetic, double t_end);
 
 /* What P's objective is besides x, for opt_settings.identity: the model
  * file's bytes (its FNV-1a hash) and every setting an evaluation depends on

@@ -395,7 +395,7 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
         else if (m->bodies[b].joint == GM_JOINT_WELD)
           w->ankle_kind = 2, prosthetic = 1;
       }
-    rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
+    rt_verdict_limits L = rt_verdict_limits_for(prosthetic, o->t_end);
     rt_verdict v;
     rt_verdict_eval(r, &L, &v);
     w->walks = v.walks;

@@ -22,6 +22,16 @@ rt_verdict_limits rt_verdict_limits_prosthetic(void)
   return L;
 }
 
+rt_verdict_limits rt_verdict_limits_for(int prosthetic, double t_end)
+{
+  rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
+  if (t_end < 10.0) {
+    const int hs = (int)ceil(L.min_heel_strikes * t_end / 10.0);
+    L.min_heel_strikes = hs < 2 ? 2 : hs;
+  }
+  return L;
+}
+
 static rt_verdict_check *add(rt_verdict *v, const char *name, double val, double lo,
                              double hi)
 {
@@ -82,8 +92,8 @@ void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verd
   c = add(v, "heel strikes", nh, L->min_heel_strikes, 1e9);
   if (!alt)
     c->pass = 0;
-  snprintf(c->detail, sizeof c->detail, "right %d, left %d, %s", r->nhs[0], r->nhs[1],
-           alt ? "alternating" : "NOT alternating");
+  snprintf(c->detail, sizeof c->detail, "right %d, left %d, %s (at least %d)", r->nhs[0],
+           r->nhs[1], alt ? "alternating" : "NOT alternating", L->min_heel_strikes);
 
   /* stance fraction per foot: over complete strides (heel strike to heel
      strike) inside the window, time with the foot loaded / stride time; a

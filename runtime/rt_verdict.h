@@ -1,6 +1,7 @@
 /* rt_verdict.h — "does it walk?": the checks applied to a finished run.
  *
- * Walking, defined (docs/model-notes.md, "Walking verdict"):
+ * Walking, defined (the shipped walkers' numbers against it: docs/model-notes.md,
+ * "Status"):
  *   no fall for the whole run (t_end >= 10 s for the shipped walkers);
  *   at least 16 heel strikes, alternating left/right;
  *   stance fraction per foot in [0.55, 0.72] (complete strides, last 7 s);
@@ -10,6 +11,7 @@
  *   peak vertical force per foot <= 1.6 body weights;
  *   peak |joint torque| per joint <= 3 x Winter's peak, scaled by mass
  *     (Winter 2009 App. A, 56.7 kg: ankle 89.8, knee 37.8, hip 54.4 N m).
+ * A run shorter than 10 s: rt_verdict_limits_for.
  */
 #ifndef RT_VERDICT_H
 #define RT_VERDICT_H
@@ -52,6 +54,14 @@ extern const double rt_verdict_winter_peak[3];
 
 rt_verdict_limits rt_verdict_limits_normal(void);
 rt_verdict_limits rt_verdict_limits_prosthetic(void);
+
+/* The limits for a run of t_end seconds: the 10 s limits above (the
+ * prosthetic walkers' speed range when prosthetic), with the heel-strike
+ * count scaled by t_end / 10 s (rounded up, at least 2) for a shorter run.
+ * The speed and stance window stays the trailing 7 s: a shorter run is judged
+ * whole.  What gait simulate, gait study and the optimiser's objective judge a
+ * run of that length by. */
+rt_verdict_limits rt_verdict_limits_for(int prosthetic, double t_end);
 
 void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verdict *v);
 

@@ -566,6 +566,21 @@ static int t_outputs(const char *dir)
           txts[i]);
     free(s);
   }
+  {
+    /* the initial gaits walk, and the quick study's 4 s runs are judged by
+       the limits for a run of that length (rt_verdict_limits_for), as the
+       optimiser judges its runs: not by the 10 s walk's 16 heel strikes */
+    snprintf(path, sizeof path, "%s/table7_2.txt", dir);
+    char *s = slurp(path);
+    static const char *const lab[3] = {"Normal: ", "Flexible ankle: ", "Solid ankle (SACH): "};
+    for (int i = 0; i < 3; i++) {
+      const char *q = s ? strstr(s, lab[i]) : NULL;
+      const char *e = q ? strchr(q, '\n') : NULL;
+      const char *w = q ? strstr(q, "walking verdict: walks;") : NULL;
+      CHECK(q && e && w && w < e, "table7_2.txt: %sdoes not say the walker walks", lab[i]);
+    }
+    free(s);
+  }
   for (int i = 0; i < 3; i++) {
     snprintf(path, sizeof path, "%s/%s_timeseries.csv", dir, walkers[i]);
     CHECK(csv_check(path, 0, &ci) == 0 && ci.rows >= 100 && !ci.bad_rows && !ci.nonfinite,

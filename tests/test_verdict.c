@@ -7,7 +7,8 @@
  *   has no stance fraction, and the stance check fails whichever foot it is;
  *   a stance below or above the range on either foot fails it, and the
  *   check's value is the smaller of the two;
- *   a run shorter than the window is judged whole. */
+ *   a run shorter than the window is judged whole;
+ *   the limits for a run's length (rt_verdict_limits_for). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -141,6 +142,30 @@ int main(void)
   CHECK(c && c->pass && strstr(c->detail, "over 0.0-3.0 s"), "3 s run: speed '%s'",
         c ? c->detail : "");
   CHECK(v.walks, "3 s run fails the verdict");
+
+  /* the limits for a run's length: the 10 s limits from 10 s on; a shorter
+     run ceil(1.6 T) heel strikes, at least 2; the window and everything else
+     unchanged; the prosthetic walkers' speed floor 0.8 */
+  static const struct {
+    double t;
+    int hs;
+  } len[] = {{20.0, 16}, {10.0, 16}, {9.99, 16}, {7.4, 12}, {3.0, 5}, {1.0, 2}, {0.5, 2}};
+  for (size_t k = 0; k < sizeof len / sizeof len[0]; k++)
+    for (int pr = 0; pr < 2; pr++) {
+      const rt_verdict_limits a = rt_verdict_limits_for(pr, len[k].t);
+      rt_verdict_limits b = pr ? rt_verdict_limits_prosthetic() : L;
+      b.min_heel_strikes = len[k].hs;
+      const int same = a.v_lo == b.v_lo && a.v_hi == b.v_hi &&
+                       a.min_heel_strikes == b.min_heel_strikes && a.stance_lo == b.stance_lo &&
+                       a.stance_hi == b.stance_hi && a.rate_lo == b.rate_lo &&
+                       a.rate_hi == b.rate_hi && a.grf_max_bw == b.grf_max_bw &&
+                       a.torque_factor == b.torque_factor && a.window == b.window;
+      CHECK(same, "limits for %g s (prosthetic %d): heel strikes %d "
+            "(%d expected), window %g, v_lo %g", len[k].t, pr, a.min_heel_strikes, len[k].hs,
+            a.window, a.v_lo);
+    }
+  CHECK(rt_verdict_limits_prosthetic().v_lo == 0.8 && L.v_lo == 1.05 && L.window == 7.0,
+        "the 10 s limits changed");
 
   free(r.s);
   if (fails)

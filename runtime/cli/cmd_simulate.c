@@ -18,7 +18,11 @@ static void usage(FILE *f)
 {
   fprintf(f,
           "usage: gait simulate --model FILE [options]\n\n"
-          "Forward-dynamics walking simulation (BDF stepper) and the walking verdict.\n\n"
+          "Forward-dynamics walking simulation (BDF stepper) and the walking verdict\n"
+          "(no fall, at least 16 alternating heel strikes in 10 s, stance fraction, speed\n"
+          "and clock rate over the last 7 s, peak vertical force, joint torques).  A run\n"
+          "of T < 10 s needs ceil(1.6 T) heel strikes, at least 2, and one under 7 s is\n"
+          "judged whole, as the optimiser judges its runs.\n\n"
           "  --model FILE        model file (models/normal.yaml, ...)\n"
           "  --time T            simulated time, s (default: the file's t_end)\n"
           "  --out DIR           write samples.csv, events.csv, summary.json into DIR\n"
@@ -378,7 +382,7 @@ static int run(int argc, char **argv)
     if (m.bodies[b].side && (m.bodies[b].joint == GM_JOINT_PASSIVE ||
                              m.bodies[b].joint == GM_JOINT_WELD))
       prosthetic = 1;
-  rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
+  rt_verdict_limits L = rt_verdict_limits_for(prosthetic, o.t_end);
   rt_verdict v;
   rt_verdict_eval(&r, &L, &v);
   if (!quiet) {
