@@ -15,17 +15,7 @@
 #include <string.h>
 
 #include "rt_verdict.h"
-
-static int fails;
-#define CHECK(c, ...)                                                                        \
-  do {                                                                                       \
-    if (!(c)) {                                                                              \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-      printf(__VA_ARGS__);                                                                   \
-      printf("\n");                                                                          \
-      fails++;                                                                               \
-    }                                                                                        \
-  } while (0)
+#include "test_check.h"
 
 /* A walk of T s at 100 Hz: heel strikes of foot f at hs0[f] + k (k = 0, 1,
  * ...), toe-offs stance[f] s after each. */
@@ -70,7 +60,7 @@ int main(void)
   static rt_sim_result r;
   r.s = calloc(2001, sizeof *r.s);
   if (!r.s) {
-    printf("FAIL out of memory\n");
+    fprintf(stderr, "FAIL out of memory\n");
     return 1;
   }
   const rt_verdict_limits L = rt_verdict_limits_normal();
@@ -168,9 +158,9 @@ int main(void)
         "the 10 s limits changed");
 
   free(r.s);
-  if (fails)
-    printf("%d failure(s)\n", fails);
+  if (failures)
+    printf("%d failure(s)\n", failures);
   else
     printf("verdict: all checks passed\n");
-  return fails ? 1 : 0;
+  return failures ? 1 : 0;
 }
