@@ -855,14 +855,15 @@ static void case_penalty(void)
   op = gobj_opt_problem(&P2);
   CHECK(op.center_size == 0, "a walker that does not settle offers a state (%d)",
         op.center_size);
-  /* The walking term is zero exactly when the verdict passes
-     (docs/optimise.md): every evaluation above, and each shipped walker's
+  /* The walking term is zero exactly when the verdict passes, for a run that
+     reaches t_end (docs/optimise.md; a fall is P_stab's): every such
+     evaluation above, and each shipped walker's
      start at the --quick run length (3 s) and the default (10 s), which walk,
      so that f is Phi itself.  A 1 s run has no complete stride of a foot:
      it fails the verdict, with the term at least that check's 1. */
   const gobj_eval *const seen[] = {&e, &e2, &e3, &er, &es};
   for (size_t k = 0; k < sizeof seen / sizeof seen[0]; k++)
-    if (seen[k]->range_excess == 0)
+    if (seen[k]->range_excess == 0 && seen[k]->sim_status == RT_SIM_DONE)
       CHECK(seen[k]->walks == (seen[k]->verdict_excess == 0), "evaluation %zu: walks %d, "
             "verdict excess %g", k, seen[k]->walks, seen[k]->verdict_excess);
   CHECK(!e.walks && e.verdict_excess >= 1.0, "normal 1 s: walks %d, verdict excess %g",
