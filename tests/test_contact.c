@@ -7,17 +7,7 @@
 #include <string.h>
 
 #include "rt_contact.h"
-
-static int fails = 0;
-#define CHECK(cond, ...)                                                                       \
-  do {                                                                                         \
-    if (!(cond)) {                                                                             \
-      fails++;                                                                                 \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                              \
-      printf(__VA_ARGS__);                                                                     \
-      printf("\n");                                                                            \
-    }                                                                                          \
-  } while (0)
+#include "test_check.h"
 
 static const double G = 9.81;
 
@@ -309,8 +299,8 @@ int main(void)
   test_continuity();
   test_static();
   test_mass();
-  if (fails) {
-    printf("%d check(s) failed\n", fails);
+  if (failures) {
+    printf("%d check(s) failed\n", failures);
     return 1;
   }
   printf("all contact checks passed\n");

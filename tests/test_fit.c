@@ -13,17 +13,7 @@
 #include <unistd.h>
 
 #include "rt_fit.h"
-
-static int fails = 0;
-#define CHECK(cond, ...)                                                                       \
-  do {                                                                                         \
-    if (!(cond)) {                                                                             \
-      fails++;                                                                                 \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                              \
-      printf(__VA_ARGS__);                                                                     \
-      printf("\n");                                                                            \
-    }                                                                                          \
-  } while (0)
+#include "test_check.h"
 
 #define PI 3.14159265358979323846
 
@@ -326,8 +316,8 @@ int main(int argc, char **argv)
     check_table_a2(argv[1]);
   check_synthetic();
   check_reader_errors();
-  if (fails) {
-    printf("%d check(s) failed\n", fails);
+  if (failures) {
+    printf("%d check(s) failed\n", failures);
     return 1;
   }
   printf("all fit checks passed\n");

@@ -13,20 +13,10 @@
 
 #include "gait_cli.h"
 #include "rt_fit.h"
+#include "test_check.h"
 
 extern const gait_command gait_cmd_fit;
 extern const char test_fit_winter_csv[]; /* test_fit_winter_data.c */
-
-static int fails = 0;
-#define CHECK(cond, ...)                                                                       \
-  do {                                                                                         \
-    if (!(cond)) {                                                                             \
-      fails++;                                                                                 \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                              \
-      printf(__VA_ARGS__);                                                                     \
-      printf("\n");                                                                            \
-    }                                                                                          \
-  } while (0)
 
 static char errbuf[4096];
 static char outbuf[16384];
@@ -252,8 +242,8 @@ int main(int argc, char **argv)
 
   if (argc <= 1)
     remove(embedded);
-  if (fails) {
-    printf("%d check(s) failed\n", fails);
+  if (failures) {
+    printf("%d check(s) failed\n", failures);
     return 1;
   }
   printf("all gait fit checks passed\n");

@@ -19,17 +19,7 @@
 
 #include "gm_model.h"
 #include "rt_fit.h"
-
-static int fails = 0;
-#define CHECK(cond, ...)                                                                       \
-  do {                                                                                         \
-    if (!(cond)) {                                                                             \
-      fails++;                                                                                 \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                              \
-      printf(__VA_ARGS__);                                                                     \
-      printf("\n");                                                                            \
-    }                                                                                          \
-  } while (0)
+#include "test_check.h"
 
 #define PI 3.14159265358979323846
 
@@ -276,6 +266,6 @@ int main(int argc, char **argv)
   CHECK(rt_fit_ik_solve(&mk, &s, &l0, RT_FIT_IK_DISTANCE, &ik2, err, sizeof err) == RT_FIT_EARG, "degenerate foot");
   rt_fit_ik_free(&ik);
   rt_fit_markers_free(&mk);
-  printf("%s\n", fails ? "FAILED" : "ok");
-  return fails ? 1 : 0;
+  printf("%s\n", failures ? "FAILED" : "ok");
+  return failures ? 1 : 0;
 }

@@ -49,17 +49,7 @@
 #include "gm_model.h"
 #include "gu_util.h"
 #include "test_json.h"
-
-static int fails;
-#define CHECK(c, ...)                                                                     \
-  do {                                                                                    \
-    if (!(c)) {                                                                           \
-      fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);                                \
-      fprintf(stderr, __VA_ARGS__);                                                       \
-      fprintf(stderr, "\n");                                                              \
-      fails++;                                                                            \
-    }                                                                                     \
-  } while (0)
+#include "test_check.h"
 
 static const char *drv, *mdir, *scratch;
 
@@ -933,7 +923,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "unknown case %s\n", c);
     return 2;
   }
-  if (fails)
-    fprintf(stderr, "%d check(s) failed\n", fails);
-  return fails ? 1 : 0;
+  if (failures)
+    fprintf(stderr, "%d check(s) failed\n", failures);
+  return failures ? 1 : 0;
 }

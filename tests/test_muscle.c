@@ -20,17 +20,7 @@
 #include <string.h>
 
 #include "ms.h"
-
-static int nfail;
-#define CHECK(cond, ...)                                                           \
-  do {                                                                             \
-    if (!(cond)) {                                                                 \
-      nfail++;                                                                     \
-      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);     \
-      fprintf(stderr, __VA_ARGS__);                                                \
-      fputc('\n', stderr);                                                         \
-    }                                                                              \
-  } while (0)
+#include "test_check.h"
 
 /* ---- Data ------------------------------------------------------------------ */
 
@@ -421,7 +411,7 @@ static int mode_agree(const char *dir, long N)
     for (int i = 0; i < 6; i++)
       A6[j * 6 + i] = A9[j * NM + i];
   agree_run("prosthetic leg 2x6, p=3", 2, 6, A6, pcsa9, 3.0, Nsmall);
-  return nfail ? 1 : 0;
+  return failures ? 1 : 0;
 }
 
 /* ---- cases ------------------------------------------------------------------ */
@@ -643,7 +633,7 @@ static int mode_cases(void)
   mode_cases_full_leg();
   mode_cases_infeasible();
   mode_cases_new_errors();
-  return nfail ? 1 : 0;
+  return failures ? 1 : 0;
 }
 
 /* ---- fatigue ---------------------------------------------------------------- */
@@ -717,7 +707,7 @@ static int mode_fatigue(void)
   CHECK(isnan(ms_phi(1.0, 0.0)), "phi at zero distance");
   printf("fatigue: trapezoid %.15g (exact %.15g); shares sum %.15g = total %.15g\n",
          fa.total, exact, ssum, fb.total);
-  return nfail ? 1 : 0;
+  return failures ? 1 : 0;
 }
 
 /* ---- batch ------------------------------------------------------------------ */
@@ -776,7 +766,7 @@ static int mode_batch(const char *dir, int N)
   free(tau);
   free(Fb);
   free(st);
-  return nfail ? 1 : 0;
+  return failures ? 1 : 0;
 }
 
 int main(int argc, char **argv)

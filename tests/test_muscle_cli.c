@@ -16,17 +16,7 @@
 #include <string.h>
 
 #include "ms.h"
-
-static int nfail;
-#define CHECK(cond, ...)                                                           \
-  do {                                                                             \
-    if (!(cond)) {                                                                 \
-      nfail++;                                                                     \
-      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);     \
-      fprintf(stderr, __VA_ARGS__);                                                \
-      fputc('\n', stderr);                                                         \
-    }                                                                              \
-  } while (0)
+#include "test_check.h"
 
 static const double table51_cm[3][9] = {
   {-4.0, 9.0, 0.0, 0.0, -2.5, 10.0, 0.0, 0.0, 0.0},
@@ -273,5 +263,5 @@ int main(int argc, char **argv)
   msg = slurp(errpath);
   snprintf(want, sizeof want, "%s:2: column 'r_ankle' missing", path);
   CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
-  return nfail ? 1 : 0;
+  return failures ? 1 : 0;
 }

@@ -13,17 +13,7 @@
 
 #include "gen_desc.h"
 #include "rt_sim_run.h"
-
-static int fails;
-#define CHECK(c, ...)                                                                        \
-  do {                                                                                       \
-    if (!(c)) {                                                                              \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-      printf(__VA_ARGS__);                                                                   \
-      printf("\n");                                                                          \
-      fails++;                                                                               \
-    }                                                                                        \
-  } while (0)
+#include "test_check.h"
 
 int main(void)
 {
@@ -164,6 +154,6 @@ int main(void)
     CHECK(worst < 1e-13, "ankle x against the generated foot frame: %.3g m", worst);
     printf("ankle position against the generated foot frame: %.2g m\n", worst);
   }
-  printf("%s\n", fails ? "FAILED" : "ok");
-  return fails ? 1 : 0;
+  printf("%s\n", failures ? "FAILED" : "ok");
+  return failures ? 1 : 0;
 }

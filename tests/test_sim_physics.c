@@ -13,17 +13,7 @@
 #include <string.h>
 
 #include "rt_sim_run.h"
-
-static int fails;
-#define CHECK(c, ...)                                                                    \
-  do {                                                                                   \
-    if (!(c)) {                                                                          \
-      fails++;                                                                           \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                        \
-      printf(__VA_ARGS__);                                                               \
-      printf("\n");                                                                      \
-    }                                                                                    \
-  } while (0)
+#include "test_check.h"
 
 static gm_model model;
 static rt_sim_model sm;
@@ -251,6 +241,6 @@ int main(void)
   test_impulse();
   test_knee_touch();
   test_bad_input();
-  printf("%s (%d failures)\n", fails ? "FAILED" : "ok", fails);
-  return fails ? 1 : 0;
+  printf("%s (%d failures)\n", failures ? "FAILED" : "ok", failures);
+  return failures ? 1 : 0;
 }

@@ -26,17 +26,7 @@
 #include "plot_gait.h"
 #include "report_html.h"
 #include "study_table.h"
-
-static int nfail;
-#define CHECK(cond, ...)                                                                  \
-  do {                                                                                    \
-    if (!(cond)) {                                                                        \
-      nfail++;                                                                            \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                         \
-      printf(__VA_ARGS__);                                                                \
-      printf("\n");                                                                       \
-    }                                                                                     \
-  } while (0)
+#include "test_check.h"
 
 static double rel(double a, double b)
 {
@@ -944,6 +934,6 @@ int main(int argc, char **argv)
     fprintf(stderr, "test_study: unknown case %s\n", c);
     return 2;
   }
-  printf("%s: %s\n", c, nfail ? "FAILED" : "ok");
-  return nfail ? 1 : 0;
+  printf("%s: %s\n", c, failures ? "FAILED" : "ok");
+  return failures ? 1 : 0;
 }

@@ -7,17 +7,7 @@
 #include <stdio.h>
 
 #include "rt_traj.h"
-
-static int fails = 0;
-#define CHECK(cond, ...)                                                                       \
-  do {                                                                                         \
-    if (!(cond)) {                                                                             \
-      fails++;                                                                                 \
-      printf("FAIL %s:%d: ", __FILE__, __LINE__);                                              \
-      printf(__VA_ARGS__);                                                                     \
-      printf("\n");                                                                            \
-    }                                                                                          \
-  } while (0)
+#include "test_check.h"
 
 #define PI 3.14159265358979323846
 
@@ -217,8 +207,8 @@ int main(void)
 
   test_model_map();
   test_basis(&many, &hip);
-  if (fails) {
-    printf("%d check(s) failed\n", fails);
+  if (failures) {
+    printf("%d check(s) failed\n", failures);
     return 1;
   }
   printf("all trajectory checks passed\n");
