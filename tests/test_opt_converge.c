@@ -302,8 +302,8 @@ int main(void)
   test_nan_and_budget();
   test_opportunistic();
   test_input_errors();
-  if (g_fail) {
-    fprintf(stderr, "test_opt_converge: %d checks failed\n", g_fail);
+  if (failures) {
+    fprintf(stderr, "test_opt_converge: %d checks failed\n", failures);
     return 1;
   }
   printf("test_opt_converge: all checks passed\n");

@@ -125,7 +125,7 @@ int main(int argc, char **argv)
           "fatal rank %d: %s %s", rank, opt_status_name(st), r.message);
   }
 
-  int fails = g_fail, all = 0;
+  int fails = failures, all = 0;
   MPI_Allreduce(&fails, &all, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
   MPI_Finalize();
   if (all) {

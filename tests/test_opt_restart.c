@@ -372,8 +372,8 @@ int main(void)
   remove(log0);
   remove(log1);
   remove(ck1);
-  if (g_fail) {
-    fprintf(stderr, "%d check(s) failed\n", g_fail);
+  if (failures) {
+    fprintf(stderr, "%d check(s) failed\n", failures);
     return 1;
   }
   printf("restarts: two basins f %g -> %g (%ld restarts, %ld -> %ld evaluations); rippled f "

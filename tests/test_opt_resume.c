@@ -176,8 +176,8 @@ int main(void)
           "%s: %s", opt_status_name(st), r.message);
   }
 
-  if (g_fail) {
-    fprintf(stderr, "test_opt_resume: %d checks failed\n", g_fail);
+  if (failures) {
+    fprintf(stderr, "test_opt_resume: %d checks failed\n", failures);
     return 1;
   }
   printf("test_opt_resume: all checks passed\n");

@@ -325,8 +325,8 @@ int main(void)
   }
   unlink(ref_log);
   unlink(ref_ck);
-  if (g_fail) {
-    fprintf(stderr, "%d check(s) failed\n", g_fail);
+  if (failures) {
+    fprintf(stderr, "%d check(s) failed\n", failures);
     return 1;
   }
   printf("screened polling: exact path %ld polls, %ld proper + %ld screening evaluations "

@@ -90,8 +90,8 @@ int main(void)
   suite(TOBJ_PENALTY, 3, 0, 0.001, "penalty");
   suite(TOBJ_WIGGLY, 5, 3, 0.001, "wiggly-opportunistic");
   suite(TOBJ_ROSEN, 3, 0, 0.01, "rosen");
-  if (g_fail) {
-    fprintf(stderr, "test_opt_threads: %d checks failed\n", g_fail);
+  if (failures) {
+    fprintf(stderr, "test_opt_threads: %d checks failed\n", failures);
     return 1;
   }
   printf("test_opt_threads: all checks passed\n");

@@ -14,17 +14,7 @@
 
 #include "gu_util.h"
 #include "opt_search.h"
-
-static int g_fail;
-#define CHECK(cond, ...)                                                        \
-  do {                                                                          \
-    if (!(cond)) {                                                              \
-      g_fail++;                                                                 \
-      fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);  \
-      fprintf(stderr, __VA_ARGS__);                                             \
-      fputc('\n', stderr);                                                      \
-    }                                                                           \
-  } while (0)
+#include "test_check.h"
 
 /* A test objective's shared, read-only description. */
 typedef struct tobj {
