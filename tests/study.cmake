@@ -29,7 +29,7 @@ if(TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_study.c)
   set_tests_properties(study_quick_outputs PROPERTIES LABELS study
                        FIXTURES_REQUIRED study_quick)
   add_test(NAME study_usage COMMAND test_study usage $<TARGET_FILE:test_study_drv>
-           ${CMAKE_CURRENT_BINARY_DIR}/study_usage)
+           ${PROJECT_SOURCE_DIR}/models ${CMAKE_CURRENT_BINARY_DIR}/study_usage)
   set_tests_properties(study_usage PROPERTIES LABELS study ENVIRONMENT "${_study_env}")
   # kill a study after its search's first poll, resume: the uninterrupted files
   add_test(NAME study_resume COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY

@@ -2,7 +2,9 @@
  * files `gait study --quick` writes.
  *   test_study energy|cycle|table|mot|report|plot DIR   unit cases (DIR: scratch)
  *   test_study outputs DIR                               every study output in DIR
- *   test_study usage GAIT_STUDY_DRIVER DIR               bad usage exits 2
+ *   test_study usage GAIT_STUDY_DRIVER MODELS DIR        bad usage exits 2, before any
+ *       work: bad options, --out onto a file, a bad model file anywhere in
+ *       --models, two models of one name
  *   test_study resume GAIT_STUDY_DRIVER MODELS DATA DIR  a study killed (SIGKILL)
  *       after its search's first poll and resumed writes the files of an
  *       uninterrupted study, byte for byte; a checkpoint of another model is
@@ -653,9 +655,9 @@ static int t_outputs(const char *dir)
   return 0;
 }
 
-static int t_usage(const char *drv, const char *dir)
+static int t_usage(const char *drv, const char *models, const char *dir)
 {
-  char cmd[2048];
+  char cmd[8192];
   static const char *const bad[] = {"--bogus", "--cycle sideways", "--time -1",
                                     "--models nosuchmodel --models-dir /nonexistent",
                                     "--restarts -1", "--restarts 1 --no-optimise",
@@ -675,11 +677,56 @@ static int t_usage(const char *drv, const char *dir)
   if (g)
     fclose(g);
   for (int k = 0; k < 2; k++) {
-    snprintf(cmd, sizeof cmd, "%s --quick --models normal --out %s%s >/dev/null 2>&1", drv, file,
-             k ? "/sub" : "");
+    snprintf(cmd, sizeof cmd, "%s --quick --models normal --models-dir %s --out %s%s >/dev/null 2>&1",
+             drv, models, file, k ? "/sub" : "");
     const int rc = system(cmd);
     CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 2, "--out %s a file: exit %d (2 expected)",
           k ? "through" : "onto", WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
+  }
+  /* a bad model file after a good one, and a copy of the normal model (its
+     name too) beside it: refused before the first walker is simulated (no
+     walker line on stdout, no output directory), the message naming the
+     file, line and field, or both files and the name */
+  char bad_model[1100], copy[1100], out2[1100], log[1100], src[1100];
+  snprintf(bad_model, sizeof bad_model, "%s/bad.yaml", dir);
+  snprintf(copy, sizeof copy, "%s/copy_of_normal.yaml", dir);
+  snprintf(src, sizeof src, "%s/normal.yaml", models);
+  snprintf(log, sizeof log, "%s/models.log", dir);
+  g = fopen(bad_model, "w");
+  if (g) {
+    fputs("name: bad\nsimulation:\n  t_end: -3\n", g);
+    fclose(g);
+  }
+  char *text = slurp(src);
+  g = fopen(copy, "w");
+  CHECK(text && g, "cannot copy %s to %s", src, copy);
+  if (g) {
+    if (text)
+      fputs(text, g);
+    fclose(g);
+  }
+  free(text);
+  static const char *const second[2] = {"bad", "copy"};
+  for (int k = 0; k < 2; k++) {
+    snprintf(out2, sizeof out2, "%s/never_made_%d", dir, k);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", out2); /* of an earlier run of this test */
+    CHECK(system(cmd) == 0, "%s failed", cmd);
+    snprintf(cmd, sizeof cmd, "%s --quick --models normal,%s --models-dir %s --out %s >%s 2>&1",
+             drv, k ? copy : bad_model, models, out2, log);
+    const int rc = system(cmd);
+    char *o = slurp(log);
+    CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 2, "--models normal,%s: exit %d (2 expected)",
+          second[k], WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
+    CHECK(o && !strstr(o, "normal: initial gait") && access(out2, F_OK) != 0,
+          "--models normal,%s: work was done before the refusal:\n%s", second[k], o ? o : "");
+    if (k == 0)
+      CHECK(o && strstr(o, bad_model) && strstr(o, ":3:") && strstr(o, "t_end"),
+            "a bad model file: the message does not name its file, line and field:\n%s",
+            o ? o : "");
+    else
+      CHECK(o && strstr(o, copy) && strstr(o, src) && strstr(o, "name 'normal'"),
+            "two models named normal: the message does not name both files:\n%s", o ? o : "");
+    free(o);
   }
   snprintf(cmd, sizeof cmd, "%s --help >/dev/null 2>&1", drv);
   const int st = system(cmd);
@@ -926,8 +973,8 @@ int main(int argc, char **argv)
     t_plot(dir);
   else if (!strcmp(c, "outputs"))
     t_outputs(dir);
-  else if (!strcmp(c, "usage") && argc > 3)
-    t_usage(argv[2], argv[3]);
+  else if (!strcmp(c, "usage") && argc > 4)
+    t_usage(argv[2], argv[3], argv[4]);
   else if (!strcmp(c, "resume") && argc > 5)
     t_resume(argv[2], argv[3], argv[4], argv[5]);
   else {

@@ -167,6 +167,56 @@ static int run(int argc, char **argv)
                     "--optimise (the default without --quick)\n", restarts);
     return GAIT_EXIT_USAGE;
   }
+  /* models: every file read, and the names told apart, before any work (a
+     bad file or a repeated name found after the first walker's search would
+     cost its minutes, and two models of one name would write the same
+     files and checkpoint) */
+  char list[1024], paths[8][1024], names[8][GM_NAME_MAX];
+  snprintf(list, sizeof list, "%s", models);
+  int np = 0;
+  char *save = NULL;
+  for (char *name = strtok_r(list, ",", &save); name; name = strtok_r(NULL, ",", &save)) {
+    if (np >= 8) {
+      fprintf(stderr, "gait study: --models: at most 8 models\n");
+      return GAIT_EXIT_USAGE;
+    }
+    char *path = paths[np];
+    if (strchr(name, '/') || strstr(name, ".yaml"))
+      snprintf(path, sizeof paths[np], "%s", name);
+    else {
+      snprintf(path, sizeof paths[np], "%s/%s.yaml", mdir, name);
+      for (char *p = path + strlen(mdir) + 1; *p && strcmp(p, ".yaml"); p++)
+        if (*p == '_')
+          *p = '-';
+    }
+    np++;
+  }
+  {
+    gm_model *m = malloc(sizeof *m);
+    char err[1024];
+    if (!m) {
+      fprintf(stderr, "gait study: out of memory\n");
+      return GAIT_EXIT_FAIL;
+    }
+    for (int i = 0; i < np; i++) {
+      if (gm_model_load(paths[i], m, err, sizeof err)) {
+        fprintf(stderr, "gait study: %s\n", err);
+        free(m);
+        return GAIT_EXIT_USAGE;
+      }
+      snprintf(names[i], sizeof names[i], "%s", m->name);
+      for (int j = 0; j < i; j++)
+        if (!strcmp(names[j], names[i])) {
+          fprintf(stderr, "gait study: %s: name '%s' is also %s's: the study names each "
+                          "walker's files and checkpoint by its model's name, so the two "
+                          "need different names (the model file's 'name')\n",
+                  paths[i], names[i], paths[j]);
+          free(m);
+          return GAIT_EXIT_USAGE;
+        }
+    }
+    free(m);
+  }
   /* each walker's search checkpoints into DIR/checkpoints after every poll,
      so an interrupted study loses at most one poll (gait study --resume) */
   char ckdir[1100];
@@ -179,27 +229,10 @@ static int run(int argc, char **argv)
     fprintf(stderr, "gait study: %s: %s\n", ckdir, strerror(errno));
     return GAIT_EXIT_USAGE;
   }
-  /* models */
-  char list[1024];
-  snprintf(list, sizeof list, "%s", models);
   study_walker *w[8];
   int nw = 0, rc = GAIT_EXIT_OK;
-  char *save = NULL;
-  for (char *name = strtok_r(list, ",", &save); name; name = strtok_r(NULL, ",", &save)) {
-    if (nw >= 8) {
-      fprintf(stderr, "gait study: --models: at most 8 models\n");
-      rc = GAIT_EXIT_USAGE;
-      break;
-    }
-    char path[1024];
-    if (strchr(name, '/') || strstr(name, ".yaml"))
-      snprintf(path, sizeof path, "%s", name);
-    else {
-      snprintf(path, sizeof path, "%s/%s.yaml", mdir, name);
-      for (char *p = path + strlen(mdir) + 1; *p && strcmp(p, ".yaml"); p++)
-        if (*p == '_')
-          *p = '-';
-    }
+  for (int i = 0; i < np; i++) {
+    const char *path = paths[i];
     w[nw] = calloc(1, sizeof *w[nw]);
     char err[1024];
     if (!w[nw]) {
