@@ -149,6 +149,11 @@ int study_walker_run(const char *path, const study_opts *o, const double *coef, 
 int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_opts *o,
                         int optimised, study_walker *w, char *err, size_t errlen);
 
+/* Whether data_dir (NULL: "data") holds the reference data the figures draw
+ * (Winter's joint angles and ground reaction forces, and his joint moments,
+ * with their columns): 0, or -1 with the file and what is wrong in err. */
+int study_data_check(const char *data_dir, char *err, size_t errlen);
+
 /* Everything the study writes, for nw walkers, into dir (created). Returns
  * the number of outputs that could not be written (0: all). log receives one
  * line per file written or skipped (may be NULL). */

@@ -89,13 +89,18 @@ typedef struct winter {
 } winter;
 
 /* Read columns cols[] (names) of rows with 0 <= pct_stride <= 100. */
-static int winter_read(const char *path, const char *const *cols, int ncol, winter *w)
+/* Winter's columns cols of the CSV at path against pct_stride; 0, or -1 with
+ * what is wrong in err (errlen > 0). */
+static int winter_read(const char *path, const char *const *cols, int ncol, winter *w,
+                       char *err, size_t errlen)
 {
   memset(w, 0, sizeof *w);
   size_t len;
   char *buf = gu_read_file(path, &len);
-  if (!buf)
+  if (!buf) {
+    snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
     return -1;
+  }
   int idx[8], ipct = -1, header = 1;
   for (int c = 0; c < ncol; c++)
     idx[c] = -1;
@@ -137,10 +142,47 @@ static int winter_read(const char *path, const char *const *cols, int ncol, wint
     w->n++;
   }
   free(buf);
+  if (ipct < 0) {
+    snprintf(err, errlen, "%s: no column 'pct_stride' in its header", path);
+    return -1;
+  }
   for (int c = 0; c < ncol; c++)
-    if (idx[c] < 0)
+    if (idx[c] < 0) {
+      snprintf(err, errlen, "%s: no column '%s' in its header", path, cols[c]);
       return -1;
-  return w->n > 0 ? 0 : -1;
+    }
+  if (w->n == 0) {
+    snprintf(err, errlen, "%s: no rows with pct_stride in [0, 100]", path);
+    return -1;
+  }
+  return 0;
+}
+
+/* The reference data the figures draw: Winter's joint angles and ground
+ * reaction forces, and his joint moments. */
+static const char *const WINTER_A = "winter2009_appendixA_joint_angles_grf.csv";
+static const char *const WINTER_M = "winter2009_appendixA_joint_moments_every3rd.csv";
+static const char *const winter_acol[5] = {"hip_deg", "knee_deg", "ankle_deg", "grf_x_N",
+                                           "grf_y_N"};
+static const char *const winter_mcol[3] = {"M_hip_extensor_Nm", "M_knee_extensor_Nm",
+                                           "M_ankle_plantarflexor_Nm"};
+
+int study_data_check(const char *data_dir, char *err, size_t errlen)
+{
+  winter *w = malloc(sizeof *w);
+  char path[1100];
+  if (!w) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  snprintf(path, sizeof path, "%s/%s", data_dir ? data_dir : "data", WINTER_A);
+  int rc = winter_read(path, winter_acol, 5, w, err, errlen);
+  if (rc == 0) {
+    snprintf(path, sizeof path, "%s/%s", data_dir ? data_dir : "data", WINTER_M);
+    rc = winter_read(path, winter_mcol, 3, w, err, errlen);
+  }
+  free(w);
+  return rc;
 }
 
 /* ---- Cycle bounds of a walker --------------------------------------------- */
@@ -277,14 +319,16 @@ static void fig_joint(outctx *c, study_walker **ws, int k, int kind, const char 
   plot_figure *fig = calloc(1, sizeof *fig);
   band *b = calloc((size_t)k * 3, sizeof *b);
   winter wa, wm;
-  static const char *const acol[5] = {"hip_deg", "knee_deg", "ankle_deg", "grf_x_N", "grf_y_N"};
-  static const char *const mcol[3] = {"M_hip_extensor_Nm", "M_knee_extensor_Nm",
-                                      "M_ankle_plantarflexor_Nm"};
-  char p1[1024], p2[1024];
-  snprintf(p1, sizeof p1, "%s/winter2009_appendixA_joint_angles_grf.csv", c->data_dir);
-  snprintf(p2, sizeof p2, "%s/winter2009_appendixA_joint_moments_every3rd.csv", c->data_dir);
-  const int have_a = winter_read(p1, acol, 5, &wa) == 0;
-  const int have_m = winter_read(p2, mcol, 3, &wm) == 0;
+  char p1[1024], p2[1024], e1[1200] = "", e2[1200] = "";
+  snprintf(p1, sizeof p1, "%s/%s", c->data_dir, WINTER_A);
+  snprintf(p2, sizeof p2, "%s/%s", c->data_dir, WINTER_M);
+  const int have_a = winter_read(p1, winter_acol, 5, &wa, e1, sizeof e1) == 0;
+  const int have_m = winter_read(p2, winter_mcol, 3, &wm, e2, sizeof e2) == 0;
+  /* gait study checks the data first (study_data_check); a library caller
+     that did not is told what the figure is drawn without */
+  if (c->log && (kind == 2 ? !have_m : !have_a))
+    fprintf(c->log, "  note    %s drawn without Winter's data: %s\n", file,
+            kind == 2 ? e2 : e1);
   if (!fig || !b) {
     free(fig);
     free(b);

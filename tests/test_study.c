@@ -677,8 +677,9 @@ static int t_usage(const char *drv, const char *models, const char *dir)
   if (g)
     fclose(g);
   for (int k = 0; k < 2; k++) {
-    snprintf(cmd, sizeof cmd, "%s --quick --models normal --models-dir %s --out %s%s >/dev/null 2>&1",
-             drv, models, file, k ? "/sub" : "");
+    snprintf(cmd, sizeof cmd,
+             "%s --quick --models normal --models-dir %s --data %s/../data --out %s%s "
+             ">/dev/null 2>&1", drv, models, models, file, k ? "/sub" : "");
     const int rc = system(cmd);
     CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 2, "--out %s a file: exit %d (2 expected)",
           k ? "through" : "onto", WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
@@ -711,8 +712,9 @@ static int t_usage(const char *drv, const char *models, const char *dir)
     snprintf(out2, sizeof out2, "%s/never_made_%d", dir, k);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", out2); /* of an earlier run of this test */
     CHECK(system(cmd) == 0, "%s failed", cmd);
-    snprintf(cmd, sizeof cmd, "%s --quick --models normal,%s --models-dir %s --out %s >%s 2>&1",
-             drv, k ? copy : bad_model, models, out2, log);
+    snprintf(cmd, sizeof cmd,
+             "%s --quick --models normal,%s --models-dir %s --data %s/../data --out %s >%s 2>&1",
+             drv, k ? copy : bad_model, models, models, out2, log);
     const int rc = system(cmd);
     char *o = slurp(log);
     CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 2, "--models normal,%s: exit %d (2 expected)",
@@ -727,6 +729,50 @@ static int t_usage(const char *drv, const char *models, const char *dir)
       CHECK(o && strstr(o, copy) && strstr(o, src) && strstr(o, "name 'normal'"),
             "two models named normal: the message does not name both files:\n%s", o ? o : "");
     free(o);
+  }
+  /* --data without Winter's files, or with a column missing: refused before
+     any work (the figures would be drawn without the reference curves) */
+  {
+    char ddir[1100], dfile[1300], mfile[1300], srcd[1300];
+    snprintf(ddir, sizeof ddir, "%s/data_without_moments", dir);
+    mkdir(ddir, 0777);
+    snprintf(dfile, sizeof dfile, "%s/winter2009_appendixA_joint_angles_grf.csv", ddir);
+    snprintf(mfile, sizeof mfile, "%s/winter2009_appendixA_joint_moments_every3rd.csv", ddir);
+    snprintf(srcd, sizeof srcd, "%s/../data/winter2009_appendixA_joint_angles_grf.csv", models);
+    char *a = slurp(srcd);
+    CHECK(a != NULL, "cannot read %s", srcd);
+    unlink(mfile);
+    for (int k = 0; k < 2 && a; k++) {
+      /* k = 0: the angles file whole, the moments file missing;
+         k = 1: the angles file with its knee column renamed */
+      if (k == 1) {
+        char *h = strstr(a, "knee_deg");
+        CHECK(h != NULL, "%s has no knee_deg column", srcd);
+        if (h)
+          memcpy(h, "knee_DEG", 8);
+      }
+      g = fopen(dfile, "w");
+      if (g) {
+        fputs(a, g);
+        fclose(g);
+      }
+      snprintf(out2, sizeof out2, "%s/never_made_data_%d", dir, k);
+      snprintf(cmd, sizeof cmd, "rm -rf '%s'", out2);
+      CHECK(system(cmd) == 0, "%s failed", cmd);
+      snprintf(cmd, sizeof cmd, "%s --quick --models normal --models-dir %s --data %s --out %s "
+               ">%s 2>&1", drv, models, ddir, out2, log);
+      const int rc = system(cmd);
+      char *o = slurp(log);
+      CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 2, "--data case %d: exit %d (2 expected)", k,
+            WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
+      CHECK(o && !strstr(o, "normal: initial gait") && access(out2, F_OK) != 0,
+            "--data case %d: work was done before the refusal:\n%s", k, o ? o : "");
+      CHECK(o && strstr(o, k ? dfile : mfile) && strstr(o, k ? "no column 'knee_deg'" : "cannot read"),
+            "--data case %d: the message does not name the file and what is wrong:\n%s", k,
+            o ? o : "");
+      free(o);
+    }
+    free(a);
   }
   snprintf(cmd, sizeof cmd, "%s --help >/dev/null 2>&1", drv);
   const int st = system(cmd);

@@ -167,6 +167,15 @@ static int run(int argc, char **argv)
                     "--optimise (the default without --quick)\n", restarts);
     return GAIT_EXIT_USAGE;
   }
+  /* the reference data the figures draw, before any work (else they would be
+     drawn without it, at the end) */
+  {
+    char err[1300];
+    if (study_data_check(data, err, sizeof err)) {
+      fprintf(stderr, "gait study: --data %s: %s\n", data, err);
+      return GAIT_EXIT_USAGE;
+    }
+  }
   /* models: every file read, and the names told apart, before any work (a
      bad file or a repeated name found after the first walker's search would
      cost its minutes, and two models of one name would write the same
