@@ -657,6 +657,9 @@ static int t_outputs(const char *dir)
 
 static int t_usage(const char *drv, const char *models, const char *dir)
 {
+  /* the scratch directory (the refusals below come before the study makes
+     any directory) */
+  CHECK(gu_mkdir(dir) == 0, "cannot make %s", dir);
   char cmd[8192];
   static const char *const bad[] = {"--bogus", "--cycle sideways", "--time -1",
                                     "--models nosuchmodel --models-dir /nonexistent",
