@@ -88,9 +88,8 @@ typedef struct winter {
   double pct[128], v[8][128]; /* v: per requested column */
 } winter;
 
-/* Read columns cols[] (names) of rows with 0 <= pct_stride <= 100. */
-/* Winter's columns cols of the CSV at path against pct_stride; 0, or -1 with
- * what is wrong in err (errlen > 0). */
+/* Read columns cols[] (names) of the CSV at path, for its rows with
+ * 0 <= pct_stride <= 100: 0, or -1 with what is wrong in err (errlen > 0). */
 static int winter_read(const char *path, const char *const *cols, int ncol, winter *w,
                        char *err, size_t errlen)
 {
