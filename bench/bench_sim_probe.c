@@ -218,8 +218,7 @@ int main(int argc, char **argv)
     return 0;
   }
   rt_sim_run(&sm, &o, &r);
-  const int prosthetic = strcmp(m.name, "normal") != 0;
-  rt_verdict_limits L = prosthetic ? rt_verdict_limits_prosthetic() : rt_verdict_limits_normal();
+  rt_verdict_limits L = rt_verdict_limits_for(rt_verdict_prosthetic(&m), o.t_end);
   rt_verdict v;
   rt_verdict_eval(&r, &L, &v);
   if (!quiet) {

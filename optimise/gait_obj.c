@@ -120,8 +120,6 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
     const gm_body *B = &m->bodies[b];
     if (!B->side)
       continue;
-    if (B->joint == GM_JOINT_PASSIVE || B->joint == GM_JOINT_WELD)
-      P->prosthetic = 1;
     if (B->joint == GM_JOINT_PASSIVE && !strcmp(B->joint_name + 2, "ankle"))
       P->ankle_body[B->side > 0 ? 0 : 1] = b;
   }
@@ -136,7 +134,7 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
              d->t_end, m->sim.out_rate, d->t_end * m->sim.out_rate, (double)GM_MAX_SAMPLES);
     return -1;
   }
-  P->limits = rt_verdict_limits_for(P->prosthetic, d->t_end);
+  P->limits = rt_verdict_limits_for(rt_verdict_prosthetic(m), d->t_end);
   char nm[32];
   if (d->mode == GOBJ_PHI) {
     for (int t = 0; t < m->ntraj; t++) {

@@ -97,7 +97,6 @@ gobj_def gobj_default_def(void);
 typedef struct gobj_problem {
   gobj_def def;
   gm_model model;           /* the start model (read only) */
-  int prosthetic;           /* relaxed verdict limits */
   rt_verdict_limits limits; /* for t_end (rt_verdict_limits_for) */
   int ankle_body[2];        /* passive ankle bodies (both legs), -1 */
   int n;

@@ -168,4 +168,8 @@ int study_write_all(const char *dir, study_walker *const *w, int nw, const study
 int study_run_model(const char *path, const study_opts *o, study_optimise_fn hook, void *user,
                     study_walker *w, char *err, size_t errlen);
 
+/* The same for a model already read (its messages name m->path). */
+int study_run_loaded(const gm_model *m, const study_opts *o, study_optimise_fn hook, void *user,
+                     study_walker *w, char *err, size_t errlen);
+
 #endif

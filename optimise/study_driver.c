@@ -8,16 +8,30 @@ int study_run_model(const char *path, const study_opts *o, study_optimise_fn hoo
                     study_walker *w, char *err, size_t errlen)
 {
   gm_model *m = malloc(sizeof *m);
+  memset(w, 0, sizeof *w);
+  if (!m) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  const int rc = gm_model_load(path, m, err, errlen)
+                     ? -1
+                     : study_run_loaded(m, o, hook, user, w, err, errlen);
+  free(m);
+  return rc;
+}
+
+int study_run_loaded(const gm_model *m, const study_opts *o, study_optimise_fn hook, void *user,
+                     study_walker *w, char *err, size_t errlen)
+{
+  const char *path = m->path;
   rt_sim_model *sm = malloc(sizeof *sm);
   study_opt_out *op = calloc(1, sizeof *op);
   int rc = -1;
   memset(w, 0, sizeof *w);
-  if (!m || !sm || !op) {
+  if (!sm || !op) {
     snprintf(err, errlen, "out of memory");
     goto out;
   }
-  if (gm_model_load(path, m, err, errlen))
-    goto out;
   if (rt_sim_model_init(sm, m, o->plant, err, errlen))
     goto out;
   const int hr = (hook ? hook : study_optimise_unavailable)(m, sm, o, user, op);
@@ -55,7 +69,6 @@ int study_run_model(const char *path, const study_opts *o, study_optimise_fn hoo
   rc = 0;
 out:
   free(op);
-  free(m);
   free(sm);
   return rc;
 }

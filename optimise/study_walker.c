@@ -387,15 +387,14 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
     w->bizz[b] = p->num.izz[b];
   }
   {
-    int prosthetic = 0;
     for (int b = 0; b < m->nbody; b++)
       if (m->bodies[b].side && !strcmp(m->bodies[b].joint_name + 2, "ankle")) {
         if (m->bodies[b].joint == GM_JOINT_PASSIVE)
-          w->ankle_kind = 1, prosthetic = 1;
+          w->ankle_kind = 1;
         else if (m->bodies[b].joint == GM_JOINT_WELD)
-          w->ankle_kind = 2, prosthetic = 1;
+          w->ankle_kind = 2;
       }
-    rt_verdict_limits L = rt_verdict_limits_for(prosthetic, o->t_end);
+    rt_verdict_limits L = rt_verdict_limits_for(rt_verdict_prosthetic(m), o->t_end);
     rt_verdict v;
     rt_verdict_eval(r, &L, &v);
     w->walks = v.walks;

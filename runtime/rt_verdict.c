@@ -32,6 +32,15 @@ rt_verdict_limits rt_verdict_limits_for(int prosthetic, double t_end)
   return L;
 }
 
+int rt_verdict_prosthetic(const gm_model *m)
+{
+  for (int b = 0; b < m->nbody; b++)
+    if (m->bodies[b].side &&
+        (m->bodies[b].joint == GM_JOINT_PASSIVE || m->bodies[b].joint == GM_JOINT_WELD))
+      return 1;
+  return 0;
+}
+
 static rt_verdict_check *add(rt_verdict *v, const char *name, double val, double lo,
                              double hi)
 {

@@ -63,6 +63,10 @@ rt_verdict_limits rt_verdict_limits_prosthetic(void);
  * run of that length by. */
 rt_verdict_limits rt_verdict_limits_for(int prosthetic, double t_end);
 
+/* Whether m is judged as a prosthetic walker (the relaxed speed range): a leg
+ * body on a passive (flexible ankle) or welded (SACH) joint. */
+int rt_verdict_prosthetic(const gm_model *m);
+
 void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verdict *v);
 
 #endif

@@ -20,6 +20,7 @@ if(TARGET gait_rt AND TARGET gait_model)
 
   add_executable(test_verdict ${CMAKE_CURRENT_SOURCE_DIR}/test_verdict.c)
   target_link_libraries(test_verdict PRIVATE gait_rt gait_model)
+  target_compile_definitions(test_verdict PRIVATE GAIT_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   add_test(NAME verdict COMMAND test_verdict)
   set_tests_properties(verdict PROPERTIES LABELS sim)
 

@@ -8,7 +8,8 @@
  *   a stance below or above the range on either foot fails it, and the
  *   check's value is the smaller of the two;
  *   a run shorter than the window is judged whole;
- *   the limits for a run's length (rt_verdict_limits_for). */
+ *   the limits for a run's length (rt_verdict_limits_for), and which shipped
+ *   walkers are judged as prosthetic (rt_verdict_prosthetic). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -156,6 +157,20 @@ int main(void)
     }
   CHECK(rt_verdict_limits_prosthetic().v_lo == 0.8 && L.v_lo == 1.05 && L.window == 7.0,
         "the 10 s limits changed");
+
+  /* which walkers are judged as prosthetic: the shipped files' ankles */
+  static const struct {
+    const char *file;
+    int prosthetic;
+  } walker[] = {{"normal", 0}, {"flexible-ankle", 1}, {"sach", 1}};
+  static gm_model m;
+  for (int k = 0; k < 3; k++) {
+    char path[512], err[512];
+    snprintf(path, sizeof path, "%s/%s.yaml", GAIT_MODELS_DIR, walker[k].file);
+    CHECK(gm_model_load(path, &m, err, sizeof err) == 0, "%s", err);
+    CHECK(rt_verdict_prosthetic(&m) == walker[k].prosthetic, "%s: prosthetic %d, %d expected",
+          walker[k].file, rt_verdict_prosthetic(&m), walker[k].prosthetic);
+  }
 
   free(r.s);
   if (failures)

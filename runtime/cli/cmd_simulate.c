@@ -376,13 +376,7 @@ static int run(int argc, char **argv)
     rt_sim_result_free(&r);
     return GAIT_EXIT_USAGE;
   }
-  /* both prosthetic walkers use the relaxed speed range */
-  int prosthetic = 0;
-  for (int b = 0; b < m.nbody; b++)
-    if (m.bodies[b].side && (m.bodies[b].joint == GM_JOINT_PASSIVE ||
-                             m.bodies[b].joint == GM_JOINT_WELD))
-      prosthetic = 1;
-  rt_verdict_limits L = rt_verdict_limits_for(prosthetic, o.t_end);
+  rt_verdict_limits L = rt_verdict_limits_for(rt_verdict_prosthetic(&m), o.t_end);
   rt_verdict v;
   rt_verdict_eval(&r, &L, &v);
   if (!quiet) {

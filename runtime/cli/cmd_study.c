@@ -180,7 +180,7 @@ static int run(int argc, char **argv)
      bad file or a repeated name found after the first walker's search would
      cost its minutes, and two models of one name would write the same
      files and checkpoint) */
-  char list[1024], paths[8][1024], names[8][GM_NAME_MAX];
+  char list[1024], paths[8][1024];
   snprintf(list, sizeof list, "%s", models);
   int np = 0;
   char *save = NULL;
@@ -200,47 +200,42 @@ static int run(int argc, char **argv)
     }
     np++;
   }
-  {
-    gm_model *m = malloc(sizeof *m);
+  gm_model *ms[8] = {NULL}; /* the models read here are the ones studied */
+  int rc = GAIT_EXIT_OK;
+  for (int i = 0; i < np && rc == GAIT_EXIT_OK; i++) {
     char err[1024];
-    if (!m) {
+    ms[i] = malloc(sizeof *ms[i]);
+    if (!ms[i]) {
       fprintf(stderr, "gait study: out of memory\n");
-      return GAIT_EXIT_FAIL;
+      rc = GAIT_EXIT_FAIL;
+    } else if (gm_model_load(paths[i], ms[i], err, sizeof err)) {
+      fprintf(stderr, "gait study: %s\n", err);
+      rc = GAIT_EXIT_USAGE;
     }
-    for (int i = 0; i < np; i++) {
-      if (gm_model_load(paths[i], m, err, sizeof err)) {
-        fprintf(stderr, "gait study: %s\n", err);
-        free(m);
-        return GAIT_EXIT_USAGE;
+    for (int j = 0; j < i && rc == GAIT_EXIT_OK; j++)
+      if (!strcmp(ms[j]->name, ms[i]->name)) {
+        fprintf(stderr, "gait study: %s: name '%s' is also %s's: the study names each "
+                        "walker's files and checkpoint by its model's name, so the two "
+                        "need different names (the model file's 'name')\n",
+                paths[i], ms[i]->name, paths[j]);
+        rc = GAIT_EXIT_USAGE;
       }
-      snprintf(names[i], sizeof names[i], "%s", m->name);
-      for (int j = 0; j < i; j++)
-        if (!strcmp(names[j], names[i])) {
-          fprintf(stderr, "gait study: %s: name '%s' is also %s's: the study names each "
-                          "walker's files and checkpoint by its model's name, so the two "
-                          "need different names (the model file's 'name')\n",
-                  paths[i], names[i], paths[j]);
-          free(m);
-          return GAIT_EXIT_USAGE;
-        }
-    }
-    free(m);
   }
   /* each walker's search checkpoints into DIR/checkpoints after every poll,
      so an interrupted study loses at most one poll (gait study --resume) */
   char ckdir[1100];
   snprintf(ckdir, sizeof ckdir, "%s/checkpoints", out);
-  if (gu_mkdir(out)) {
+  if (rc == GAIT_EXIT_OK && gu_mkdir(out)) {
     fprintf(stderr, "gait study: --out %s: %s\n", out, strerror(errno));
-    return GAIT_EXIT_USAGE;
+    rc = GAIT_EXIT_USAGE;
   }
-  if (!no_opt && gu_mkdir(ckdir)) {
+  if (rc == GAIT_EXIT_OK && !no_opt && gu_mkdir(ckdir)) {
     fprintf(stderr, "gait study: %s: %s\n", ckdir, strerror(errno));
-    return GAIT_EXIT_USAGE;
+    rc = GAIT_EXIT_USAGE;
   }
   study_walker *w[8];
-  int nw = 0, rc = GAIT_EXIT_OK;
-  for (int i = 0; i < np; i++) {
+  int nw = 0;
+  for (int i = 0; i < np && rc == GAIT_EXIT_OK; i++) {
     const char *path = paths[i];
     w[nw] = calloc(1, sizeof *w[nw]);
     char err[1024];
@@ -259,8 +254,8 @@ static int run(int argc, char **argv)
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
     gu_interrupt_arm(); /* Ctrl-C, SIGTERM: the search stops after its current poll */
-    const int failed = study_run_model(path, &o, no_opt ? NULL : gobj_study_optimise, &ocfg,
-                                       w[nw], err, sizeof err);
+    const int failed = study_run_loaded(ms[i], &o, no_opt ? NULL : gobj_study_optimise, &ocfg,
+                                        w[nw], err, sizeof err);
     gu_interrupt_disarm();
     if (failed == -2) {
       fprintf(stderr, "gait study: %s\n  to continue the study: the same command with --resume "
@@ -304,6 +299,8 @@ static int run(int argc, char **argv)
     study_walker_free(w[i]);
     free(w[i]);
   }
+  for (int i = 0; i < np; i++)
+    free(ms[i]);
   return rc;
 }
 
