@@ -65,8 +65,8 @@ int main(int argc, char **argv)
     free(sum);
     snprintf(path, sizeof path, "%s/samples.csv", dir);
     char *csv = gu_read_file(path, NULL);
-    CHECK(csv && strstr(csv, ",F_r_soleus,") && strstr(csv, ",sigma_l_vasti,") &&
-              strstr(csv, ",fatigue_rate_r,fatigue_rate_l"),
+    CHECK(csv && strstr(csv, ",F_r_soleus_N,") && strstr(csv, ",sigma_l_vasti_MPa,") &&
+              strstr(csv, ",fatigue_rate_r_MPa,fatigue_rate_l_MPa"),
           "muscle columns in samples.csv");
     /* 1 s at 100 Hz: 101 rows and a header */
     int rows = 0;

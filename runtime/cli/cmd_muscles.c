@@ -33,9 +33,11 @@ static void usage(FILE *f)
           "per-muscle breakdown; with --distance also Phi = fatigue / distance (5.11).\n"
           "\n"
           "The torque file: comment lines start with '#'; a header row names the\n"
-          "columns: 'time' (s, strictly increasing; 'time_s' or 't' also accepted) and\n"
-          "one column per joint the model's muscles cross, named as the model's joints\n"
-          "(r_hip, r_knee, r_ankle, l_hip, ...), in N m.  Other columns are ignored.\n"
+          "columns: 'time' (s, strictly increasing; 'time_s', 't' or 't_s' also\n"
+          "accepted) and one column per joint the model's muscles cross, named as the\n"
+          "model's joints (r_hip, r_knee, r_ankle, l_hip, ...) or as gait simulate's\n"
+          "samples.csv names them (tau_r_hip_Nm, ...), in N m.  Other columns are\n"
+          "ignored.\n"
           "\n"
           "options:\n"
           "  --torques FILE     joint torques (CSV), required\n"
@@ -358,7 +360,7 @@ static int cmd_muscles_run(int argc, char **argv)
   }
   for (int c = 0; c < ncol; c++)
     if (tcol < 0 && (!strcmp(colname[c], "time") || !strcmp(colname[c], "time_s") ||
-                     !strcmp(colname[c], "t")))
+                     !strcmp(colname[c], "t") || !strcmp(colname[c], "t_s")))
       tcol = c;
   if (tcol < 0) {
     fprintf(stderr, "%s:%ld: column 'time' missing from the header\n", tpath, lineno);
@@ -369,6 +371,12 @@ static int cmd_muscles_run(int argc, char **argv)
       legs[l].col[r] = -1;
       for (int c = 0; c < ncol; c++)
         if (!strcmp(colname[c], legs[l].joint[r]))
+          legs[l].col[r] = c;
+      /* else gait simulate's samples.csv name, tau_<joint>_Nm */
+      char simname[96];
+      snprintf(simname, sizeof simname, "tau_%s_Nm", legs[l].joint[r]);
+      for (int c = 0; c < ncol && legs[l].col[r] < 0; c++)
+        if (!strcmp(colname[c], simname))
           legs[l].col[r] = c;
       if (legs[l].col[r] < 0) {
         const gm_muscle *mu = NULL;

@@ -25,7 +25,9 @@ static void usage(FILE *f)
           "judged whole, as the optimiser judges its runs.\n\n"
           "  --model FILE        model file (models/normal.yaml, ...)\n"
           "  --time T            simulated time, s (default: the file's t_end)\n"
-          "  --out DIR           write samples.csv, events.csv, summary.json into DIR\n"
+          "  --out DIR           write samples.csv (the output samples), events.csv (heel\n"
+          "                      strikes, toe-offs) and summary.json into DIR\n"
+          "                      (docs/outputs.md has every column and key)\n"
           "  --rtol R            relative tolerance (default: the file's)\n"
           "  --atol A            absolute tolerance (default: the file's)\n"
           "  --plant KIND        generated | numeric (default: generated when built in)\n"
@@ -119,6 +121,63 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
   return 0;
 }
 
+/* Coordinate i's name in the samples' columns: the free root's x, y, pitch,
+ * then each joint's name from the model file. */
+static const char *coord_name(const gm_model *m, const rt_sim_model *sm, int i)
+{
+  switch (sm->plant.ckind[i]) {
+  case RT_COORD_ROOT_X: return "x";
+  case RT_COORD_ROOT_Y: return "y";
+  case RT_COORD_ROOT_PITCH: return "pitch";
+  default: return m->bodies[sm->plant.cgm[i]].joint_name;
+  }
+}
+
+static int coord_is_length(const rt_sim_model *sm, int i)
+{
+  return sm->plant.ckind[i] == RT_COORD_ROOT_X || sm->plant.ckind[i] == RT_COORD_ROOT_Y;
+}
+
+/* events.csv: every heel strike and toe-off of the recorded run, in time
+ * order (a tie: right foot first, heel strike first). */
+static int write_events(const char *dir, const rt_sim_result *r)
+{
+  char path[1024];
+  snprintf(path, sizeof path, "%s/events.csv", dir);
+  gu_out o;
+  if (gu_out_open(&o, path)) {
+    fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
+    return -1;
+  }
+  fprintf(o.f, "t_s,foot,event\n");
+  int k[2][2] = {{0, 0}, {0, 0}}; /* [foot][0 heel strike, 1 toe-off] next */
+  for (;;) {
+    int bs = -1, be = -1;
+    double bt = INFINITY;
+    for (int s = 0; s < 2; s++)
+      for (int e = 0; e < 2; e++) {
+        const int n = e ? r->nto[s] : r->nhs[s];
+        if (k[s][e] < n) {
+          const double t = e ? r->to[s][k[s][e]] : r->hs[s][k[s][e]];
+          if (t < bt) {
+            bt = t;
+            bs = s;
+            be = e;
+          }
+        }
+      }
+    if (bs < 0)
+      break;
+    fprintf(o.f, "%.6f,%s,%s\n", bt, bs ? "left" : "right", be ? "toe_off" : "heel_strike");
+    k[bs][be]++;
+  }
+  if (gu_out_commit(&o)) {
+    fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
+    return -1;
+  }
+  return 0;
+}
+
 static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model *sm,
                          const rt_sim_result *r, const rt_verdict *v, const sim_muscles *mus)
 {
@@ -130,31 +189,32 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
     fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
     return -1;
   }
-  fprintf(o.f, "t");
+  /* named columns with their units (docs/outputs.md): q_<coordinate>_<unit>, ... */
+  fprintf(o.f, "t_s");
   for (int i = 0; i < n; i++)
-    fprintf(o.f, ",q%d", i);
+    fprintf(o.f, ",q_%s_%s", coord_name(m, sm, i), coord_is_length(sm, i) ? "m" : "rad");
   for (int i = 0; i < n; i++)
-    fprintf(o.f, ",qd%d", i);
+    fprintf(o.f, ",qd_%s_%s", coord_name(m, sm, i), coord_is_length(sm, i) ? "m_s" : "rad_s");
   static const char *const jn[3] = {"hip", "knee", "ankle"};
   for (int s = 0; s < 2; s++)
     for (int j = 0; j < 3; j++)
-      fprintf(o.f, ",%s_%s_des", s ? "l" : "r", jn[j]);
-  fprintf(o.f, ",t_ofs,theta1,theta1_des");
+      fprintf(o.f, ",%s_%s_des_rad", s ? "l" : "r", jn[j]);
+  fprintf(o.f, ",t_ofs_s,theta1_rad,theta1_des_rad");
   for (int i = 0; i < n; i++)
-    fprintf(o.f, ",tau%d", i);
+    fprintf(o.f, ",tau_%s_%s", coord_name(m, sm, i), coord_is_length(sm, i) ? "N" : "Nm");
   for (int h = 0; h < sm->plant.nheld; h++)
-    fprintf(o.f, ",weld_%s", m->bodies[sm->plant.held_gm[h]].joint_name);
-  fprintf(o.f, ",grf_r_x,grf_r_y,grf_l_x,grf_l_y");
+    fprintf(o.f, ",weld_%s_Nm", m->bodies[sm->plant.held_gm[h]].joint_name);
+  fprintf(o.f, ",grf_r_x_N,grf_r_y_N,grf_l_x_N,grf_l_y_N");
   for (int c = 0; c < sm->plant.ncontact; c++)
-    fprintf(o.f, ",%s_fx,%s_fy,%s_x,%s_y", m->contacts[c].name, m->contacts[c].name,
+    fprintf(o.f, ",%s_fx_N,%s_fy_N,%s_x_m,%s_y_m", m->contacts[c].name, m->contacts[c].name,
             m->contacts[c].name, m->contacts[c].name);
-  fprintf(o.f, ",trunk_x,trunk_v,pitch");
+  fprintf(o.f, ",trunk_x_m,trunk_v_m_s,pitch_rad");
   if (mus->on) {
     for (int i = 0; i < mus->nm; i++)
-      fprintf(o.f, ",F_%s", m->muscles[i].name);
+      fprintf(o.f, ",F_%s_N", m->muscles[i].name);
     for (int i = 0; i < mus->nm; i++)
-      fprintf(o.f, ",sigma_%s", m->muscles[i].name);
-    fprintf(o.f, ",fatigue_rate_r,fatigue_rate_l");
+      fprintf(o.f, ",sigma_%s_MPa", m->muscles[i].name);
+    fprintf(o.f, ",fatigue_rate_r_MPa,fatigue_rate_l_MPa");
   }
   fputc('\n', o.f);
   for (int k = 0; k < r->nsamp; k++) {
@@ -192,6 +252,8 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
     fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
     return -1;
   }
+  if (write_events(dir, r))
+    return -1;
   snprintf(path, sizeof path, "%s/summary.json", dir);
   if (gu_out_open(&o, path)) {
     fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
