@@ -1,3 +1,5 @@
+/* realpath (gu_out_open) is XSI */
+#define _XOPEN_SOURCE 700
 #include "gu_util.h"
 
 #include <errno.h>
@@ -25,10 +27,72 @@ int gu_out_open(gu_out *o, const char *path)
     errno = ENAMETOOLONG;
     return -1;
   }
-  strcpy(o->path, path);
-  snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", path, (long)getpid());
+  struct stat st;
+  if (stat(path, &st) == 0) {
+    if (S_ISDIR(st.st_mode)) {
+      errno = EISDIR;
+      return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+      /* a terminal, pipe or device (/dev/stdout, /dev/null): written in
+         place as a stream; a rename would replace the device node itself */
+      strcpy(o->path, path);
+      o->f = fopen(path, "wb");
+      return o->f ? 0 : -1;
+    }
+    struct stat lst;
+    char *real = NULL;
+    if (lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) && (real = realpath(path, NULL))) {
+      /* a symbolic link to a file: replace the file it names, not the link */
+      const int fits = strlen(real) < sizeof o->path;
+      if (fits)
+        strcpy(o->path, real);
+      free(real);
+      if (!fits) {
+        errno = ENAMETOOLONG;
+        return -1;
+      }
+    }
+  }
+  if (!o->path[0])
+    strcpy(o->path, path);
+  snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", o->path, (long)getpid());
   o->f = fopen(o->tmp, "wb");
   return o->f ? 0 : -1;
+}
+
+int gu_out_check(const char *path)
+{
+  struct stat st;
+  if (stat(path, &st) == 0) {
+    if (S_ISDIR(st.st_mode)) {
+      errno = EISDIR;
+      return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+      errno = EINVAL;
+      return -1;
+    }
+  } else if (errno != ENOENT)
+    return -1;
+  char dir[1024];
+  const char *slash = strrchr(path, '/');
+  if (!slash)
+    snprintf(dir, sizeof dir, ".");
+  else if (slash == path)
+    snprintf(dir, sizeof dir, "/");
+  else if ((size_t)(slash - path) >= sizeof dir) {
+    errno = ENAMETOOLONG;
+    return -1;
+  } else
+    snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+  if (stat(dir, &st) != 0)
+    return -1;
+  if (!S_ISDIR(st.st_mode)) {
+    errno = ENOTDIR;
+    return -1;
+  }
+  return access(dir, W_OK | X_OK) == 0 ? 0 : -1;
 }
 
 int gu_out_commit(gu_out *o)
@@ -38,6 +102,12 @@ int gu_out_commit(gu_out *o)
   int bad = ferror(o->f);
   if (fflush(o->f) != 0)
     bad = 1;
+  if (!o->tmp[0]) { /* a stream (gu_out_open): nothing to rename */
+    if (fclose(o->f) != 0)
+      bad = 1;
+    o->f = NULL;
+    return bad ? -1 : 0;
+  }
   if (!bad && fsync(fileno(o->f)) != 0 && errno != EINVAL)
     bad = 1;
   if (fclose(o->f) != 0)

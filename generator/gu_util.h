@@ -14,7 +14,10 @@ uint64_t gu_fnv1a(uint64_t h, const void *data, size_t len);
 
 /* Whole-or-nothing output files: gu_out_open writes into "<path>.tmp.<pid>",
  * gu_out_commit flushes, fsyncs and renames it over <path>; gu_out_abort
- * removes the temporary.  A reader never sees a half-written file. */
+ * removes the temporary.  A reader never sees a half-written file.  A path
+ * that is a symbolic link replaces the file it names; one that is a
+ * terminal, pipe or device (/dev/stdout) is written in place, as a stream;
+ * a directory is refused (EISDIR). */
 typedef struct gu_out {
   FILE *f;
   char path[1024];
@@ -23,6 +26,12 @@ typedef struct gu_out {
 int gu_out_open(gu_out *o, const char *path);   /* 0 or -1 (errno set) */
 int gu_out_commit(gu_out *o);                   /* 0 or -1; temp removed on error */
 void gu_out_abort(gu_out *o);
+
+/* Whether path can be written as a file (by gu_out or fopen "w"): 0 when it
+ * is a regular file or does not exist and its directory does and is
+ * writable; -1 with errno set otherwise (EISDIR, EINVAL for another kind of
+ * file, or the directory's error: ENOENT, ENOTDIR, EACCES). */
+int gu_out_check(const char *path);
 
 /* Make the directory path and its missing parents (as mkdir -p); a part
  * that exists must be a directory: 0, or -1 with errno set (ENOTDIR when a

@@ -488,13 +488,24 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     rc = EXIT_USAGE;
     goto out;
   }
+  if (!logf)
+    snprintf(logpath, sizeof logpath, "%s/search.log", outdir);
+  /* the files the search writes, before it evaluates anything (a directory,
+     a missing or unwritable directory: refused, not found at the first poll;
+     the checkpoint must be a file to be resumed, the log may be a stream) */
+  const char *const what[2] = {"--checkpoint", "--log"}, *const file[2] = {ckpt, logpath};
+  for (int k = 0; k < 2; k++)
+    if (gu_out_check(file[k]) && (k == 0 || errno != EINVAL)) {
+      fprintf(stderr, "%s: %s %s: %s\n", cmd, what[k], file[k],
+              errno == EINVAL ? "not a regular file" : strerror(errno));
+      rc = EXIT_USAGE;
+      goto out;
+    }
   int rank = 0;
   if (be->start((int)threads, &rank, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
     goto out;
   }
-  if (!logf)
-    snprintf(logpath, sizeof logpath, "%s/search.log", outdir);
   s.log = logpath;
   if (rank != 0)
     s.progress = 0;

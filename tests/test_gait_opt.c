@@ -391,6 +391,43 @@ static void case_badinput(void)
           msg ? msg : "(none)");
     free(msg);
   }
+  /* a checkpoint or log path that cannot be a file: refused before any
+     evaluation (no log written), exit 2, with the option and the reason */
+  {
+    char missing[700], o2[700], fifo[700];
+    snprintf(missing, sizeof missing, "%s/no/such/dir/search.ckpt", scratch);
+    /* a FIFO of its own, not /dev/null: the code before this check renamed
+       its checkpoint over whatever the path named */
+    snprintf(fifo, sizeof fifo, "%s/fifo", scratch);
+    remove(fifo);
+    CHECK(mkfifo(fifo, 0600) == 0, "mkfifo %s: %s", fifo, strerror(errno));
+    const char *const cs[][3] = {{"--checkpoint", scratch, "Is a directory"},
+                                 {"--log", scratch, "Is a directory"},
+                                 {"--checkpoint", missing, "No such file or directory"},
+                                 {"--checkpoint", fifo, "not a regular file"}};
+    for (size_t c = 0; c < sizeof cs / sizeof cs[0]; c++) {
+      snprintf(o2, sizeof o2, "%s/outcheck%zu", scratch, c);
+      char lp[800];
+      snprintf(lp, sizeof lp, "%s/search.log", o2);
+      remove(lp); /* an earlier run's */
+      args a;
+      a_init(&a);
+      a_add(&a, drv);
+      const char *v[] = {"optimise", "--model", m, "--max-evals", "1", "--time", "1", "--out",
+                         o2, cs[c][0], cs[c][1], NULL};
+      for (int i = 0; v[i]; i++)
+        a_add(&a, v[i]);
+      const int rc = run_argv(a.v, log);
+      char *msg = slurp(log, NULL);
+      CHECK(rc == 2 && msg && strstr(msg, cs[c][0]) && strstr(msg, cs[c][2]),
+            "%s %s: exit %d, %s", cs[c][0], cs[c][1], rc, msg ? msg : "(none)");
+      free(msg);
+      FILE *lf = fopen(lp, "r");
+      CHECK(lf == NULL, "%s %s: the search started (%s written)", cs[c][0], cs[c][1], lp);
+      if (lf)
+        fclose(lf);
+    }
+  }
   /* --screen on a walker that does not settle: named, exit 2 */
   {
     char ns[700];

@@ -1,12 +1,18 @@
-/* test_util.c — gu_mkdir (generator/gu_util.h) against the file system
- * itself (stat after each call): a new nested path is made with every
- * parent, an existing directory is accepted, and a path through or onto a
- * regular file is refused with ENOTDIR and creates nothing. */
+/* test_util.c — gu_mkdir and gu_out (generator/gu_util.h) against the file
+ * system itself (stat after each call).  gu_mkdir: a new nested path is made
+ * with every parent, an existing directory is accepted, and a path through or
+ * onto a regular file is refused with ENOTDIR and creates nothing.  gu_out: a
+ * file is replaced whole and no temporary is left; through a symbolic link
+ * the file it names is replaced and the link stays; a FIFO (as /dev/stdout
+ * or a device would be) is written in place and stays a FIFO; a directory
+ * is refused.  gu_out_check: what gu_out can write, and why not. */
 #include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "gu_util.h"
@@ -22,6 +28,98 @@ static int exists(const char *p)
 {
   struct stat st;
   return stat(p, &st) == 0;
+}
+
+static int write_out(const char *path, const char *text)
+{
+  gu_out o;
+  if (gu_out_open(&o, path))
+    return -1;
+  fputs(text, o.f);
+  return gu_out_commit(&o);
+}
+
+static int has(const char *path, const char *text)
+{
+  char *s = gu_read_file(path, NULL);
+  const int ok = s && !strcmp(s, text);
+  free(s);
+  return ok;
+}
+
+static int entries(const char *dir)
+{
+  char cmd[600];
+  snprintf(cmd, sizeof cmd, "ls -A %s | wc -l", dir);
+  FILE *p = popen(cmd, "r");
+  int n = -1;
+  if (p) {
+    if (fscanf(p, "%d", &n) != 1)
+      n = -1;
+    pclose(p);
+  }
+  return n;
+}
+
+static void check_out(const char *root)
+{
+  char d[512], f[600], l[600], q[600], got[600];
+  snprintf(d, sizeof d, "%s/out", root);
+  CHECK(gu_mkdir(d) == 0, "%s: %s", d, strerror(errno));
+  /* a new file, then replaced whole; only the file is left */
+  snprintf(f, sizeof f, "%s/file.txt", d);
+  CHECK(write_out(f, "one\n") == 0 && has(f, "one\n"), "new file");
+  CHECK(write_out(f, "two\n") == 0 && has(f, "two\n"), "replaced file");
+  CHECK(entries(d) == 1, "%d entries in %s (a temporary left?)", entries(d), d);
+  /* through a symbolic link: the file it names, the link kept */
+  snprintf(l, sizeof l, "%s/link.txt", d);
+  CHECK(symlink("file.txt", l) == 0, "symlink: %s", strerror(errno));
+  CHECK(write_out(l, "three\n") == 0 && has(f, "three\n"), "through a link: %s", f);
+  struct stat st;
+  CHECK(lstat(l, &st) == 0 && S_ISLNK(st.st_mode), "%s is no longer a link", l);
+  CHECK(entries(d) == 2, "%d entries in %s", entries(d), d);
+  /* a FIFO, read by a child: written in place, still a FIFO afterwards */
+  snprintf(q, sizeof q, "%s/fifo", d);
+  snprintf(got, sizeof got, "%s/from_fifo.txt", root);
+  CHECK(mkfifo(q, 0600) == 0, "mkfifo: %s", strerror(errno));
+  const pid_t pid = fork();
+  if (pid == 0) {
+    FILE *in = fopen(q, "r"), *out = fopen(got, "w");
+    int c;
+    while (in && out && (c = fgetc(in)) != EOF)
+      fputc(c, out);
+    _exit(in && out && fclose(out) == 0 ? 0 : 1);
+  }
+  CHECK(pid > 0 && write_out(q, "four\n") == 0, "write into a FIFO: %s", strerror(errno));
+  const int still = stat(q, &st) == 0 && S_ISFIFO(st.st_mode);
+  CHECK(still, "%s is no longer a FIFO", q);
+  int status = 1;
+  if (pid > 0) {
+    if (!still) /* replaced: its reader would wait for ever */
+      kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
+  CHECK(status == 0 && has(got, "four\n"), "the FIFO's reader got something else");
+  /* a directory */
+  gu_out o;
+  errno = 0;
+  CHECK(gu_out_open(&o, d) == -1 && errno == EISDIR, "onto a directory: errno %d", errno);
+  /* gu_out_check */
+  char p[700];
+  CHECK(gu_out_check(f) == 0, "check of a file: %s", strerror(errno));
+  snprintf(p, sizeof p, "%s/new.txt", d);
+  CHECK(gu_out_check(p) == 0, "check of a new file: %s", strerror(errno));
+  errno = 0;
+  CHECK(gu_out_check(d) == -1 && errno == EISDIR, "check of a directory: errno %d", errno);
+  errno = 0;
+  CHECK(gu_out_check(q) == -1 && errno == EINVAL, "check of a FIFO: errno %d", errno);
+  snprintf(p, sizeof p, "%s/missing/new.txt", d);
+  errno = 0;
+  CHECK(gu_out_check(p) == -1 && errno == ENOENT, "check in a missing directory: errno %d",
+        errno);
+  snprintf(p, sizeof p, "%s/x", f);
+  errno = 0;
+  CHECK(gu_out_check(p) == -1 && errno == ENOTDIR, "check under a file: errno %d", errno);
 }
 
 int main(void)
@@ -52,6 +150,7 @@ int main(void)
   CHECK(!exists(p), "%s made under a file", p);
   errno = 0;
   CHECK(gu_mkdir("") == -1 && errno == ENOENT, "empty path: errno %d", errno);
+  check_out(root);
   char cmd[600];
   snprintf(cmd, sizeof cmd, "rm -rf %s", root);
   if (system(cmd) != 0)
