@@ -321,7 +321,11 @@ void gobj_ctx_set_progress(gobj_ctx *c, gu_progress *p) { c->progress = p; }
 uint64_t gobj_identity(const gobj_problem *P)
 {
   const gobj_def *d = &P->def;
-  uint64_t h = gu_fnv1a(GU_FNV_INIT, "gait-obj 1", 10);
+  /* The objective's version: raised whenever the code gives another f for
+   * the same x, model file and settings, so that a checkpoint holding the
+   * older values is refused rather than resumed with the two mixed.
+   * 2: runs shorter than 10 s judged by the verdict's window (08d43d7). */
+  uint64_t h = gu_fnv1a(GU_FNV_INIT, "gait-obj 2", 10);
   h = gu_fnv1a(h, &P->model.file_hash, sizeof P->model.file_hash);
   const int iv[7] = {(int)d->mode, (int)d->muscle_solver, d->use_joint[0], d->use_joint[1],
                      d->use_joint[2], d->use_spring, P->model.ctrl.enabled};

@@ -112,7 +112,7 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
 /* What P's objective is besides x, for opt_settings.identity: the model
  * file's bytes (its FNV-1a hash) and every setting an evaluation depends on
  * (mode, run length, start phase, muscle solver, plant, variable groups, the
- * controller switched on).  Never 0. */
+ * controller switched on), and the objective's version in the code.  Never 0. */
 uint64_t gobj_identity(const gobj_problem *P);
 
 /* Write x into a copy of the model (m_out = P->model with x applied). */
