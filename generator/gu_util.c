@@ -20,6 +20,22 @@ uint64_t gu_fnv1a(uint64_t h, const void *data, size_t len)
   return h;
 }
 
+/* What path names, following links: OUT_NONE (nothing), OUT_FILE (a regular
+ * file), OUT_STREAM (a terminal, pipe, device...), or -1 with errno set (a
+ * directory: EISDIR; or stat's error). */
+enum { OUT_NONE, OUT_FILE, OUT_STREAM };
+static int out_kind(const char *path)
+{
+  struct stat st;
+  if (stat(path, &st) != 0)
+    return errno == ENOENT ? OUT_NONE : -1;
+  if (S_ISDIR(st.st_mode)) {
+    errno = EISDIR;
+    return -1;
+  }
+  return S_ISREG(st.st_mode) ? OUT_FILE : OUT_STREAM;
+}
+
 int gu_out_open(gu_out *o, const char *path)
 {
   memset(o, 0, sizeof *o);
@@ -27,31 +43,28 @@ int gu_out_open(gu_out *o, const char *path)
     errno = ENAMETOOLONG;
     return -1;
   }
-  struct stat st;
-  if (stat(path, &st) == 0) {
-    if (S_ISDIR(st.st_mode)) {
-      errno = EISDIR;
+  const int kind = out_kind(path);
+  if (kind < 0)
+    return -1;
+  if (kind == OUT_STREAM) {
+    /* a terminal, pipe or device (/dev/stdout, /dev/null): written in place
+       as a stream; a rename would replace the device node itself */
+    strcpy(o->path, path);
+    o->f = fopen(path, "wb");
+    return o->f ? 0 : -1;
+  }
+  struct stat lst;
+  char *real = NULL;
+  if (kind == OUT_FILE && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) &&
+      (real = realpath(path, NULL))) {
+    /* a symbolic link to a file: replace the file it names, not the link */
+    const int fits = strlen(real) < sizeof o->path;
+    if (fits)
+      strcpy(o->path, real);
+    free(real);
+    if (!fits) {
+      errno = ENAMETOOLONG;
       return -1;
-    }
-    if (!S_ISREG(st.st_mode)) {
-      /* a terminal, pipe or device (/dev/stdout, /dev/null): written in
-         place as a stream; a rename would replace the device node itself */
-      strcpy(o->path, path);
-      o->f = fopen(path, "wb");
-      return o->f ? 0 : -1;
-    }
-    struct stat lst;
-    char *real = NULL;
-    if (lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) && (real = realpath(path, NULL))) {
-      /* a symbolic link to a file: replace the file it names, not the link */
-      const int fits = strlen(real) < sizeof o->path;
-      if (fits)
-        strcpy(o->path, real);
-      free(real);
-      if (!fits) {
-        errno = ENAMETOOLONG;
-        return -1;
-      }
     }
   }
   if (!o->path[0])
@@ -63,18 +76,14 @@ int gu_out_open(gu_out *o, const char *path)
 
 int gu_out_check(const char *path)
 {
-  struct stat st;
-  if (stat(path, &st) == 0) {
-    if (S_ISDIR(st.st_mode)) {
-      errno = EISDIR;
-      return -1;
-    }
-    if (!S_ISREG(st.st_mode)) {
-      errno = EINVAL;
-      return -1;
-    }
-  } else if (errno != ENOENT)
+  const int kind = out_kind(path);
+  if (kind < 0)
     return -1;
+  if (kind == OUT_STREAM) {
+    errno = EINVAL;
+    return -1;
+  }
+  struct stat st;
   char dir[1024];
   const char *slash = strrchr(path, '/');
   if (!slash)
