@@ -199,6 +199,12 @@ int main(int argc, char **argv)
     {4, {"--data", data, "--period", "-1"}, "--period: '-1'"},
     {4, {"--data", data, "--out", "no-such-dir/x.yaml"}, "no-such-dir/x.yaml: cannot write"},
     {6, {"--data", data, "--frames", "28:40", "--harmonics", "8"}, "a 8-harmonic fit needs 17"},
+    /* more harmonics than a model file holds, into a model file's section */
+    {6, {"--data", data, "--harmonics", "9", "--out", "x.yaml"}, "at most 8 harmonics"},
+    /* the inverse-kinematics options without --joint-def ik: refused, not ignored */
+    {3, {"--data", data, "--consistent"}, "--consistent applies to --joint-def ik only"},
+    {4, {"--data", data, "--ik", "direction"}, "--ik applies to --joint-def ik only"},
+    {4, {"--data", data, "--markers", "m.txt"}, "--markers applies to --joint-def ik only"},
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     rc = run(bad[i].argc, bad[i].argv);

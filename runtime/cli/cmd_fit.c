@@ -71,7 +71,7 @@ static void usage(FILE *f)
           "                     ankle joint positions; heel, toe contacts).  Default: the\n"
           "                     shipped models' leg (rt_fit_leg_default)\n"
           "  --harmonics N      harmonics per joint, 1..%d (default 5; model files hold\n"
-          "                     at most 8)\n"
+          "                     at most 8, so --out *.yaml takes at most 8)\n"
           "  --frames A:B       frames of the stride, inclusive (default 28:97: heel\n"
           "                     contact to the next heel contact, 70 samples)\n"
           "  --period T         stride period in s (default 0.987)\n"
@@ -331,6 +331,7 @@ static int run(int argc, char **argv)
   const char *data = NULL, *out = NULL, *def_name = "thesis";
   const char *markers = NULL, *model = NULL;
   int use_ik = 0;
+  const char *ik_only = NULL; /* an option of --joint-def ik's, given */
   rt_fit_ikmode ikmode = RT_FIT_IK_DISTANCE;
   int consistent = 0;
   rt_fit_jointdef def = RT_FIT_THESIS;
@@ -346,6 +347,7 @@ static int run(int argc, char **argv)
     }
     if (!strcmp(a, "--consistent")) {
       consistent = 1;
+      ik_only = a;
       continue;
     }
     const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
@@ -362,6 +364,8 @@ static int run(int argc, char **argv)
       return GAIT_EXIT_USAGE;
     }
     i++;
+    if (!strcmp(a, "--markers") || !strcmp(a, "--model") || !strcmp(a, "--ik"))
+      ik_only = a;
     if (!strcmp(a, "--data")) {
       data = v;
     } else if (!strcmp(a, "--markers")) {
@@ -428,6 +432,11 @@ static int run(int argc, char **argv)
       }
     }
   }
+  if (ik_only && !use_ik) {
+    fprintf(stderr, "gait fit: %s applies to --joint-def ik only (this fit is --joint-def %s)\n",
+            ik_only, def_name);
+    return GAIT_EXIT_USAGE;
+  }
   s.frames_per_stride = (int)lround(s.period * s.rate_hz);
   if (s.frames_per_stride < 1)
     s.frames_per_stride = 1;
@@ -440,6 +449,11 @@ static int run(int argc, char **argv)
       fprintf(stderr, "gait fit: --out: '%s' must end in .csv, .yaml or .yml\n", out);
       return GAIT_EXIT_USAGE;
     }
+  }
+  if (yaml && nh > GM_MAX_FOURIER) {
+    fprintf(stderr, "gait fit: --out %s: a model file holds at most %d harmonics per joint "
+                    "(--harmonics %ld; a .csv takes any number)\n", out, GM_MAX_FOURIER, nh);
+    return GAIT_EXIT_USAGE;
   }
   if (use_ik)
     return run_ik(markers, model, ikmode, consistent, out, yaml, &s, (int)nh);
