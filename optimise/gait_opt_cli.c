@@ -252,6 +252,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   const char *model = NULL, *out = NULL, *ckpt = NULL, *logf = NULL, *vars = NULL,
              *solver = NULL, *block = NULL, *plant = NULL, *start = NULL, *start_joints = NULL;
   double t_end = -1, delta0 = 0.25, delta_min = -1, screen_delta = GOBJ_SCREEN_DELTA;
+  int screen_delta_given = 0;
   long threads = 0, max_evals = 0, poll_batch = 0, restarts = 0; /* threads 0: the default */
   int resume = 0, quick = 0, quiet = 0, balance_on = 0, screen = 0;
   for (int i = 1; i < argc; i++) {
@@ -311,7 +312,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     else if (!strcmp(a, "--delta-min"))
       dp = &delta_min;
     else if (!strcmp(a, "--screen-delta"))
-      dp = &screen_delta;
+      dp = &screen_delta, screen_delta_given = 1;
     else if (!strcmp(a, "--threads"))
       lp = &threads, llo = 1, lhi = 1024;
     else if (!strcmp(a, "--max-evals"))
@@ -465,6 +466,12 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     rc = EXIT_USAGE;
     goto out;
   }
+  if (screen_delta_given && !screen) {
+    fprintf(stderr, "%s: --screen-delta sets the steps --screen screens: it needs --screen\n",
+            cmd);
+    rc = EXIT_USAGE;
+    goto out;
+  }
   if (screen && poll_batch > 0) {
     fprintf(stderr, "%s: --screen needs complete polling (--poll-batch 0), got --poll-batch %ld\n",
             cmd, poll_batch);
@@ -491,13 +498,14 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   if (!logf)
     snprintf(logpath, sizeof logpath, "%s/search.log", outdir);
   /* the files the search writes, before it evaluates anything (a directory,
-     a missing or unwritable directory: refused, not found at the first poll;
-     the checkpoint must be a file to be resumed, the log may be a stream) */
+     a missing or unwritable directory: refused, not found at the first poll).
+     Both must be regular files: a resume reads the checkpoint and cuts the
+     log back, and history.csv is made from the log. */
   const char *const what[2] = {"--checkpoint", "--log"}, *const file[2] = {ckpt, logpath};
   for (int k = 0; k < 2; k++)
-    if (gu_out_check(file[k]) && (k == 0 || errno != EINVAL)) {
+    if (gu_out_check(file[k])) {
       fprintf(stderr, "%s: %s %s: %s\n", cmd, what[k], file[k],
-              errno == EINVAL ? "not a regular file" : strerror(errno));
+              errno == EINVAL ? "not a regular file (a search reads it back)" : strerror(errno));
       rc = EXIT_USAGE;
       goto out;
     }

@@ -356,6 +356,8 @@ static void case_badinput(void)
     {"optimise", "--model", m, "--screen", "--poll-batch", "4", NULL},
     {"optimise", "--model", m, "--screen", "--screen-delta", "abc", NULL},
     {"optimise", "--model", m, "--screen", "--screen-delta", "-0.1", NULL},
+    /* without --screen (short, should it run) */
+    {"optimise", "--model", m, "--screen-delta", "0.01", "--max-evals", "1", "--time", "1", NULL},
     {"optimise", "--model", m, "--restarts", "-1", NULL},
     {"optimise", "--model", m, "--restarts", "two", NULL},
     {"optimise", "--model", m, "--start-joints", "hip", NULL},
@@ -404,7 +406,8 @@ static void case_badinput(void)
     const char *const cs[][3] = {{"--checkpoint", scratch, "Is a directory"},
                                  {"--log", scratch, "Is a directory"},
                                  {"--checkpoint", missing, "No such file or directory"},
-                                 {"--checkpoint", fifo, "not a regular file"}};
+                                 {"--checkpoint", fifo, "not a regular file"},
+                                 {"--log", fifo, "not a regular file"}};
     for (size_t c = 0; c < sizeof cs / sizeof cs[0]; c++) {
       snprintf(o2, sizeof o2, "%s/outcheck%zu", scratch, c);
       char lp[800];

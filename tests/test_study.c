@@ -664,7 +664,8 @@ static int t_usage(const char *drv, const char *models, const char *dir)
   static const char *const bad[] = {"--bogus", "--cycle sideways", "--time -1",
                                     "--models nosuchmodel --models-dir /nonexistent",
                                     "--restarts -1", "--restarts 1 --no-optimise",
-                                    "--quick --restarts 2",
+                                    "--quick --restarts 2", "--quick --screen",
+                                    "--quick --optimise --screen-delta 0.01",
                                     "--no-optimise --time 20000" /* 2e6 samples */};
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     snprintf(cmd, sizeof cmd, "%s %s --out %s >/dev/null 2>&1", drv, bad[i], dir);

@@ -66,6 +66,7 @@ static int run(int argc, char **argv)
              *data = "data", *cyc = "pattern";
   int quick = 0, no_opt = -1, resume = 0, screen = 0; /* no_opt -1: optimise unless --quick */
   double screen_delta = GOBJ_SCREEN_DELTA;
+  int screen_delta_given = 0;
   long opt_evals = 0, opt_threads = gu_ncpu(), restarts = 0;
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
@@ -121,6 +122,7 @@ static int run(int argc, char **argv)
     else if (!strcmp(a, "--cycle"))
       cyc = v;
     else if (!strcmp(a, "--screen-delta")) {
+      screen_delta_given = 1;
       if (gu_parse_double(v, &screen_delta) || !(screen_delta >= 0) || !isfinite(screen_delta)) {
         fprintf(stderr, "gait study: --screen-delta: '%s' is not a finite number >= 0\n", v);
         return GAIT_EXIT_USAGE;
@@ -160,6 +162,16 @@ static int run(int argc, char **argv)
   if (resume && no_opt) {
     fprintf(stderr, "gait study: --resume continues the walkers' searches: it needs "
                     "--optimise (the default without --quick)\n");
+    return GAIT_EXIT_USAGE;
+  }
+  if (screen_delta_given && !screen) {
+    fprintf(stderr, "gait study: --screen-delta sets the steps --screen screens: it needs "
+                    "--screen\n");
+    return GAIT_EXIT_USAGE;
+  }
+  if (screen && no_opt) {
+    fprintf(stderr, "gait study: --screen screens the walkers' searches: it needs --optimise "
+                    "(the default without --quick)\n");
     return GAIT_EXIT_USAGE;
   }
   if (restarts > 0 && no_opt) {
