@@ -4,7 +4,7 @@
  * the distance the same summary reports.  Every summary.json is JSON
  * (tests/test_json.h), also for a run too short for a stance fraction, whose
  * non-finite values are null; --out makes missing parents.  Also: a bad
- * --muscle-solver value, --out onto a regular file (refused before the run)
+ * --muscle-solver value, --rtol 2, --out onto a regular file (refused before the run)
  * and a run longer than the samples a run keeps are usage errors. */
 #include <math.h>
 #include <stdio.h>
@@ -102,6 +102,11 @@ int main(int argc, char **argv)
            root);
   int rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "bad --muscle-solver exit %d", WEXITSTATUS(rc));
+  /* --rtol as the model file's simulation.rtol: 0 < rtol < 1 (2 used to run, and fall) */
+  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --rtol 2 > /dev/null 2>&1",
+           gait, root);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "--rtol 2: exit %d", WEXITSTATUS(rc));
   /* --out onto a regular file: refused before the run (no verdict printed) */
   snprintf(cmd, sizeof cmd,
            "%s simulate --model %s/models/normal.yaml --out %s/stdout.txt > %s/onfile.txt 2>&1",

@@ -10,7 +10,8 @@
  * after its heel strike and at or below it at the first sample after its
  * toe-off, and the other way round a step's length (5 ms) before.  And
  * samples.csv is a torque file for `gait muscles`, which finds the forces and
- * fatigue rates `gait simulate` wrote (two code paths, one through the file). */
+ * fatigue rates `gait simulate` wrote (two code paths, one through the file).
+ * --quiet prints the verdict line only. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -140,6 +141,12 @@ static void check_walker(const char *gait, const char *root, const char *tmp, co
   const int rc = run(gait, root, model, T, dir);
   CHECK(rc == 0, "%s: simulate exit %d", model, rc);
   char path[700];
+  /* --quiet: the verdict line and nothing else */
+  snprintf(path, sizeof path, "%s.txt", dir);
+  char *said = gu_read_file(path, NULL);
+  CHECK(said && !strcmp(said, "verdict: WALKS\n"), "%s: --quiet printed '%s'", model,
+        said ? said : "(nothing)");
+  free(said);
   table t;
   snprintf(path, sizeof path, "%s/samples.csv", dir);
   const int bad = table_read(path, &t);

@@ -43,7 +43,8 @@ static void usage(FILE *f)
           "                      0.25; the recorded run starts at --phase)\n"
           "  --muscle-solver S   exact (default) | ipopt: muscle force distribution\n"
           "  --no-muscles        skip the muscle force distribution and fatigue\n"
-          "  --quiet             print only the verdict line\n"
+          "  --quiet             print only the verdict line (summary.json, with --out,\n"
+          "                      has the rest)\n"
           "exit status: 0 walks, 1 ran but does not walk (fell / failed a check),\n"
           "             2 bad usage or input\n");
 }
@@ -385,6 +386,11 @@ static int run(int argc, char **argv)
       fprintf(stderr, "gait simulate: unknown option '%s' (see --help)\n", a);
       return GAIT_EXIT_USAGE;
     }
+    if (dst == &rtol && gu_parse_double(val, &rtol) == 0 && !(rtol > 0 && rtol < 1)) {
+      fprintf(stderr, "gait simulate: --rtol: '%s' is not a valid value (0 < rtol < 1, as "
+                      "simulation.rtol in a model file)\n", val);
+      return GAIT_EXIT_USAGE;
+    }
     const int is_phase = dst == &phase || dst == &settle_phase;
     if (dst && (gu_parse_double(val, dst) || !(*dst > 0 || is_phase) ||
                 (is_phase && !(*dst >= 0 && *dst < 1)))) {
@@ -463,7 +469,7 @@ static int run(int argc, char **argv)
     rt_sim_result_free(&r);
     return GAIT_EXIT_USAGE;
   }
-  if (mus.on)
+  if (mus.on && !quiet)
     printf("muscles (%s solver): fatigue %.6g MPa s, distance %.3f m, Phi = %.6g per m%s\n",
            mus.solver, mus.fatigue, v.distance, mus.phi,
            mus.failures ? " (some samples not solved: see above)" : "");
