@@ -7,5 +7,5 @@
 static int run(int argc, char **argv) { return gen_driver_main(argc, argv, "gait generate"); }
 
 const gait_command gait_cmd_generate = {
-  "generate", "derive a model's equations of motion and emit C (generated/<name>.{h,c})",
+  "generate", "derive a model's equations of motion and emit C (-o DIR: DIR/<name>.{h,c})",
   run};

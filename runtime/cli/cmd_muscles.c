@@ -47,7 +47,7 @@ static void usage(FILE *f)
           "                     at all)\n"
           "  --muscle-solver S  exact (default: Newton on the dual, exact KKT answer)\n"
           "                     or ipopt (interior point; needed for --fmax)\n"
-          "  --p P              cost exponent, >= 2 (default 3, Crowninshield's)\n"
+          "  --p P              cost exponent, 2 to 16 (default 3, Crowninshield's)\n"
           "  --fmax             bound forces by the model's maximum isometric forces\n"
           "                     (ipopt only); rows beyond them are infeasible\n"
           "  --torque-sign S    model (default): the model's convention, counter-\n"
