@@ -11,6 +11,8 @@
 
 #include <plplot/plplot.h>
 
+#include "gu_util.h"
+
 /* Palette: index 0 is the white background, 1 black (axes, reference), then
  * the curve colours. */
 static const int PAL[10][3] = {
@@ -79,22 +81,33 @@ static int begin(const char *tmp, int width, int height)
   return 0;
 }
 
+/* PLplot's file, checked whole (the PNG signature first, the IEND chunk
+ * last: a full disk leaves a file cut short), then put in place as every
+ * output is (gu_out: a link's file replaced, a stream written into). */
 static int finish(const char *tmp, const char *path, char *err, size_t errlen)
 {
   plend1();
-  FILE *f = fopen(tmp, "rb");
-  unsigned char sig[8] = {0};
-  size_t got = f ? fread(sig, 1, 8, f) : 0;
-  if (f)
-    fclose(f);
-  if (got != 8 || memcmp(sig, "\x89PNG\r\n\x1a\n", 8)) {
+  size_t n = 0;
+  char *png = gu_read_file(tmp, &n);
+  static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  if (!png || n < 8 + 12 || memcmp(png, "\x89PNG\r\n\x1a\n", 8) ||
+      memcmp(png + n - 12, iend, 12)) {
+    free(png);
     unlink(tmp);
-    snprintf(err, errlen, "%s: PLplot (pngcairo) wrote no PNG", path);
+    snprintf(err, errlen, "%s: PLplot (pngcairo) wrote no complete PNG (%zu bytes)", path, n);
     return -1;
   }
-  if (rename(tmp, path)) {
+  unlink(tmp);
+  gu_out o;
+  int bad = gu_out_open(&o, path) != 0;
+  if (!bad && fwrite(png, 1, n, o.f) != n) {
+    gu_out_abort(&o);
+    bad = 1;
+  } else if (!bad)
+    bad = gu_out_commit(&o) != 0;
+  free(png);
+  if (bad) {
     snprintf(err, errlen, "%s: %s", path, strerror(errno));
-    unlink(tmp);
     return -1;
   }
   return 0;

@@ -9,6 +9,7 @@
  *       after its search's first poll and resumed writes the files of an
  *       uninterrupted study, byte for byte; a checkpoint of another model is
  *       refused */
+#include <errno.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -363,12 +364,16 @@ static long png_check(const char *path, int *w, int *h)
   FILE *f = fopen(path, "rb");
   if (!f)
     return -1;
-  unsigned char b[24];
+  unsigned char b[24], e[12];
   const size_t n = fread(b, 1, 24, f);
   fseek(f, 0, SEEK_END);
   const long size = ftell(f);
+  /* the last chunk: IEND (a file cut short has none) */
+  const int tail = size >= 36 && fseek(f, size - 12, SEEK_SET) == 0 && fread(e, 1, 12, f) == 12;
   fclose(f);
-  if (n != 24 || memcmp(b, "\x89PNG\r\n\x1a\n", 8) || memcmp(b + 12, "IHDR", 4))
+  static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  if (n != 24 || memcmp(b, "\x89PNG\r\n\x1a\n", 8) || memcmp(b + 12, "IHDR", 4) || !tail ||
+      memcmp(e, iend, 12))
     return -1;
   *w = b[16] << 24 | b[17] << 16 | b[18] << 8 | b[19];
   *h = b[20] << 24 | b[21] << 16 | b[22] << 8 | b[23];
@@ -415,6 +420,25 @@ static int t_plot(const char *dir)
   CHECK(!tf, "temporary file left: %s", tmp);
   if (tf)
     fclose(tf);
+  /* through a symbolic link: the file it names is the figure, the link stays */
+  char target[1100], link[1100];
+  snprintf(target, sizeof target, "%s/target.png", dir);
+  snprintf(link, sizeof link, "%s/link.png", dir);
+  remove(link);
+  FILE *tg = fopen(target, "w");
+  if (tg) {
+    fputs("not a png\n", tg);
+    fclose(tg);
+  }
+  CHECK(symlink("target.png", link) == 0, "symlink %s: %s", link, strerror(errno));
+  CHECK(plot_figure_png(fig, link, err, sizeof err) == 0, "plot through a link: %s", err);
+  struct stat st;
+  CHECK(lstat(link, &st) == 0 && S_ISLNK(st.st_mode), "%s is no longer a link", link);
+  CHECK(png_check(target, &w, &h) > 5000, "%s: no PNG through the link", target);
+  /* onto a directory: an error naming it, no crash */
+  err[0] = 0;
+  CHECK(plot_figure_png(fig, dir, err, sizeof err) != 0 && strstr(err, dir),
+        "plot onto a directory: '%s'", err);
   free(fig);
   return 0;
 }
