@@ -194,8 +194,21 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
         r.bad = 1;
     }
     st->log_bytes = named(&r, "log_bytes");
+    const long counts[10] = {st->poll,     st->evals,   st->cache_hits, st->skipped,
+                             st->failures, st->accepted, st->screens,   st->rejected,
+                             st->fallbacks, st->log_bytes};
+    for (int c = 0; c < 10; c++)
+      if (counts[c] < 0)
+        r.bad = 1;
+  }
+  if (!r.bad) { /* what the writer derives from the levels, as a check */
+    field = "state";
     word(&r, "state");
     skip_space(&r);
+    const char *want = st->level > st->last_level ? "converged" : "running";
+    const size_t wl = strlen(want);
+    if (strncmp(r.p, want, wl) != 0 || (r.p[wl] && !isspace((unsigned char)r.p[wl])))
+      r.bad = 1;
     while (*r.p && !isspace((unsigned char)*r.p))
       r.p++;
   }
@@ -209,13 +222,17 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
     field = "x";
     word(&r, "x");
     for (int i = 0; i < n && !r.bad; i++)
-      st->x[i] = real(&r);
+      if (!isfinite(st->x[i] = real(&r)))
+        r.bad = 1;
   }
   if (!r.bad) {
     field = "f";
     word(&r, "f");
     st->fx = real(&r);
     st->fstatus = (int)integer(&r);
+    /* a value is never NaN (a NaN objective is stored as a penalised +inf) */
+    if (isnan(st->fx) || (st->fstatus != OPT_EVAL_OK && st->fstatus != OPT_EVAL_PENALISED))
+      r.bad = 1;
   }
   double *x = NULL;
   if (!r.bad) {
@@ -227,8 +244,11 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
     for (long e = 0; e < count && !r.bad; e++) {
       double fv = real(&r);
       int s = (int)integer(&r);
+      if (isnan(fv) || s < OPT_EVAL_OK || s > OPT_EVAL_FATAL)
+        r.bad = 1;
       for (int i = 0; i < n; i++)
-        x[i] = real(&r);
+        if (!isfinite(x[i] = real(&r)))
+          r.bad = 1;
       if (r.bad)
         break;
       if (opt_cache_find(&st->cache, x) >= 0 || opt_cache_add(&st->cache, x, fv, s) < 0)
@@ -238,6 +258,9 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
   if (!r.bad) {
     field = "end";
     word(&r, "end");
+    skip_space(&r);
+    if (*r.p) /* nothing after it */
+      r.bad = 1;
   }
   free(x);
   free(text);

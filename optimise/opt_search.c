@@ -617,6 +617,18 @@ static int open_log(search *S, int resumed)
                S->st.log_bytes);
       return -1;
     }
+    /* the checkpoint's length ends a line of the log (a damaged one would cut
+       a point in two) */
+    FILE *lf = fopen(path, "rb");
+    const int at_eol = lf && fseek(lf, S->st.log_bytes - 1, SEEK_SET) == 0 && fgetc(lf) == '\n';
+    if (lf)
+      fclose(lf);
+    if (!at_eol) {
+      snprintf(S->r->message, sizeof S->r->message,
+               "%s: the checkpoint's log length (%ld bytes) does not end a line of the log",
+               path, S->st.log_bytes);
+      return -1;
+    }
     if (truncate(path, (off_t)S->st.log_bytes) != 0 || !(S->log = fopen(path, "a"))) {
       snprintf(S->r->message, sizeof S->r->message, "%s: cannot reopen log: %s", path,
                strerror(errno));

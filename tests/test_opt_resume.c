@@ -176,6 +176,75 @@ int main(void)
           "%s: %s", opt_status_name(st), r.message);
   }
 
+  /* Damaged in place, not cut short: each refused, naming the field. */
+  {
+    size_t len;
+    char *text = gu_read_file(R.ckpt, &len);
+    CHECK(text != NULL, "cannot read %s", R.ckpt);
+    /* {line to replace (its first word), replacement, field named} */
+    static const char *const edits[][3] = {
+      {"f ", "f nan 0", "'f'"},                       /* a NaN value */
+      {"f ", "f 0x1p+0 7", "'f'"},                    /* an unknown status */
+      {"state ", "state running", "'state'"},         /* a finished search said running */
+      {"poll ", "poll -4", "'counters'"},             /* a negative count */
+      {"x ", "x nan nan nan nan nan", "'x'"},         /* a point that is not one */
+      {"end", "end\njunk", "'end'"},                  /* something after the end */
+    };
+    for (size_t e = 0; text && e < sizeof edits / sizeof edits[0]; e++) {
+      const size_t pl = strlen(edits[e][0]);
+      const char *line = text;
+      while (line && strncmp(line, edits[e][0], pl) != 0)
+        line = (line = strchr(line, '\n')) ? line + 1 : NULL;
+      CHECK(line != NULL, "edit %zu: no line '%s'", e, edits[e][0]);
+      if (!line)
+        continue;
+      const char *eol = strchr(line, '\n');
+      char bad[64];
+      tmpname(bad, sizeof bad, "edited", "ckpt");
+      FILE *f = fopen(bad, "wb");
+      if (!f)
+        continue;
+      fwrite(text, 1, (size_t)(line - text), f);
+      fputs(edits[e][1], f);
+      if (eol)
+        fputs(eol, f);
+      fclose(f);
+      double x[5];
+      opt_result r;
+      st = search(1, bad, NULL, 1, 0, x, &r);
+      CHECK(st == OPT_ERR_INPUT && strstr(r.message, "damaged") && strstr(r.message, edits[e][2]),
+            "edit %zu (%s): %s: %s", e, edits[e][1], opt_status_name(st), r.message);
+    }
+    free(text);
+  }
+
+  /* A log length that cuts a line of the log in two: refused. */
+  {
+    char ckpt[64], log[64];
+    tmpname(ckpt, sizeof ckpt, "cutlog", "ckpt");
+    tmpname(log, sizeof log, "cutlog", "log");
+    double x[5];
+    opt_result r;
+    search(1, ckpt, log, 0, 120, x, &r);
+    size_t len;
+    char *text = gu_read_file(ckpt, &len);
+    char *lb = text ? strstr(text, "\nlog_bytes ") : NULL;
+    CHECK(lb != NULL, "no log_bytes in %s", ckpt);
+    if (lb) {
+      const long n = strtol(lb + 11, NULL, 10);
+      FILE *f = fopen(ckpt, "wb");
+      if (f) {
+        fwrite(text, 1, (size_t)(lb - text), f);
+        fprintf(f, "\nlog_bytes %ld%s", n - 1, strchr(lb + 1, '\n'));
+        fclose(f);
+      }
+      st = search(1, ckpt, log, 1, 0, x, &r);
+      CHECK(n > 1 && st != OPT_CONVERGED && strstr(r.message, "does not end a line"),
+            "log_bytes %ld: %s: %s", n - 1, opt_status_name(st), r.message);
+    }
+    free(text);
+  }
+
   if (failures) {
     fprintf(stderr, "test_opt_resume: %d checks failed\n", failures);
     return 1;
