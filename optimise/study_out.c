@@ -89,7 +89,9 @@ typedef struct winter {
 } winter;
 
 /* Read columns cols[] (names) of the CSV at path, for its rows with
- * 0 <= pct_stride <= 100: 0, or -1 with what is wrong in err (errlen > 0). */
+ * 0 <= pct_stride <= 100: 0, or -1 with what is wrong in err (errlen > 0;
+ * a cell of pct_stride or of cols[] in any row that is not a number of
+ * magnitude <= 1e6: the file, line and column). */
 static int winter_read(const char *path, const char *const *cols, int ncol, winter *w,
                        char *err, size_t errlen)
 {
@@ -103,9 +105,14 @@ static int winter_read(const char *path, const char *const *cols, int ncol, wint
   int idx[8], ipct = -1, header = 1;
   for (int c = 0; c < ncol; c++)
     idx[c] = -1;
-  char *save = NULL;
-  for (char *line = strtok_r(buf, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
-    if (line[0] == '#')
+  int lineno = 0, bad = 0;
+  for (char *line = buf, *next; line && *line && !bad; line = next) {
+    lineno++;
+    next = strchr(line, '\n');
+    if (next)
+      *next++ = '\0';
+    line[strcspn(line, "\r")] = '\0';
+    if (line[0] == '#' || line[0] == '\0')
       continue;
     char *cell[64];
     int nc = 0;
@@ -119,26 +126,41 @@ static int winter_read(const char *path, const char *const *cols, int ncol, wint
     }
     if (header) {
       for (int k = 0; k < nc; k++) {
-        char *s = cell[k];
-        s[strcspn(s, "\r")] = '\0';
-        if (!strcmp(s, "pct_stride"))
+        if (!strcmp(cell[k], "pct_stride"))
           ipct = k;
         for (int c = 0; c < ncol; c++)
-          if (!strcmp(s, cols[c]))
+          if (!strcmp(cell[k], cols[c]))
             idx[c] = k;
       }
       header = 0;
+      if (ipct < 0)
+        break;
       continue;
     }
-    if (ipct < 0 || ipct >= nc || w->n >= 128)
-      continue;
-    const double pct = strtod(cell[ipct], NULL);
-    if (!(pct >= 0 && pct <= 100.0 + 1e-9))
-      continue;
-    w->pct[w->n] = pct;
-    for (int c = 0; c < ncol; c++)
-      w->v[c][w->n] = idx[c] >= 0 && idx[c] < nc ? strtod(cell[idx[c]], NULL) : NAN;
-    w->n++;
+    /* every cell read is a number: file, line and column otherwise */
+    double pct = NAN;
+    for (int c = -1; c < ncol && !bad; c++) {
+      const int k = c < 0 ? ipct : idx[c];
+      const char *name = c < 0 ? "pct_stride" : cols[c];
+      if (k < 0)
+        continue; /* a column missing from the header: said below */
+      char *end = NULL;
+      const double v = k < nc ? strtod(cell[k], &end) : NAN;
+      if (k >= nc || end == cell[k] || *end || !isfinite(v) || fabs(v) > 1e6) {
+        snprintf(err, errlen, "%s:%d: column '%s': '%s' is not a number in range", path,
+                 lineno, name, k < nc ? cell[k] : "(missing)");
+        bad = 1;
+      } else if (c < 0)
+        pct = v;
+      else if (pct >= 0 && pct <= 100.0 + 1e-9 && w->n < 128)
+        w->v[c][w->n] = v;
+    }
+    if (!bad && pct >= 0 && pct <= 100.0 + 1e-9 && w->n < 128)
+      w->pct[w->n++] = pct;
+  }
+  if (bad) {
+    free(buf);
+    return -1;
   }
   free(buf);
   if (ipct < 0) {

@@ -770,14 +770,36 @@ static int t_usage(const char *drv, const char *models, const char *dir)
     char *a = slurp(srcd);
     CHECK(a != NULL, "cannot read %s", srcd);
     unlink(mfile);
-    for (int k = 0; k < 2 && a; k++) {
+    char want[1500] = "";
+    for (int k = 0; k < 3 && a; k++) {
       /* k = 0: the angles file whole, the moments file missing;
-         k = 1: the angles file with its knee column renamed */
+         k = 1: the angles file with its knee column renamed;
+         k = 2: its header whole again, frame 60's hip angle (mid-stance) not a number */
       if (k == 1) {
         char *h = strstr(a, "knee_deg");
         CHECK(h != NULL, "%s has no knee_deg column", srcd);
         if (h)
           memcpy(h, "knee_DEG", 8);
+      }
+      if (k == 2) {
+        free(a);
+        a = slurp(srcd);
+        char *row = a ? strstr(a, "\n60,") : NULL;
+        CHECK(row != NULL, "%s has no frame 60", srcd);
+        if (!row)
+          break;
+        int line = 2; /* the row's own line number */
+        for (const char *c = a; c < row; c++)
+          line += *c == '\n';
+        char *cell = row + 1;
+        for (int comma = 0; comma < 5; comma++) /* frame,time_s,event,t_from_HCR_s,pct_stride */
+          cell = strchr(cell, ',') + 1;
+        const size_t old = strcspn(cell, ",");
+        char *edited = malloc(strlen(a) + 16);
+        sprintf(edited, "%.*sbanana%s", (int)(cell - a), a, cell + old);
+        free(a);
+        a = edited;
+        snprintf(want, sizeof want, "%s:%d: column 'hip_deg': 'banana'", dfile, line);
       }
       g = fopen(dfile, "w");
       if (g) {
@@ -795,7 +817,8 @@ static int t_usage(const char *drv, const char *models, const char *dir)
             WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
       CHECK(o && !strstr(o, "normal: initial gait") && access(out2, F_OK) != 0,
             "--data case %d: work was done before the refusal:\n%s", k, o ? o : "");
-      CHECK(o && strstr(o, k ? dfile : mfile) && strstr(o, k ? "no column 'knee_deg'" : "cannot read"),
+      CHECK(o && strstr(o, k ? dfile : mfile) &&
+                strstr(o, k == 2 ? want : k ? "no column 'knee_deg'" : "cannot read"),
             "--data case %d: the message does not name the file and what is wrong:\n%s", k,
             o ? o : "");
       free(o);
