@@ -298,6 +298,13 @@ int rt_fit_read_csv(const char *path, rt_fit_data *d, char *err, size_t errlen)
         status = RT_FIT_EINPUT;
         break;
       }
+      /* frames and their times go forwards, row by row */
+      if ((c == COL_FRAME || c == COL_TIME) && d->n > 0 && !(v > (*col_ptr(d, c))[d->n - 1])) {
+        snprintf(err, errlen, "%s:%d:%d: %s: %s does not increase (the row before has %.17g)",
+                 path, lineno, start[idx[c]], col_name[c], cell, (*col_ptr(d, c))[d->n - 1]);
+        status = RT_FIT_EINPUT;
+        break;
+      }
       (*col_ptr(d, c))[d->n] = v;
     }
     if (status == RT_FIT_OK)
