@@ -263,5 +263,32 @@ int main(int argc, char **argv)
   msg = slurp(errpath);
   snprintf(want, sizeof want, "%s:2: column 'r_ankle' missing", path);
   CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
+  /* a column twice (it was read from the last one, silently) */
+  f = fopen(path, "w");
+  fprintf(f, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle,r_knee\n0,1,2,3,4,5,6,7\n");
+  fclose(f);
+  CHECK(run(cmd) == 2, "duplicate column exit");
+  msg = slurp(errpath);
+  snprintf(want, sizeof want, "%s:1: column 'r_knee' appears twice (columns 3 and 8)", path);
+  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
+  /* a header longer than a line may be: said so (it was 'column time missing') */
+  f = fopen(path, "w");
+  fputs("time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle", f);
+  for (int k = 0; k < 20000; k++)
+    fprintf(f, ",extra%d", k);
+  fputs("\n0,1,2,3,4,5,6\n", f);
+  fclose(f);
+  CHECK(run(cmd) == 2, "long header exit");
+  msg = slurp(errpath);
+  snprintf(want, sizeof want, "%s:1: line longer than", path);
+  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
+  /* torques no leg has (1e160 N m): the fatigue overflows, said, exit 1 (it was 0) */
+  f = fopen(path, "w");
+  fprintf(f, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,1e160,2,3,4,5,6\n"
+             "0.01,1e160,2,3,4,5,6\n");
+  fclose(f);
+  CHECK(run(cmd) == 1, "overflowing torques exit");
+  msg = slurp(errpath);
+  CHECK(msg && strstr(msg, "the fatigue is not finite"), "message: %s", msg ? msg : "(none)");
   return failures ? 1 : 0;
 }

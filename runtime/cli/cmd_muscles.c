@@ -342,6 +342,11 @@ static int cmd_muscles_run(int argc, char **argv)
   /* header */
   while (fgets(line, LINE_MAX_, tf)) {
     lineno++;
+    const size_t hlen = strlen(line);
+    if (hlen == LINE_MAX_ - 1 && line[hlen - 1] != '\n') {
+      fprintf(stderr, "%s:%ld: line longer than %d characters\n", tpath, lineno, LINE_MAX_ - 2);
+      goto done;
+    }
     char *s = trim(line);
     if (!*s || *s == '#')
       continue;
@@ -366,6 +371,14 @@ static int cmd_muscles_run(int argc, char **argv)
     fprintf(stderr, "%s:%ld: column 'time' missing from the header\n", tpath, lineno);
     goto done;
   }
+  /* a column read twice over would be read from one of them only */
+  for (int c = 0; c < ncol; c++)
+    for (int d = c + 1; d < ncol; d++)
+      if (!strcmp(colname[c], colname[d])) {
+        fprintf(stderr, "%s:%ld: column '%s' appears twice (columns %d and %d)\n", tpath,
+                lineno, colname[c], c + 1, d + 1);
+        goto done;
+      }
   for (int l = 0; l < nleg; l++)
     for (int r = 0; r < legs[l].n; r++) {
       legs[l].col[r] = -1;
@@ -598,6 +611,11 @@ static int cmd_muscles_run(int argc, char **argv)
     }
   }
   rc = nbad ? GAIT_EXIT_FAIL : GAIT_EXIT_OK;
+  if (!isfinite(total)) { /* stresses beyond what a double holds to the power p */
+    fprintf(stderr, "%s: the fatigue is not finite: torques far beyond a leg's (N m expected)\n",
+            tpath);
+    rc = GAIT_EXIT_FAIL;
+  }
 done:
   gu_progress_end(&pr); /* cleared before any message below */
   if (have_out)
