@@ -771,6 +771,11 @@ static int parse_muscle(rd *r, const yaml_node_t *n, const char *path, const cha
     mu->arm[mu->njoint] = cm * 0.01; /* cm -> m */
     mu->njoint++;
   }
+  int moves = 0; /* a muscle all of whose moment arms are 0 moves nothing */
+  for (int i = 0; i < mu->njoint; i++)
+    moves |= mu->arm[i] != 0.0;
+  if (!moves)
+    return fail(r, line_of(arms), f, "every moment arm is 0: the muscle crosses no joint");
   m->nmuscle++;
   return 0;
 }

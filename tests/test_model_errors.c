@@ -308,6 +308,9 @@ static void in_memory_cases(void) {
              "legs.contacts[0].body", "unknown body 'shin'");
   expect_sub("muscle on unknown joint", LEGS, "arms_cm: {knee: 4.5}", "arms_cm: {ankle: 4.5}", 32,
              "legs.muscles[0].arms_cm.ankle", "unknown joint 'ankle'");
+  /* read, then refused by the muscle solver without the file's line before */
+  expect_sub("muscle with every arm 0", LEGS, "arms_cm: {knee: 4.5}", "arms_cm: {knee: 0.0}", 32,
+             "legs.muscles[0].arms_cm", "every moment arm is 0");
   expect_sub("muscle crossing a weld", LEGS, "name: knee, type: passive, pos: [0.0, -0.4], k: 0, c: 0, rest: 0",
              "name: knee, type: weld, pos: [0.0, -0.4], angle: 0", 32, "legs.muscles[0].arms_cm.knee",
              "no rotation coordinate");
