@@ -213,6 +213,12 @@ static int start_from(const char *cmd, gm_model *m, const char *model, const cha
     return -1;
   }
   char list[512] = "";
+  if (joints && strlen(joints) >= sizeof list) {
+    fprintf(stderr, "%s: --start-joints: a list of %zu characters (at most %zu)\n", cmd,
+            strlen(joints), sizeof list - 1);
+    free(src);
+    return -1;
+  }
   if (joints)
     snprintf(list, sizeof list, "%s", joints);
   else
@@ -239,6 +245,11 @@ static int start_from(const char *cmd, gm_model *m, const char *model, const cha
       if (len < saidlen)
         len += (size_t)snprintf(said + len, saidlen - len, "%s%s", n++ ? ", " : "", j);
     }
+  }
+  if (!rc && n == 0) { /* "", ",," */
+    fprintf(stderr, "%s: --start-joints: '%s' names no trajectory (e.g. hip,knee)\n", cmd,
+            joints ? joints : "");
+    rc = -1;
   }
   if (len < saidlen)
     snprintf(said + len, saidlen - len, ")");

@@ -363,6 +363,8 @@ static void case_badinput(void)
     {"optimise", "--model", m, "--start-joints", "hip", NULL},
     {"optimise", "--model", m, "--start", "/nonexistent/start.yaml", NULL},
     {"optimise", "--model", m, "--start", m, "--start-joints", "elbow", NULL},
+    {"optimise", "--model", m, "--start", m, "--start-joints", ",,", "--max-evals", "1", "--time",
+     "1", NULL}, /* names none (short, should it run) */
   };
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     args a;
