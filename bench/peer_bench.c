@@ -1319,13 +1319,16 @@ int peer_bench_run(const peer_bench_opts *o)
   b->xml = malloc(xl);
   if (peer_mjcf_write(&b->chain, &mo, b->xml, xl) < 0) {
     fprintf(stderr, "gait bench: MJCF too long\n");
+    if (b->csv)
+      gu_out_abort(&csvo);
     return 2;
   }
   if (o->out_dir) {
     FILE *f = open_out(o->out_dir, "normal.xml", &mjo);
-    if (f) {
-      fputs(b->xml, f);
-      gu_out_commit(&mjo);
+    if (!f || (fputs(b->xml, f), gu_out_commit(&mjo) != 0)) {
+      fprintf(stderr, "gait bench: %s/normal.xml: %s\n", o->out_dir, strerror(errno));
+      gu_out_abort(&csvo);
+      return 2;
     }
   }
   printf("gait bench: %s (%d coordinates, %d effective bodies, %d contacts)\n", b->m.name,
@@ -1365,6 +1368,8 @@ int peer_bench_run(const peer_bench_opts *o)
   }
   if (missing && o->quick) {
     printf("gait bench --quick: a peer engine is missing; skipped\n");
+    if (b->csv) /* nothing measured: no bench.csv, and no temporary left */
+      gu_out_abort(&csvo);
     return PEER_BENCH_SKIP;
   }
 
@@ -1422,9 +1427,9 @@ int peer_bench_run(const peer_bench_opts *o)
       fprintf(stderr, "gait bench: writing bench.csv failed\n");
     gu_out mo2;
     FILE *f = open_out(o->out_dir, "machine.txt", &mo2);
-    if (f) {
-      machine(f);
-      gu_out_commit(&mo2);
+    if (!f || (machine(f), gu_out_commit(&mo2) != 0)) {
+      fprintf(stderr, "gait bench: %s/machine.txt: %s\n", o->out_dir, strerror(errno));
+      rc = 1;
     }
   }
   peer_mj_free(b->mj);

@@ -5,6 +5,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+
+#include "gu_util.h"
 
 #ifdef GAIT_HAVE_PLPLOT
 #include <plplot.h>
@@ -35,8 +38,10 @@ int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
     {140, 86, 75}, {227, 119, 194}, {23, 190, 207}, {188, 189, 34}, {127, 127, 127},
     {0, 0, 128}, {128, 0, 0}};
   static const int marker[] = {4, 6, 7, 12, 13, 5, 2, 3, 11, 14, 16, 17};
+  char tmp[1100]; /* written whole or not at all (gu_png_install) */
+  snprintf(tmp, sizeof tmp, "%s.tmp.%ld.png", png, (long)getpid());
   plsdev("pngcairo");
-  plsfnam(png);
+  plsfnam(tmp);
   plspage(0, 0, 1200, 750, 0, 0);
   plscolbg(255, 255, 255);
   plinit();
@@ -81,8 +86,7 @@ int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
     plptex(0.15, ly[0], 1, 0, 0, s[i].name);
   }
   plend();
-  (void)err, (void)errlen;
-  return 0;
+  return gu_png_install(tmp, png, err, errlen);
 }
 
 #else

@@ -74,6 +74,31 @@ int gu_out_open(gu_out *o, const char *path)
   return o->f ? 0 : -1;
 }
 
+int gu_png_install(const char *tmp, const char *path, char *err, size_t errlen)
+{
+  size_t n = 0;
+  char *png = gu_read_file(tmp, &n);
+  remove(tmp);
+  static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  if (!png || n < 8 + 12 || memcmp(png, "\x89PNG\r\n\x1a\n", 8) ||
+      memcmp(png + n - 12, iend, 12)) {
+    free(png);
+    snprintf(err, errlen, "%s: the plotting library wrote no complete PNG (%zu bytes)", path, n);
+    return -1;
+  }
+  gu_out o;
+  int bad = gu_out_open(&o, path) != 0;
+  if (!bad && fwrite(png, 1, n, o.f) != n) {
+    gu_out_abort(&o);
+    bad = 1;
+  } else if (!bad)
+    bad = gu_out_commit(&o) != 0;
+  free(png);
+  if (bad)
+    snprintf(err, errlen, "%s: %s", path, strerror(errno));
+  return bad ? -1 : 0;
+}
+
 int gu_out_check(const char *path)
 {
   const int kind = out_kind(path);

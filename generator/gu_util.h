@@ -27,6 +27,12 @@ int gu_out_open(gu_out *o, const char *path);   /* 0 or -1 (errno set) */
 int gu_out_commit(gu_out *o);                   /* 0 or -1; temp removed on error */
 void gu_out_abort(gu_out *o);
 
+/* A PNG file a library wrote at tmp, checked whole (the signature, and the
+ * IEND chunk last: a full disk cuts a file short) and put at path as gu_out
+ * puts a file; tmp is removed either way.  0, or -1 with the reason in err
+ * (naming path). */
+int gu_png_install(const char *tmp, const char *path, char *err, size_t errlen);
+
 /* Whether path can be written as a file (by gu_out or fopen "w"): 0 when it
  * is a regular file or does not exist and its directory does and is
  * writable; -1 with errno set otherwise (EISDIR, EINVAL for another kind of

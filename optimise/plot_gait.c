@@ -81,36 +81,11 @@ static int begin(const char *tmp, int width, int height)
   return 0;
 }
 
-/* PLplot's file, checked whole (the PNG signature first, the IEND chunk
- * last: a full disk leaves a file cut short), then put in place as every
- * output is (gu_out: a link's file replaced, a stream written into). */
+/* PLplot's file, checked whole and put in place (gu_png_install). */
 static int finish(const char *tmp, const char *path, char *err, size_t errlen)
 {
   plend1();
-  size_t n = 0;
-  char *png = gu_read_file(tmp, &n);
-  static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
-  if (!png || n < 8 + 12 || memcmp(png, "\x89PNG\r\n\x1a\n", 8) ||
-      memcmp(png + n - 12, iend, 12)) {
-    free(png);
-    unlink(tmp);
-    snprintf(err, errlen, "%s: PLplot (pngcairo) wrote no complete PNG (%zu bytes)", path, n);
-    return -1;
-  }
-  unlink(tmp);
-  gu_out o;
-  int bad = gu_out_open(&o, path) != 0;
-  if (!bad && fwrite(png, 1, n, o.f) != n) {
-    gu_out_abort(&o);
-    bad = 1;
-  } else if (!bad)
-    bad = gu_out_commit(&o) != 0;
-  free(png);
-  if (bad) {
-    snprintf(err, errlen, "%s: %s", path, strerror(errno));
-    return -1;
-  }
-  return 0;
+  return gu_png_install(tmp, path, err, errlen);
 }
 
 static void tmp_name(char *tmp, size_t n, const char *path)
