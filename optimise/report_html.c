@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "gu_util.h"
 
@@ -45,10 +46,20 @@ void report_escape(FILE *f, const char *s)
   }
 }
 
+/* A file the study wrote, read back; NULL unless it is a regular file (a
+ * FIFO or device there would block the report, or never end). */
+static char *read_back(const char *path, size_t *n)
+{
+  struct stat st;
+  if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+    return NULL;
+  return gu_read_file(path, n);
+}
+
 int report_png(FILE *f, const char *png_path, const char *alt)
 {
   size_t n = 0;
-  char *buf = gu_read_file(png_path, &n);
+  char *buf = read_back(png_path, &n);
   if (!buf || n < 8 || memcmp(buf, "\x89PNG", 4)) {
     free(buf);
     fputs("<p class=\"missing\">figure not available: ", f);
@@ -70,7 +81,7 @@ int report_png(FILE *f, const char *png_path, const char *alt)
 int report_csv_table(FILE *f, const char *csv_path, const char *caption)
 {
   size_t n = 0;
-  char *buf = gu_read_file(csv_path, &n);
+  char *buf = read_back(csv_path, &n);
   if (!buf) {
     fputs("<p class=\"missing\">table not available: ", f);
     report_escape(f, caption);

@@ -355,6 +355,24 @@ static int t_report(const char *dir)
   char *s = slurp(path);
   CHECK(s && !strcmp(s, "TWFu TWE= TQ== &lt;a&amp;&quot;&gt;"), "base64/escape: %s", s ? s : "");
   free(s);
+  /* a table or figure that is a FIFO (no writer): "not available", at once
+     (reading it back blocked the study for ever); the alarm ends a hang */
+  char fifo[1200];
+  snprintf(fifo, sizeof fifo, "%s/table.csv", dir);
+  remove(fifo);
+  CHECK(mkfifo(fifo, 0600) == 0, "mkfifo %s: %s", fifo, strerror(errno));
+  f = fopen(path, "w");
+  alarm(20);
+  CHECK(f && report_csv_table(f, fifo, "a FIFO") == -1 && report_png(f, fifo, "a FIFO") == -1,
+        "a FIFO read back as a table or figure");
+  alarm(0);
+  if (f)
+    fclose(f);
+  s = slurp(path);
+  CHECK(s && strstr(s, "table not available: a FIFO") && strstr(s, "figure not available"),
+        "FIFO: %s", s ? s : "");
+  free(s);
+  remove(fifo);
   return 0;
 }
 
