@@ -350,6 +350,13 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
              o->t_end, o->out_rate, o->t_end * o->out_rate, (double)GM_MAX_SAMPLES);
     return r->status;
   }
+  if (o->t_end * o->out_rate < 1) { /* a run's measures need two samples */
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message,
+             "bad run options: %.6g s at %g Hz is fewer than the 2 samples a run needs "
+             "(raise the output rate or the time)", o->t_end, o->out_rate);
+    return r->status;
+  }
   for (int i = 0; i < ny; i++)
     if (!isfinite(y0[i])) {
       r->status = RT_SIM_BAD_INPUT;

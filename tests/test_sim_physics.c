@@ -200,6 +200,12 @@ static void test_bad_input(void)
   CHECK(rt_sim_run(&sm, &o, &r) == RT_SIM_BAD_INPUT, "t_end NaN accepted");
   rt_sim_result_free(&r);
   o = rt_sim_opts_default(&model);
+  o.t_end = 1.0;
+  o.out_rate = 0.5; /* one sample in the run: no measure can be taken (Phi was NaN) */
+  CHECK(rt_sim_run(&sm, &o, &r) == RT_SIM_BAD_INPUT && strstr(r.message, "fewer than the 2"),
+        "1 s at 0.5 Hz accepted: %s", r.message);
+  rt_sim_result_free(&r);
+  o = rt_sim_opts_default(&model);
   double y0[RT_SIM_MAXY] = {0};
   y0[1] = NAN;
   CHECK(rt_sim_run_from(&sm, &o, y0, &r) == RT_SIM_BAD_INPUT, "NaN state accepted");
