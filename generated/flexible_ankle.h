@@ -5,8 +5,8 @@
  * (the build does it; `cmake --build <dir> --target update-generated`
  * refreshes the checked-in copies).
  */
-#ifndef GEN_FLEXIBLE_ANKLE_H
-#define GEN_FLEXIBLE_ANKLE_H
+#ifndef GEN_MODEL_FLEXIBLE_ANKLE_H
+#define GEN_MODEL_FLEXIBLE_ANKLE_H
 
 #include "gen_desc.h"
 

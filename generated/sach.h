@@ -5,8 +5,8 @@
  * (the build does it; `cmake --build <dir> --target update-generated`
  * refreshes the checked-in copies).
  */
-#ifndef GEN_SACH_H
-#define GEN_SACH_H
+#ifndef GEN_MODEL_SACH_H
+#define GEN_MODEL_SACH_H
 
 #include "gen_desc.h"
 

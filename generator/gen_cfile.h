@@ -28,7 +28,11 @@ int gen_cfile_write(const gen_mech *s, const gen_cfile_opts *o, char *err, size_
 int gen_cfile_emit(const gen_mech *s, const gen_cfile_opts *o, FILE *h, FILE *c, char *err,
                    size_t errlen);
 
-/* 1 if s is a valid C identifier of at most GM_NAME_MAX - 8 characters. */
+/* NULL when s can name the generated code (a C identifier of at most
+ * GM_NAME_MAX - 8 characters starting with a letter, not a keyword, not a
+ * standard header's name, not the generator's gen / gen_ prefix), else why
+ * not.  gen_cfile_name_ok: 1 when it can. */
+const char *gen_cfile_name_why(const char *s);
 int gen_cfile_name_ok(const char *s);
 
 #endif

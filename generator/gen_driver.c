@@ -147,7 +147,18 @@ int gen_driver_run(const gen_driver_opts *o)
       else
         snprintf(st.name, sizeof st.name, "%s%s", st.m->name, o->bake ? "_baked" : "");
       if (!gen_cfile_name_ok(st.name)) {
-        fprintf(stderr, "%s: '%s' is not a C identifier (use --name)\n", prog, st.name);
+        fprintf(stderr, "%s: '%s' cannot name the generated code: %s (use --name)\n", prog,
+                st.name, gen_cfile_name_why(st.name));
+        rc = 2;
+        break;
+      }
+      /* a fixed root and nothing but welds: nothing moves */
+      int moving = 0;
+      for (int b = 0; b < st.m->nbody; b++)
+        moving |= st.m->bodies[b].joint != GM_JOINT_FIXED && st.m->bodies[b].joint != GM_JOINT_WELD;
+      if (!moving) {
+        fprintf(stderr, "%s: %s: the model has no coordinates (a fixed root and only welds): "
+                "there are no equations of motion to generate\n", prog, st.m->path);
         rc = 2;
         break;
       }
@@ -252,7 +263,7 @@ int gen_driver_main(int argc, char **argv, const char *prog)
       o.out_dir = v;
     } else if ((v = opt_value(argc, argv, &i, "--name"))) {
       if (!gen_cfile_name_ok(v)) {
-        fprintf(stderr, "%s: --name '%s' is not a C identifier\n", prog, v);
+        fprintf(stderr, "%s: --name '%s': %s\n", prog, v, gen_cfile_name_why(v));
         return 2;
       }
       o.name = v;

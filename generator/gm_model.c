@@ -12,6 +12,7 @@
 #include "gm_model.h"
 #include "gu_util.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -446,6 +447,21 @@ static void resolve(const char *prefix, int leg_name, const char *s, char out[GM
 
 static size_t name_limit(const char *prefix) { return GM_NAME_MAX - 1 - strlen(prefix); }
 
+/* Equal ignoring ASCII case (and so also when equal). */
+static int same_but_case(const char *a, const char *b) {
+  for (; *a && *b; a++, b++)
+    if (tolower((unsigned char)*a) != tolower((unsigned char)*b)) return 0;
+  return *a == *b;
+}
+
+/* Inside the legs section, name nm (not one of the leg's own names) that is
+ * another leg's name written with its side prefix: r_thigh, l_hip.  The
+ * leg's own bodies and joints are named without the prefix. */
+static int other_leg_name(const rd *r, const char *prefix, const char *nm, int joint) {
+  if (!prefix[0] || strlen(nm) < 3 || nm[1] != '_' || (nm[0] != 'r' && nm[0] != 'l')) return 0;
+  return joint ? is_leg_joint(r, nm + 2) : is_leg_body(r, nm + 2);
+}
+
 static int parse_joint(rd *r, const yaml_node_t *jn, const char *path, const char *prefix, stage *s) {
   gm_body *b = &s->b;
   char f[PATHN], c[48], sug[96], nm[GM_NAME_MAX];
@@ -558,6 +574,9 @@ static int parse_body(rd *r, const yaml_node_t *n, const char *path, const char 
   } else {
     if (!pn || is_null(pn)) return fail(r, pn ? line_of(pn) : line_of(n), f, "missing required value");
     if (as_name(r, pn, f, GM_NAME_MAX - 1, nm)) return -1;
+    if (other_leg_name(r, prefix, nm, 0))
+      return fail(r, line_of(pn), f, "'%s' inside legs is a leg body with its side: write '%s' "
+                  "(this leg's own)", nm, nm + 2);
     resolve(prefix, is_leg_body(r, nm), nm, s->parent);
     s->parent_line = line_of(pn);
   }
@@ -614,7 +633,23 @@ static int finish_bodies(rd *r, const yaml_node_t *bodies_node) {
         return fail(r, r->st[i].joint_line, f, "duplicate joint name '%s' (first on line %d)",
                     r->st[i].b.joint_name, r->st[j].joint_line);
       }
+      if (same_but_case(r->st[i].b.joint_name, r->st[j].b.joint_name)) {
+        pathf(f, "%s.joint.name", r->st[i].path);
+        return fail(r, r->st[i].joint_line, f, "joint name '%s' differs from '%s' (line %d) only "
+                    "in case: the generated code names coordinates in upper case",
+                    r->st[i].b.joint_name, r->st[j].b.joint_name, r->st[j].joint_line);
+      }
     }
+  /* a free root's coordinates are x, y and pitch: no joint may take those names */
+  for (int i = 0; i < r->nst; i++) {
+    static const char *const coord[3] = {"x", "y", "pitch"};
+    for (int c = 0; c < 3; c++)
+      if (!is_root_type(r->st[i].b.joint) && same_but_case(r->st[i].b.joint_name, coord[c])) {
+        pathf(f, "%s.joint.name", r->st[i].path);
+        return fail(r, r->st[i].joint_line, f, "joint name '%s' is taken by the free root's "
+                    "coordinates x, y, pitch", r->st[i].b.joint_name);
+      }
+  }
   int root = -1;
   for (int i = 0; i < r->nst; i++) {
     stage *s = &r->st[i];
@@ -692,13 +727,21 @@ static int parse_contact(rd *r, const yaml_node_t *n, const char *path, const ch
   pathf(f, "%s.name", path);
   if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
   resolve(prefix, 1, nm, c->name);
-  for (int i = 0; i < m->ncontact; i++)
+  for (int i = 0; i < m->ncontact; i++) {
     if (strcmp(m->contacts[i].name, c->name) == 0)
       return fail(r, line_of(nn), f, "duplicate contact name '%s' (first on line %d)", c->name,
                   m->contacts[i].line);
+    if (same_but_case(m->contacts[i].name, c->name))
+      return fail(r, line_of(nn), f, "contact name '%s' differs from '%s' (line %d) only in "
+                  "case: the generated code names contacts in upper case", c->name,
+                  m->contacts[i].name, m->contacts[i].line);
+  }
   yaml_node_t *bnode = need(r, n, path, "body");
   pathf(f, "%s.body", path);
   if (!bnode || as_name(r, bnode, f, GM_NAME_MAX - 1, nm)) return -1;
+  if (other_leg_name(r, prefix, nm, 0))
+    return fail(r, line_of(bnode), f, "'%s' inside legs is a leg body with its side: write '%s' "
+                "(this leg's own)", nm, nm + 2);
   resolve(prefix, is_leg_body(r, nm), nm, bn);
   c->body = gm_model_body(m, bn);
   if (c->body < 0) {
@@ -748,6 +791,9 @@ static int parse_muscle(rd *r, const yaml_node_t *n, const char *path, const cha
     if (!is_scalar(k)) return fail(r, line_of(k), f, "a key must be a joint name, not a %s", kind(k));
     pathf(fj, "%s.%s", f, clip(k, c));
     if (as_name(r, k, fj, GM_NAME_MAX - 1, nm)) return -1;
+    if (other_leg_name(r, prefix, nm, 1))
+      return fail(r, line_of(k), fj, "'%s' inside legs is a leg joint with its side: write '%s' "
+                  "(this leg's own)", nm, nm + 2);
     resolve(prefix, is_leg_joint(r, nm), nm, jn);
     int b = gm_model_joint(m, jn);
     if (b < 0) {

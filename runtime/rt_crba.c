@@ -39,8 +39,14 @@ int rt_plant_numeric(rt_plant *p, const gm_model *m, char *err, size_t errlen)
   p->model = m;
   snprintf(p->kind, sizeof p->kind, "numeric");
   rt_crba_model *n = &p->num;
-  if (m->nbody < 1 || m->nbody > GM_MAX_BODIES || m->bodies[0].joint != GM_JOINT_ROOT) {
-    snprintf(err, errlen, "%s: the first body must be the root", m->path);
+  if (m->nbody < 1 || m->nbody > GM_MAX_BODIES) {
+    snprintf(err, errlen, "%s: %d bodies (1 to %d)", m->path, m->nbody, GM_MAX_BODIES);
+    return -1;
+  }
+  if (m->bodies[0].joint != GM_JOINT_ROOT) { /* gait generate and inspect take the others */
+    snprintf(err, errlen, "%s:%d: %s: the walking runtime needs a free root (joint type root: "
+             "x, y, pitch); this model's root is a %s joint", m->path, m->bodies[0].line,
+             m->bodies[0].name, gm_joint_type_name(m->bodies[0].joint));
     return -1;
   }
   /* Per gm body: effective body and the transform body frame -> eff frame. */

@@ -428,7 +428,8 @@ void rt_sim_initial_state(const rt_sim_model *sm, rt_sim_data *d, double phase, 
   double pen = 0.0;
   if (sm->contact_on && sm->contact.k > 0)
     pen = pow(0.5 * sm->body_weight / sm->contact.k, 1.0 / sm->contact.e);
-  q[1] += sm->contact.floor_y - pen - ymin;
+  if (p->ncontact > 0) /* no contact points: no floor to stand on, the pattern's height */
+    q[1] += sm->contact.floor_y - pen - ymin;
   if (cnt) {
     qd[0] -= vx / cnt;
     qd[1] -= vy / cnt;

@@ -142,6 +142,64 @@ int main(int argc, char **argv)
   rc = sh(&out, &err, "'%s' generate '%s/models/normal.yaml' -o '%s'", drv, src, b);
   expect(rc != 0 && err && strstr(err, "Not a directory"), "gait generate -o onto a file", err);
 
+  /* names that cannot name generated code: refused, with the reason */
+  {
+    static const char *const bad[][2] = {
+      {"int", "a C keyword"}, {"math", "standard C header"}, {"gen", "generator's own"},
+      {"gen_x", "generator's own"}, {"_x", "starting with a letter"},
+      {"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa", "longer than the 40"}};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+      rc = sh(&out, &err, "'%s' generate '%s/models/normal.yaml' -o '%s' --name %s", drv, src,
+              d1, bad[k][0]);
+      if (!(rc == 2 && err && strstr(err, bad[k][1])))
+        tg_fail("--name %s: exit %d, stderr %s", bad[k][0], rc, err ? err : "(none)");
+    }
+  }
+  /* what the emitted C is made of compiles with the project's warnings: a
+     model named desc (its header guard was gen_desc.h's) in a file whose
+     name needs escaping in a C string and a comment */
+  {
+    char mpath[1200], gdir[1100];
+    snprintf(a, sizeof a, "%s/models/normal.yaml", src);
+    char *text = gu_read_file(a, NULL);
+    char *nm = text ? strstr(text, "\nname: normal") : NULL;
+    expect(nm != NULL, "models/normal.yaml has no 'name: normal' line", NULL);
+    snprintf(mpath, sizeof mpath, "%s/we\"i\\rd?\?)*.yaml", tmp);
+    FILE *f = nm ? fopen(mpath, "w") : NULL;
+    if (f) {
+      fprintf(f, "%.*s\nname: desc  %s", (int)(nm - text), text, nm + 13);
+      fclose(f);
+    }
+    free(text);
+    snprintf(gdir, sizeof gdir, "%s/desc_gen", tmp);
+    FILE *q = fopen(mpath, "r");
+    expect(q != NULL, "cannot write the oddly named model file", NULL);
+    if (q)
+      fclose(q);
+    /* single-quoted for the shell: the name has no single quote */
+    rc = sh(&out, &err, "'%s' generate '%s' -o '%s'", drv, mpath, gdir);
+    expect(rc == 0, "gait generate of a model named desc, file name with \" \\ ?\?)", err);
+    rc = sh(&out, &err,
+            "cc -std=c11 -Wall -Wextra -Werror -fsyntax-only -I '%s' -I '%s/generator' '%s/desc.c'",
+            gdir, src, gdir);
+    expect(rc == 0, "the emitted desc.c does not compile with -Wall -Wextra -Werror", err);
+  }
+  /* a model with nothing that moves */
+  {
+    char spath[1200];
+    snprintf(spath, sizeof spath, "%s/statue.yaml", tmp);
+    FILE *f = fopen(spath, "w");
+    if (f) {
+      fputs("name: statue\nsimulation: {t_end: 1.0, rtol: 1.0e-6, atol: 1.0e-8, out_rate: 100, "
+            "gravity: 9.81}\nbodies:\n  - name: base\n    mass: 1.0\n    izz: 0.1\n"
+            "    length: 1.0\n    com: [0.0, 0.5]\n    joint: {name: ground, type: fixed, pos: "
+            "[0.0, 0.0], angle: 0.0}\n", f);
+      fclose(f);
+    }
+    rc = sh(&out, &err, "'%s' generate '%s' -o '%s'", drv, spath, d1);
+    expect(rc == 2 && err && strstr(err, "no coordinates"), "a model that cannot move", err);
+  }
+
   /* --dump-after, every pass */
   const char *const *passes = gen_driver_passes;
   for (int k = 0; passes[k]; k++) {

@@ -308,6 +308,24 @@ static void in_memory_cases(void) {
              "legs.contacts[0].body", "unknown body 'shin'");
   expect_sub("muscle on unknown joint", LEGS, "arms_cm: {knee: 4.5}", "arms_cm: {ankle: 4.5}", 32,
              "legs.muscles[0].arms_cm.ankle", "unknown joint 'ankle'");
+  /* inside legs, another leg's name by its side (the left leg hung from the right thigh) */
+  expect_sub("legs parent with a side", LEGS, "      parent: thigh\n", "      parent: r_thigh\n", 20,
+             "legs.bodies[1].parent", "'r_thigh' inside legs is a leg body with its side");
+  expect_sub("legs contact body with a side", LEGS, "name: heel, body: shank",
+             "name: heel, body: l_shank", 27, "legs.contacts[0].body", "with its side");
+  expect_sub("legs muscle joint with a side", LEGS, "arms_cm: {knee: 4.5}",
+             "arms_cm: {r_knee: 4.5}", 32, "legs.muscles[0].arms_cm.r_knee",
+             "a leg joint with its side");
+  /* names the generated code's upper-case macros could not tell apart */
+  expect_sub("joint names differing in case", LEGS, "{name: knee, type: passive",
+             "{name: HIP, type: passive", 25, "legs.bodies[1].joint.name", "only in case");
+  expect_sub("contact names differing in case", LEGS, "name: toe, body", "name: HEEL, body", 28,
+             "legs.contacts[1].name", "only in case");
+  expect_text("joint named as a root coordinate",
+              HDR "bodies:\n"
+                  "  - name: pelvis\n    mass: 1.0\n    izz: 0.1\n    length: 0.1\n"
+                  "    com: [0.0, 0.05]\n    joint: {name: root, type: root}\n" BODY("arm", "pelvis", "pitch"),
+              16, "bodies[1].joint.name", "taken by the free root's coordinates");
   /* read, then refused by the muscle solver without the file's line before */
   expect_sub("muscle with every arm 0", LEGS, "arms_cm: {knee: 4.5}", "arms_cm: {knee: 0.0}", 32,
              "legs.muscles[0].arms_cm", "every moment arm is 0");
