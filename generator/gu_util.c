@@ -99,6 +99,26 @@ int gu_png_install(const char *tmp, const char *path, char *err, size_t errlen)
   return bad ? -1 : 0;
 }
 
+int gu_same_path(const char *a, const char *b)
+{
+  struct stat sa, sb;
+  if (stat(a, &sa) == 0 && stat(b, &sb) == 0)
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  const char *na = strrchr(a, '/'), *nb = strrchr(b, '/');
+  na = na ? na + 1 : a;
+  nb = nb ? nb + 1 : b;
+  if (strcmp(na, nb))
+    return 0;
+  char da[1024], db[1024];
+  snprintf(da, sizeof da, "%.*s", (int)(na - a), a);
+  snprintf(db, sizeof db, "%.*s", (int)(nb - b), b);
+  char *ra = realpath(da[0] ? da : ".", NULL), *rb = realpath(db[0] ? db : ".", NULL);
+  const int same = ra && rb ? !strcmp(ra, rb) : !strcmp(da, db);
+  free(ra);
+  free(rb);
+  return same;
+}
+
 int gu_out_check(const char *path)
 {
   const int kind = out_kind(path);

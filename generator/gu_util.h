@@ -33,6 +33,11 @@ void gu_out_abort(gu_out *o);
  * (naming path). */
 int gu_png_install(const char *tmp, const char *path, char *err, size_t errlen);
 
+/* 1 when paths a and b name the same file: the same inode when both exist,
+ * else the same name in the same real directory (a file about to be
+ * written); 0 otherwise. */
+int gu_same_path(const char *a, const char *b);
+
 /* Whether path can be written as a file (by gu_out or fopen "w"): 0 when it
  * is a regular file or does not exist and its directory does and is
  * writable; -1 with errno set otherwise (EISDIR, EINVAL for another kind of

@@ -127,6 +127,11 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
     snprintf(err, errlen, "simulated time %g: must be a finite number > 0", d->t_end);
     return -1;
   }
+  if (d->t_end * m->sim.out_rate < 1) { /* every run would be refused (rt_sim_run) */
+    snprintf(err, errlen, "simulated time %g s: at out_rate %g Hz that is fewer than the 2 "
+             "samples a run needs", d->t_end, m->sim.out_rate);
+    return -1;
+  }
   if (d->t_end * m->sim.out_rate > GM_MAX_SAMPLES) { /* every run would be refused */
     snprintf(err, errlen,
              "simulated time %g s: at out_rate %g Hz that is %.3g samples, more than the %g a "
@@ -324,8 +329,9 @@ uint64_t gobj_identity(const gobj_problem *P)
   /* The objective's version: raised whenever the code gives another f for
    * the same x, model file and settings, so that a checkpoint holding the
    * older values is refused rather than resumed with the two mixed.
-   * 2: runs shorter than 10 s judged by the verdict's window (08d43d7). */
-  uint64_t h = gu_fnv1a(GU_FNV_INIT, "gait-obj 2", 10);
+   * 2: runs shorter than 10 s judged by the verdict's window (08d43d7);
+   * 3: a fall while settling penalised by when it fell. */
+  uint64_t h = gu_fnv1a(GU_FNV_INIT, "gait-obj 3", 10);
   h = gu_fnv1a(h, &P->model.file_hash, sizeof P->model.file_hash);
   const int iv[7] = {(int)d->mode, (int)d->muscle_solver, d->use_joint[0], d->use_joint[1],
                      d->use_joint[2], d->use_spring, P->model.ctrl.enabled};
@@ -479,7 +485,16 @@ double gobj_evaluate_from(const gobj_problem *P, gobj_ctx *c, const double *x,
   c->have_start = r->status != RT_SIM_BAD_INPUT && !r->settle_fell;
   e->sim_status = r->status;
   e->t_final = r->t_final;
-  if (r->status != RT_SIM_DONE) {
+  e->settle_fell = r->settle_fell;
+  e->settle_t = r->settle_t;
+  if (r->status != RT_SIM_DONE && r->settle_fell) {
+    /* a fall while settling is earlier than any fall in the recorded run:
+       P_stab = T + the settling it missed, continuous with a fall at t = 0 */
+    const double missed = r->settled - r->settle_t;
+    e->p_stab = T + (missed > 0 ? missed : 0.0);
+    snprintf(e->message, sizeof e->message, "%s while settling, at %.3f of %.1f s",
+             rt_sim_status_str(r->status), r->settle_t, r->settled);
+  } else if (r->status != RT_SIM_DONE) {
     const double tf = r->status == RT_SIM_BAD_INPUT ? 0.0 : r->t_final;
     e->p_stab = T - tf > 0 ? T - tf : 0.0;
     snprintf(e->message, sizeof e->message, "%s at t = %.3f s", rt_sim_status_str(r->status),

@@ -125,13 +125,16 @@ typedef struct gobj_eval {
   double J;                 /* Φ or the tracking integral */
   double fatigue;           /* MPa s (Eq. 5.10, both legs) */
   double distance;          /* m */
-  double p_stab;            /* s, t_end − t_failure */
+  double p_stab;            /* s, t_end − t_failure; a fall while settling:
+                               t_end + the settling time it did not reach */
   double verdict_excess;    /* V */
   double range_excess;      /* rad outside the joint ranges (then not simulated) */
   long muscle_bad, muscle_samples;
   int walks;                /* walking verdict */
   rt_sim_status sim_status;
   double t_final;
+  int settle_fell;          /* fell while settling (no recorded run) ... */
+  double settle_t;          /* ... at this time of the settling run, s */
   double speed;             /* m/s, mean over the verdict window */
   char message[OPT_MSG_LEN];
 } gobj_eval;

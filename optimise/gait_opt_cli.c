@@ -512,14 +512,30 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
      a missing or unwritable directory: refused, not found at the first poll).
      Both must be regular files: a resume reads the checkpoint and cuts the
      log back, and history.csv is made from the log. */
-  const char *const what[2] = {"--checkpoint", "--log"}, *const file[2] = {ckpt, logpath};
-  for (int k = 0; k < 2; k++)
-    if (gu_out_check(file[k])) {
+  char mout[1400], hout[1400], sout[1400];
+  snprintf(mout, sizeof mout, "%s/%s", outdir, base_name(model));
+  snprintf(hout, sizeof hout, "%s/history.csv", outdir);
+  snprintf(sout, sizeof sout, "%s/summary.json", outdir);
+  const char *const what[6] = {"--checkpoint", "--log", "the optimised model", "history.csv",
+                               "summary.json", "--model"};
+  const char *const file[6] = {ckpt, logpath, mout, hout, sout, model};
+  for (int k = 0; k < 5; k++)
+    if (gu_out_check(file[k]) && (k < 2 || errno != EINVAL)) { /* the last three: streams too */
       fprintf(stderr, "%s: %s %s: %s\n", cmd, what[k], file[k],
               errno == EINVAL ? "not a regular file (a search reads it back)" : strerror(errno));
       rc = EXIT_USAGE;
       goto out;
     }
+  /* no file written twice, and the input model never written over */
+  for (int k = 0; k < 5; k++)
+    for (int j = k + 1; j < 6; j++)
+      if (gu_same_path(file[k], file[j])) {
+        fprintf(stderr, "%s: %s %s is the same file as %s %s%s\n", cmd, what[k], file[k],
+                what[j], file[j], j == 5 ? ": the search would overwrite its input (another "
+                "--out)" : "");
+        rc = EXIT_USAGE;
+        goto out;
+      }
   int rank = 0;
   if (be->start((int)threads, &rank, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
@@ -641,12 +657,13 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
             "  \"t_end_s\": %g,\n  \"delta0\": %g,\n  \"delta_min\": %g,\n  \"delta_final\": %g,\n"
             "  \"polls\": %ld,\n  \"evals\": %ld,\n  \"cache_hits\": %ld,\n  \"skipped\": %ld,\n"
             "  \"failures\": %ld,\n  \"accepted\": %ld,\n  \"screened\": %s,\n"
-            "  \"screens\": %ld,\n  \"rejected\": %ld,\n  \"restarts_max\": %d,\n"
+            "  \"screens\": %ld,\n  \"rejected\": %ld,\n  \"fallbacks\": %ld,\n"
+            "  \"restarts_max\": %d,\n"
             "  \"restarts\": %ld,\n  \"resumed\": %s,\n"
             "  \"muscle_solver\": \"%s\",\n",
             d.t_end, delta0, delta_min, r.delta, r.polls, r.evals, r.cache_hits, r.skipped,
             r.failures, r.accepted, s.screen ? "true" : "false", r.screens, r.rejected,
-            s.restarts, r.restarts, r.resumed ? "true" : "false",
+            r.fallbacks, s.restarts, r.restarts, r.resumed ? "true" : "false",
             d.muscle_solver == MS_IPOPT ? "ipopt" : "exact");
     fprintf(f, "  \"variables\": [");
     for (int i = 0; i < P->n; i++) {
@@ -690,8 +707,11 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       printf("  certificate (%s muscle solver): Phi = %.10g, difference %.3g (relative %.3g)\n",
              other == MS_IPOPT ? "ipopt" : "exact", ec.J, ec.J - e1.J,
              e1.J != 0 ? fabs((ec.J - e1.J) / e1.J) : 0.0);
-    printf("  wrote %s/%s, %s/history.csv, %s/summary.json\n", outdir, base_name(model), outdir,
-           outdir);
+    if (werr)
+      printf("  %d of the outputs not written (above)\n", werr);
+    else
+      printf("  wrote %s/%s, %s/history.csv, %s/summary.json\n", outdir, base_name(model),
+             outdir, outdir);
   }
   rc = st == OPT_FATAL || werr ? EXIT_FAIL : EXIT_OK;
 out:

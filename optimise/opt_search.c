@@ -603,7 +603,8 @@ static opt_status restart(search *S, int *again)
 }
 
 /* Open the log: fresh (truncate), or after a resume cut back to the length
- * the checkpoint recorded, so polls done after that checkpoint vanish. */
+ * the checkpoint recorded, so polls done after that checkpoint vanish.  0,
+ * -2 when the log does not fit the checkpoint, -1 on an I/O error. */
 static int open_log(search *S, int resumed)
 {
   const char *path = S->s->log;
@@ -613,9 +614,10 @@ static int open_log(search *S, int resumed)
     struct stat sb;
     if (stat(path, &sb) != 0 || sb.st_size < S->st.log_bytes) {
       snprintf(S->r->message, sizeof S->r->message,
-               "%s: log is shorter than the checkpoint records (%ld bytes)", path,
-               S->st.log_bytes);
-      return -1;
+               "%s: log is missing or shorter than the checkpoint records (%ld bytes); the "
+               "search cannot be resumed without it (start afresh without --resume)",
+               path, S->st.log_bytes);
+      return -2;
     }
     /* the checkpoint's length ends a line of the log (a damaged one would cut
        a point in two) */
@@ -627,7 +629,7 @@ static int open_log(search *S, int resumed)
       snprintf(S->r->message, sizeof S->r->message,
                "%s: the checkpoint's log length (%ld bytes) does not end a line of the log",
                path, S->st.log_bytes);
-      return -1;
+      return -2;
     }
     if (truncate(path, (off_t)S->st.log_bytes) != 0 || !(S->log = fopen(path, "a"))) {
       snprintf(S->r->message, sizeof S->r->message, "%s: cannot reopen log: %s", path,
@@ -766,8 +768,9 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
       }
     }
   }
-  if (open_log(&S, r->resumed) != 0) {
-    rc = OPT_ERR_IO;
+  const int lrc = open_log(&S, r->resumed);
+  if (lrc != 0) { /* -2: the log does not match the checkpoint (bad input), -1: I/O */
+    rc = lrc == -2 ? OPT_ERR_INPUT : OPT_ERR_IO;
     goto out;
   }
   S.progress = s->progress < 0 ? gu_stderr_is_tty() : s->progress;

@@ -433,6 +433,45 @@ static void case_badinput(void)
         fclose(lf);
     }
   }
+  /* outputs that are one file: the input model under --out, the log as the
+     summary, the checkpoint as the optimised model; refused before any work */
+  {
+    char mdir2[700], mcopy[800], o3[700], lg[800], ck[800];
+    snprintf(mdir2, sizeof mdir2, "%s/own_dir", scratch);
+    snprintf(mcopy, sizeof mcopy, "%s/normal.yaml", mdir2);
+    gu_mkdir(mdir2);
+    size_t len = 0;
+    char *text = slurp(m, &len);
+    FILE *g = fopen(mcopy, "w");
+    if (g && text)
+      fwrite(text, 1, len, g);
+    if (g)
+      fclose(g);
+    free(text);
+    snprintf(o3, sizeof o3, "%s/collide", scratch);
+    snprintf(lg, sizeof lg, "%s/summary.json", o3);
+    snprintf(ck, sizeof ck, "%s/normal.yaml", o3);
+    const char *const cs[][4] = {{mcopy, "--out", mdir2, "overwrite its input"},
+                                 {m, "--log", lg, "same file as summary.json"},
+                                 {m, "--checkpoint", ck, "same file as the optimised model"}};
+    for (size_t c = 0; c < sizeof cs / sizeof cs[0]; c++) {
+      args a;
+      a_init(&a);
+      a_add(&a, drv);
+      const char *v[] = {"optimise", "--model", cs[c][0], "--max-evals", "1", "--time", "1",
+                         "--out", o3, cs[c][1], cs[c][2], NULL};
+      for (int i = 0; v[i]; i++)
+        a_add(&a, v[i]);
+      const int rc = run_argv(a.v, log);
+      char *msg = slurp(log, NULL);
+      CHECK(rc == 2 && msg && strstr(msg, cs[c][3]), "%s %s: exit %d, %s", cs[c][1], cs[c][2], rc,
+            msg ? msg : "(none)");
+      free(msg);
+    }
+    char *mt = slurp(mcopy, NULL);
+    CHECK(mt && !strstr(mt, "# optimised"), "the input model was written over");
+    free(mt);
+  }
   /* --screen on a walker that does not settle: named, exit 2 */
   {
     char ns[700];
@@ -798,7 +837,8 @@ static void case_tune(void)
   char *s = slurp(p, NULL);
   /* the default: ordinary polling, every evaluation a proper one */
   CHECK(s && strstr(s, "\"objective\": \"joints\"") && strstr(s, "\"evals\": 13") &&
-            strstr(s, "\"screened\": false") && strstr(s, "\"screens\": 0"),
+            strstr(s, "\"screened\": false") && strstr(s, "\"screens\": 0") &&
+            strstr(s, "\"fallbacks\": 0"),
         "tune summary");
   free(s);
 }
@@ -828,7 +868,29 @@ static void case_penalty(void)
           rt_sim_status_str(e.sim_status), e.t_final, e.f, e.p_stab);
   CHECK(e.sim_status != RT_SIM_DONE, "the weakened sach walker was expected to fall within 2.5 s");
   CHECK(e.status == OPT_EVAL_PENALISED, "a fall is a penalised value");
-  CHECK(fabs(e.p_stab - (2.5 - e.t_final)) < 1e-12, "P_stab = t_end - t_fall");
+  /* it falls while settling: earlier than any fall in the recorded run */
+  CHECK(e.settle_fell && e.settle_t > 0 && e.settle_t < m.sim.settle, "a fall while settling "
+        "expected (settle_fell %d at %.3f of %.1f s)", e.settle_fell, e.settle_t, m.sim.settle);
+  CHECK(fabs(e.p_stab - (2.5 + m.sim.settle - e.settle_t)) < 1e-12,
+        "P_stab = t_end + the settling not reached: %.6f", e.p_stab);
+  CHECK(strstr(e.message, "while settling"), "message '%s'", e.message);
+  /* a walker weaker still falls sooner, and ranks worse (every settling fall was
+     t_end alike before) */
+  {
+    static gm_model w;
+    w = m;
+    w.ctrl.gain_scale *= 0.5;
+    static gobj_problem Pw;
+    d.t_end = 2.5;
+    CHECK(gobj_problem_init(&Pw, &w, &d, err, sizeof err) == 0, "%s", err);
+    gobj_ctx *cw = gobj_ctx_new(&Pw);
+    gobj_eval ew;
+    gobj_evaluate(&Pw, cw, Pw.x0, MS_EXACT, &ew);
+    CHECK(ew.settle_fell && ew.settle_t < e.settle_t && ew.f > e.f,
+          "weaker: fell at %.3f (%d), f %g; weak: %.3f, f %g", ew.settle_t, ew.settle_fell,
+          ew.f, e.settle_t, e.f);
+    gobj_ctx_free(cw);
+  }
   CHECK(e.f >= GOBJ_W_STAB * e.p_stab && isfinite(e.f), "f >= 10000 P_stab");
   CHECK(e2.f > e.f, "a longer time after the fall ranks worse (%g vs %g)", e2.f, e.f);
   /* outside the joint range: worse than any simulated run, not simulated */

@@ -239,10 +239,15 @@ int main(void)
         fclose(f);
       }
       st = search(1, ckpt, log, 1, 0, x, &r);
-      CHECK(n > 1 && st != OPT_CONVERGED && strstr(r.message, "does not end a line"),
+      CHECK(n > 1 && st == OPT_ERR_INPUT && strstr(r.message, "does not end a line"),
             "log_bytes %ld: %s: %s", n - 1, opt_status_name(st), r.message);
     }
     free(text);
+    /* the log gone: refused as input too (it was an I/O error), and why */
+    remove(log);
+    st = search(1, ckpt, log, 1, 0, x, &r);
+    CHECK(st == OPT_ERR_INPUT && strstr(r.message, "missing or shorter"), "no log: %s: %s",
+          opt_status_name(st), r.message);
   }
 
   if (failures) {
