@@ -226,7 +226,7 @@ static void panel(const plot_panel *p)
     scol[nl] = 1;
     ssc[nl] = 1.0;
     snum[nl] = 1;
-    sym[nl] = "#(728)";
+    sym[nl] = "\xe2\x97\x8b"; /* U+25CB white circle, as plpoin draws its symbol 4 */
     txt[nl] = cv->label;
     nl++;
   }

@@ -550,38 +550,65 @@ static void fig_history(outctx *c, const study_walker *w, const char *file)
   const study_opt_out *op = w->opt;
   plot_figure *fig = calloc(1, sizeof *fig);
   double *x = calloc((size_t)op->nhist + 1, sizeof *x), *y = calloc((size_t)op->nhist + 1, sizeof *y),
-         *best = calloc((size_t)op->nhist + 1, sizeof *best);
-  if (!fig || !x || !y || !best) {
-    free(fig), free(x), free(y), free(best);
+         *bx = calloc(2 * (size_t)op->nhist + 2, sizeof *bx),
+         *best = calloc(2 * (size_t)op->nhist + 2, sizeof *best);
+  if (!fig || !x || !y || !bx || !best) {
+    free(fig), free(x), free(y), free(bx), free(best);
     return;
   }
+  /* The values a pattern search compares are penalised by 10000 per second
+     fallen and 100 per verdict check missed: drawn on one axis with them, the
+     walking gaits' fatigue per metre is a flat line at 0.  So the points above
+     twice the start's value are counted, not drawn. */
+  const double cap = isfinite(op->obj0) && op->obj0 > 0 ? 2.0 * op->obj0 : INFINITY;
   double bsf = INFINITY;
+  int n = 0, nb = 0, above = 0;
   for (int i = 0; i < op->nhist; i++) {
-    x[i] = (double)op->hist_eval[i];
-    y[i] = op->hist_obj[i];
-    if (isfinite(y[i]) && y[i] < bsf)
-      bsf = y[i];
-    best[i] = bsf;
+    const double f = op->hist_obj[i];
+    if (isfinite(f) && f <= cap) {
+      x[n] = (double)op->hist_eval[i];
+      y[n++] = f;
+    } else
+      above++;
+    if (isfinite(f) && f < bsf) { /* a step down at the evaluation that found it */
+      if (nb > 0) {
+        bx[nb] = (double)op->hist_eval[i];
+        best[nb] = best[nb - 1];
+        nb++;
+      }
+      bsf = f;
+      bx[nb] = (double)op->hist_eval[i];
+      best[nb++] = bsf;
+    }
   }
-  char title[160];
+  if (nb > 0) { /* the best so far runs on to the last evaluation */
+    bx[nb] = (double)(op->nhist - 1);
+    best[nb] = best[nb - 1];
+    nb++;
+  }
+  char title[160], subtitle[200], ptitle[200];
   snprintf(title, sizeof title, "Fatigue reduction by pattern search: %s model", display_name(w));
+  snprintf(subtitle, sizeof subtitle, "%d evaluations; f %.4g at the start, %.4g at the answer%s",
+           op->nhist, op->obj0, op->obj1, op->converged ? " (converged)" : "");
+  snprintf(ptitle, sizeof ptitle, "objective per evaluation (%d of %d above twice the start's, "
+           "nearly all penalised falls and verdict failures, not drawn)", above, op->nhist);
   fig->title = title;
-  fig->subtitle = op->message;
+  fig->subtitle = subtitle;
   fig->nrow = fig->ncol = fig->npanel = 1;
   fig->width = 1100;
   fig->height = 650;
   plot_panel *p = &fig->p[0];
-  p->title = "objective per evaluation";
+  p->title = ptitle;
   p->xlabel = "evaluation";
-  p->ylabel = "fatigue / distance, MPa^3 s / m";
+  p->ylabel = "f = fatigue / distance (+ penalties), MPa s / m";
   p->legend = 1;
   p->ncurve = 2;
-  p->c[0] = (plot_curve){op->nhist, x, y, NULL, NULL, 0, PLOT_MARKERS, "evaluated point"};
-  p->c[1] = (plot_curve){op->nhist, x, best, NULL, NULL, 1, PLOT_SOLID, "best so far"};
+  p->c[0] = (plot_curve){n, x, y, NULL, NULL, 0, PLOT_MARKERS, "evaluated point"};
+  p->c[1] = (plot_curve){nb, bx, best, NULL, NULL, 1, PLOT_SOLID, "best so far"};
   char path[1100];
   path_of(path, sizeof path, c, file);
   logf_(c, title, file, plot_figure_png(fig, path, c->err, sizeof c->err) == 0);
-  free(fig), free(x), free(y), free(best);
+  free(fig), free(x), free(y), free(bx), free(best);
 }
 
 /* ---- Tables ---------------------------------------------------------------- */
