@@ -237,58 +237,53 @@ int main(int argc, char **argv)
     ms_free(pf);
   }
 
-  /* Bad input: a non-numeric cell, a missing column; exit 2, FILE:LINE, no output. */
+  /* Bad input, exit 2 with FILE:LINE, no output; and torques whose fatigue overflows. */
   snprintf(path, sizeof path, "%s/muscle_cli_bad.csv", work);
-  f = fopen(path, "w");
-  fprintf(f, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,1,2,3,4,5,6\n0.01,1,x2,3,4,5,6\n");
-  fclose(f);
   char bad_out[2048];
   snprintf(bad_out, sizeof bad_out, "%s/muscle_cli_bad_out.csv", work);
-  remove(bad_out);
   snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --out '%s' 2>'%s'",
            gait, path, model, bad_out, errpath);
-  CHECK(run(cmd) == 2, "non-numeric cell exit");
-  char *msg = slurp(errpath);
-  char want[2100];
-  snprintf(want, sizeof want, "%s:3: column 'r_knee': 'x2' is not a number", path);
-  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
-  f = fopen(bad_out, "r");
-  CHECK(!f, "output file written on bad input");
-  if (f)
-    fclose(f);
-  f = fopen(path, "w");
-  fprintf(f, "# comment\ntime,r_hip,r_knee,l_hip,l_knee,l_ankle\n0,1,2,4,5,6\n");
-  fclose(f);
-  CHECK(run(cmd) == 2, "missing column exit");
-  msg = slurp(errpath);
-  snprintf(want, sizeof want, "%s:2: column 'r_ankle' missing", path);
-  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
-  /* a column twice (it was read from the last one, silently) */
-  f = fopen(path, "w");
-  fprintf(f, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle,r_knee\n0,1,2,3,4,5,6,7\n");
-  fclose(f);
-  CHECK(run(cmd) == 2, "duplicate column exit");
-  msg = slurp(errpath);
-  snprintf(want, sizeof want, "%s:1: column 'r_knee' appears twice (columns 3 and 8)", path);
-  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
-  /* a header longer than a line may be: said so (it was 'column time missing') */
-  f = fopen(path, "w");
-  fputs("time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle", f);
-  for (int k = 0; k < 20000; k++)
-    fprintf(f, ",extra%d", k);
-  fputs("\n0,1,2,3,4,5,6\n", f);
-  fclose(f);
-  CHECK(run(cmd) == 2, "long header exit");
-  msg = slurp(errpath);
-  snprintf(want, sizeof want, "%s:1: line longer than", path);
-  CHECK(msg && strstr(msg, want), "message: %s", msg ? msg : "(none)");
-  /* torques no leg has (1e160 N m): the fatigue overflows, said, exit 1 (it was 0) */
-  f = fopen(path, "w");
-  fprintf(f, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,1e160,2,3,4,5,6\n"
-             "0.01,1e160,2,3,4,5,6\n");
-  fclose(f);
-  CHECK(run(cmd) == 1, "overflowing torques exit");
-  msg = slurp(errpath);
-  CHECK(msg && strstr(msg, "the fatigue is not finite"), "message: %s", msg ? msg : "(none)");
+  /* a header longer than a line may be (it was reported as 'column time missing') */
+  static char longhdr[300000];
+  size_t lh = (size_t)snprintf(longhdr, sizeof longhdr, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle");
+  for (int k = 0; k < 20000 && lh < sizeof longhdr - 32; k++)
+    lh += (size_t)snprintf(longhdr + lh, sizeof longhdr - lh, ",extra%d", k);
+  snprintf(longhdr + lh, sizeof longhdr - lh, "\n0,1,2,3,4,5,6\n");
+  const struct {
+    const char *text;
+    int rc;
+    const char *want; /* after "FILE" when it starts with ':' */
+  } bad[] = {
+    {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,1,2,3,4,5,6\n0.01,1,x2,3,4,5,6\n", 2,
+     ":3: column 'r_knee': 'x2' is not a number"},
+    {"# comment\ntime,r_hip,r_knee,l_hip,l_knee,l_ankle\n0,1,2,4,5,6\n", 2,
+     ":2: column 'r_ankle' missing"},
+    /* a column twice (it was read from the last one, silently) */
+    {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle,r_knee\n0,1,2,3,4,5,6,7\n", 2,
+     ":1: column 'r_knee' appears twice (columns 3 and 8)"},
+    {longhdr, 2, ":1: line longer than"},
+    /* torques no leg has (1e160 N m): the fatigue overflows, said, exit 1 (it was 0) */
+    {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,1e160,2,3,4,5,6\n0.01,1e160,2,3,4,5,6\n",
+     1, "the fatigue is not finite"},
+  };
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    remove(bad_out);
+    f = fopen(path, "w");
+    if (f) {
+      fputs(bad[k].text, f);
+      fclose(f);
+    }
+    CHECK(run(cmd) == bad[k].rc, "bad input %zu: exit not %d", k, bad[k].rc);
+    char *msg = slurp(errpath);
+    char want[2100];
+    snprintf(want, sizeof want, "%s%s", bad[k].want[0] == ':' ? path : "", bad[k].want);
+    CHECK(msg && strstr(msg, want), "bad input %zu: message: %s", k, msg ? msg : "(none)");
+    if (bad[k].rc == 2) {
+      f = fopen(bad_out, "r");
+      CHECK(!f, "bad input %zu: output file written", k);
+      if (f)
+        fclose(f);
+    }
+  }
   return failures ? 1 : 0;
 }
