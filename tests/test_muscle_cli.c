@@ -245,7 +245,8 @@ int main(int argc, char **argv)
            gait, path, model, bad_out, errpath);
   /* a header longer than a line may be (it was reported as 'column time missing') */
   static char longhdr[300000];
-  size_t lh = (size_t)snprintf(longhdr, sizeof longhdr, "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle");
+  size_t lh = (size_t)snprintf(longhdr, sizeof longhdr,
+                               "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle");
   for (int k = 0; k < 20000 && lh < sizeof longhdr - 32; k++)
     lh += (size_t)snprintf(longhdr + lh, sizeof longhdr - lh, ",extra%d", k);
   snprintf(longhdr + lh, sizeof longhdr - lh, "\n0,1,2,3,4,5,6\n");
