@@ -839,9 +839,14 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
     snprintf(what, sizeof what, "the ordering");
   else
     snprintf(what, sizeof what, "the ratios, ours %.2f and %.2f of the thesis's", rf, rs);
+  double hs[3];
+  for (int k = 0; k < 3; k++)
+    hs[k] = ww[k]->fatigue_total > 0 ? 100.0 * hf[k] * ww[k]->distance / ww[k]->fatigue_total
+                                     : NAN;
   snprintf(line, sizeof line,
            "Why we think ours differs in %s: (1) the hip flexors (iliacus, rectus femoris) carry "
-           "most of it: %.3f, %.3f, %.3f per metre (normal, flexible, SACH); their work is the "
+           "%.0f %%, %.0f %% and %.0f %% of it: %.3f, %.3f, %.3f per metre (normal, flexible, "
+           "SACH); their work is the "
            "swing hip's torque, which in our controller is a swing-thigh servo in world angles, "
            "not the thesis's pattern-tracking joint PD; (2) a prosthetic walker has no ankle "
            "muscles: the spring (flexible ankle) or the weld (SACH) carries the ankle torque at "
@@ -854,7 +859,7 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
            "6.2; (4) mean speeds differ (normal %.2f, flexible %.2f, SACH %.2f m/s; the "
            "thesis: 1.54, 1.52, 0.97 m/s over its 10 s). We did not tune the model toward the "
            "thesis's numbers.",
-           what, hf[0], hf[1], hf[2], 100.0 * share, (wn->fatigue_total - ankle) / wn->distance,
+           what, hs[0], hs[1], hs[2], hf[0], hf[1], hf[2], 100.0 * share, (wn->fatigue_total - ankle) / wn->distance,
            T > 0 ? wn->distance / T : 0.0, T > 0 ? wf->distance / T : 0.0,
            T > 0 ? ws->distance / T : 0.0);
   stab_note(t, line);
@@ -912,7 +917,12 @@ static void table72(outctx *c, study_walker *const *w, int nw)
            "Eq. 5.6, integral Eq. 5.10); distance = trunk COM travel (Eq. 7.1's d_CM).",
            nw ? w[0]->t[w[0]->n - 1] : 0.0);
   stab_note(t, line);
-  stab_note(t, "Thesis: published values of thesis Table 7.2 (optimised gaits, about 10 s).");
+  stab_note(t, "Thesis: fatigue, distance and fatigue / distance are thesis Table 7.2's "
+               "published values (optimised gaits, about 10 s); the other rows are not in that "
+               "table: its speed is our derivation (its distance over 10 s), its stance "
+               "fractions are Section 7.3.2's words (about 60 % in normal walking, 70 % for the "
+               "flexible ankle; not a result of its normal model), its heel contact the same "
+               "section's 75 % for the flexible ankle.");
   ratio_notes(t, w, nw, hc, to);
   for (int i = 0; i < nw; i++) {
     snprintf(line, sizeof line, "%s: %s, simulation %s%s%s; walking verdict: %s; muscles: %s",
