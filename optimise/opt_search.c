@@ -520,7 +520,8 @@ static opt_status poll_once(search *S)
     mesh_point(S, k, S->cx + (size_t)c * (size_t)n);
   }
   mark_feasible(S);
-  int chunk = S->s->poll_batch > 0 ? S->s->poll_batch : nc;
+  /* a chunk of nc or more is the complete poll (nc + 1 below means "found") */
+  int chunk = S->s->poll_batch > 0 && S->s->poll_batch < nc ? S->s->poll_batch : nc;
   int best = -1, fresh = 0;
   const int screening = S->screen && (S->s->screen_delta <= 0 ||
                                       ldexp(S->s->delta0, -st->level) <= S->s->screen_delta);

@@ -189,7 +189,9 @@ opt_problem opt_default_problem(void);
 opt_settings opt_default_settings(void);   /* 0.25, 0.0025, complete, 1 thread */
 
 /* Run the search on this process with s->threads threads.  x_out: [n] the
- * best point found (the start point on early errors).  Returns r->status. */
+ * best point found (the start point on an error after the inputs were
+ * accepted; untouched when they are refused, OPT_ERR_INPUT).  Returns
+ * r->status. */
 opt_status opt_search(const opt_problem *p, const opt_settings *s, double *x_out,
                       opt_result *r);
 

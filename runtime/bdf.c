@@ -14,6 +14,7 @@
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -347,6 +348,9 @@ bdf *bdf_new(const bdf_config *cfg, bdf_status *status, char *msg, size_t msg_si
         s->jsize = (size_t)s->nnz;
     } else {
         s->cfg.row_idx = NULL;
+        if ((size_t)n > SIZE_MAX / sizeof(double) / (size_t)n) /* n x n doubles overflow */
+            return new_fail(s, status, BDF_ERR_ALLOC, msg, msg_size,
+                            "bdf: a dense n x n matrix is beyond the address space");
         s->jsize = (size_t)n * n;
     }
     s->atol = alloc_vec(s, n);
@@ -1001,6 +1005,9 @@ static bdf_status guarded_step(bdf *s)
         if (s->tn + s->hh != s->t_stop) set_h(s, s->t_stop - s->tn);
         to_stop = 1;
     }
+    if (!isfinite(s->tn + s->hh))   /* stepped on without an end: t would overflow */
+        return fail_with(s, BDF_ERR_INPUT, s->tn, -1,
+                         "t + h is beyond the largest double (no stop time, no tout)");
     if (!(s->hh > 4.0 * UROUND * fabs(s->tn)))   /* t + h would not move t */
         return fail_with(s, BDF_ERR_H_MIN, s->tn,
                          worst_component(s, s->ee),
@@ -1028,7 +1035,7 @@ bdf_status bdf_step_to(bdf *s, double tout, double *t_reached)
     bdf_status st = check_ready(s);
     if (st != BDF_OK) return st;
     if (t_reached) *t_reached = s->tn;
-    if (isnan(tout)) return fail_with(s, BDF_ERR_INPUT, s->tn, -1, "tout is NaN");
+    if (!isfinite(tout)) return fail_with(s, BDF_ERR_INPUT, s->tn, -1, "tout is not finite");
     if (tout < s->tn - s->hused - tfuzz(s))
         return fail_with(s, BDF_ERR_BAD_T, s->tn, -1, "tout is behind the last step");
     if (!s->h_chosen) choose_h0(s, tout);

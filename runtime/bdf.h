@@ -66,7 +66,9 @@ const char *bdf_status_str(bdf_status st);
 
 /* ---- callbacks ----------------------------------------------------------- */
 /* All return 0 on success, > 0 for a recoverable failure (the step is cut and
- * retried), < 0 for a fatal failure (integration stops with a status).       */
+ * retried), < 0 for a fatal failure (integration stops with a status).  In
+ * bdf_init there is no step to cut: the explicit form's rhs returning > 0 at
+ * the initial point is BDF_ERR_RES_FATAL there.                              */
 
 /* Implicit form: F(t, y, yd) -> F.  y, yd, F: [n]. */
 typedef int (*bdf_residual_fn)(double t, const double *y, const double *yd,

@@ -6,6 +6,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -430,6 +431,7 @@ int bdf_linsol_dense_init_k(bdf_linsol *ls, int n, const int *col_ptr,
 {
     memset(ls, 0, sizeof *ls);
     if (n <= 0 || nk < 0 || 2 * nk > n) return -1;
+    if ((size_t)n > SIZE_MAX / sizeof(double) / (size_t)n) return -1; /* n x n overflows */
     dense_impl *d = ls_alloc(a, sizeof *d);
     if (!d) return -1;
     memset(d, 0, sizeof *d);

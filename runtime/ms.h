@@ -52,7 +52,7 @@ typedef struct ms_def {
   const double *arm;   /* n x m row-major, m (metres); copied */
   const double *pcsa;  /* m, m^2, > 0; copied */
   const double *fmax;  /* m, N, upper bounds, or NULL for none (MS_IPOPT only) */
-  double p;            /* objective exponent, >= 2 (default 3) */
+  double p;            /* objective exponent, 2 <= p <= 16 (default 3) */
   ms_method method;    /* default MS_EXACT */
   double tol;          /* accepted residual ||A F - tau||_inf, N m (default 1e-9) */
   int warm_start;      /* 1 (default): start from the previous sample's answer */
@@ -143,7 +143,7 @@ typedef struct ms_stats {
   ms_failure fail[MS_FAIL_KEEP];
 } ms_stats;
 
-void ms_stats_init(ms_stats *st, int njoint);
+void ms_stats_init(ms_stats *st, int njoint); /* njoint clamped to 0..MS_MAX_JOINTS */
 void ms_stats_add(ms_stats *st, double t, const double *tau, const ms_info *info);
 long ms_stats_nbad(const ms_stats *st); /* infeasible + failed + bad input */
 /* One line per kept failure, "t=... tau=[...] status", plus a summary line. */
@@ -178,7 +178,7 @@ typedef struct ms_fatigue {
 } ms_fatigue;
 
 void ms_fatigue_init(ms_fatigue *fa, int m, const double *pcsa, double p,
-                     double stress_unit);
+                     double stress_unit); /* m clamped to 0..MS_MAX_MUSCLES */
 /* Add one sample at time t (s, strictly increasing).  Returns 0, or -1 if t
  * does not increase or F is not finite (sample ignored). */
 int ms_fatigue_add(ms_fatigue *fa, double t, const double *F);

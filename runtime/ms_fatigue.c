@@ -26,10 +26,11 @@ void ms_fatigue_init(ms_fatigue *fa, int m, const double *pcsa, double p,
                      double stress_unit)
 {
   memset(fa, 0, sizeof *fa);
-  fa->m = m > MS_MAX_MUSCLES ? MS_MAX_MUSCLES : m;
+  fa->m = m > MS_MAX_MUSCLES ? MS_MAX_MUSCLES : m < 0 ? 0 : m; /* clamped to 0..MS_MAX_MUSCLES */
   fa->p = p;
   fa->stress_unit = stress_unit;
-  memcpy(fa->pcsa, pcsa, sizeof(double) * fa->m);
+  if (fa->m > 0)
+    memcpy(fa->pcsa, pcsa, sizeof(double) * (size_t)fa->m);
 }
 
 int ms_fatigue_add(ms_fatigue *fa, double t, const double *F)

@@ -54,8 +54,9 @@ ms_problem *ms_new(const ms_def *def, char *err, size_t errlen)
   for (int i = 0; i < m; i++) {
     if (!(def->pcsa[i] > 0.0) || !isfinite(def->pcsa[i]))
       FAIL("muscle %d: PCSA %g m^2 must be finite and > 0", i, def->pcsa[i]);
-    if (def->fmax && !(def->fmax[i] > 0.0))
-      FAIL("muscle %d: Fmax %g N must be > 0", i, def->fmax[i]);
+    if (def->fmax && !(def->fmax[i] > 0.0 && isfinite(def->fmax[i])))
+      FAIL("muscle %d: Fmax %g N must be finite and > 0 (omit fmax for no bound)", i,
+           def->fmax[i]);
     if (def->pcsa[i] > pmax)
       pmax = def->pcsa[i];
     int any = 0;
@@ -71,6 +72,10 @@ ms_problem *ms_new(const ms_def *def, char *err, size_t errlen)
     if (!any)
       FAIL("muscle %d crosses no joint (all moment arms zero)", i);
   }
+  for (int i = 0; i < m; i++) /* the solvers' weights (pmax / pcsa_i)^p must be numbers */
+    if (!isfinite(pow(pmax / def->pcsa[i], def->p)))
+      FAIL("muscle %d: PCSA %g m^2 beside the largest %g m^2 overflows the weight at p = %g",
+           i, def->pcsa[i], pmax, def->p);
 #undef FAIL
   ms_problem *pb = calloc(1, sizeof *pb);
   if (!pb) {
@@ -348,6 +353,9 @@ double ms_feasibility(const ms_problem *pb, const double *tau, double *F_nnls)
 {
   const int n = pb->n, m = pb->m;
   double ts = norm2(n, tau);
+  for (int j = 0; j < n; j++) /* norm2 may pass over a NaN: such tau has no answer */
+    if (!isfinite(tau[j]))
+      ts = NAN;
   double x[MS_MAX_MUSCLES] = {0};
   if (ts == 0.0 || !isfinite(ts)) {
     if (F_nnls)
@@ -449,7 +457,8 @@ double ms_feasibility(const ms_problem *pb, const double *tau, double *F_nnls)
 void ms_stats_init(ms_stats *st, int njoint)
 {
   memset(st, 0, sizeof *st);
-  st->njoint = njoint;
+  /* clamped to 0..MS_MAX_JOINTS: a failure keeps that many torques */
+  st->njoint = njoint < 0 ? 0 : njoint > MS_MAX_JOINTS ? MS_MAX_JOINTS : njoint;
 }
 
 void ms_stats_add(ms_stats *st, double t, const double *tau, const ms_info *info)

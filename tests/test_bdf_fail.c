@@ -275,7 +275,35 @@ static void test_bad_input(void)
     CHECK(bdf_interp(s, 1.5, &y, NULL) == BDF_ERR_BAD_T, "interp ahead of t_n accepted");
     CHECK(bdf_interp(s, -1.0, &y, NULL) == BDF_ERR_BAD_T, "interp behind the step accepted");
     CHECK(bdf_set_stop_time(s, NAN) == BDF_ERR_INPUT, "NaN stop time accepted");
+    /* no end: tout = inf is refused (it returned BDF_OK with t = inf and a NaN
+       state), and stepping on without one stops before t overflows */
+    CHECK(bdf_step_to(s, INFINITY, &t) == BDF_ERR_INPUT, "tout = inf accepted");
+    CHECK(bdf_init(s, 0.0, &y0, NULL) == BDF_OK, "init again");
+    bdf_status sst = BDF_OK;
+    long k = 0;
+    for (; k < 100000 && sst == BDF_OK; k++)
+        sst = bdf_step(s, &t);
+    CHECK(sst == BDF_ERR_INPUT && isfinite(t), "stepping on: status %d after %ld steps, t %g",
+          (int)sst, k, t);
+    printf("  %-28s -> %s (after %ld steps, t = %.3g)\n", "bdf_step without an end",
+           bdf_last_message(s), k, t);
     bdf_free(s);
+
+    /* an n x n dense matrix beyond the address space: refused, not wrapped
+       (n = 1518500250 asked for 291 MB and succeeded) */
+    {
+        bdf_linsol ls;
+        CHECK(bdf_linsol_dense_init(&ls, 1518500250, NULL, NULL, NULL) < 0,
+              "dense n = 1518500250 accepted");
+        bdf_config big = good;
+        big.n = 2000000000;
+        bdf_status bst = BDF_OK;
+        char bmsg[160] = "";
+        bdf *b = bdf_new(&big, &bst, bmsg, sizeof bmsg);
+        CHECK(!b && bst == BDF_ERR_ALLOC && strstr(bmsg, "address space"),
+              "dense n = 2e9: status %d, %s", (int)bst, bmsg);
+        bdf_free(b);
+    }
 
     bdf_config imp = bdf_config_default();
     imp.n = 1;

@@ -622,6 +622,36 @@ static void mode_cases_new_errors(void)
   pc[4] = 0.0;
   d.pcsa = pc;
   CHECK(!ms_new(&d, err, sizeof err) && strstr(err, "PCSA"), "zero PCSA: %s", err);
+  /* accepted before, and then every solve failed (Ipopt: invalid number) */
+  memcpy(pc, pcsa9, sizeof pc);
+  pc[4] = 1e-30; /* (pmax / 1e-30)^16 overflows the weight */
+  d.p = 16.0;
+  CHECK(!ms_new(&d, err, sizeof err) && strstr(err, "overflows"), "PCSA 1e-30 at p 16: %s", err);
+  d.p = 3.0;
+  d.pcsa = pcsa9;
+  d.method = MS_IPOPT;
+  fm[2] = INFINITY;
+  d.fmax = fm;
+  CHECK(!ms_new(&d, err, sizeof err) && strstr(err, "finite"), "Fmax inf accepted: %s", err);
+  d.fmax = NULL;
+  d.method = MS_EXACT;
+  /* a NaN torque has no feasibility (norm2 passed over it, so {NaN, 0, ...} was
+     "feasible" with F = 0) */
+  ms_problem *pb = ms_new(&d, err, sizeof err);
+  CHECK(pb != NULL, "%s", err);
+  if (pb) {
+    double tau[NJ] = {0}, Fn[NM];
+    tau[0] = NAN;
+    CHECK(isnan(ms_feasibility(pb, tau, Fn)) && isnan(Fn[0]), "NaN torque feasible");
+    ms_free(pb);
+  }
+  /* sizes out of range are clamped, not used to index */
+  ms_stats st;
+  ms_stats_init(&st, 12);
+  CHECK(st.njoint == MS_MAX_JOINTS, "ms_stats_init(12): njoint %d", st.njoint);
+  ms_fatigue fa;
+  ms_fatigue_init(&fa, -3, pcsa9, 3.0, 1e6);
+  CHECK(fa.m == 0, "ms_fatigue_init(-3): m %d", fa.m);
 }
 
 static int mode_cases(void)

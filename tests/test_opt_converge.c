@@ -224,6 +224,18 @@ static void test_opportunistic(void)
   CHECK(st == OPT_CONVERGED, "status %s", opt_status_name(st));
   for (int i = 0; i < 4; i++)
     CHECK(fabs(x[i] - o.c[i]) <= 0.0025, "x[%d] = %.6f", i, x[i]);
+  /* a batch of 2n or more is the complete poll: the same search, bit for bit
+     (a batch above 2n used to skip every poll and return the start point) */
+  double xc[4], xb[4];
+  opt_result rc, rb;
+  s.poll_batch = 0;
+  opt_search(&p, &s, xc, &rc);
+  s.poll_batch = 2 * 4 + 3;
+  st = opt_search(&p, &s, xb, &rb);
+  CHECK(st == OPT_CONVERGED && rb.evals == rc.evals && rb.accepted == rc.accepted &&
+            rb.accepted > 0 && !memcmp(xb, xc, sizeof xb),
+        "poll_batch 11 of 8 candidates: %s, %ld evals, %ld accepted (complete: %ld, %ld)",
+        opt_status_name(st), rb.evals, rb.accepted, rc.evals, rc.accepted);
 }
 
 static void *null_create(int worker, void *user)
