@@ -247,8 +247,8 @@ static void panel(const plot_panel *p)
     return;
   PLFLT lwid, lhei;
   pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.03, 0.0, 0.06, 0, 1, 1,
-           0, 0, nl, opt, 0.8, 0.6, 1.8, 0.0, tcol, txt, NULL, NULL, NULL, NULL, lcol, lsty, lw,
+           PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.01, 0.0, 0.04, 0, 1, 1,
+           0, 0, nl, opt, 0.5, 0.6, 1.8, 0.0, tcol, txt, NULL, NULL, NULL, NULL, lcol, lsty, lw,
            scol, ssc, snum, sym);
 }
 
@@ -267,7 +267,7 @@ int plot_figure_png(const plot_figure *fig, const char *path, char *err, size_t 
   /* layout in normalised device coordinates: a title band on top and a
      legend column on the right; gaps in pixels so that labels never overlap */
   const int W = fig->width > 0 ? fig->width : 1400, H = fig->height > 0 ? fig->height : 900;
-  const double top = 1.0 - 95.0 / H, bottom = 0.0, left = 0.0, right = 0.80;
+  const double top = 1.0 - 95.0 / H, bottom = 0.0, left = 0.0, right = 0.78;
   const double cw = (right - left) / fig->ncol, rh = (top - bottom) / fig->nrow;
   const double gl = 115.0 / W, gr = 15.0 / W, gb = 100.0 / H, gt = 48.0 / H;
   plschr(0, 0.7);
