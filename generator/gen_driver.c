@@ -155,7 +155,8 @@ int gen_driver_run(const gen_driver_opts *o)
       /* a fixed root and nothing but welds: nothing moves */
       int moving = 0;
       for (int b = 0; b < st.m->nbody; b++)
-        moving |= st.m->bodies[b].joint != GM_JOINT_FIXED && st.m->bodies[b].joint != GM_JOINT_WELD;
+        moving |= st.m->bodies[b].joint != GM_JOINT_FIXED &&
+                  st.m->bodies[b].joint != GM_JOINT_WELD;
       if (!moving) {
         fprintf(stderr, "%s: %s: the model has no coordinates (a fixed root and only welds): "
                 "there are no equations of motion to generate\n", prog, st.m->path);

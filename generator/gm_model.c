@@ -12,13 +12,13 @@
 #include "gm_model.h"
 #include "gu_util.h"
 
-#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h> /* strcasecmp: names that differ only in case */
 #include <yaml.h>
 
 #define GM_PI 3.14159265358979323846
@@ -447,13 +447,6 @@ static void resolve(const char *prefix, int leg_name, const char *s, char out[GM
 
 static size_t name_limit(const char *prefix) { return GM_NAME_MAX - 1 - strlen(prefix); }
 
-/* Equal ignoring ASCII case (and so also when equal). */
-static int same_but_case(const char *a, const char *b) {
-  for (; *a && *b; a++, b++)
-    if (tolower((unsigned char)*a) != tolower((unsigned char)*b)) return 0;
-  return *a == *b;
-}
-
 /* Inside the legs section, name nm (not one of the leg's own names) that is
  * another leg's name written with its side prefix: r_thigh, l_hip.  The
  * leg's own bodies and joints are named without the prefix. */
@@ -633,7 +626,7 @@ static int finish_bodies(rd *r, const yaml_node_t *bodies_node) {
         return fail(r, r->st[i].joint_line, f, "duplicate joint name '%s' (first on line %d)",
                     r->st[i].b.joint_name, r->st[j].joint_line);
       }
-      if (same_but_case(r->st[i].b.joint_name, r->st[j].b.joint_name)) {
+      if (!strcasecmp(r->st[i].b.joint_name, r->st[j].b.joint_name)) {
         pathf(f, "%s.joint.name", r->st[i].path);
         return fail(r, r->st[i].joint_line, f, "joint name '%s' differs from '%s' (line %d) only "
                     "in case: the generated code names coordinates in upper case",
@@ -644,7 +637,7 @@ static int finish_bodies(rd *r, const yaml_node_t *bodies_node) {
   for (int i = 0; i < r->nst; i++) {
     static const char *const coord[3] = {"x", "y", "pitch"};
     for (int c = 0; c < 3; c++)
-      if (!is_root_type(r->st[i].b.joint) && same_but_case(r->st[i].b.joint_name, coord[c])) {
+      if (!is_root_type(r->st[i].b.joint) && !strcasecmp(r->st[i].b.joint_name, coord[c])) {
         pathf(f, "%s.joint.name", r->st[i].path);
         return fail(r, r->st[i].joint_line, f, "joint name '%s' is taken by the free root's "
                     "coordinates x, y, pitch", r->st[i].b.joint_name);
@@ -731,7 +724,7 @@ static int parse_contact(rd *r, const yaml_node_t *n, const char *path, const ch
     if (strcmp(m->contacts[i].name, c->name) == 0)
       return fail(r, line_of(nn), f, "duplicate contact name '%s' (first on line %d)", c->name,
                   m->contacts[i].line);
-    if (same_but_case(m->contacts[i].name, c->name))
+    if (!strcasecmp(m->contacts[i].name, c->name))
       return fail(r, line_of(nn), f, "contact name '%s' differs from '%s' (line %d) only in "
                   "case: the generated code names contacts in upper case", c->name,
                   m->contacts[i].name, m->contacts[i].line);

@@ -36,6 +36,23 @@ static int out_kind(const char *path)
   return S_ISREG(st.st_mode) ? OUT_FILE : OUT_STREAM;
 }
 
+/* The directory part of path into dir ("." without one, "/" for a file in
+ * the root); returns the file name's start, or NULL (ENAMETOOLONG). */
+static const char *split_dir(const char *path, char *dir, size_t n)
+{
+  const char *slash = strrchr(path, '/');
+  if (!slash) {
+    snprintf(dir, n, ".");
+    return path;
+  }
+  if ((size_t)(slash - path) >= n) {
+    errno = ENAMETOOLONG;
+    return NULL;
+  }
+  snprintf(dir, n, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+  return slash + 1;
+}
+
 int gu_out_open(gu_out *o, const char *path)
 {
   memset(o, 0, sizeof *o);
@@ -53,6 +70,7 @@ int gu_out_open(gu_out *o, const char *path)
     o->f = fopen(path, "wb");
     return o->f ? 0 : -1;
   }
+  strcpy(o->path, path);
   struct stat lst;
   char *real = NULL;
   if (kind == OUT_FILE && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) &&
@@ -67,8 +85,6 @@ int gu_out_open(gu_out *o, const char *path)
       return -1;
     }
   }
-  if (!o->path[0])
-    strcpy(o->path, path);
   snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", o->path, (long)getpid());
   o->f = fopen(o->tmp, "wb");
   return o->f ? 0 : -1;
@@ -104,15 +120,11 @@ int gu_same_path(const char *a, const char *b)
   struct stat sa, sb;
   if (stat(a, &sa) == 0 && stat(b, &sb) == 0)
     return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-  const char *na = strrchr(a, '/'), *nb = strrchr(b, '/');
-  na = na ? na + 1 : a;
-  nb = nb ? nb + 1 : b;
-  if (strcmp(na, nb))
-    return 0;
   char da[1024], db[1024];
-  snprintf(da, sizeof da, "%.*s", (int)(na - a), a);
-  snprintf(db, sizeof db, "%.*s", (int)(nb - b), b);
-  char *ra = realpath(da[0] ? da : ".", NULL), *rb = realpath(db[0] ? db : ".", NULL);
+  const char *na = split_dir(a, da, sizeof da), *nb = split_dir(b, db, sizeof db);
+  if (!na || !nb || strcmp(na, nb))
+    return 0;
+  char *ra = realpath(da, NULL), *rb = realpath(db, NULL);
   const int same = ra && rb ? !strcmp(ra, rb) : !strcmp(da, db);
   free(ra);
   free(rb);
@@ -130,16 +142,8 @@ int gu_out_check(const char *path)
   }
   struct stat st;
   char dir[1024];
-  const char *slash = strrchr(path, '/');
-  if (!slash)
-    snprintf(dir, sizeof dir, ".");
-  else if (slash == path)
-    snprintf(dir, sizeof dir, "/");
-  else if ((size_t)(slash - path) >= sizeof dir) {
-    errno = ENAMETOOLONG;
+  if (!split_dir(path, dir, sizeof dir))
     return -1;
-  } else
-    snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
   if (stat(dir, &st) != 0)
     return -1;
   if (!S_ISDIR(st.st_mode)) {

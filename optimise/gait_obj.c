@@ -127,16 +127,9 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
     snprintf(err, errlen, "simulated time %g: must be a finite number > 0", d->t_end);
     return -1;
   }
-  if (d->t_end * m->sim.out_rate < 1) { /* every run would be refused (rt_sim_run) */
-    snprintf(err, errlen, "simulated time %g s: at out_rate %g Hz that is fewer than the 2 "
-             "samples a run needs", d->t_end, m->sim.out_rate);
-    return -1;
-  }
-  if (d->t_end * m->sim.out_rate > GM_MAX_SAMPLES) { /* every run would be refused */
-    snprintf(err, errlen,
-             "simulated time %g s: at out_rate %g Hz that is %.3g samples, more than the %g a "
-             "run keeps",
-             d->t_end, m->sim.out_rate, d->t_end * m->sim.out_rate, (double)GM_MAX_SAMPLES);
+  char why[200];
+  if (rt_sim_samples_check(d->t_end, m->sim.out_rate, why, sizeof why)) { /* every run */
+    snprintf(err, errlen, "simulated time: %s", why);
     return -1;
   }
   P->limits = rt_verdict_limits_for(rt_verdict_prosthetic(m), d->t_end);

@@ -612,9 +612,8 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     fprintf(stderr, "%s: warning: re-evaluating the answer gives %.17g, the search had %.17g\n",
             cmd, e1.f, r.f);
   /* outputs */
-  char path[1400], header[1024];
+  char header[1024];
   int werr = 0;
-  snprintf(path, sizeof path, "%s/%s", outdir, base_name(model));
   char restarted[64] = "";
   if (s.restarts > 0)
     snprintf(restarted, sizeof restarted, " (%ld of %d restarts)", r.restarts, s.restarts);
@@ -628,20 +627,17 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
            gobj_mode_name(d.mode), P->n, d.t_end, delta0, delta_min, restarted,
            opt_status_name(st), r.evals, r.polls, e0.f, r.f,
            r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "");
-  if (gobj_write_model(P, x, path, header, err, sizeof err)) {
+  if (gobj_write_model(P, x, mout, header, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
     werr++;
   }
-  char hpath[1400];
-  snprintf(hpath, sizeof hpath, "%s/history.csv", outdir);
-  if (write_history(logpath, hpath, P, err, sizeof err)) {
+  if (write_history(logpath, hout, P, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
     werr++;
   }
-  snprintf(path, sizeof path, "%s/summary.json", outdir);
   gu_out o;
-  if (gu_out_open(&o, path)) {
-    fprintf(stderr, "%s: %s: %s\n", cmd, path, strerror(errno));
+  if (gu_out_open(&o, sout)) {
+    fprintf(stderr, "%s: %s: %s\n", cmd, sout, strerror(errno));
     werr++;
   } else {
     FILE *f = o.f;
@@ -689,7 +685,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     }
     fprintf(f, "}\n");
     if (gu_out_commit(&o)) {
-      fprintf(stderr, "%s: %s: %s\n", cmd, path, strerror(errno));
+      fprintf(stderr, "%s: %s: %s\n", cmd, sout, strerror(errno));
       werr++;
     }
   }
@@ -710,8 +706,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     if (werr)
       printf("  %d of the outputs not written (above)\n", werr);
     else
-      printf("  wrote %s/%s, %s/history.csv, %s/summary.json\n", outdir, base_name(model),
-             outdir, outdir);
+      printf("  wrote %s, %s, %s\n", mout, hout, sout);
   }
   rc = st == OPT_FATAL || werr ? EXIT_FAIL : EXIT_OK;
 out:

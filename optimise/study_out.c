@@ -825,13 +825,14 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
       ankle += wn->fatigue_group[g];
   const double share = wn->fatigue_total > 0 ? ankle / wn->fatigue_total : 0.0;
   const double T = wn->n > 1 ? wn->t[wn->n - 1] - wn->t[0] : 0.0;
-  /* the hip flexors (iliacus, rectus femoris) per metre */
-  double hf[3] = {0, 0, 0};
+  /* the hip flexors (iliacus, rectus femoris): per metre, and their share (%) */
+  double hf[3] = {0, 0, 0}, hs[3];
   const study_walker *ww[3] = {wn, wf, ws};
   for (int k = 0; k < 3; k++) {
     for (int g = 0; g < ww[k]->nmus; g++)
       if (!strcmp(ww[k]->mus[g], "iliacus") || !strcmp(ww[k]->mus[g], "rectus_femoris"))
         hf[k] += ww[k]->fatigue_group[g];
+    hs[k] = ww[k]->fatigue_total > 0 ? 100.0 * hf[k] / ww[k]->fatigue_total : NAN;
     hf[k] /= ww[k]->distance;
   }
   char what[256];
@@ -839,10 +840,6 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
     snprintf(what, sizeof what, "the ordering");
   else
     snprintf(what, sizeof what, "the ratios, ours %.2f and %.2f of the thesis's", rf, rs);
-  double hs[3];
-  for (int k = 0; k < 3; k++)
-    hs[k] = ww[k]->fatigue_total > 0 ? 100.0 * hf[k] * ww[k]->distance / ww[k]->fatigue_total
-                                     : NAN;
   snprintf(line, sizeof line,
            "Why we think ours differs in %s: (1) the hip flexors (iliacus, rectus femoris) carry "
            "%.0f %%, %.0f %% and %.0f %% of it: %.3f, %.3f, %.3f per metre (normal, flexible, "
@@ -859,7 +856,8 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
            "6.2; (4) mean speeds differ (normal %.2f, flexible %.2f, SACH %.2f m/s; the "
            "thesis: 1.54, 1.52, 0.97 m/s over its 10 s). We did not tune the model toward the "
            "thesis's numbers.",
-           what, hs[0], hs[1], hs[2], hf[0], hf[1], hf[2], 100.0 * share, (wn->fatigue_total - ankle) / wn->distance,
+           what, hs[0], hs[1], hs[2], hf[0], hf[1], hf[2], 100.0 * share,
+           (wn->fatigue_total - ankle) / wn->distance,
            T > 0 ? wn->distance / T : 0.0, T > 0 ? wf->distance / T : 0.0,
            T > 0 ? ws->distance / T : 0.0);
   stab_note(t, line);

@@ -325,6 +325,21 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
   return rt_sim_run_from(sm, o, y0, r);
 }
 
+int rt_sim_samples_check(double t_end, double out_rate, char *msg, size_t msglen)
+{
+  const double ns = t_end * out_rate;
+  if (ns > GM_MAX_SAMPLES)
+    snprintf(msg, msglen, "%.6g s at %g Hz is %.3g samples, more than the %g a run keeps "
+             "(shorten the time or lower the output rate)", t_end, out_rate, ns,
+             (double)GM_MAX_SAMPLES);
+  else if (!(ns >= 1)) /* a run's measures need two samples */
+    snprintf(msg, msglen, "%.6g s at %g Hz is fewer than the 2 samples a run needs (raise the "
+             "output rate or the time)", t_end, out_rate);
+  else
+    return 0;
+  return -1;
+}
+
 rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
                               const double *y0, rt_sim_result *r)
 {
@@ -342,19 +357,10 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
              "bad run options: t_end, rtol, atol and out_rate must be finite and > 0");
     return r->status;
   }
-  if (o->t_end * o->out_rate > GM_MAX_SAMPLES) {
+  char why[200];
+  if (rt_sim_samples_check(o->t_end, o->out_rate, why, sizeof why)) {
     r->status = RT_SIM_BAD_INPUT;
-    snprintf(r->message, sizeof r->message,
-             "bad run options: %.6g s at %g Hz is %.3g samples, more than the %g a run keeps "
-             "(shorten the time or lower the output rate)",
-             o->t_end, o->out_rate, o->t_end * o->out_rate, (double)GM_MAX_SAMPLES);
-    return r->status;
-  }
-  if (o->t_end * o->out_rate < 1) { /* a run's measures need two samples */
-    r->status = RT_SIM_BAD_INPUT;
-    snprintf(r->message, sizeof r->message,
-             "bad run options: %.6g s at %g Hz is fewer than the 2 samples a run needs "
-             "(raise the output rate or the time)", o->t_end, o->out_rate);
+    snprintf(r->message, sizeof r->message, "bad run options: %s", why);
     return r->status;
   }
   for (int i = 0; i < ny; i++)

@@ -118,6 +118,12 @@ typedef struct rt_sim_result {
   double settle_t;               /* s reached by the settling run */
 } rt_sim_result;
 
+/* Whether a run of t_end s at out_rate Hz has a length a run can take: at
+ * least 2 samples (its measures need them), at most GM_MAX_SAMPLES.  0, or
+ * -1 with the reason in msg.  rt_sim_run checks it; a caller that sets up
+ * many runs (the optimiser) checks it once up front. */
+int rt_sim_samples_check(double t_end, double out_rate, char *msg, size_t msglen);
+
 /* Run.  Returns the status (also in r->status); never aborts. */
 rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_result *r);
 /* Start from a given state y0 (ny) instead of rt_sim_initial_state. */

@@ -386,16 +386,13 @@ static int run(int argc, char **argv)
       fprintf(stderr, "gait simulate: unknown option '%s' (see --help)\n", a);
       return GAIT_EXIT_USAGE;
     }
-    if (dst == &rtol && gu_parse_double(val, &rtol) == 0 && !(rtol > 0 && rtol < 1)) {
-      fprintf(stderr, "gait simulate: --rtol: '%s' is not a valid value (0 < rtol < 1, as "
-                      "simulation.rtol in a model file)\n", val);
-      return GAIT_EXIT_USAGE;
-    }
-    const int is_phase = dst == &phase || dst == &settle_phase;
-    if (dst && (gu_parse_double(val, dst) || !(*dst > 0 || is_phase) ||
-                (is_phase && !(*dst >= 0 && *dst < 1)))) {
+    /* phases in [0, 1), rtol in (0, 1) as simulation.rtol in a model file, others > 0 */
+    const int is_phase = dst == &phase || dst == &settle_phase, below1 = is_phase || dst == &rtol;
+    if (dst && (gu_parse_double(val, dst) || !(*dst > 0 || is_phase) || (below1 && !(*dst < 1)) ||
+                (is_phase && !(*dst >= 0)))) {
       fprintf(stderr, "gait simulate: %s: '%s' is not a valid value (%s)\n", a, val,
-              is_phase ? "0 <= phase < 1" : "a finite number > 0");
+              is_phase ? "0 <= phase < 1" : dst == &rtol ? "0 < rtol < 1, as simulation.rtol "
+              "in a model file" : "a finite number > 0");
       return GAIT_EXIT_USAGE;
     }
   }
