@@ -499,6 +499,10 @@ int gen_cfile_write(const gen_mech *s, const gen_cfile_opts *o, char *err, size_
     return fail(err, errlen, "%s: cannot write: %s", cp, strerror(e));
   }
   if (gen_cfile_emit(s, o, oh.f, oc.f, err, errlen) != 0) {
+    const int e = errno;
+    if (ferror(oh.f) || ferror(oc.f)) /* a full disk, a file size limit */
+      fail(err, errlen, "%s: write error: %s", ferror(oh.f) ? hp : cp,
+           e ? strerror(e) : "unknown");
     gu_out_abort(&oh);
     gu_out_abort(&oc);
     return -1;

@@ -320,10 +320,8 @@ int gen_emit_function(FILE *f, const gen_graph *g, const char *signature,
       }
     free(st.v);
     fputs("}\n", f);
-    if (ferror(f)) {
-      fprintf(stderr, "gen_emit: write error\n");
-      rc = -1;
-    }
+    if (ferror(f))
+      rc = -1; /* the caller names the file */
   }
   free(mark);
   free(E.uses);

@@ -40,7 +40,8 @@ typedef struct gen_emit_out {
  * family_arrays[f] is the C array name for symbol family f (NULL: family not
  * allowed in this function; emitting it is an error).
  * Returns 0, or -1 with a message on stderr; on error nothing is written
- * (everything is validated first), except after an I/O error. */
+ * (everything is validated first), except after an I/O error, which returns
+ * -1 without a message (ferror(f) is set; the caller names the file). */
 int gen_emit_function(FILE *f, const gen_graph *g, const char *signature,
                       const char *const *family_arrays, int nfamilies,
                       const gen_emit_out *outs, int nouts);

@@ -5,10 +5,12 @@
  *   - --help: exit 0, every option explained; unknown options and passes: 2;
  *   - two generations of the same model are byte-identical, gaitgen and
  *     `gait generate` agree, --check passes, --dump-after works per pass;
- *   - -o makes missing parents and refuses a regular file;
+ *   - -o makes missing parents and refuses a regular file; a failing write
+ *     (a file size limit) names the file, exits 1 and leaves nothing;
  *   - inspect: the wrong number of values gives exit 2 and the coordinate
  *     names; its kinetic energy at a state equals the emitted energy().
  * usage: test_gen_cli SOURCE_DIR GAITGEN CLIDRV TMPDIR */
+#include <dirent.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -141,6 +143,23 @@ int main(int argc, char **argv)
   expect(rc == 0 && stat(b, &sb) == 0, "gait generate -o a new nested directory", err);
   rc = sh(&out, &err, "'%s' generate '%s/models/normal.yaml' -o '%s'", drv, src, b);
   expect(rc != 0 && err && strstr(err, "Not a directory"), "gait generate -o onto a file", err);
+
+  /* a write that fails (a file size limit, as a full disk would): the file is
+     named, exit 1, and nothing is left in the directory */
+  snprintf(a, sizeof a, "%s/fsize", tmp);
+  rc = sh(&out, &err, "(ulimit -f 8; trap '' XFSZ; exec '%s' generate '%s/models/normal.yaml' "
+          "-o '%s')", drv, src, a);
+  expect(rc == 1 && err && strstr(err, "fsize/normal.c: write error: File too large"),
+         "gait generate on a failing write: exit 1 naming the file", err);
+  {
+    DIR *dir = opendir(a);
+    int left = 0;
+    for (struct dirent *de; dir && (de = readdir(dir));)
+      left += strcmp(de->d_name, ".") && strcmp(de->d_name, "..");
+    if (dir)
+      closedir(dir);
+    expect(dir && left == 0, "a failed write leaves no file behind", NULL);
+  }
 
   /* names that cannot name generated code: refused, with the reason */
   {
