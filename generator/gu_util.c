@@ -276,9 +276,29 @@ static volatile sig_atomic_t g_interrupted;
 static struct sigaction g_old_int, g_old_term;
 static int g_armed;
 
+static char g_note[512];
+static volatile size_t g_note_len;
+
 static void on_interrupt(int sig)
 {
   g_interrupted = sig;
+  if (g_note_len) { /* async-signal-safe: one write(2) of a prepared text */
+    ssize_t w = write(STDERR_FILENO, g_note, g_note_len);
+    (void)w;
+  }
+}
+
+void gu_interrupt_note(const char *text)
+{
+  g_note_len = 0;
+  if (!text)
+    return;
+  size_t len = strlen(text);
+  if (len >= sizeof g_note)
+    len = sizeof g_note - 1;
+  memcpy(g_note, text, len);
+  g_note[len] = 0;
+  g_note_len = len;
 }
 
 volatile sig_atomic_t *gu_interrupt_flag(void)
@@ -305,6 +325,7 @@ void gu_interrupt_disarm(void)
   sigaction(SIGINT, &g_old_int, NULL);
   sigaction(SIGTERM, &g_old_term, NULL);
   g_armed = 0;
+  g_note_len = 0;
 }
 
 void gu_json_str(FILE *f, const char *s)

@@ -70,6 +70,10 @@ int gu_stderr_is_tty(void);
 volatile sig_atomic_t *gu_interrupt_flag(void);
 void gu_interrupt_arm(void);
 void gu_interrupt_disarm(void);
+/* A text the handler writes to stderr when the first signal arrives (NULL:
+ * none; disarm clears it): what happens next, said at once, before a launcher
+ * such as mpirun follows its SIGTERM with SIGKILL. */
+void gu_interrupt_note(const char *text);
 
 /* Parse a finite double / positive integer option value; 0 on success. */
 int gu_parse_double(const char *s, double *out);

@@ -6,7 +6,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "gait_obj.h"
 #include "gu_progress.h"
@@ -257,7 +259,50 @@ static int start_from(const char *cmd, gm_model *m, const char *model, const cha
   return rc;
 }
 
+/* A launched rank that echoes another (gopt_backend.echo_rank) sends what it
+ * would print before the search starts to /dev/null: its messages about the
+ * options and files are that rank's, word for word. */
+static int g_saved_fd[2] = {-1, -1};
+
+static void silence(void)
+{
+  const int null = open("/dev/null", O_WRONLY);
+  if (null < 0)
+    return;
+  fflush(stdout);
+  fflush(stderr);
+  for (int k = 0; k < 2; k++) {
+    g_saved_fd[k] = dup(k + 1);
+    if (g_saved_fd[k] >= 0)
+      dup2(null, k + 1);
+  }
+  close(null);
+}
+
+static void unsilence(void)
+{
+  fflush(stdout);
+  fflush(stderr);
+  for (int k = 0; k < 2; k++)
+    if (g_saved_fd[k] >= 0) {
+      dup2(g_saved_fd[k], k + 1);
+      close(g_saved_fd[k]);
+      g_saved_fd[k] = -1;
+    }
+}
+
+static int cli_main(int tune, int argc, char **argv, const gopt_backend *be);
+
 int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
+{
+  if (be->echo_rank && be->echo_rank())
+    silence();
+  const int rc = cli_main(tune, argc, argv, be);
+  unsilence();
+  return rc;
+}
+
+static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
 {
   const char *cmd = tune ? "gait tune-gains" : "gait optimise";
   const char *model = NULL, *out = NULL, *ckpt = NULL, *logf = NULL, *vars = NULL,
@@ -471,6 +516,7 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   s.poll_batch = (int)poll_batch;
   s.max_evals = max_evals;
   s.threads = (int)threads;
+  s.progress_label = tune ? "tune-gains" : "optimise";
   if (screen && p.center_size == 0) {
     fprintf(stderr, "%s: --screen: %s does not settle (simulation.settle is 0): there is no "
                     "settled state to screen candidates from\n", cmd, model);
@@ -536,14 +582,20 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
         rc = EXIT_USAGE;
         goto out;
       }
-  int rank = 0;
-  if (be->start((int)threads, &rank, err, sizeof err)) {
+  int rank = 0, ranks = 1;
+  const int started_ok = be->start((int)threads, &rank, &ranks, err, sizeof err) == 0;
+  unsilence(); /* from here on rank 0 alone speaks */
+  if (!started_ok) {
     fprintf(stderr, "%s: %s\n", cmd, err);
     goto out;
   }
   s.log = logpath;
   if (rank != 0)
     s.progress = 0;
+  char note[600];
+  snprintf(note, sizeof note, "\n%s: interrupted: stopping after the current poll (a second "
+           "signal stops at once); the checkpoint %s keeps every finished poll: to continue, "
+           "the same command with --resume\n", cmd, ckpt);
   struct stat ckst;
   if (rank == 0 && !resume && stat(ckpt, &ckst) == 0)
     fprintf(stderr, "%s: %s is an earlier search's checkpoint: starting afresh and "
@@ -552,6 +604,8 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   opt_result r;
   s.interrupt = gu_interrupt_flag(); /* Ctrl-C, SIGTERM: stop between polls */
   gu_interrupt_arm();
+  if (rank == 0)
+    gu_interrupt_note(note);
   opt_status st = be->search(&p, &s, x, &r);
   gu_interrupt_disarm();
   be->stop();
@@ -690,13 +744,22 @@ int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     }
   }
   if (!quiet) {
-    printf("%s: %s, %s: %ld evaluations and %ld screenings (%ld this session, %.1f s, %ld "
-           "threads), %ld polls, %ld accepted, %ld penalised, final delta %.4g",
+    char workers[64];
+    if (ranks > 1)
+      snprintf(workers, sizeof workers, "%d ranks x %ld thread%s", ranks, threads,
+               threads == 1 ? "" : "s");
+    else
+      snprintf(workers, sizeof workers, "%ld thread%s", threads, threads == 1 ? "" : "s");
+    printf("%s: %s, %s: %ld evaluations and %ld screenings (%ld this session, %.1f s, %s), "
+           "%ld polls, %ld accepted, %ld penalised, final delta %.4g",
            cmd, m->name, opt_status_name(st), r.evals, r.screens, r.session_evals, r.seconds,
-           threads, r.polls, r.accepted, r.failures, r.delta);
+           workers, r.polls, r.accepted, r.failures, r.delta);
     if (s.restarts > 0)
       printf(", %ld of %d restarts", r.restarts, s.restarts);
     printf("\n");
+    if (st == OPT_MAX_EVALS) /* why the budget stopped it, e.g. before a poll that did not fit */
+      printf("  stopped by the %s; a poll is never cut short (--poll-batch K polls in chunks "
+             "of K)\n", r.message);
     print_eval("start:", &e0, d.mode);
     print_eval("answer:", &e1, d.mode);
     if (certify)

@@ -8,13 +8,18 @@
 #include "opt_search.h"
 
 /* The search back end: start (after the options are checked; MPI_Init when
- * launched by mpirun), search, stop.  rank: 0 prints and writes. */
+ * launched by mpirun), search, stop.  rank: 0 prints and writes; ranks: the
+ * processes (1 without MPI). */
 typedef struct gopt_backend {
-  int (*start)(int threads, int *rank, char *err, int errlen); /* 0 or -1 */
+  int (*start)(int threads, int *rank, int *ranks, char *err, int errlen); /* 0 or -1 */
   opt_status (*search)(const opt_problem *p, const opt_settings *s, double *x,
                        opt_result *r);
   void (*stop)(void);
   int (*default_threads)(void); /* threads per process without --threads (NULL: 1) */
+  /* 1 when this process is a launched rank other than its machine's first
+     (NULL: never): what it would say before start, about the same options
+     and files, that rank says, so it keeps quiet until then */
+  int (*echo_rank)(void);
 } gopt_backend;
 
 /* tune = 0: `gait optimise`; 1: `gait tune-gains`.  Returns the exit status. */

@@ -12,7 +12,8 @@
  *                each shipped walker's start walks at 3 s and 10 s runs (f = Phi)
  *   threads      1, 2 and 3 threads: identical log, history, summary and model
  *                file, byte for byte
- *   mpi          `mpirun -np 2` against 1 thread, byte for byte
+ *   mpi          `mpirun -np 2` against 1 thread, byte for byte; the summary
+ *                says 2 ranks; a missing model is named once, not once per rank
  *   resume       SIGKILL after the first checkpoint (the default one, DIR/search.ckpt),
  *                --resume: the same files as an uninterrupted run
  *   badinput     missing model, bad option values: a message and exit 2
@@ -30,8 +31,9 @@
  *                FILE in a directory named with a quote, backslash, tab,
  *                newline and carriage return: summary.json is JSON and names
  *                it exactly, and the written model (its header names FILE) loads
- *   interrupt    SIGINT mid-search: exit 130 after the current poll, a message
- *                naming the checkpoint and --resume, no summary; --resume then
+ *   interrupt    SIGINT mid-search: a message at once, exit 130 after the
+ *                current poll, a message naming the checkpoint and --resume, no
+ *                summary; --resume then
  *                writes an uninterrupted run's files
  */
 #include <errno.h>
@@ -258,6 +260,29 @@ static void case_mpi(int argc, char **argv)
   const int rc = run_argv(a.v, log);
   CHECK(rc == 0, "mpirun: exit %d (see %s)", rc, log);
   CHECK(same_outputs(d1, d2), "1 thread vs mpirun -np 2 differ");
+  char *o = slurp(log, NULL);
+  CHECK(o && strstr(o, ", 2 ranks x 1 thread)"), "mpirun: the summary does not say '2 ranks x 1 "
+        "thread' (see %s)", log);
+  free(o);
+  /* a missing model: both ranks refuse it, and the message is printed once
+     (the second rank on this machine keeps quiet until the search starts) */
+  a_init(&a);
+  for (int i = 5; i < argc; i++)
+    a_add(&a, argv[i]);
+  char miss[700];
+  snprintf(miss, sizeof miss, "%s/no-such-model.yaml", scratch);
+  const char *v[] = {drv, "optimise", "--model", miss, "--out", d2, NULL};
+  for (int i = 0; v[i]; i++)
+    a_add(&a, v[i]);
+  snprintf(log, sizeof log, "%s_missing.out", d2);
+  CHECK(run_argv(a.v, log) != 0, "mpirun with a missing model: exit 0 (see %s)", log);
+  o = slurp(log, NULL);
+  int said = 0;
+  for (const char *q = o; q && (q = strstr(q, "no-such-model.yaml")); q++)
+    said++;
+  CHECK(said == 1, "mpirun with a missing model: the model named %d times, expected once (see "
+        "%s)", said, log);
+  free(o);
 }
 
 static void case_resume(void)
@@ -708,6 +733,11 @@ static void case_interrupt(void)
   CHECK(msg && strstr(msg, "interrupted after poll") && strstr(msg, "--resume") &&
             strstr(msg, ck),
         "interrupted run: no message naming the checkpoint and --resume (%s)",
+        msg ? msg : "(none)");
+  /* and one at once, when the signal came (a launcher's SIGKILL may follow) */
+  const char *now = msg ? strstr(msg, "interrupted: stopping after the current poll") : NULL;
+  CHECK(now && now < strstr(msg, "interrupted after poll") && strstr(now, ck),
+        "interrupted run: no message at the signal naming the checkpoint (%s)",
         msg ? msg : "(none)");
   free(msg);
   CHECK(access(sp, F_OK) != 0, "an interrupted run wrote %s", sp);

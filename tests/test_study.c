@@ -997,6 +997,9 @@ static int t_resume(const char *drv, const char *models, const char *data, const
               strstr(e, "checkpoints"),
           "interrupted study: no message naming --resume and the checkpoints (%s)",
           e ? e : "(none)");
+    const char *now = e ? strstr(e, "interrupted: stopping after the current poll") : NULL;
+    CHECK(now && now < strstr(e, "interrupted after poll"),
+          "interrupted study: no message at the signal (%s)", e ? e : "(none)");
     free(e);
     CHECK(access(irep, F_OK) != 0, "the interrupted study wrote its report");
     resume_argv(drv, models, data, intr, "normal", 1, NULL, v);

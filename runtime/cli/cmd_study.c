@@ -266,6 +266,11 @@ static int run(int argc, char **argv)
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
     gu_interrupt_arm(); /* Ctrl-C, SIGTERM: the search stops after its current poll */
+    char note[1400];
+    snprintf(note, sizeof note, "\ngait study: interrupted: stopping after the current poll (a "
+             "second signal stops at once); to continue, the same command with --resume (the "
+             "searches' checkpoints are in %s)\n", ckdir);
+    gu_interrupt_note(note);
     const int failed = study_run_loaded(ms[i], &o, no_opt ? NULL : gobj_study_optimise, &ocfg,
                                         w[nw], err, sizeof err);
     gu_interrupt_disarm();

@@ -5,6 +5,7 @@
  * (docs/optimise.md). */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "gait_cli.h"
 #include "gait_opt_cli.h"
@@ -27,9 +28,23 @@ static int launched_by_mpirun(void)
   return 0;
 }
 
-static int be_start(int threads, int *rank, char *err, int errlen)
+/* A rank other than the first on its machine (Open MPI's and MPICH's local
+ * rank variables). */
+static int be_echo_rank(void)
+{
+  static const char *const vars[] = {"OMPI_COMM_WORLD_LOCAL_RANK", "MPI_LOCALRANKID", NULL};
+  for (int i = 0; vars[i]; i++) {
+    const char *v = getenv(vars[i]);
+    if (v)
+      return strcmp(v, "0") != 0;
+  }
+  return 0;
+}
+
+static int be_start(int threads, int *rank, int *ranks, char *err, int errlen)
 {
   *rank = 0;
+  *ranks = 1;
   mpi_on = 0;
   (void)threads;
   (void)err;
@@ -51,6 +66,7 @@ static int be_start(int threads, int *rank, char *err, int errlen)
     }
     mpi_on = 1;
     MPI_Comm_rank(MPI_COMM_WORLD, rank);
+    MPI_Comm_size(MPI_COMM_WORLD, ranks);
   }
 #else
   (void)launched_by_mpirun;
@@ -89,6 +105,7 @@ static int be_default_threads(void)
 
 const gopt_backend *gait_opt_backend(void)
 {
-  static const gopt_backend be = {be_start, be_search, be_stop, be_default_threads};
+  static const gopt_backend be = {be_start, be_search, be_stop, be_default_threads,
+                                  be_echo_rank};
   return &be;
 }
