@@ -12,6 +12,7 @@
 #include "gu_util.h"
 #include "mech_energy.h"
 #include "mot_write.h"
+#include "ms.h"
 #include "plot_gait.h"
 #include "report_html.h"
 #include "study.h"
@@ -973,12 +974,11 @@ static void energy_of(const study_walker *w, energy_row *e)
   e->v[3] = me_seg_between(&s) / d;
   e->v[4] = me_joint_power_work(ns, w->nj, w->t + k0, w->jtau + (size_t)k0 * w->nj,
                                 w->jqd + (size_t)k0 * w->nj) / d;
-  double fat = 0;
-  for (int k = k0 + 1; k < w->n; k++) {
-    const double a = w->frate[0][k - 1] + w->frate[1][k - 1], b = w->frate[0][k] + w->frate[1][k];
-    if (isfinite(a) && isfinite(b))
-      fat += 0.5 * (a + b) * (w->t[k] - w->t[k - 1]);
-  }
+  /* each leg's trapezoid over its solved samples: an unsolved one (rate NaN)
+     is bridged from the solved sample before it to the one after, as the
+     fatigue totals of Tables 7.1 and 7.2 do (ms_fatigue_add) */
+  const double fat = ms_trapz(ns, w->t + k0, w->frate[0] + k0) +
+                     ms_trapz(ns, w->t + k0, w->frate[1] + k0);
   e->v[5] = fat / d;
 }
 

@@ -490,8 +490,8 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
              "all %d samples solved (exact dual-Newton solver, p = 3)", w->n);
   else
     snprintf(w->muscle_msg, sizeof w->muscle_msg,
-             "%ld of %d leg-samples not solved (infeasible or failed); they are left out of "
-             "the fatigue integral",
+             "%ld of %d leg-samples not solved (infeasible or failed); the fatigue integral "
+             "bridges each one (a trapezoid from the solved sample before it to the one after)",
              w->muscle_bad, 2 * w->n);
   w->fatigue_total = rt_musc_fatigue(mus);
   {

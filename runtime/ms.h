@@ -182,7 +182,10 @@ void ms_fatigue_init(ms_fatigue *fa, int m, const double *pcsa, double p,
 /* Add one sample at time t (s, strictly increasing).  Returns 0, or -1 if t
  * does not increase or F is not finite (sample ignored). */
 int ms_fatigue_add(ms_fatigue *fa, double t, const double *F);
-/* Trapezoid rule of y over t (n samples), Eq. 5.10. */
+/* Trapezoid rule of y over t (n samples), Eq. 5.10.  A non-finite sample (an
+ * unsolved one, rate NaN) is bridged: the trapezoid runs from the finite
+ * sample before it to the one after, as ms_fatigue_add's total does for the
+ * samples it is given. */
 double ms_trapz(int n, const double *t, const double *y);
 /* Phi = fatigue / distance (Eq. 5.11); NaN when distance <= 0. */
 double ms_phi(double fatigue, double distance);

@@ -64,9 +64,15 @@ int ms_fatigue_add(ms_fatigue *fa, double t, const double *F)
 
 double ms_trapz(int n, const double *t, const double *y)
 {
-  double s = 0.0;
-  for (int k = 1; k < n; k++)
-    s += 0.5 * (y[k - 1] + y[k]) * (t[k] - t[k - 1]);
+  double s = 0.0, tp = NAN, yp = 0.0;
+  for (int k = 0; k < n; k++) {
+    if (!isfinite(y[k]) || !isfinite(t[k]))
+      continue; /* bridged, as ms_fatigue_add bridges a sample never added */
+    if (isfinite(tp))
+      s += 0.5 * (yp + y[k]) * (t[k] - tp);
+    tp = t[k];
+    yp = y[k];
+  }
   return s;
 }
 

@@ -703,6 +703,25 @@ static int mode_fatigue(void)
     t5[k] = tk[k];
   }
   CHECK(fabs(ms_trapz(5, t5, rates) - exact) < 1e-14, "ms_trapz");
+  /* an unsolved sample (NaN) is bridged, as the running total bridges a
+     sample it is not given: the same samples without it, added one by one */
+  {
+    ms_fatigue fg;
+    ms_fatigue_init(&fg, 2, pc1, 3.0, MS_STRESS_NCM2);
+    for (int k = 0; k < 5; k++) {
+      double Fs[2] = {Fk[k], 0.0};
+      if (k != 2)
+        ms_fatigue_add(&fg, tk[k], Fs);
+    }
+    double rg[5];
+    memcpy(rg, rates, sizeof rg);
+    rg[2] = NAN;
+    /* closed form: 0.013 * 6.5 + (0.037 + 0.0001) * (13 + 5) / 2 + 0.1499 * 2.5 */
+    const double bridged = 0.013 * 6.5 + 0.0371 * 9.0 + 0.1499 * 2.5;
+    CHECK(fabs(ms_trapz(5, t5, rg) - bridged) < 1e-14 && fabs(fg.total - bridged) < 1e-14,
+          "bridged trapezoid %.17g, running total %.17g, exact %.17g", ms_trapz(5, t5, rg),
+          fg.total, bridged);
+  }
   /* Time must increase; NaN forces are refused. */
   double Fz[2] = {1.0, 1.0}, Fn[2] = {NAN, 0.0};
   CHECK(ms_fatigue_add(&fa, 0.2, Fz) == -1, "repeated time accepted");
