@@ -38,6 +38,30 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (m.muscles[i].joint_body[j] < 0 || m.muscles[i].joint_body[j] >= m.nbody) abort();
     for (int i = 0; i < m.ntraj; i++)
       if (m.traj[i].nharm < 1 || m.traj[i].nharm > GM_MAX_FOURIER) abort();
+    /* the optimiser's value spans lie inside the text, each on the scalar
+       that the reader read (its first byte is where the value's text starts) */
+    static gm_spans sp;
+    if (gm_model_spans((const char *)data, size, &m, &sp, err, sizeof err) != 0) abort();
+    for (int i = 0; i < m.ntraj; i++) {
+      const gm_span one[3] = {sp.c0[i], sp.kp[i], sp.kd[i]};
+      for (int k = 0; k < 3; k++)
+        if (one[k].start >= 0 && (one[k].end < one[k].start || (size_t)one[k].end > size))
+          abort();
+      for (int k = 0; k < sp.na[i] && k < GM_MAX_FOURIER; k++)
+        if (sp.a[i][k].start >= 0 && (sp.a[i][k].end < sp.a[i][k].start ||
+                                      (size_t)sp.a[i][k].end > size))
+          abort();
+      /* a plain number at c0's span reads as the value loaded */
+      const gm_span c = sp.c0[i];
+      char num[48];
+      if (c.start >= 0 && c.end - c.start > 0 && c.end - c.start < (long)sizeof num) {
+        memcpy(num, data + c.start, (size_t)(c.end - c.start));
+        num[c.end - c.start] = 0;
+        char *end;
+        const double v = strtod(num, &end);
+        if (*end == 0 && end != num && v != m.traj[i].c0 && !(v != v)) abort();
+      }
+    }
   }
   return 0;
 }

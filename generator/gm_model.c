@@ -1136,6 +1136,142 @@ int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m
   return 0;
 }
 
+/* ---- value spans (gm_model_spans) --------------------------------------- */
+
+static gm_span span_of(const yaml_node_t *n) {
+  gm_span sp = {-1, -1};
+  if (is_scalar(n)) {
+    sp.start = (long)n->start_mark.index;
+    sp.end = (long)n->end_mark.index;
+  }
+  return sp;
+}
+
+static void list_spans(rd *r, const yaml_node_t *n, gm_span *items, int *count, gm_span *whole) {
+  *count = 0;
+  if (!is_seq(n)) return;
+  whole->start = (long)n->start_mark.index;
+  whole->end = (long)n->end_mark.index;
+  for (int i = 0; i < seq_len(n) && i < GM_MAX_FOURIER; i++) items[i] = span_of(seq_at(r, n, i));
+  *count = seq_len(n) < GM_MAX_FOURIER ? seq_len(n) : GM_MAX_FOURIER;
+}
+
+static void spans_clear(gm_spans *o) {
+  gm_span none = {-1, -1};
+  for (int t = 0; t < GM_MAX_TRAJ; t++) {
+    o->c0[t] = o->a_list[t] = o->b_list[t] = o->kp[t] = o->kd[t] = none;
+    o->na[t] = o->nb[t] = 0;
+    for (int i = 0; i < GM_MAX_FOURIER; i++) o->a[t][i] = o->b[t][i] = none;
+  }
+  for (int b = 0; b < GM_MAX_BODIES; b++)
+    for (int k = 0; k < 3; k++) o->spring[b][k] = none;
+  for (int k = 0; k < 5; k++) o->balance[k] = none;
+}
+
+/* libyaml's marks count characters; the spans are byte offsets into the UTF-8
+ * text (a comment's em dash is three bytes and one character). */
+static void to_bytes(const long *at, size_t nc, size_t len, gm_span *q, size_t n) {
+  for (size_t k = 0; k < n; k++) {
+    if (q[k].start < 0) continue;
+    q[k].start = (size_t)q[k].start <= nc ? at[q[k].start] : (long)len;
+    q[k].end = (size_t)q[k].end <= nc ? at[q[k].end] : (long)len;
+  }
+}
+
+static int spans_to_bytes(const char *buf, size_t len, gm_spans *o) {
+  long *at = malloc((len + 1) * sizeof *at); /* character index -> byte offset */
+  if (!at) return -1;
+  size_t nc = 0;
+  for (size_t i = 0; i < len; i++)
+    if (((unsigned char)buf[i] & 0xC0) != 0x80) at[nc++] = (long)i;
+  at[nc] = (long)len;
+  to_bytes(at, nc, len, o->c0, GM_MAX_TRAJ);
+  to_bytes(at, nc, len, &o->a[0][0], (size_t)GM_MAX_TRAJ * GM_MAX_FOURIER);
+  to_bytes(at, nc, len, &o->b[0][0], (size_t)GM_MAX_TRAJ * GM_MAX_FOURIER);
+  to_bytes(at, nc, len, o->a_list, GM_MAX_TRAJ);
+  to_bytes(at, nc, len, o->b_list, GM_MAX_TRAJ);
+  to_bytes(at, nc, len, o->kp, GM_MAX_TRAJ);
+  to_bytes(at, nc, len, o->kd, GM_MAX_TRAJ);
+  to_bytes(at, nc, len, &o->spring[0][0], (size_t)GM_MAX_BODIES * 3);
+  to_bytes(at, nc, len, o->balance, 5);
+  free(at);
+  return 0;
+}
+
+int gm_model_spans(const char *buf, size_t len, const gm_model *m, gm_spans *out, char *err,
+                   size_t errlen) {
+  if (err && errlen) err[0] = 0;
+  spans_clear(out);
+  rd *r = calloc(1, sizeof *r);
+  if (!r) {
+    if (err && errlen) snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  r->file = m->path;
+  yaml_parser_t p;
+  if (!yaml_parser_initialize(&p)) {
+    free(r);
+    if (err && errlen) snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  yaml_parser_set_input_string(&p, (const unsigned char *)buf, len);
+  int rc = -1;
+  if (yaml_parser_load(&p, &r->doc)) {
+    const yaml_node_t *root = yaml_document_get_root_node(&r->doc);
+    if (is_map(root)) {
+      rc = 0;
+      const yaml_node_t *tr = get(r, root, "trajectories");
+      const yaml_node_t *tj = is_map(tr) ? get(r, tr, "joints") : NULL;
+      for (const yaml_node_pair_t *q = is_map(tj) ? tj->data.mapping.pairs.start : NULL;
+           q && q < tj->data.mapping.pairs.top; q++) {
+        const yaml_node_t *k = node(r, q->key), *v = node(r, q->value);
+        const int t = is_scalar(k) ? gm_model_traj(m, sval(k)) : -1;
+        if (t < 0 || !is_map(v)) continue;
+        out->c0[t] = span_of(get(r, v, "c0"));
+        list_spans(r, get(r, v, "a"), out->a[t], &out->na[t], &out->a_list[t]);
+        list_spans(r, get(r, v, "b"), out->b[t], &out->nb[t], &out->b_list[t]);
+      }
+      const yaml_node_t *ct = get(r, root, "controller");
+      const yaml_node_t *cj = is_map(ct) ? get(r, ct, "joints") : NULL;
+      for (const yaml_node_pair_t *q = is_map(cj) ? cj->data.mapping.pairs.start : NULL;
+           q && q < cj->data.mapping.pairs.top; q++) {
+        const yaml_node_t *k = node(r, q->key), *v = node(r, q->value);
+        const int t = is_scalar(k) ? gm_model_traj(m, sval(k)) : -1;
+        if (t < 0 || !is_map(v)) continue;
+        out->kp[t] = span_of(get(r, v, "kp"));
+        out->kd[t] = span_of(get(r, v, "kd"));
+      }
+      const yaml_node_t *bal = is_map(ct) ? get(r, ct, "balance") : NULL;
+      static const char *const BK[5] = {"kp_pitch", "ki_pitch", "kp_vel", "ki_vel", "enabled"};
+      for (int k = 0; k < 5 && is_map(bal); k++) out->balance[k] = span_of(get(r, bal, BK[k]));
+      const yaml_node_t *legs = get(r, root, "legs");
+      const yaml_node_t *lb = is_map(legs) ? get(r, legs, "bodies") : NULL;
+      for (int i = 0; is_seq(lb) && i < seq_len(lb); i++) {
+        const yaml_node_t *bn = seq_at(r, lb, i);
+        const yaml_node_t *nm = is_map(bn) ? get(r, bn, "name") : NULL;
+        const yaml_node_t *jn = is_map(bn) ? get(r, bn, "joint") : NULL;
+        if (!is_scalar(nm) || !is_map(jn)) continue;
+        char full[GM_NAME_MAX + 2];
+        snprintf(full, sizeof full, "r_%s", sval(nm));
+        const int b = gm_model_body(m, full);
+        if (b < 0) continue;
+        out->spring[b][0] = span_of(get(r, jn, "k"));
+        out->spring[b][1] = span_of(get(r, jn, "c"));
+        out->spring[b][2] = span_of(get(r, jn, "rest"));
+      }
+    }
+    yaml_document_delete(&r->doc);
+  }
+  yaml_parser_delete(&p);
+  free(r);
+  if (rc && err && errlen) snprintf(err, errlen, "%s: not a model file's YAML", m->path);
+  if (rc == 0 && spans_to_bytes(buf, len, out)) {
+    if (err && errlen) snprintf(err, errlen, "out of memory");
+    rc = -1;
+  }
+  return rc;
+}
+
 int gm_model_load(const char *path, gm_model *m, char *err, size_t errlen) {
   size_t len = 0;
   char *buf = gu_read_file(path, &len);

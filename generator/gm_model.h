@@ -216,6 +216,29 @@ int gm_model_load(const char *path, gm_model *m, char *err, size_t errlen);
 int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m,
                       char *err, size_t errlen);
 
+/* Where in a model file's text the values that `gait optimise` writes back
+ * stand: byte offsets [start, end) of each scalar (start -1: not in the file)
+ * and the sequence node of each coefficient list.  For a text that
+ * gm_model_load_mem accepted as m; gm_model_spans reads it again, whatever
+ * its layout (block or flow style, any indentation).  Returns 0, or -1 with a
+ * message. */
+typedef struct gm_span {
+  long start, end;
+} gm_span;
+typedef struct gm_spans {
+  gm_span c0[GM_MAX_TRAJ];                 /* trajectories.joints.J.c0 */
+  gm_span a[GM_MAX_TRAJ][GM_MAX_FOURIER];  /* .a[i] */
+  gm_span b[GM_MAX_TRAJ][GM_MAX_FOURIER];  /* .b[i] */
+  gm_span a_list[GM_MAX_TRAJ], b_list[GM_MAX_TRAJ]; /* the whole a and b lists */
+  int na[GM_MAX_TRAJ], nb[GM_MAX_TRAJ];    /* their lengths in the file */
+  gm_span kp[GM_MAX_TRAJ], kd[GM_MAX_TRAJ]; /* controller.joints.J.kp, .kd */
+  gm_span spring[GM_MAX_BODIES][3];        /* a leg body's passive joint: k, c, rest
+                                              (indexed by the r_ body of the legs) */
+  gm_span balance[5];                      /* kp_pitch, ki_pitch, kp_vel, ki_vel, enabled */
+} gm_spans;
+int gm_model_spans(const char *buf, size_t len, const gm_model *m, gm_spans *out, char *err,
+                   size_t errlen);
+
 /* Does nothing (the struct owns no heap memory); kept for symmetry. */
 void gm_model_free(gm_model *m);
 

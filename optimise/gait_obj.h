@@ -174,12 +174,20 @@ void gobj_opt_ctx_destroy(void *ctx, void *user);
 opt_problem gobj_opt_problem(const gobj_problem *P);
 
 /* Write model m (P's model with x applied) as a model file: the input file's
- * text with the optimised values substituted in place (comments kept), a
- * header comment naming the source, the objective and its value; the result
- * is read back with the model reader and every searched value compared bit
- * for bit before it is committed atomically.  Returns 0 or -1 with a message. */
+ * text with every value the runs used that the text does not hold substituted
+ * in place, at the scalars the YAML parser locates (gm_model_spans: any
+ * layout); the searched values' lines are marked "# optimised", those taken
+ * from --start FILE "# from the start file", in place of their comments; a
+ * header comment names the source, the objective and its value.  The result
+ * is read back with the model reader and every trajectory coefficient, gain
+ * and spring value compared bit for bit with what the runs used before it is
+ * committed atomically.  Returns 0 or -1 with a message. */
 int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
                      const char *header, char *err, size_t errlen);
+/* Before a search: can the model file take the searched values?  Builds the
+ * file for the start point with every searched value moved by one ulp and
+ * reads it back (nothing is written).  0, or -1 with the reason. */
+int gobj_check_writable(const gobj_problem *P, char *err, size_t errlen);
 
 const char *gobj_mode_name(gobj_mode m);
 

@@ -1,6 +1,7 @@
 /* gait_obj_write.c — the optimised model file: the input file's text with the
  * searched values substituted line by line, read back and checked (gait_obj.h). */
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,21 +48,6 @@ static void sb_add(sbuf *b, const char *s, size_t len)
 
 static void sb_str(sbuf *b, const char *s) { sb_add(b, s, strlen(s)); }
 
-static const char *skip_ws(const char *s)
-{
-  while (*s == ' ' || *s == '\t')
-    s++;
-  return s;
-}
-
-/* Does the line (after indentation, an optional "- ") start with key ":"? */
-static int is_key(const char *s, const char *key)
-{
-  s = skip_ws(s);
-  size_t k = strlen(key);
-  return !strncmp(s, key, k) && s[k] == ':';
-}
-
 static void emit_list(sbuf *b, const double *v, int n)
 {
   char num[40];
@@ -75,15 +61,152 @@ static void emit_list(sbuf *b, const double *v, int n)
   sb_str(b, "]");
 }
 
-int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
-                     const char *header, char *err, size_t errlen)
+/* One substitution: the bytes [start, end) of the input become text. */
+typedef struct edit {
+  long start, end;
+  char text[GM_MAX_FOURIER * 28 + 4];
+  int mark; /* 2: a searched value ("# optimised"), 1: another value the runs used */
+} edit;
+
+typedef struct edits {
+  edit e[GM_MAX_TRAJ * (2 * GM_MAX_FOURIER + 3) + 3 * GM_MAX_BODIES + 8];
+  int n;
+  char missing[96]; /* a value to write that the file does not hold */
+} edits;
+
+static void add_edit(edits *E, gm_span sp, const char *text, int mark, const char *what)
 {
-  gm_model *mo = malloc(sizeof *mo), *back = malloc(sizeof *back);
+  if (sp.start < 0) {
+    if (!E->missing[0])
+      snprintf(E->missing, sizeof E->missing, "%s", what);
+    return;
+  }
+  if (E->n >= (int)(sizeof E->e / sizeof E->e[0]))
+    return;
+  edit *e = &E->e[E->n++];
+  e->start = sp.start;
+  e->end = sp.end;
+  snprintf(e->text, sizeof e->text, "%s", text);
+  e->mark = mark;
+}
+
+static void add_num(edits *E, gm_span sp, double v, int mark, const char *what)
+{
+  char num[40];
+  fmt_exact(num, sizeof num, v);
+  add_edit(E, sp, num, mark, what);
+}
+
+static int cmp_edit(const void *a, const void *b)
+{
+  const edit *x = a, *y = b;
+  return x->start < y->start ? -1 : x->start > y->start;
+}
+
+/* A coefficient list: element by element where the file's list is as long as
+ * the trajectory's, else the whole list as [..]. */
+static void add_list(edits *E, const gm_span *items, int nfile, gm_span whole, const double *v,
+                     const double *was, int n, const int *searched, int other, const char *what)
+{
+  int any = 0, mark = 0;
+  for (int i = 0; i < n; i++) {
+    const int m = searched[i] ? 2 : (other || memcmp(&v[i], &was[i], sizeof *v)) ? 1 : 0;
+    any |= m != 0;
+    mark = m > mark ? m : mark;
+  }
+  if (!any)
+    return;
+  if (nfile == n) {
+    for (int i = 0; i < n; i++) {
+      const int m = searched[i] ? 2 : (other || memcmp(&v[i], &was[i], sizeof *v)) ? 1 : 0;
+      if (m)
+        add_num(E, items[i], v[i], m, what);
+    }
+    return;
+  }
+  sbuf l = {0};
+  emit_list(&l, v, n);
+  add_edit(E, whole, l.p ? l.p : "[]", mark, what);
+  free(l.p);
+}
+
+static const char *MARK[3] = {"", "   # from the start file", "   # optimised"};
+
+/* The output's lines that hold a substituted value get the mark in place of
+ * their own comment (a '#' after a blank, outside quotes). */
+static void mark_lines(sbuf *out, const char *t, size_t n, const long *at, const int *mk, int ne)
+{
+  size_t ls = 0;
+  int k = 0;
+  while (ls < n) {
+    const char *nl = memchr(t + ls, '\n', n - ls);
+    const size_t le = nl ? (size_t)(nl - t) : n;
+    int mark = 0;
+    while (k < ne && (size_t)at[k] <= le) {
+      mark = mk[k] > mark ? mk[k] : mark;
+      k++;
+    }
+    size_t cut = le;
+    if (mark) {
+      char q = 0;
+      for (size_t i = ls; i < le; i++) {
+        const char c = t[i];
+        if (q) {
+          if (c == q)
+            q = 0;
+        } else if (c == '"' || c == '\'') {
+          q = c;
+        } else if (c == '#' && (i == ls || t[i - 1] == ' ' || t[i - 1] == '\t')) {
+          cut = i;
+          break;
+        }
+      }
+      while (cut > ls && (t[cut - 1] == ' ' || t[cut - 1] == '\t'))
+        cut--;
+    }
+    sb_add(out, t + ls, cut - ls);
+    if (mark)
+      sb_str(out, MARK[mark]);
+    if (nl)
+      sb_str(out, "\n");
+    ls = le + 1;
+  }
+}
+
+static int searched_kind(const gobj_problem *P, gobj_kind k, int traj, int harm)
+{
+  for (int i = 0; i < P->n; i++)
+    if (P->var[i].kind == k && (traj < 0 || P->var[i].traj == traj) &&
+        (harm < 0 || P->var[i].harm == harm))
+      return 1;
+  return 0;
+}
+
+/* Compare one written value with what the written file reads back. */
+static int same_back(double got, double want, const char *what, const gobj_problem *P,
+                     char *err, size_t errlen)
+{
+  if (!memcmp(&got, &want, sizeof got))
+    return 1;
+  snprintf(err, errlen,
+           "%s: the model file's layout was not understood: %s reads back as %.17g, not %.17g",
+           P->model.path, what, got, want);
+  return 0;
+}
+
+/* The text of the optimised model file for the point x, read back and checked. */
+static int model_text(const gobj_problem *P, const double *x, const char *path,
+                      const char *header, sbuf *b, char *err, size_t errlen)
+{
+  gm_model *mo = malloc(sizeof *mo), *back = malloc(sizeof *back), *was = malloc(sizeof *was);
+  gm_spans *sp = malloc(sizeof *sp);
+  edits *E = calloc(1, sizeof *E);
   size_t len = 0;
   char *src = gu_read_file(P->model.path, &len);
-  sbuf b = {0};
+  sbuf body = {0};
   int rc = -1;
-  if (!mo || !back) {
+  char e2[512];
+  if (!mo || !back || !was || !sp || !E) {
     snprintf(err, errlen, "out of memory");
     goto out;
   }
@@ -91,209 +214,184 @@ int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
     snprintf(err, errlen, "%s: %s", P->model.path, strerror(errno));
     goto out;
   }
-  gobj_apply(P, x, mo);
-  /* which values to substitute */
-  int sub_traj[GM_MAX_TRAJ] = {0}, sub_spring = 0, sub_gain[GM_MAX_TRAJ] = {0}, sub_bal = 0;
-  for (int i = 0; i < P->n; i++) {
-    const gobj_var *v = &P->var[i];
-    if (v->kind <= GOBJ_V_B)
-      sub_traj[v->traj] = 1;
-    else if (v->kind <= GOBJ_V_SPRING_REST)
-      sub_spring = 1;
-    else if (v->kind <= GOBJ_V_KD)
-      sub_gain[v->traj] = 1;
-    else
-      sub_bal = 1;
+  /* the file as it is now (the values its text holds) and where they stand */
+  if (gm_model_load_mem(P->model.path, src, len, was, e2, sizeof e2) ||
+      gm_model_spans(src, len, was, sp, e2, sizeof e2)) {
+    snprintf(err, errlen, "%s: cannot be read again: %.400s", P->model.path, e2);
+    goto out;
   }
-  /* header */
+  gobj_apply(P, x, mo);
+  /* every value the runs used that the text does not hold (the searched ones,
+     and those taken from --start FILE) */
+  char what[96];
+  for (int t = 0; t < mo->ntraj; t++) {
+    const gm_trajectory *T = &mo->traj[t], *W = &was->traj[t];
+    snprintf(what, sizeof what, "trajectories.joints.%s.c0", T->joint);
+    const int s0 = searched_kind(P, GOBJ_V_C0, t, -1);
+    if (s0 || memcmp(&T->c0, &W->c0, sizeof T->c0))
+      add_num(E, sp->c0[t], T->c0, s0 ? 2 : 1, what);
+    int sa[GM_MAX_FOURIER], sbv[GM_MAX_FOURIER];
+    for (int i = 0; i < T->nharm; i++) {
+      sa[i] = searched_kind(P, GOBJ_V_A, t, i);
+      sbv[i] = searched_kind(P, GOBJ_V_B, t, i);
+    }
+    const int other = T->nharm != W->nharm;
+    snprintf(what, sizeof what, "trajectories.joints.%s.a", T->joint);
+    add_list(E, sp->a[t], sp->na[t], sp->a_list[t], T->a, W->a, T->nharm, sa, other, what);
+    snprintf(what, sizeof what, "trajectories.joints.%s.b", T->joint);
+    add_list(E, sp->b[t], sp->nb[t], sp->b_list[t], T->b, W->b, T->nharm, sbv, other, what);
+    const double g[2] = {mo->ctrl.kp[t], mo->ctrl.kd[t]}, gw[2] = {was->ctrl.kp[t],
+                                                                   was->ctrl.kd[t]};
+    for (int k = 0; k < 2; k++) {
+      const int sg = searched_kind(P, k ? GOBJ_V_KD : GOBJ_V_KP, t, -1);
+      snprintf(what, sizeof what, "controller.joints.%s.%s", T->joint, k ? "kd" : "kp");
+      if (sg || memcmp(&g[k], &gw[k], sizeof g[k]))
+        add_num(E, k ? sp->kd[t] : sp->kp[t], g[k], sg ? 2 : 1, what);
+    }
+  }
+  for (int b = 0; b < mo->nbody; b++) {
+    const gm_body *B = &mo->bodies[b], *W = &was->bodies[b];
+    if (B->side <= 0 || B->joint != GM_JOINT_PASSIVE)
+      continue; /* the legs section's text holds the right leg's copy */
+    const double v[3] = {B->spring_k, B->spring_c, B->spring_rest};
+    const double w[3] = {W->spring_k, W->spring_c, W->spring_rest};
+    static const gobj_kind K[3] = {GOBJ_V_SPRING_K, GOBJ_V_SPRING_C, GOBJ_V_SPRING_REST};
+    static const char *const N[3] = {"k", "c", "rest"};
+    for (int k = 0; k < 3; k++) {
+      const int ss = b == P->ankle_body[0] && searched_kind(P, K[k], -1, -1);
+      snprintf(what, sizeof what, "legs: the %s joint's %s", B->joint_name + 2, N[k]);
+      if (ss || memcmp(&v[k], &w[k], sizeof v[k]))
+        add_num(E, sp->spring[b][k], v[k], ss ? 2 : 1, what);
+    }
+  }
+  {
+    static const char *const BN[4] = {"kp_pitch", "ki_pitch", "kp_vel", "ki_vel"};
+    static const gobj_kind BK[4] = {GOBJ_V_KP_PITCH, GOBJ_V_KI_PITCH, GOBJ_V_KP_VEL,
+                                    GOBJ_V_KI_VEL};
+    const double v[4] = {mo->ctrl.kp_pitch, mo->ctrl.ki_pitch, mo->ctrl.kp_vel, mo->ctrl.ki_vel};
+    const double w[4] = {was->ctrl.kp_pitch, was->ctrl.ki_pitch, was->ctrl.kp_vel,
+                         was->ctrl.ki_vel};
+    for (int k = 0; k < 4; k++) {
+      const int sb2 = searched_kind(P, BK[k], -1, -1);
+      snprintf(what, sizeof what, "controller.balance.%s", BN[k]);
+      if (sb2 || memcmp(&v[k], &w[k], sizeof v[k]))
+        add_num(E, sp->balance[k], v[k], sb2 ? 2 : 1, what);
+    }
+    if (mo->ctrl.enabled != was->ctrl.enabled)
+      add_edit(E, sp->balance[4], mo->ctrl.enabled ? "true" : "false", 1,
+               "controller.balance.enabled");
+  }
+  if (E->missing[0]) {
+    snprintf(err, errlen, "%s: %s is not in the file: the optimised model cannot be written",
+             P->model.path, E->missing);
+    goto out;
+  }
+  qsort(E->e, (size_t)E->n, sizeof E->e[0], cmp_edit);
+  /* the substituted text, then the marks */
+  long at[sizeof E->e / sizeof E->e[0]];
+  int mk[sizeof E->e / sizeof E->e[0]];
+  {
+    long pos = 0;
+    for (int k = 0; k < E->n; k++) {
+      if (E->e[k].start < pos || E->e[k].end < E->e[k].start || (size_t)E->e[k].end > len) {
+        snprintf(err, errlen, "%s: the values to write overlap", P->model.path);
+        goto out;
+      }
+      sb_add(&body, src + pos, (size_t)(E->e[k].start - pos));
+      sb_str(&body, E->e[k].text);
+      at[k] = (long)body.n - 1;
+      mk[k] = E->e[k].mark;
+      pos = E->e[k].end;
+    }
+    sb_add(&body, src + pos, len - (size_t)pos);
+  }
+  if (body.oom || !body.p) {
+    snprintf(err, errlen, "out of memory");
+    goto out;
+  }
   {
     const char *h = header;
     while (h && *h) {
       const char *e = strpbrk(h, "\r\n"); /* YAML's line breaks: each line a comment */
       size_t l = e ? (size_t)(e - h) : strlen(h);
-      sb_str(&b, "# ");
-      sb_add(&b, h, l);
-      sb_str(&b, "\n");
+      sb_str(b, "# ");
+      sb_add(b, h, l);
+      sb_str(b, "\n");
       h = e ? e + 1 : h + l;
     }
-    sb_str(&b, "#\n");
+    sb_str(b, "#\n");
   }
-  char section[64] = "", sub[64] = "";
-  int cur_traj = -1, in_ankle = 0;
-  const char *line = src;
-  char num[40];
-  while (*line) {
-    const char *eol = strchr(line, '\n');
-    size_t l = eol ? (size_t)(eol - line) : strlen(line);
-    char ln[1024];
-    if (l >= sizeof ln) {
-      snprintf(err, errlen, "%s: a line longer than %zu characters", P->model.path,
-               sizeof ln - 1);
-      goto out;
-    }
-    memcpy(ln, line, l);
-    ln[l] = 0;
-    line = eol ? eol + 1 : line + l;
-    const char *s = skip_ws(ln);
-    const int indent = (int)(s - ln);
-    int replaced = 0;
-    if (*s && *s != '#') {
-      if (indent == 0) {
-        sscanf(s, "%63[^:]", section);
-        sub[0] = 0;
-        cur_traj = -1;
-        in_ankle = 0;
-      } else if (indent == 2) {
-        sscanf(s, "%63[^:]", sub);
-        cur_traj = -1;
-      }
-      if (!strcmp(section, "trajectories") && !strcmp(sub, "joints") && indent == 4) {
-        char jn[GM_NAME_MAX] = "";
-        sscanf(s, "%47[^:]", jn);
-        cur_traj = gm_model_traj(&P->model, jn);
-      }
-      const char *ind = ln;
-      char pre[128];
-      snprintf(pre, sizeof pre, "%.*s", indent < 100 ? indent : 100, ind);
-      if (!strcmp(section, "trajectories") && cur_traj >= 0 && sub_traj[cur_traj] &&
-          indent > 4) {
-        const gm_trajectory *T = &mo->traj[cur_traj];
-        if (is_key(s, "c0")) {
-          fmt_exact(num, sizeof num, T->c0);
-          sb_str(&b, pre);
-          sb_str(&b, "c0: ");
-          sb_str(&b, num);
-          replaced = 1;
-        } else if (is_key(s, "a") || is_key(s, "b")) {
-          sb_str(&b, pre);
-          sb_str(&b, s[0] == 'a' ? "a: " : "b: ");
-          emit_list(&b, s[0] == 'a' ? T->a : T->b, T->nharm);
-          replaced = 1;
-        }
-      }
-      if (!strcmp(section, "legs") && sub_spring) {
-        if (strstr(s, "name:"))
-          in_ankle = strstr(s, "name: ankle") != NULL;
-        const gm_body *B = &mo->bodies[P->ankle_body[0]];
-        const char *keys[3] = {"k", "c", "rest"};
-        const double vals[3] = {B->spring_k, B->spring_c, B->spring_rest};
-        for (int k = 0; k < 3 && in_ankle && !replaced; k++)
-          if (is_key(s, keys[k])) {
-            fmt_exact(num, sizeof num, vals[k]);
-            sb_str(&b, pre);
-            sb_str(&b, keys[k]);
-            sb_str(&b, ": ");
-            sb_str(&b, num);
-            replaced = 1;
-          }
-      }
-      if (!strcmp(section, "controller") && !strcmp(sub, "joints") && indent == 4) {
-        char jn[GM_NAME_MAX] = "";
-        sscanf(s, "%47[^:]", jn);
-        const int t = gm_model_traj(&P->model, jn);
-        if (t >= 0 && sub_gain[t]) {
-          char n2[40];
-          fmt_exact(num, sizeof num, mo->ctrl.kp[t]);
-          fmt_exact(n2, sizeof n2, mo->ctrl.kd[t]);
-          sb_str(&b, pre);
-          sb_str(&b, jn);
-          sb_str(&b, ": {kp: ");
-          sb_str(&b, num);
-          sb_str(&b, ", kd: ");
-          sb_str(&b, n2);
-          sb_str(&b, "}");
-          replaced = 1;
-        }
-      }
-      if (!strcmp(section, "controller") && !strcmp(sub, "balance") && sub_bal && indent == 4) {
-        const char *keys[5] = {"kp_pitch", "ki_pitch", "kp_vel", "ki_vel", "enabled"};
-        const double vals[4] = {mo->ctrl.kp_pitch, mo->ctrl.ki_pitch, mo->ctrl.kp_vel,
-                                mo->ctrl.ki_vel};
-        const gobj_kind kinds[4] = {GOBJ_V_KP_PITCH, GOBJ_V_KI_PITCH, GOBJ_V_KP_VEL,
-                                    GOBJ_V_KI_VEL};
-        for (int k = 0; k < 5 && !replaced; k++) {
-          int searched = k == 4;
-          for (int i = 0; i < P->n && !searched; i++)
-            searched = P->var[i].kind == kinds[k];
-          if (searched && is_key(s, keys[k])) {
-            sb_str(&b, pre);
-            sb_str(&b, keys[k]);
-            sb_str(&b, ": ");
-            if (k == 4) {
-              sb_str(&b, mo->ctrl.enabled ? "true" : "false");
-            } else {
-              fmt_exact(num, sizeof num, vals[k]);
-              sb_str(&b, num);
-            }
-            replaced = 1;
-          }
-        }
-      }
-    }
-    if (replaced)
-      sb_str(&b, "   # optimised");
-    else
-      sb_add(&b, ln, l);
-    sb_str(&b, "\n");
-  }
-  if (b.oom || !b.p) {
+  mark_lines(b, body.p, body.n, at, mk, E->n);
+  if (b->oom || !b->p) {
     snprintf(err, errlen, "out of memory");
     goto out;
   }
-  /* read it back: every searched value must come back bit for bit */
-  char e2[512];
-  if (gm_model_load_mem(path, b.p, b.n, back, e2, sizeof e2)) {
+  /* read it back: every value the runs used must come back bit for bit */
+  if (gm_model_load_mem(path, b->p, b->n, back, e2, sizeof e2)) {
     snprintf(err, errlen, "the written model does not load: %.400s", e2);
     goto out;
   }
-  {
-    gobj_problem *Q = malloc(sizeof *Q);
-    if (!Q) {
-      snprintf(err, errlen, "out of memory");
+  for (int t = 0; t < mo->ntraj; t++) {
+    const gm_trajectory *T = &mo->traj[t], *K = &back->traj[t];
+    snprintf(what, sizeof what, "%s.c0", T->joint);
+    if (!same_back(K->c0, T->c0, what, P, err, errlen))
       goto out;
-    }
-    memcpy(Q, P, sizeof *Q);
-    memcpy(&Q->model, back, sizeof *back);
-    double xb[GOBJ_MAXVAR];
-    /* values of the searched fields in the reloaded model */
-    for (int i = 0; i < P->n; i++) {
-      const gobj_var *v = &P->var[i];
-      const gm_trajectory *T = v->traj >= 0 ? &back->traj[v->traj] : NULL;
-      const gm_body *B = P->ankle_body[0] >= 0 ? &back->bodies[P->ankle_body[0]] : NULL;
-      const gm_body *B2 = P->ankle_body[1] >= 0 ? &back->bodies[P->ankle_body[1]] : NULL;
-      double val = 0;
-      int ok2 = 1;
-      switch (v->kind) {
-      case GOBJ_V_C0: val = T->c0; break;
-      case GOBJ_V_A: val = v->harm < T->nharm ? T->a[v->harm] : 0.0; break;
-      case GOBJ_V_B: val = v->harm < T->nharm ? T->b[v->harm] : 0.0; break;
-      case GOBJ_V_SPRING_K: val = B->spring_k; ok2 = !B2 || B2->spring_k == val; break;
-      case GOBJ_V_SPRING_C: val = B->spring_c; ok2 = !B2 || B2->spring_c == val; break;
-      case GOBJ_V_SPRING_REST: val = B->spring_rest; ok2 = !B2 || B2->spring_rest == val; break;
-      case GOBJ_V_KP: val = back->ctrl.kp[v->traj]; break;
-      case GOBJ_V_KD: val = back->ctrl.kd[v->traj]; break;
-      case GOBJ_V_KP_PITCH: val = back->ctrl.kp_pitch; break;
-      case GOBJ_V_KI_PITCH: val = back->ctrl.ki_pitch; break;
-      case GOBJ_V_KP_VEL: val = back->ctrl.kp_vel; break;
-      case GOBJ_V_KI_VEL: val = back->ctrl.ki_vel; break;
-      }
-      xb[i] = val;
-      if (!ok2 || memcmp(&xb[i], &x[i], sizeof(double))) {
-        free(Q);
-        snprintf(err, errlen,
-                 "%s: the model file's layout was not understood: %s reads back as %.17g, "
-                 "not %.17g",
-                 P->model.path, v->name, xb[i], x[i]);
+    for (int i = 0; i < T->nharm; i++) {
+      snprintf(what, sizeof what, "%s.a%d", T->joint, i + 1);
+      if (!same_back(i < K->nharm ? K->a[i] : NAN, T->a[i], what, P, err, errlen))
         goto out;
-      }
+      snprintf(what, sizeof what, "%s.b%d", T->joint, i + 1);
+      if (!same_back(i < K->nharm ? K->b[i] : NAN, T->b[i], what, P, err, errlen))
+        goto out;
     }
-    free(Q);
-    if (back->ctrl.enabled != mo->ctrl.enabled) {
-      snprintf(err, errlen, "%s: controller.balance.enabled could not be written",
-               P->model.path);
+    snprintf(what, sizeof what, "%s.kp", T->joint);
+    if (!same_back(back->ctrl.kp[t], mo->ctrl.kp[t], what, P, err, errlen))
       goto out;
-    }
+    snprintf(what, sizeof what, "%s.kd", T->joint);
+    if (!same_back(back->ctrl.kd[t], mo->ctrl.kd[t], what, P, err, errlen))
+      goto out;
   }
+  for (int bb = 0; bb < mo->nbody; bb++) {
+    const gm_body *B = &mo->bodies[bb], *K = &back->bodies[bb];
+    snprintf(what, sizeof what, "%s.k", B->joint_name);
+    if (!same_back(K->spring_k, B->spring_k, what, P, err, errlen))
+      goto out;
+    snprintf(what, sizeof what, "%s.c", B->joint_name);
+    if (!same_back(K->spring_c, B->spring_c, what, P, err, errlen))
+      goto out;
+    snprintf(what, sizeof what, "%s.rest", B->joint_name);
+    if (!same_back(K->spring_rest, B->spring_rest, what, P, err, errlen))
+      goto out;
+  }
+  if (!same_back(back->ctrl.kp_pitch, mo->ctrl.kp_pitch, "kp_pitch", P, err, errlen) ||
+      !same_back(back->ctrl.ki_pitch, mo->ctrl.ki_pitch, "ki_pitch", P, err, errlen) ||
+      !same_back(back->ctrl.kp_vel, mo->ctrl.kp_vel, "kp_vel", P, err, errlen) ||
+      !same_back(back->ctrl.ki_vel, mo->ctrl.ki_vel, "ki_vel", P, err, errlen))
+    goto out;
+  if (back->ctrl.enabled != mo->ctrl.enabled) {
+    snprintf(err, errlen, "%s: controller.balance.enabled could not be written",
+             P->model.path);
+    goto out;
+  }
+  rc = 0;
+out:
+  free(body.p);
+  free(src);
+  free(mo);
+  free(back);
+  free(was);
+  free(sp);
+  free(E);
+  return rc;
+}
+
+int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
+                     const char *header, char *err, size_t errlen)
+{
+  sbuf b = {0};
+  int rc = -1;
+  if (model_text(P, x, path, header, &b, err, errlen))
+    goto out;
   gu_out o;
   if (gu_out_open(&o, path)) {
     snprintf(err, errlen, "%s: %s", path, strerror(errno));
@@ -307,8 +405,18 @@ int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
   rc = 0;
 out:
   free(b.p);
-  free(src);
-  free(mo);
-  free(back);
+  return rc;
+}
+
+int gobj_check_writable(const gobj_problem *P, char *err, size_t errlen)
+{
+  /* every searched value moved by one ulp: each must be found in the text,
+     written and read back */
+  double x[GOBJ_MAXVAR];
+  for (int i = 0; i < P->n; i++)
+    x[i] = nextafter(P->x0[i], INFINITY);
+  sbuf b = {0};
+  const int rc = model_text(P, x, P->model.path, "check", &b, err, errlen);
+  free(b.p);
   return rc;
 }

@@ -486,6 +486,11 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     rc = EXIT_USAGE;
     goto out;
   }
+  if (gobj_check_writable(P, err, sizeof err)) { /* before the search, not after it */
+    fprintf(stderr, "%s: %s\n", cmd, err);
+    rc = EXIT_USAGE;
+    goto out;
+  }
   {
     /* the model must build into a simulation */
     rt_sim_model *sm = malloc(sizeof *sm);
@@ -676,11 +681,12 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
            "Objective %s, %d variables, %.3g s runs, delta %.4g -> %.4g%s: %s after %ld "
            "evaluations, %ld polls.\n"
            "f = %.10g at the start, %.10g here%s; lines marked '# optimised' hold the "
-           "searched values.",
+           "searched values%s.",
            cmd, model, (unsigned long long)m->file_hash, started[0] ? ", " : "", started,
            gobj_mode_name(d.mode), P->n, d.t_end, delta0, delta_min, restarted,
            opt_status_name(st), r.evals, r.polls, e0.f, r.f,
-           r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "");
+           r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "",
+           started[0] ? ", '# from the start file' the others taken from --start" : "");
   if (gobj_write_model(P, x, mout, header, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
     werr++;

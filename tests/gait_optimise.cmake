@@ -20,7 +20,7 @@ if(TARGET test_gait_opt_drv)
   add_executable(test_gait_opt ${CMAKE_CURRENT_LIST_DIR}/test_gait_opt.c)
   target_link_libraries(test_gait_opt PRIVATE gait_opt)
   set(_gopt_scratch ${CMAKE_CURRENT_BINARY_DIR}/gait_opt.d)
-  foreach(case penalty threads resume badinput reader tune restarts interrupt start)
+  foreach(case penalty threads resume badinput reader layout tune restarts interrupt start)
     add_test(NAME gait_opt_${case}
              COMMAND test_gait_opt ${case} $<TARGET_FILE:test_gait_opt_drv>
                      ${PROJECT_SOURCE_DIR}/models ${_gopt_scratch}/${case})

@@ -19,6 +19,8 @@
  *   badinput     missing model, bad option values: a message and exit 2
  *   reader       the written model file loads with the model reader and holds
  *                the final point of the history bit for bit
+ *   layout       the same for a model file indented 4 spaces a level, with a
+ *                block-style list: every value found, its line marked
  *   tune         tune-gains --block joints runs and writes a loadable model
  *   restarts     --restarts 1 on a two-step search (delta 0.125 -> 0.0625): the
  *                search without restarts is its first cycle (its log a prefix
@@ -27,7 +29,8 @@
  *                step; the answer is no worse; summary and model header say so;
  *                without --threads the search uses every processor online
  *   start        --start FILE: the start evaluation is FILE's own, bit for bit; the
- *                summary and header say so; a missing trajectory is refused;
+ *                summary and header say so; a missing trajectory is refused; a
+ *                search of other joints writes FILE's values it used, marked;
  *                FILE in a directory named with a quote, backslash, tab,
  *                newline and carriage return: summary.json is JSON and names
  *                it exactly, and the written model (its header names FILE) loads
@@ -535,22 +538,11 @@ static void case_badinput(void)
   CHECK(run_argv(a.v, log) == 2, "broken model: exit not 2");
 }
 
-static void case_reader(void)
+/* The last history row of the hip search in d is the hip trajectory of the
+ * written model m, bit for bit. */
+static void hip_is_history(const char *d, const gm_model *m)
 {
-  char d[600];
-  run_search("reader", 1, d, sizeof d);
   char p[700];
-  snprintf(p, sizeof p, "%s/normal.yaml", d);
-  static gm_model m, m0;
-  char err[512];
-  CHECK(gm_model_load(p, &m, err, sizeof err) == 0, "the written model does not load: %s", err);
-  char p0[600];
-  snprintf(p0, sizeof p0, "%s/normal.yaml", mdir);
-  CHECK(gm_model_load(p0, &m0, err, sizeof err) == 0, "%s", err);
-  char *txt = slurp(p, NULL);
-  CHECK(txt && !strncmp(txt, "# Written by `gait optimise` from ", 34), "no header comment");
-  free(txt);
-  /* last history row = the model's hip coefficients */
   snprintf(p, sizeof p, "%s/history.csv", d);
   char *h = slurp(p, NULL);
   CHECK(h != NULL, "no history");
@@ -569,19 +561,121 @@ static void case_reader(void)
   }
   free(h);
   CHECK(nv == 5 + 11, "history row has %d fields", nv);
-  const int t = gm_model_traj(&m, "hip");
-  CHECK(t >= 0 && m.traj[t].nharm == 5, "hip trajectory");
+  const int t = gm_model_traj(m, "hip");
+  CHECK(t >= 0 && m->traj[t].nharm == 5, "hip trajectory");
   if (nv == 16 && t >= 0) {
-    CHECK(v[5] == m.traj[t].c0, "c0 %.17g vs %.17g", v[5], m.traj[t].c0);
+    CHECK(v[5] == m->traj[t].c0, "c0 %.17g vs %.17g", v[5], m->traj[t].c0);
     for (int k = 0; k < 5; k++) {
-      CHECK(v[6 + k] == m.traj[t].a[k], "a%d", k + 1);
-      CHECK(v[11 + k] == m.traj[t].b[k], "b%d", k + 1);
+      CHECK(v[6 + k] == m->traj[t].a[k], "a%d", k + 1);
+      CHECK(v[11 + k] == m->traj[t].b[k], "b%d", k + 1);
     }
   }
+}
+
+static void case_reader(void)
+{
+  char d[600];
+  run_search("reader", 1, d, sizeof d);
+  char p[700];
+  snprintf(p, sizeof p, "%s/normal.yaml", d);
+  static gm_model m, m0;
+  char err[512];
+  CHECK(gm_model_load(p, &m, err, sizeof err) == 0, "the written model does not load: %s", err);
+  char p0[600];
+  snprintf(p0, sizeof p0, "%s/normal.yaml", mdir);
+  CHECK(gm_model_load(p0, &m0, err, sizeof err) == 0, "%s", err);
+  char *txt = slurp(p, NULL);
+  CHECK(txt && !strncmp(txt, "# Written by `gait optimise` from ", 34), "no header comment");
+  free(txt);
+  /* last history row = the model's hip coefficients */
+  hip_is_history(d, &m);
   /* everything else unchanged */
   const int tk = gm_model_traj(&m, "knee");
   CHECK(m.traj[tk].c0 == m0.traj[tk].c0 && m.traj[tk].a[0] == m0.traj[tk].a[0], "knee changed");
   CHECK(!memcmp(&m.ctrl.kp, &m0.ctrl.kp, sizeof m.ctrl.kp), "gains changed");
+}
+
+/* The optimised model file for a file of another layout: normal.yaml with its
+ * trajectories section indented 4 spaces a level and the hip's a list in
+ * block style (the writer finds every value where the YAML parser does).
+ * Oracle: the written file loads and holds the history's last point; the
+ * block list's lines are marked, each once. */
+static void case_layout(void)
+{
+  char m[512], alt[700];
+  snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+  snprintf(alt, sizeof alt, "%s/layout.yaml", scratch);
+  char *txt = slurp(m, NULL);
+  CHECK(txt != NULL, "%s: cannot read", m);
+  if (!txt)
+    return;
+  FILE *g = fopen(alt, "w");
+  CHECK(g != NULL, "%s: cannot write", alt);
+  if (!g) {
+    free(txt);
+    return;
+  }
+  int in_traj = 0, in_hip = 0, blocked = 0;
+  for (char *line = txt; *line;) {
+    char *nl = strchr(line, '\n');
+    const size_t len = nl ? (size_t)(nl - line) : strlen(line);
+    size_t ind = 0;
+    while (ind < len && line[ind] == ' ')
+      ind++;
+    if (ind == 0 && len > 0 && line[0] != '#')
+      in_traj = !strncmp(line, "trajectories:", 13);
+    if (in_traj && ind > 0 && ind < len && line[ind] != '#') {
+      in_hip = in_hip ? ind > 4 : !strncmp(line + ind, "hip:", 4);
+      if (in_hip && !blocked && !strncmp(line + ind, "a: [", 4)) {
+        /* a: [v1, ..., v5] -> a: then one "- v" line per value */
+        fprintf(g, "%*sa:   # the hip's sines\n", (int)(2 * ind), "");
+        for (char *q = line + ind + 4; q < line + len && *q != ']';) {
+          char *e = q;
+          while (e < line + len && *e != ',' && *e != ']')
+            e++;
+          while (*q == ' ')
+            q++;
+          fprintf(g, "%*s- %.*s   # one-value\n", (int)(2 * ind + 2), "", (int)(e - q), q);
+          q = *e == ',' ? e + 1 : e;
+        }
+        blocked = 1;
+      } else {
+        fprintf(g, "%*s%.*s\n", (int)(2 * ind), "", (int)(len - ind), line + ind);
+      }
+    } else {
+      fprintf(g, "%.*s\n", (int)len, line);
+    }
+    line = nl ? nl + 1 : line + len;
+  }
+  free(txt);
+  CHECK(fclose(g) == 0 && blocked, "%s: not written as intended", alt);
+  char d[600], out[700];
+  snprintf(d, sizeof d, "%s/layout", scratch);
+  args a;
+  a_init(&a);
+  a_add(&a, drv);
+  const char *v[] = {"optimise", "--model", alt, "--time", "1", "--vars", "hip", "--delta-min",
+                     "0.0625", "--max-evals", "67", "--threads", "1", "--out", d, NULL};
+  for (int i = 0; v[i]; i++)
+    a_add(&a, v[i]);
+  snprintf(out, sizeof out, "%s.out", d);
+  CHECK(run_argv(a.v, out) == 0, "the search of %s: exit not 0 (see %s)", alt, out);
+  char p[700];
+  snprintf(p, sizeof p, "%s/layout.yaml", d);
+  static gm_model wm;
+  char err[512] = "";
+  CHECK(gm_model_load(p, &wm, err, sizeof err) == 0, "%s does not load: %s", p, err);
+  hip_is_history(d, &wm);
+  char *w = slurp(p, NULL);
+  int marks = 0, ones = 0;
+  for (const char *q = w; q && (q = strstr(q, "   # optimised")); q++)
+    marks++;
+  for (const char *q = w; q && (q = strstr(q, "# one-value")); q++)
+    ones++;
+  /* c0, b and the five a lines (their comments replaced) */
+  CHECK(marks == 7 && ones == 0, "%s: %d lines marked, %d own comments left (7, 0 expected)", p,
+        marks, ones);
+  free(w);
 }
 
 /* The number after "key": in a summary.json (NaN when absent). */
@@ -824,6 +918,35 @@ static void case_start(void)
     CHECK(gm_model_load(p, &wm, err, sizeof err) == 0, "the written model does not load: %s",
           err);
   }
+  /* a search of the knee started from FILE's hip: the written model carries
+     the hip the runs used, marked as taken from the start file, so that it
+     reproduces the answer */
+  {
+    char ds[1200], out[1300];
+    snprintf(ds, sizeof ds, "%s/start_knee", scratch);
+    args a;
+    a_init(&a);
+    a_add(&a, drv);
+    const char *v[] = {"optimise", "--model", m, "--time", "1", "--vars", "knee", "--max-evals",
+                       "1", "--threads", "1", "--start", alt, "--start-joints", "hip", "--out",
+                       ds, NULL};
+    for (int i = 0; v[i]; i++)
+      a_add(&a, v[i]);
+    snprintf(out, sizeof out, "%s.out", ds);
+    CHECK(run_argv(a.v, out) == 0, "%s: exit not 0 (see %s)", ds, out);
+    snprintf(p, sizeof p, "%s/normal.yaml", ds);
+    static gm_model wk;
+    char err[512] = "";
+    CHECK(gm_model_load(p, &wk, err, sizeof err) == 0, "%s does not load: %s", p, err);
+    const int th = gm_model_traj(&wk, "hip");
+    CHECK(th >= 0 && wk.traj[th].c0 == strtod("-0.131071", NULL),
+          "%s: hip c0 %.17g, not the start file's -0.131071", p, th >= 0 ? wk.traj[th].c0 : NAN);
+    char *w = slurp(p, NULL);
+    CHECK(w && strstr(w, "c0: -0.131071   # from the start file") &&
+              strstr(w, "'# from the start file' the others taken from --start"),
+          "%s: the start file's hip is not marked as such", p);
+    free(w);
+  }
   /* the flexible ankle walker's file has no ankle trajectory: refused for
      the normal walker's three unless --start-joints leaves it out */
   char fl[512], log[1600];
@@ -1039,6 +1162,8 @@ int main(int argc, char **argv)
     case_threads();
   else if (!strcmp(c, "mpi"))
     case_mpi(argc, argv);
+  else if (!strcmp(c, "layout"))
+    case_layout();
   else if (!strcmp(c, "resume"))
     case_resume();
   else if (!strcmp(c, "badinput"))
