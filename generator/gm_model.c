@@ -883,6 +883,11 @@ static int parse_traj(rd *r, const yaml_node_t *kn, const yaml_node_t *tn, const
   } else {
     t->body[0] = gm_model_joint(m, t->joint);
     t->nbody = 1;
+    if (t->body[0] >= 0 && m->bodies[t->body[0]].side != 0)
+      return fail(r, line_of(kn), path,
+                  "'%s' is one leg's copy of a legs joint: its trajectory is given once, for "
+                  "both legs, as '%s'",
+                  t->joint, t->joint + 2);
   }
   if (t->body[0] < 0 || (t->nbody == 2 && t->body[1] < 0)) {
     const char *cand[2 * GM_MAX_BODIES];

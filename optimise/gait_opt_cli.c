@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "gait_obj.h"
+#include "rt_musc.h"
 #include "gu_progress.h"
 #include "gu_util.h"
 
@@ -259,6 +260,11 @@ static int start_from(const char *cmd, gm_model *m, const char *model, const cha
   return rc;
 }
 
+static int plant_column(void *user, const char *joint)
+{
+  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
+}
+
 /* A launched rank that echoes another (gopt_backend.echo_rank) sends what it
  * would print before the search starts to /dev/null: its messages about the
  * options and files are that rank's, word for word. */
@@ -494,8 +500,20 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   {
     /* the model must build into a simulation */
     rt_sim_model *sm = malloc(sizeof *sm);
-    const int bad = !sm || rt_sim_model_init(sm, m, plant, err, sizeof err);
+    int bad = !sm || rt_sim_model_init(sm, m, plant, err, sizeof err);
+    if (!bad && !tune) { /* and Phi needs the legs' muscles */
+      rt_musc mu;
+      rt_musc_def md = rt_musc_default_def();
+      bad = rt_musc_init(&mu, m, &md, plant_column, sm, err, sizeof err) != 0;
+      if (!bad)
+        rt_musc_free(&mu);
+    }
     free(sm);
+    if (bad && sm && !strncmp(err, model, strlen(model))) { /* the message names the file */
+      fprintf(stderr, "%s: %s\n", cmd, err);
+      rc = EXIT_USAGE;
+      goto out;
+    }
     if (bad) {
       fprintf(stderr, "%s: %s: %s\n", cmd, model, sm ? err : "out of memory");
       rc = EXIT_USAGE;

@@ -108,6 +108,31 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
       c->coord[s][j] = -1;
   static const char *const names[3] = {"hip", "knee", "ankle"};
   rt_ctrl_params *cp = &c->p;
+  /* the controller drives the leg joints it knows by name: a trajectory or a
+     driven joint it would not follow is refused, not left undriven */
+  for (int t = 0; t < m->ntraj; t++) {
+    const gm_trajectory *T = &m->traj[t];
+    if (strcmp(T->joint, names[0]) && strcmp(T->joint, names[1]) && strcmp(T->joint, names[2])) {
+      snprintf(err, errlen,
+               "%s:%d: trajectories.joints.%s: the walking controller follows trajectories of "
+               "the leg joints named hip, knee and ankle; this one would be ignored",
+               m->path, T->line, T->joint);
+      return -1;
+    }
+  }
+  for (int i = 0; i < p->nq; i++) {
+    const gm_body *B = &m->bodies[p->cgm[i]];
+    const char *g = generic_name(B->joint_name);
+    if (p->ckind[i] == RT_COORD_DRIVEN && (B->side == 0 || (strcmp(g, names[0]) &&
+                                           strcmp(g, names[1]) && strcmp(g, names[2])))) {
+      snprintf(err, errlen,
+               "%s:%d: joint '%s': a driven joint the walking controller does not drive (it "
+               "drives the leg joints named hip, knee and ankle); make it passive or a weld, or "
+               "rename it",
+               m->path, B->line, B->joint_name);
+      return -1;
+    }
+  }
   for (int t = 0; t < m->ntraj; t++) {
     const gm_trajectory *T = &m->traj[t];
     for (int j = 0; j < 3; j++) {

@@ -364,6 +364,20 @@ static void in_memory_cases(void) {
   }
 
   /* trajectories and controller */
+  {
+    /* a driven leg's hip given a trajectory by one side's name */
+    char *a = subst(LEGS, "{name: hip, type: passive, pos: [0.0, 0.0], k: 0, c: 0, rest: 0}",
+                    "{name: hip, type: driven, pos: [0.0, 0.0]}");
+    char *b = malloc(strlen(a) + 200);
+    strcpy(b, a);
+    strcat(b, "trajectories:\n  period: 1.0\n  joints:\n"
+              "    r_hip: {sign: 1, offset: 0, c0: 0, a: [0], b: [0]}\n");
+    expect_text("a leg joint's trajectory by one side's name", b, 40, "trajectories.joints.r_hip",
+                "one leg's copy of a legs joint: its trajectory is given once, for both legs, as "
+                "'hip'");
+    free(a);
+    free(b);
+  }
   expect_sub("trajectory on an undriven pin", DRIVEN, "driven: true}", "driven: false}", 13,
              "trajectories.joints.pin", "only driven joints follow a trajectory");
   expect_sub("trajectory on an unknown joint", DRIVEN, "    pin:\n      sign", "    pn:\n      sign", 13,

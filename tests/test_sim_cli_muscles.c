@@ -121,6 +121,58 @@ int main(int argc, char **argv)
           "--out onto a file: %s", msg ? msg : "(no message)");
     free(msg);
   }
+  /* a leg joint the walking controller does not know by name (the knee
+     renamed knee_joint everywhere): refused, naming the trajectory's line,
+     not run with the knee undriven */
+  snprintf(cmd, sizeof cmd,
+           "sed -E 's/\\bknee\\b/knee_joint/g' %s/models/normal.yaml > %s/renamed.yaml && "
+           "%s simulate --model %s/renamed.yaml --time 1 --quiet > %s/renamed.txt 2>&1",
+           root, dir, gait, dir, dir);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "a renamed knee: exit %d", WEXITSTATUS(rc));
+  {
+    char path[1200];
+    snprintf(path, sizeof path, "%s/renamed.txt", dir);
+    char *msg = gu_read_file(path, NULL);
+    CHECK(msg && strstr(msg, "renamed.yaml:") && strstr(msg, "trajectories.joints.knee_joint") &&
+              strstr(msg, "would be ignored"),
+          "a renamed knee: %s", msg ? msg : "(no message)");
+    free(msg);
+  }
+  /* a muscle outside legs.muscles: refused with its line (the runtime shares
+     each leg's torques among that leg's muscles; it used to be ignored, its
+     force NaN in every row); a model without muscles: said, not Phi = 0 */
+  snprintf(cmd, sizeof cmd,
+           "(cat %s/models/normal.yaml; printf 'muscles:\\n  - name: psoas_pair\\n"
+           "    pcsa_cm2: 50.0\\n    arms_cm: {r_hip: 3.0, l_hip: 3.0}\\n') > %s/top.yaml && "
+           "%s simulate --model %s/top.yaml --time 1 --quiet > %s/top.txt 2>&1",
+           root, dir, gait, dir, dir);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "a top-level muscle: exit %d", WEXITSTATUS(rc));
+  {
+    char path[1200];
+    snprintf(path, sizeof path, "%s/top.txt", dir);
+    char *msg = gu_read_file(path, NULL);
+    CHECK(msg && strstr(msg, "top.yaml:") && strstr(msg, "'psoas_pair' is not a leg muscle") &&
+              !strstr(msg, "verdict"),
+          "a top-level muscle: %s", msg ? msg : "(no message)");
+    free(msg);
+  }
+  snprintf(cmd, sizeof cmd,
+           "awk '/^  muscles:/{skip=1;next} skip && /^(  )?[a-z_]+:/{skip=0} !skip' "
+           "%s/models/normal.yaml > %s/none.yaml && %s simulate --model %s/none.yaml --time 1 "
+           "--out %s/none > %s/none.txt 2>&1",
+           root, dir, gait, dir, dir, dir);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) <= 1, "a model without muscles: exit %d", WEXITSTATUS(rc));
+  {
+    char path[1200];
+    snprintf(path, sizeof path, "%s/none.txt", dir);
+    char *msg = gu_read_file(path, NULL);
+    CHECK(msg && strstr(msg, "muscles: the model has none") && !strstr(msg, "Phi ="),
+          "a model without muscles: %s", msg ? msg : "(no message)");
+    free(msg);
+  }
   /* more samples than a run keeps (1e11 at 100 Hz): refused, with the reason */
   snprintf(cmd, sizeof cmd,
            "%s simulate --model %s/models/normal.yaml --time 1e9 --quiet > %s/long.txt 2>&1", gait,

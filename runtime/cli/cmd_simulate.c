@@ -45,8 +45,8 @@ static void usage(FILE *f)
           "  --no-muscles        skip the muscle force distribution and fatigue\n"
           "  --quiet             print only the verdict line (summary.json, with --out,\n"
           "                      has the rest)\n"
-          "exit status: 0 walks, 1 ran but does not walk (fell / failed a check),\n"
-          "             2 bad usage or input\n");
+          "exit status: 0 walks, 1 ran but does not walk (fell / failed a check) or its\n"
+          "             muscles could not carry some samples' torques, 2 bad usage or input\n");
 }
 
 /* Muscle results of a run: forces per sample and muscle, fatigue rate per leg. */
@@ -415,6 +415,20 @@ static int run(int argc, char **argv)
     fprintf(stderr, "gait simulate: %s\n", err);
     return GAIT_EXIT_USAGE;
   }
+  int no_muscles_in_model = 0;
+  if (muscles && m.nmuscle == 0) { /* nothing to distribute: said, not printed as 0 */
+    muscles = 0;
+    no_muscles_in_model = 1;
+  }
+  if (muscles) { /* the muscle model checked before the run, not after it */
+    rt_musc mu;
+    rt_musc_def def = rt_musc_default_def();
+    if (rt_musc_init(&mu, &m, &def, plant_column, (void *)&sm, err, sizeof err)) {
+      fprintf(stderr, "gait simulate: %s\n", err);
+      return GAIT_EXIT_USAGE;
+    }
+    rt_musc_free(&mu);
+  }
   if (out && gu_mkdir(out)) { /* before the run, not after it */
     fprintf(stderr, "gait simulate: --out %s: %s\n", out, strerror(errno));
     return GAIT_EXIT_USAGE;
@@ -469,8 +483,15 @@ static int run(int argc, char **argv)
   if (mus.on && !quiet)
     printf("muscles (%s solver): fatigue %.6g MPa s, distance %.3f m, Phi = %.6g per m%s\n",
            mus.solver, mus.fatigue, v.distance, mus.phi,
-           mus.failures ? " (some samples not solved: see above)" : "");
-  printf("verdict: %s\n", v.walks ? "WALKS" : "does not walk");
+           mus.failures ? " (some samples not solved: see above; the fatigue integral bridges "
+                          "them)" : "");
+  else if (no_muscles_in_model && !quiet)
+    printf("muscles: the model has none (legs.muscles): no fatigue or Phi\n");
+  if (mus.failures)
+    printf("verdict: %s, but %ld of %ld leg-samples of the muscles not solved (exit 1)\n",
+           v.walks ? "WALKS" : "does not walk", mus.failures, 2L * r.nsamp);
+  else
+    printf("verdict: %s\n", v.walks ? "WALKS" : "does not walk");
   int rc = v.walks ? GAIT_EXIT_OK : GAIT_EXIT_FAIL;
   if (mus.failures)
     rc = GAIT_EXIT_FAIL;
