@@ -64,12 +64,22 @@ static void quiet_end(quiet *q)
   }
 }
 
+/* 0, or -1 with errno (-2: PLplot's stream) */
 static int begin(const char *tmp, int width, int height)
 {
+  /* PLplot exits the process when it cannot open its file (plOpenFile ->
+     plexit): the file is made here first, so an unwritable directory is a
+     message naming it, not a silent exit */
+  const int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
+  if (fd < 0)
+    return -1;
+  close(fd);
   PLINT strm;
   plmkstrm(&strm);
-  if (strm < 0)
-    return -1;
+  if (strm < 0) {
+    unlink(tmp);
+    return -2;
+  }
   plsdev("pngcairo");
   plsfnam(tmp);
   plspage(0, 0, width, height, 0, 0);
@@ -258,9 +268,14 @@ int plot_figure_png(const plot_figure *fig, const char *path, char *err, size_t 
   tmp_name(tmp, sizeof tmp, path);
   quiet q;
   quiet_begin(&q);
-  if (begin(tmp, fig->width > 0 ? fig->width : 1400, fig->height > 0 ? fig->height : 900)) {
+  const int b = begin(tmp, fig->width > 0 ? fig->width : 1400, fig->height > 0 ? fig->height : 900);
+  if (b) {
+    const int e = errno;
     quiet_end(&q);
-    snprintf(err, errlen, "%s: PLplot could not open a stream", path);
+    if (b == -1)
+      snprintf(err, errlen, "%s: cannot write: %s", path, strerror(e));
+    else
+      snprintf(err, errlen, "%s: PLplot could not open a stream", path);
     return -1;
   }
   pladv(0);
@@ -328,9 +343,14 @@ int plot_sticks_png(const char *path, const char *title, const char *subtitle, i
     if (height > 1400)
       height = 1400;
   }
-  if (begin(tmp, width, height)) {
+  const int b = begin(tmp, width, height);
+  if (b) {
+    const int e = errno;
     quiet_end(&q);
-    snprintf(err, errlen, "%s: PLplot could not open a stream", path);
+    if (b == -1)
+      snprintf(err, errlen, "%s: cannot write: %s", path, strerror(e));
+    else
+      snprintf(err, errlen, "%s: PLplot could not open a stream", path);
     return -1;
   }
   pladv(0);

@@ -428,6 +428,15 @@ static int t_plot(const char *dir)
   snprintf(path, sizeof path, "%s/unit.png", dir);
   remove(path);
   CHECK(plot_figure_png(fig, path, err, sizeof err) == 0, "plot: %s", err);
+  {
+    /* a figure that cannot be written: a message naming it (PLplot itself
+       would exit the process when it cannot open its file) */
+    char bad[1200], e2[256] = "";
+    snprintf(bad, sizeof bad, "%s/no-such-dir/unit.png", dir);
+    CHECK(plot_figure_png(fig, bad, e2, sizeof e2) != 0 && strstr(e2, "no-such-dir/unit.png") &&
+              strstr(e2, "cannot write: No such file or directory"),
+          "plot into a missing directory: '%s'", e2);
+  }
   int w = 0, h = 0;
   const long size = png_check(path, &w, &h);
   CHECK(size > 5000 && w == 900 && h == 400, "png %ld bytes %dx%d", size, w, h);

@@ -241,6 +241,14 @@ static int run(int argc, char **argv)
     fprintf(stderr, "gait study: --out %s: %s\n", out, strerror(errno));
     rc = GAIT_EXIT_USAGE;
   }
+  if (rc == GAIT_EXIT_OK) { /* writable: found now, not when the first figure is drawn */
+    char probe[1200];
+    snprintf(probe, sizeof probe, "%s/report.html", out);
+    if (gu_out_check(probe) && errno != EINVAL) {
+      fprintf(stderr, "gait study: --out %s: %s\n", out, strerror(errno));
+      rc = GAIT_EXIT_USAGE;
+    }
+  }
   if (rc == GAIT_EXIT_OK && !no_opt && gu_mkdir(ckdir)) {
     fprintf(stderr, "gait study: %s: %s\n", ckdir, strerror(errno));
     rc = GAIT_EXIT_USAGE;
