@@ -79,7 +79,8 @@ static void usage(int tune, FILE *f)
           "                      delta0 at the best point, up to R times; a cycle that\n"
           "                      moves nowhere ends the search (default 0: none; the\n"
           "                      answer is never worse than without)\n"
-          "  --plant KIND        generated | numeric (default generated)\n"
+          "  --plant KIND        generated | numeric (default: generated when the tool\n"
+          "                      has the model's generated code, else numeric)\n"
           "  --quiet             no summary on stdout\n"
           "MPI: mpirun -np N %s ... (rank 0 writes every file).\n"
           "writes DIR/<model file name> (the optimised model), DIR/history.csv,\n"
@@ -508,6 +509,15 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       if (!bad)
         rt_musc_free(&mu);
     }
+    if (!bad && plant) {
+      /* --plant naming the plant the default would build is the default: the
+         same search, so the same checkpoint identity (gobj_identity) */
+      char kind[16];
+      snprintf(kind, sizeof kind, "%s", sm->plant.kind);
+      char e2[256];
+      if (rt_sim_model_init(sm, m, NULL, e2, sizeof e2) == 0 && !strcmp(kind, sm->plant.kind))
+        P->def.plant = NULL;
+    }
     free(sm);
     if (bad && sm && !strncmp(err, model, strlen(model))) { /* the message names the file */
       fprintf(stderr, "%s: %s\n", cmd, err);
@@ -519,6 +529,18 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       rc = EXIT_USAGE;
       goto out;
     }
+  }
+  {
+    /* names that would not fit the paths built from them */
+    const char *const nm[3] = {"--out", "--log", "--checkpoint"};
+    const char *const val[3] = {out, logf, ckpt};
+    for (int k = 0; k < 3; k++)
+      if (val[k] && strlen(val[k]) > 1000) {
+        fprintf(stderr, "%s: %s: a name of %zu characters (at most 1000)\n", cmd, nm[k],
+                strlen(val[k]));
+        rc = EXIT_USAGE;
+        goto out;
+      }
   }
   char outdir[1024], logpath[1200];
   if (out)

@@ -328,10 +328,13 @@ static void case_resume(void)
     waitpid(pid, NULL, 0);
   CHECK(killed, "the run finished before it could be killed (no interruption tested)");
   a_add(&a, "--resume");
+  /* naming the default plant is the same search: the checkpoint is resumed */
+  a_add(&a, "--plant");
+  a_add(&a, "generated");
   char log[700];
   snprintf(log, sizeof log, "%s.out", dir);
   const int rc = run_argv(a.v, log);
-  CHECK(rc == 0, "resume: exit %d (see %s)", rc, log);
+  CHECK(rc == 0, "resume with --plant generated: exit %d (see %s)", rc, log);
   char p[700];
   snprintf(p, sizeof p, "%s/summary.json", dir);
   char *s = slurp(p, NULL);

@@ -173,6 +173,25 @@ int main(int argc, char **argv)
           "a model without muscles: %s", msg ? msg : "(no message)");
     free(msg);
   }
+  /* an --out name too long for its files' names: refused (its files were
+     written under cut names, samp, even, summ, with exit 0) */
+  {
+    char longdir[1100];
+    int n = snprintf(longdir, sizeof longdir, "%s/", dir);
+    for (; n < 1040; n++)
+      longdir[n] = (n % 200) ? 'd' : '/';
+    longdir[n] = 0;
+    snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --time 1 --quiet "
+             "--out %s > %s/long_out.txt 2>&1", gait, root, longdir, dir);
+    rc = system(cmd);
+    CHECK(WEXITSTATUS(rc) == 2, "a 1040-character --out: exit %d", WEXITSTATUS(rc));
+    char path[1200];
+    snprintf(path, sizeof path, "%s/long_out.txt", dir);
+    char *msg = gu_read_file(path, NULL);
+    CHECK(msg && strstr(msg, "--out: a directory name of"), "a long --out: %s",
+          msg ? msg : "(no message)");
+    free(msg);
+  }
   /* more samples than a run keeps (1e11 at 100 Hz): refused, with the reason */
   snprintf(cmd, sizeof cmd,
            "%s simulate --model %s/models/normal.yaml --time 1e9 --quiet > %s/long.txt 2>&1", gait,

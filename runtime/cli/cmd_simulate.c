@@ -429,6 +429,11 @@ static int run(int argc, char **argv)
     }
     rt_musc_free(&mu);
   }
+  if (out && strlen(out) > 1000) { /* its files' names would not fit */
+    fprintf(stderr, "gait simulate: --out: a directory name of %zu characters (at most 1000)\n",
+            strlen(out));
+    return GAIT_EXIT_USAGE;
+  }
   if (out && gu_mkdir(out)) { /* before the run, not after it */
     fprintf(stderr, "gait simulate: --out %s: %s\n", out, strerror(errno));
     return GAIT_EXIT_USAGE;

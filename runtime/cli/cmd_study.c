@@ -237,6 +237,11 @@ static int run(int argc, char **argv)
      so an interrupted study loses at most one poll (gait study --resume) */
   char ckdir[1100];
   snprintf(ckdir, sizeof ckdir, "%s/checkpoints", out);
+  if (rc == GAIT_EXIT_OK && strlen(out) > 900) { /* its files' names would not fit */
+    fprintf(stderr, "gait study: --out: a directory name of %zu characters (at most 900)\n",
+            strlen(out));
+    rc = GAIT_EXIT_USAGE;
+  }
   if (rc == GAIT_EXIT_OK && gu_mkdir(out)) {
     fprintf(stderr, "gait study: --out %s: %s\n", out, strerror(errno));
     rc = GAIT_EXIT_USAGE;
