@@ -205,6 +205,8 @@ int main(int argc, char **argv)
     {3, {"--data", data, "--consistent"}, "--consistent applies to --joint-def ik only"},
     {4, {"--data", data, "--ik", "direction"}, "--ik applies to --joint-def ik only"},
     {4, {"--data", data, "--markers", "m.txt"}, "--markers applies to --joint-def ik only"},
+    /* a frame rate the data's own time column makes unused */
+    {4, {"--data", data, "--rate", "50"}, "--rate sets the frame rate of --time rate and grid"},
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     rc = run(bad[i].argc, bad[i].argv);

@@ -102,6 +102,15 @@ int main(int argc, char **argv)
            root);
   int rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "bad --muscle-solver exit %d", WEXITSTATUS(rc));
+  /* options the run would not use: refused, not ignored */
+  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --settle 0 "
+           "--settle-phase 0.6 > /dev/null 2>&1", gait, root);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "--settle-phase without settling: exit %d", WEXITSTATUS(rc));
+  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --no-muscles "
+           "--muscle-solver ipopt > /dev/null 2>&1", gait, root);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 2, "--muscle-solver with --no-muscles: exit %d", WEXITSTATUS(rc));
   /* --rtol as the model file's simulation.rtol: 0 < rtol < 1 (2 used to run, and fall) */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --rtol 2 > /dev/null 2>&1",
            gait, root);

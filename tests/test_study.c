@@ -717,12 +717,43 @@ static int t_usage(const char *drv, const char *models, const char *dir)
                                     "--restarts -1", "--restarts 1 --no-optimise",
                                     "--quick --restarts 2", "--quick --screen",
                                     "--quick --optimise --screen-delta 0.01",
-                                    "--no-optimise --time 20000" /* 2e6 samples */};
+                                    "--no-optimise --time 20000" /* 2e6 samples */,
+                                    "--quick --opt-evals 500", "--no-optimise --opt-threads 2"};
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     snprintf(cmd, sizeof cmd, "%s %s --out %s >/dev/null 2>&1", drv, bad[i], dir);
     const int st = system(cmd);
     CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "'%s' exit %d (2 expected)", bad[i],
           WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  }
+  /* a model name with an underscore: its own file when there is one (it
+     was looked up with - for _ only); the shipped names still work */
+  {
+    char mdir[1100], mf[1200], src[1200], outw[1100];
+    snprintf(mdir, sizeof mdir, "%s/underscored", dir);
+    mkdir(mdir, 0777);
+    snprintf(mf, sizeof mf, "%s/my_walker.yaml", mdir);
+    snprintf(src, sizeof src, "%s/normal.yaml", models);
+    char *t = slurp(src);
+    char *nm = t ? strstr(t, "\nname: normal\n") : NULL;
+    FILE *h = fopen(mf, "w");
+    CHECK(nm && h, "cannot write %s", mf);
+    if (nm && h) {
+      fwrite(t, 1, (size_t)(nm - t), h);
+      fputs("\nname: my_walker\n", h);
+      fputs(nm + strlen("\nname: normal\n"), h);
+    }
+    if (h)
+      fclose(h);
+    free(t);
+    snprintf(outw, sizeof outw, "%s/underscored_out", dir);
+    snprintf(cmd, sizeof cmd,
+             "%s --quick --no-optimise --time 1 --skip 0.2 --models my_walker --models-dir %s "
+             "--data %s/../data --out %s >/dev/null 2>&1", drv, mdir, models, outw);
+    const int st = system(cmd);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) <= 1, "--models my_walker: exit %d",
+          WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+    snprintf(mf, sizeof mf, "%s/my_walker.mot", outw);
+    CHECK(access(mf, F_OK) == 0, "--models my_walker: no %s", mf);
   }
   /* --out onto a regular file, and through one: exit 2 before any work */
   char file[1100];

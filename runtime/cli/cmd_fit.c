@@ -332,6 +332,7 @@ static int run(int argc, char **argv)
   const char *markers = NULL, *model = NULL;
   int use_ik = 0;
   const char *ik_only = NULL; /* an option of --joint-def ik's, given */
+  int rate_given = 0;          /* --rate, which --time column does not use */
   rt_fit_ikmode ikmode = RT_FIT_IK_DISTANCE;
   int consistent = 0;
   rt_fit_jointdef def = RT_FIT_THESIS;
@@ -417,8 +418,10 @@ static int run(int argc, char **argv)
       }
       if (!strcmp(a, "--period"))
         s.period = x;
-      else
+      else {
         s.rate_hz = x;
+        rate_given = 1;
+      }
     } else { /* --time */
       if (!strcmp(v, "column"))
         s.timebase = RT_FIT_TIME_COLUMN;
@@ -431,6 +434,11 @@ static int run(int argc, char **argv)
         return GAIT_EXIT_USAGE;
       }
     }
+  }
+  if (rate_given && s.timebase == RT_FIT_TIME_COLUMN) {
+    fprintf(stderr, "gait fit: --rate sets the frame rate of --time rate and grid; the times "
+                    "here are the data's own time column (--time column, the default)\n");
+    return GAIT_EXIT_USAGE;
   }
   if (ik_only && !use_ik) {
     fprintf(stderr, "gait fit: %s applies to --joint-def ik only (this fit is --joint-def %s)\n",

@@ -325,6 +325,7 @@ static int run(int argc, char **argv)
   double t_end = -1, rtol = -1, atol = -1, phase = 0.25, settle = -1, settle_phase = -1;
   int quiet = 0, klu = 0, muscles = 1;
   ms_method msolver = MS_EXACT;
+  int solver_given = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -356,6 +357,7 @@ static int run(int argc, char **argv)
     else if (!strcmp(a, "--newton"))
       newton = val;
     else if (!strcmp(a, "--muscle-solver")) {
+      solver_given = 1;
       if (!strcmp(val, "exact"))
         msolver = MS_EXACT;
       else if (!strcmp(val, "ipopt"))
@@ -439,6 +441,17 @@ static int run(int argc, char **argv)
     return GAIT_EXIT_USAGE;
   }
   rt_sim_opts o = rt_sim_opts_default(&m);
+  if (solver_given && !muscles && !no_muscles_in_model) {
+    fprintf(stderr, "gait simulate: --muscle-solver chooses the solver of the muscle force "
+                    "distribution, which --no-muscles skips\n");
+    return GAIT_EXIT_USAGE;
+  }
+  if (settle_phase >= 0.0 && !((settle >= 0.0 ? settle : o.settle) > 0.0)) {
+    fprintf(stderr, "gait simulate: --settle-phase sets where a settling run starts, and this "
+                    "run does not settle (%s)\n",
+            settle >= 0.0 ? "--settle 0" : "the file's simulation.settle is 0");
+    return GAIT_EXIT_USAGE;
+  }
   if (t_end > 0)
     o.t_end = t_end;
   if (rtol > 0)

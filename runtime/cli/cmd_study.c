@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <sys/stat.h>
 
 #include "cycle_avg.h"
@@ -24,7 +25,8 @@ static void usage(FILE *f)
           "self-contained report.html into DIR.\n\n"
           "  --out DIR          output directory (default out/study)\n"
           "  --quick            short runs (4 s, first 0.7 s left out) for tests\n"
-          "  --models LIST      comma-separated model names or files (default\n"
+          "  --models LIST      comma-separated model names or files: NAME is\n"
+          "                     <models-dir>/NAME.yaml, or with _ as - (default\n"
           "                     normal,flexible-ankle,sach)\n"
           "  --models-dir DIR   where model names are looked up (default models)\n"
           "  --data DIR         reference data (Winter's tables; default data)\n"
@@ -68,6 +70,7 @@ static int run(int argc, char **argv)
   double screen_delta = GOBJ_SCREEN_DELTA;
   int screen_delta_given = 0;
   long opt_evals = 0, opt_threads = gu_ncpu(), restarts = 0;
+  const char *opt_given = NULL; /* --opt-evals or --opt-threads, when given */
   double t_end = -1, skip = -1;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -100,6 +103,7 @@ static int run(int argc, char **argv)
     }
     if ((!strcmp(a, "--opt-evals") || !strcmp(a, "--opt-threads")) && i + 1 < argc) {
       long *lp = a[6] == 'e' ? &opt_evals : &opt_threads;
+      opt_given = a[6] == 'e' ? "--opt-evals" : "--opt-threads";
       if (gu_parse_int(argv[++i], 1, a[6] == 'e' ? 1000000000L : 1024, lp)) {
         fprintf(stderr, "gait study: %s: '%s' is not a valid count\n", a, argv[i]);
         return GAIT_EXIT_USAGE;
@@ -174,6 +178,11 @@ static int run(int argc, char **argv)
                     "(the default without --quick)\n");
     return GAIT_EXIT_USAGE;
   }
+  if (opt_given && no_opt) {
+    fprintf(stderr, "gait study: %s sets the walkers' searches: it needs --optimise (the "
+                    "default without --quick)\n", opt_given);
+    return GAIT_EXIT_USAGE;
+  }
   if (restarts > 0 && no_opt) {
     fprintf(stderr, "gait study: --restarts %ld restarts the walkers' searches: it needs "
                     "--optimise (the default without --quick)\n", restarts);
@@ -205,10 +214,13 @@ static int run(int argc, char **argv)
     if (strchr(name, '/') || strstr(name, ".yaml"))
       snprintf(path, sizeof paths[np], "%s", name);
     else {
+      /* DIR/NAME.yaml; when there is none, a model's name (flexible_ankle)
+         finds its file (flexible-ankle.yaml) */
       snprintf(path, sizeof paths[np], "%s/%s.yaml", mdir, name);
-      for (char *p = path + strlen(mdir) + 1; *p && strcmp(p, ".yaml"); p++)
-        if (*p == '_')
-          *p = '-';
+      if (access(path, F_OK) != 0)
+        for (char *p = path + strlen(mdir) + 1; *p && strcmp(p, ".yaml"); p++)
+          if (*p == '_')
+            *p = '-';
     }
     np++;
   }
