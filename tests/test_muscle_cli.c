@@ -286,5 +286,38 @@ int main(int argc, char **argv)
         fclose(f);
     }
   }
+  /* a header behind a UTF-8 byte-order mark (a spreadsheet's CSV) is read as
+     without one: the same forces as the same rows without it */
+  {
+    char bom[2048], plain[2048], obom[2048], oplain[2048];
+    snprintf(bom, sizeof bom, "%s/muscle_cli_bom.csv", work);
+    snprintf(plain, sizeof plain, "%s/muscle_cli_nobom.csv", work);
+    snprintf(obom, sizeof obom, "%s/muscle_cli_bom_out.csv", work);
+    snprintf(oplain, sizeof oplain, "%s/muscle_cli_nobom_out.csv", work);
+    const char *rows = "time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n"
+                       "0,20,-10,30,20,-10,30\n0.01,25,-12,35,25,-12,35\n";
+    FILE *g = fopen(bom, "w"), *h = fopen(plain, "w");
+    if (g) {
+      fputs("\xEF\xBB\xBF", g);
+      fputs(rows, g);
+      fclose(g);
+    }
+    if (h) {
+      fputs(rows, h);
+      fclose(h);
+    }
+    for (int k = 0; k < 2; k++) {
+      snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --out '%s' 2>'%s'",
+               gait, k ? plain : bom, model, k ? oplain : obom, errpath);
+      CHECK(run(cmd) == 0, "%s: exit not 0 (%s)", k ? "without a BOM" : "with a BOM", errpath);
+    }
+    char *a = slurp(obom); /* slurp's buffer is its own: copied before the next */
+    a = a ? strdup(a) : NULL;
+    const char *b = slurp(oplain);
+    const char *a1 = a ? strchr(a, '\n') : NULL, *b1 = b ? strchr(b, '\n') : NULL;
+    CHECK(a1 && b1 && strlen(a1) > 100 && !strcmp(a1, b1),
+          "a BOM changes the forces"); /* after the first line, which names the input */
+    free(a);
+  }
   return failures ? 1 : 0;
 }

@@ -347,7 +347,10 @@ static int cmd_muscles_run(int argc, char **argv)
       fprintf(stderr, "%s:%ld: line longer than %d characters\n", tpath, lineno, LINE_MAX_ - 2);
       goto done;
     }
-    char *s = trim(line);
+    char *s = line;
+    if (lineno == 1 && !strncmp(s, "\xEF\xBB\xBF", 3))
+      s += 3; /* a UTF-8 byte-order mark, as spreadsheets save one */
+    s = trim(s);
     if (!*s || *s == '#')
       continue;
     strcpy(hdr, s);
