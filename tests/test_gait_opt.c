@@ -95,6 +95,15 @@ static void a_add(args *a, const char *s)
 /* The common short search: normal walker, hip coefficients, 1 s runs,
  * screened polling (g_screen; the ordinary search: threads case). */
 static int g_screen = 1;
+/* The driver's command line: drv, then v (NULL-terminated). */
+static void a_command(args *a, const char *const *v)
+{
+  a_init(a);
+  a_add(a, drv);
+  for (int i = 0; v[i]; i++)
+    a_add(a, v[i]);
+}
+
 static void base_args(args *a, const char *out, int threads)
 {
   char m[512], t[16];
@@ -655,12 +664,9 @@ static void case_layout(void)
   char d[600], out[700];
   snprintf(d, sizeof d, "%s/layout", scratch);
   args a;
-  a_init(&a);
-  a_add(&a, drv);
   const char *v[] = {"optimise", "--model", alt, "--time", "1", "--vars", "hip", "--delta-min",
                      "0.0625", "--max-evals", "67", "--threads", "1", "--out", d, NULL};
-  for (int i = 0; v[i]; i++)
-    a_add(&a, v[i]);
+  a_command(&a, v);
   snprintf(out, sizeof out, "%s.out", d);
   CHECK(run_argv(a.v, out) == 0, "the search of %s: exit not 0 (see %s)", alt, out);
   char p[700];
@@ -928,13 +934,10 @@ static void case_start(void)
     char ds[1200], out[1300];
     snprintf(ds, sizeof ds, "%s/start_knee", scratch);
     args a;
-    a_init(&a);
-    a_add(&a, drv);
     const char *v[] = {"optimise", "--model", m, "--time", "1", "--vars", "knee", "--max-evals",
                        "1", "--threads", "1", "--start", alt, "--start-joints", "hip", "--out",
                        ds, NULL};
-    for (int i = 0; v[i]; i++)
-      a_add(&a, v[i]);
+    a_command(&a, v);
     snprintf(out, sizeof out, "%s.out", ds);
     CHECK(run_argv(a.v, out) == 0, "%s: exit not 0 (see %s)", ds, out);
     snprintf(p, sizeof p, "%s/normal.yaml", ds);

@@ -25,6 +25,14 @@ static double json_num(const char *s, const char *key)
   return p ? strtod(p + strlen(k), NULL) : NAN;
 }
 
+/* DIR/NAME's text (NULL when unreadable). */
+static char *read_in(const char *dir, const char *name)
+{
+  char path[1200];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  return gu_read_file(path, NULL);
+}
+
 int main(int argc, char **argv)
 {
   if (argc < 3)
@@ -123,9 +131,7 @@ int main(int argc, char **argv)
   rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "--out onto a file: exit %d", WEXITSTATUS(rc));
   {
-    char path[1200];
-    snprintf(path, sizeof path, "%s/onfile.txt", dir);
-    char *msg = gu_read_file(path, NULL);
+    char *msg = read_in(dir, "onfile.txt");
     CHECK(msg && strstr(msg, "--out") && strstr(msg, "Not a directory") && !strstr(msg, "verdict"),
           "--out onto a file: %s", msg ? msg : "(no message)");
     free(msg);
@@ -140,9 +146,7 @@ int main(int argc, char **argv)
   rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "a renamed knee: exit %d", WEXITSTATUS(rc));
   {
-    char path[1200];
-    snprintf(path, sizeof path, "%s/renamed.txt", dir);
-    char *msg = gu_read_file(path, NULL);
+    char *msg = read_in(dir, "renamed.txt");
     CHECK(msg && strstr(msg, "renamed.yaml:") && strstr(msg, "trajectories.joints.knee_joint") &&
               strstr(msg, "would be ignored"),
           "a renamed knee: %s", msg ? msg : "(no message)");
@@ -159,9 +163,7 @@ int main(int argc, char **argv)
   rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "a top-level muscle: exit %d", WEXITSTATUS(rc));
   {
-    char path[1200];
-    snprintf(path, sizeof path, "%s/top.txt", dir);
-    char *msg = gu_read_file(path, NULL);
+    char *msg = read_in(dir, "top.txt");
     CHECK(msg && strstr(msg, "top.yaml:") && strstr(msg, "'psoas_pair' is not a leg muscle") &&
               !strstr(msg, "verdict"),
           "a top-level muscle: %s", msg ? msg : "(no message)");
@@ -175,9 +177,7 @@ int main(int argc, char **argv)
   rc = system(cmd);
   CHECK(WEXITSTATUS(rc) <= 1, "a model without muscles: exit %d", WEXITSTATUS(rc));
   {
-    char path[1200];
-    snprintf(path, sizeof path, "%s/none.txt", dir);
-    char *msg = gu_read_file(path, NULL);
+    char *msg = read_in(dir, "none.txt");
     CHECK(msg && strstr(msg, "muscles: the model has none") && !strstr(msg, "Phi ="),
           "a model without muscles: %s", msg ? msg : "(no message)");
     free(msg);
@@ -194,9 +194,7 @@ int main(int argc, char **argv)
              "--out %s > %s/long_out.txt 2>&1", gait, root, longdir, dir);
     rc = system(cmd);
     CHECK(WEXITSTATUS(rc) == 2, "a 1040-character --out: exit %d", WEXITSTATUS(rc));
-    char path[1200];
-    snprintf(path, sizeof path, "%s/long_out.txt", dir);
-    char *msg = gu_read_file(path, NULL);
+    char *msg = read_in(dir, "long_out.txt");
     CHECK(msg && strstr(msg, "--out: a directory name of"), "a long --out: %s",
           msg ? msg : "(no message)");
     free(msg);
@@ -208,9 +206,7 @@ int main(int argc, char **argv)
   rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "--time 1e9 exit %d", WEXITSTATUS(rc));
   {
-    char path[1200];
-    snprintf(path, sizeof path, "%s/long.txt", dir);
-    char *msg = gu_read_file(path, NULL);
+    char *msg = read_in(dir, "long.txt");
     CHECK(msg && strstr(msg, "1e+11 samples, more than the 1e+06 a run keeps"),
           "--time 1e9: %s", msg ? msg : "(no message)");
     free(msg);
