@@ -40,6 +40,7 @@ rt_sim_opts rt_sim_opts_default(const gm_model *m)
   o.settle_phase = 0.25;
   o.fall_height = 0.7;
   o.fall_pitch = 0.8;
+  o.max_step_rate = RT_SIM_MAX_STEP_RATE;
   return o;
 }
 
@@ -490,9 +491,19 @@ rt_sim_status rt_sim_run_from(const rt_sim_model *sm, const rt_sim_opts *o,
       reach[s] += hypot(sm->plant.num.jpos[e][0], sm->plant.num.jpos[e][1]);
   const double knee_floor = sm->contact.floor_y + 0.03; /* the knee-touch test */
   r->status = RT_SIM_DONE;
+  long nstep = 0;
   while (t < o->t_end) {
     const double t_before = t;
     st = bdf_step(b, &t);
+    if (st >= 0 && o->max_step_rate > 0 && ++nstep > o->max_step_rate * (t + 1.0)) {
+      r->status = RT_SIM_STEP_FAIL;
+      snprintf(r->message, sizeof r->message,
+               "too much work: %ld steps by t = %.4g s (over %g per simulated s; the last "
+               "%.2g s): a gain or stiffness far outside a human range?", nstep, t,
+               o->max_step_rate, t - t_before);
+      t = t_before; /* the samples recorded end there */
+      break;
+    }
     if (st < 0) {
       const bdf_failure *bf = bdf_last_failure(b);
       r->status = RT_SIM_STEP_FAIL;

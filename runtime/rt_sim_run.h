@@ -18,7 +18,7 @@ typedef enum rt_sim_status {
   RT_SIM_FELL_LOW = 1,    /* trunk COM below the height limit */
   RT_SIM_FELL_PITCH = 2,  /* trunk pitch beyond the limit */
   RT_SIM_FELL_TOUCH = 3,  /* a non-foot point (knee, hip) at the floor */
-  RT_SIM_STEP_FAIL = 4,   /* the stepper could not continue */
+  RT_SIM_STEP_FAIL = 4,   /* the stepper could not continue (or took too many steps) */
   RT_SIM_BAD_INPUT = 5    /* options or state not usable */
 } rt_sim_status;
 
@@ -54,12 +54,22 @@ typedef struct rt_sim_opts {
   double settle_phase;   /* pattern phase the settling run starts from (default
                             0.25, where every shipped walker starts well); the
                             recorded run still starts at phase0 */
+  double max_step_rate;  /* steps per simulated second a run may take, counted from
+                            its start with one second's worth of slack (default
+                            RT_SIM_MAX_STEP_RATE); beyond it the run stops as a
+                            stepper failure ("too much work"), so a model with a motion
+                            far faster than a walk's (a gain or stiffness typed a
+                            thousand times too large) fails in seconds instead of
+                            running for hours; 0: no limit */
   int impulse;           /* 1: the recorded run also integrates the total contact
                             force (two more unknowns of the stepper, F = yd - sum f)
                             into rt_sim_result.impulse, for the impulse-momentum
                             check; 0 (default): not (impulse is NaN) */
 } rt_sim_opts;
 
+/* 35 times the normal walker's rate at rtol 1e-10 (5 800 steps per simulated
+ * second; 950 at the files' 1e-5) */
+#define RT_SIM_MAX_STEP_RATE 2.0e5
 rt_sim_opts rt_sim_opts_default(const gm_model *m);
 
 /* One output sample. */

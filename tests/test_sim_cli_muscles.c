@@ -110,6 +110,23 @@ int main(int argc, char **argv)
            root);
   int rc = system(cmd);
   CHECK(WEXITSTATUS(rc) == 2, "bad --muscle-solver exit %d", WEXITSTATUS(rc));
+  /* a hip gain typed 10^9 times too large (6.0e12 N m/rad): the run stops as
+     a stepper failure after its step budget (rt_sim_opts.max_step_rate), in
+     seconds; it ran for hours, 10^-7 s steps */
+  snprintf(cmd, sizeof cmd,
+           "sed 's/hip:   {kp: 6000.0,/hip:   {kp: 6.0e12,/' %s/models/normal.yaml > %s/kp.yaml "
+           "&& %s simulate --model %s/kp.yaml --time 3 --settle 0 --no-muscles --out %s/kp > "
+           "%s/kp.txt 2>&1", root, dir, gait, dir, dir, dir);
+  rc = system(cmd);
+  CHECK(WEXITSTATUS(rc) == 1, "a 6e12 hip gain: exit %d (1: does not walk)", WEXITSTATUS(rc));
+  {
+    char *msg = read_in(dir, "kp/summary.json");
+    CHECK(msg && strstr(msg, "too much work") && strstr(msg, "\"stepper failure\""),
+          "a 6e12 hip gain: summary %s", msg ? msg : "(none)");
+    const double steps = json_num(msg, "steps");
+    CHECK(steps > 0 && steps <= 2.0e5 * (3.0 + 1.0), "a 6e12 hip gain: %g steps", steps);
+    free(msg);
+  }
   /* options the run would not use: refused, not ignored */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --settle 0 "
            "--settle-phase 0.6 > /dev/null 2>&1", gait, root);
