@@ -1155,10 +1155,14 @@ static gm_span span_of(const yaml_node_t *n) {
 static void list_spans(rd *r, const yaml_node_t *n, gm_span *items, int *count, gm_span *whole) {
   *count = 0;
   if (!is_seq(n)) return;
-  whole->start = (long)n->start_mark.index;
-  whole->end = (long)n->end_mark.index;
   for (int i = 0; i < seq_len(n) && i < GM_MAX_FOURIER; i++) items[i] = span_of(seq_at(r, n, i));
   *count = seq_len(n) < GM_MAX_FOURIER ? seq_len(n) : GM_MAX_FOURIER;
+  whole->start = (long)n->start_mark.index;
+  whole->end = (long)n->end_mark.index;
+  /* a block list's node ends at the next key's token: the list's own text
+     ends with its last item */
+  if (n->data.sequence.style != YAML_FLOW_SEQUENCE_STYLE && *count > 0 && items[*count - 1].end >= 0)
+    whole->end = items[*count - 1].end;
 }
 
 static void spans_clear(gm_spans *o) {
@@ -1186,8 +1190,9 @@ static void to_bytes(const long *at, size_t nc, size_t len, gm_span *q, size_t n
 static int spans_to_bytes(const char *buf, size_t len, gm_spans *o) {
   long *at = malloc((len + 1) * sizeof *at); /* character index -> byte offset */
   if (!at) return -1;
-  size_t nc = 0;
-  for (size_t i = 0; i < len; i++)
+  size_t nc = 0, i0 = 0;
+  if (len >= 3 && !memcmp(buf, "\xEF\xBB\xBF", 3)) i0 = 3; /* libyaml drops a BOM uncounted */
+  for (size_t i = i0; i < len; i++)
     if (((unsigned char)buf[i] & 0xC0) != 0x80) at[nc++] = (long)i;
   at[nc] = (long)len;
   to_bytes(at, nc, len, o->c0, GM_MAX_TRAJ);

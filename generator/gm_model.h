@@ -229,7 +229,8 @@ typedef struct gm_spans {
   gm_span c0[GM_MAX_TRAJ];                 /* trajectories.joints.J.c0 */
   gm_span a[GM_MAX_TRAJ][GM_MAX_FOURIER];  /* .a[i] */
   gm_span b[GM_MAX_TRAJ][GM_MAX_FOURIER];  /* .b[i] */
-  gm_span a_list[GM_MAX_TRAJ], b_list[GM_MAX_TRAJ]; /* the whole a and b lists */
+  gm_span a_list[GM_MAX_TRAJ], b_list[GM_MAX_TRAJ]; /* the whole a and b lists (a block
+                                              list: from its first '-' to its last item) */
   int na[GM_MAX_TRAJ], nb[GM_MAX_TRAJ];    /* their lengths in the file */
   gm_span kp[GM_MAX_TRAJ], kd[GM_MAX_TRAJ]; /* controller.joints.J.kp, .kd */
   gm_span spring[GM_MAX_BODIES][3];        /* a leg body's passive joint: k, c, rest

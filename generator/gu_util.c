@@ -276,15 +276,17 @@ static volatile sig_atomic_t g_interrupted;
 static struct sigaction g_old_int, g_old_term;
 static int g_armed;
 
-static char g_note[512];
+static char g_note[2560];
 static volatile size_t g_note_len;
 
 static void on_interrupt(int sig)
 {
   g_interrupted = sig;
   if (g_note_len) { /* async-signal-safe: one write(2) of a prepared text */
+    const int saved = errno;
     ssize_t w = write(STDERR_FILENO, g_note, g_note_len);
     (void)w;
+    errno = saved;
   }
 }
 
@@ -297,6 +299,8 @@ void gu_interrupt_note(const char *text)
   if (len >= sizeof g_note)
     len = sizeof g_note - 1;
   memcpy(g_note, text, len);
+  if (len < strlen(text) && len > 0)
+    g_note[len - 1] = '\n'; /* cut: still a line of its own */
   g_note[len] = 0;
   g_note_len = len;
 }

@@ -130,7 +130,8 @@ static void add_list(edits *E, const gm_span *items, int nfile, gm_span whole, c
   free(l.p);
 }
 
-static const char *MARK[3] = {"", "   # from the start file", "   # optimised"};
+static const char *MARK[4] = {"", "   # from the start file", "   # optimised",
+                              "   # --balance-on"};
 
 /* The output's lines that hold a substituted value get the mark in place of
  * their own comment (a '#' after a blank, outside quotes). */
@@ -142,14 +143,16 @@ static void mark_lines(sbuf *out, const char *t, size_t n, const long *at, const
     const char *nl = memchr(t + ls, '\n', n - ls);
     const size_t le = nl ? (size_t)(nl - t) : n;
     int mark = 0;
+    static const int rank[4] = {0, 1, 3, 2}; /* optimised before --balance-on before start */
     while (k < ne && (size_t)at[k] <= le) {
-      mark = mk[k] > mark ? mk[k] : mark;
+      mark = rank[mk[k]] > rank[mark] ? mk[k] : mark;
       k++;
     }
-    size_t cut = le;
+    const int cr = le > ls && t[le - 1] == '\r'; /* a CRLF line keeps its CR last */
+    size_t cut = cr ? le - 1 : le;
     if (mark) {
       char q = 0;
-      for (size_t i = ls; i < le; i++) {
+      for (size_t i = ls; i < cut; i++) {
         const char c = t[i];
         if (q) {
           if (c == q)
@@ -164,9 +167,12 @@ static void mark_lines(sbuf *out, const char *t, size_t n, const long *at, const
       while (cut > ls && (t[cut - 1] == ' ' || t[cut - 1] == '\t'))
         cut--;
     }
-    sb_add(out, t + ls, cut - ls);
-    if (mark)
+    sb_add(out, t + ls, (mark ? cut : le) - ls);
+    if (mark) {
       sb_str(out, MARK[mark]);
+      if (cr)
+        sb_str(out, "\r");
+    }
     if (nl)
       sb_str(out, "\n");
     ls = le + 1;
@@ -212,6 +218,11 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
   }
   if (!src) {
     snprintf(err, errlen, "%s: %s", P->model.path, strerror(errno));
+    goto out;
+  }
+  if (memchr(src, 0, len)) { /* UTF-16 (the reader decodes it; the writer edits bytes) */
+    snprintf(err, errlen, "%s: not UTF-8 text (UTF-16?): save it as UTF-8 to optimise it",
+             P->model.path);
     goto out;
   }
   /* the file as it is now (the values its text holds) and where they stand */
@@ -278,7 +289,7 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
         add_num(E, sp->balance[k], v[k], sb2 ? 2 : 1, what);
     }
     if (mo->ctrl.enabled != was->ctrl.enabled)
-      add_edit(E, sp->balance[4], mo->ctrl.enabled ? "true" : "false", 1,
+      add_edit(E, sp->balance[4], mo->ctrl.enabled ? "true" : "false", 3,
                "controller.balance.enabled");
   }
   if (E->missing[0]) {
@@ -310,16 +321,20 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
     goto out;
   }
   {
+    /* the file's own line ends (CRLF when its first line has one) */
+    const char *nl1 = memchr(src, '\n', len);
+    const char *eol = nl1 && nl1 > src && nl1[-1] == '\r' ? "\r\n" : "\n";
     const char *h = header;
     while (h && *h) {
       const char *e = strpbrk(h, "\r\n"); /* YAML's line breaks: each line a comment */
       size_t l = e ? (size_t)(e - h) : strlen(h);
       sb_str(b, "# ");
       sb_add(b, h, l);
-      sb_str(b, "\n");
+      sb_str(b, eol);
       h = e ? e + 1 : h + l;
     }
-    sb_str(b, "#\n");
+    sb_str(b, "#");
+    sb_str(b, eol);
   }
   mark_lines(b, body.p, body.n, at, mk, E->n);
   if (b->oom || !b->p) {

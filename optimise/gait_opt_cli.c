@@ -502,12 +502,17 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     /* the model must build into a simulation */
     rt_sim_model *sm = malloc(sizeof *sm);
     int bad = !sm || rt_sim_model_init(sm, m, plant, err, sizeof err);
-    if (!bad && !tune) { /* and Phi needs the legs' muscles */
+    if (!bad) { /* the legs' muscles (every evaluation builds them) */
       rt_musc mu;
       rt_musc_def md = rt_musc_default_def();
       bad = rt_musc_init(&mu, m, &md, plant_column, sm, err, sizeof err) != 0;
       if (!bad)
         rt_musc_free(&mu);
+    }
+    if (!bad && !tune && m->nmuscle == 0) { /* and Phi needs some */
+      snprintf(err, sizeof err, "%s: the model has no muscles (legs.muscles): Phi = fatigue / "
+               "distance would be 0 for every gait", model);
+      bad = 1;
     }
     if (!bad && plant) {
       /* --plant naming the plant the default would build is the default: the
@@ -610,6 +615,13 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   const char *const what[6] = {"--checkpoint", "--log", "the optimised model", "history.csv",
                                "summary.json", "--model"};
   const char *const file[6] = {ckpt, logpath, mout, hout, sout, model};
+  for (int k = 0; k < 5; k++) /* what gu_out can name: found now, not after the search */
+    if (strlen(file[k]) >= sizeof(((gu_out *)0)->path)) {
+      fprintf(stderr, "%s: %s: a name of %zu characters (at most %zu): %.60s...\n", cmd,
+              what[k], strlen(file[k]), sizeof(((gu_out *)0)->path) - 1, file[k]);
+      rc = EXIT_USAGE;
+      goto out;
+    }
   for (int k = 0; k < 5; k++)
     if (gu_out_check(file[k]) && (k < 2 || errno != EINVAL)) { /* the last three: streams too */
       fprintf(stderr, "%s: %s %s: %s\n", cmd, what[k], file[k],
@@ -637,7 +649,7 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   s.log = logpath;
   if (rank != 0)
     s.progress = 0;
-  char note[600];
+  char note[2200];
   snprintf(note, sizeof note, "\n%s: interrupted: stopping after the current poll (a second "
            "signal stops at once); the checkpoint %s keeps every finished poll: to continue, "
            "the same command with --resume\n", cmd, ckpt);

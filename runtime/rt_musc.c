@@ -104,8 +104,8 @@ int rt_musc_init(rt_musc *mu, const gm_model *m, const rt_musc_def *def,
     return -1;
   }
   /* each leg's joint torques are shared among that leg's muscles: a muscle
-     outside the legs would be left out of every solve, and a model without
-     leg muscles has no fatigue */
+     outside the legs would be left out of every solve (a model without
+     muscles has none to share them: its fatigue is 0) */
   for (int k = 0; k < m->nmuscle; k++)
     if (m->muscles[k].side == 0) {
       snprintf(err, errlen,
@@ -115,11 +115,6 @@ int rt_musc_init(rt_musc *mu, const gm_model *m, const rt_musc_def *def,
                m->path, m->muscles[k].line, m->muscles[k].name);
       return -1;
     }
-  if (m->nmuscle == 0) {
-    snprintf(err, errlen, "%s: the model has no muscles (legs.muscles): no fatigue to compute",
-             m->path);
-    return -1;
-  }
   mu->nmuscle = m->nmuscle;
   mu->p = dd.p;
   mu->stress_unit = dd.stress_unit;

@@ -20,7 +20,8 @@
  *   reader       the written model file loads with the model reader and holds
  *                the final point of the history bit for bit
  *   layout       the same for a model file indented 4 spaces a level, with a
- *                block-style list: every value found, its line marked
+ *                block-style list, and for one behind a BOM with CRLF lines and
+ *                3-harmonic lists: every value found, its line marked, CRLF kept
  *   tune         tune-gains --block joints runs and writes a loadable model
  *   restarts     --restarts 1 on a two-step search (delta 0.125 -> 0.0625): the
  *                search without restarts is its first cycle (its log a prefix
@@ -421,6 +422,34 @@ static void case_badinput(void)
     CHECK(s && strlen(s) > 10, "case %zu: no message", c);
     free(s);
   }
+  /* an --out within its own limit whose optimised model's name (--out plus
+     the model file's name) is not: refused before the search (the search ran,
+     and then the model was not written) */
+  {
+    char lm[700], lo[1100];
+    snprintf(lm, sizeof lm, "%s/normal_walker_with_a_rather_long_name.yaml", scratch);
+    char *t = slurp(m, NULL);
+    FILE *h = t ? fopen(lm, "w") : NULL;
+    if (h) {
+      fputs(t, h);
+      fclose(h);
+    }
+    free(t);
+    int n = snprintf(lo, sizeof lo, "%s/", scratch);
+    for (; n < 995; n++)
+      lo[n] = (n % 200) ? 'o' : '/';
+    lo[n] = 0;
+    args a;
+    const char *v[] = {"optimise", "--model", lm, "--max-evals", "1", "--time", "1", "--out", lo,
+                       NULL};
+    a_command(&a, v);
+    const int rc = run_argv(a.v, log);
+    char *msg = slurp(log, NULL);
+    CHECK(rc == 2 && msg && strstr(msg, "the optimised model: a name of") &&
+              !strstr(msg, "evaluations"),
+          "a too long optimised model name: exit %d, %s", rc, msg ? msg : "(none)");
+    free(msg);
+  }
   /* --out onto a regular file (the model file itself): exit 2, named */
   {
     args a;
@@ -607,16 +636,18 @@ static void case_reader(void)
   CHECK(!memcmp(&m.ctrl.kp, &m0.ctrl.kp, sizeof m.ctrl.kp), "gains changed");
 }
 
-/* The optimised model file for a file of another layout: normal.yaml with its
- * trajectories section indented 4 spaces a level and the hip's a list in
- * block style (the writer finds every value where the YAML parser does).
- * Oracle: the written file loads and holds the history's last point; the
- * block list's lines are marked, each once. */
-static void case_layout(void)
+/* The optimised model file for files of other layouts, made from normal.yaml:
+ * its trajectories section indented 4 spaces a level and the hip's a list in
+ * block style, one value a line with comments; then the same behind a UTF-8
+ * byte-order mark with CRLF line ends and the hip's lists cut to 3 harmonics
+ * (the search's 5 are written as a whole list).  Oracle: each written file
+ * loads and holds the history's last point; the marked lines are the searched
+ * ones, their comments replaced; CRLF stays CRLF on every line. */
+static void layout_variant(const char *name, int bom_crlf_three)
 {
   char m[512], alt[700];
   snprintf(m, sizeof m, "%s/normal.yaml", mdir);
-  snprintf(alt, sizeof alt, "%s/layout.yaml", scratch);
+  snprintf(alt, sizeof alt, "%s/%s.yaml", scratch, name);
   char *txt = slurp(m, NULL);
   CHECK(txt != NULL, "%s: cannot read", m);
   if (!txt)
@@ -627,6 +658,10 @@ static void case_layout(void)
     free(txt);
     return;
   }
+  const char *eol = bom_crlf_three ? "\r\n" : "\n";
+  const int nkeep = bom_crlf_three ? 3 : 5;
+  if (bom_crlf_three)
+    fputs("\xEF\xBB\xBF", g);
   int in_traj = 0, in_hip = 0, blocked = 0;
   for (char *line = txt; *line;) {
     char *nl = strchr(line, '\n');
@@ -638,31 +673,43 @@ static void case_layout(void)
       in_traj = !strncmp(line, "trajectories:", 13);
     if (in_traj && ind > 0 && ind < len && line[ind] != '#') {
       in_hip = in_hip ? ind > 4 : !strncmp(line + ind, "hip:", 4);
-      if (in_hip && !blocked && !strncmp(line + ind, "a: [", 4)) {
-        /* a: [v1, ..., v5] -> a: then one "- v" line per value */
-        fprintf(g, "%*sa:   # the hip's sines\n", (int)(2 * ind), "");
-        for (char *q = line + ind + 4; q < line + len && *q != ']';) {
+      const int is_a = !strncmp(line + ind, "a: [", 4), is_b = !strncmp(line + ind, "b: [", 4);
+      if (in_hip && (is_a || is_b)) {
+        /* a: [v1, ..., v5] -> a: then one "- v" line per value; b: the first
+           nkeep values, flow style */
+        if (is_a)
+          fprintf(g, "%*sa:   # the hip's sines%s", (int)(2 * ind), "", eol);
+        else
+          fprintf(g, "%*sb: [", (int)(2 * ind), "");
+        int k = 0;
+        for (char *q = line + ind + 4; q < line + len && *q != ']' && k < nkeep; k++) {
           char *e = q;
           while (e < line + len && *e != ',' && *e != ']')
             e++;
           while (*q == ' ')
             q++;
-          fprintf(g, "%*s- %.*s   # one-value\n", (int)(2 * ind + 2), "", (int)(e - q), q);
+          if (is_a)
+            fprintf(g, "%*s- %.*s   # one-value%s", (int)(2 * ind + 2), "", (int)(e - q), q,
+                    eol);
+          else
+            fprintf(g, "%s%.*s", k ? ", " : "", (int)(e - q), q);
           q = *e == ',' ? e + 1 : e;
         }
-        blocked = 1;
+        if (is_b)
+          fprintf(g, "]%s", eol);
+        blocked += is_a;
       } else {
-        fprintf(g, "%*s%.*s\n", (int)(2 * ind), "", (int)(len - ind), line + ind);
+        fprintf(g, "%*s%.*s%s", (int)(2 * ind), "", (int)(len - ind), line + ind, eol);
       }
     } else {
-      fprintf(g, "%.*s\n", (int)len, line);
+      fprintf(g, "%.*s%s", (int)len, line, eol);
     }
     line = nl ? nl + 1 : line + len;
   }
   free(txt);
-  CHECK(fclose(g) == 0 && blocked, "%s: not written as intended", alt);
+  CHECK(fclose(g) == 0 && blocked == 1, "%s: not written as intended", alt);
   char d[600], out[700];
-  snprintf(d, sizeof d, "%s/layout", scratch);
+  snprintf(d, sizeof d, "%s/%s", scratch, name);
   args a;
   const char *v[] = {"optimise", "--model", alt, "--time", "1", "--vars", "hip", "--delta-min",
                      "0.0625", "--max-evals", "67", "--threads", "1", "--out", d, NULL};
@@ -670,21 +717,37 @@ static void case_layout(void)
   snprintf(out, sizeof out, "%s.out", d);
   CHECK(run_argv(a.v, out) == 0, "the search of %s: exit not 0 (see %s)", alt, out);
   char p[700];
-  snprintf(p, sizeof p, "%s/layout.yaml", d);
+  snprintf(p, sizeof p, "%s/%s.yaml", d, name);
   static gm_model wm;
   char err[512] = "";
   CHECK(gm_model_load(p, &wm, err, sizeof err) == 0, "%s does not load: %s", p, err);
   hip_is_history(d, &wm);
-  char *w = slurp(p, NULL);
-  int marks = 0, ones = 0;
+  size_t wl = 0;
+  char *w = slurp(p, &wl);
+  int marks = 0, ones = 0, lf = 0, crlf = 0;
   for (const char *q = w; q && (q = strstr(q, "   # optimised")); q++)
     marks++;
   for (const char *q = w; q && (q = strstr(q, "# one-value")); q++)
     ones++;
-  /* c0, b and the five a lines (their comments replaced) */
-  CHECK(marks == 7 && ones == 0, "%s: %d lines marked, %d own comments left (7, 0 expected)", p,
-        marks, ones);
+  for (size_t i = 0; w && i < wl; i++)
+    if (w[i] == '\n') {
+      lf++;
+      crlf += i > 0 && w[i - 1] == '\r';
+    }
+  /* c0, b and the five a lines (their comments replaced); or c0, a (one line
+     now) and b */
+  const int want = bom_crlf_three ? 3 : 7;
+  CHECK(marks == want && ones == 0,
+        "%s: %d lines marked, %d own comments left (%d, 0 expected)", p, marks, ones, want);
+  CHECK(lf > 200 && crlf == (bom_crlf_three ? lf : 0), "%s: %d of %d lines end in CRLF", p, crlf,
+        lf);
   free(w);
+}
+
+static void case_layout(void)
+{
+  layout_variant("layout", 0);
+  layout_variant("layout_bom_crlf_3", 1);
 }
 
 /* The number after "key": in a summary.json (NaN when absent). */
@@ -999,6 +1062,19 @@ static void case_tune(void)
             strstr(s, "\"screened\": false") && strstr(s, "\"screens\": 0") &&
             strstr(s, "\"fallbacks\": 0"),
         "tune summary");
+  free(s);
+  /* --balance-on: the written model has the loops on, its line saying why */
+  snprintf(out, sizeof out, "%s/tune_pitch", scratch);
+  const char *vb[] = {"tune-gains", "--model", m, "--block", "pitch", "--balance-on", "--time",
+                      "0.5", "--max-evals", "1", "--threads", "1", "--out", out, NULL};
+  a_command(&a, vb);
+  CHECK(run_argv(a.v, log) == 0, "tune-gains --balance-on: exit not 0 (see %s)", log);
+  snprintf(p, sizeof p, "%s/normal.yaml", out);
+  CHECK(gm_model_load(p, &mm, err, sizeof err) == 0 && mm.ctrl.enabled,
+        "tune-gains --balance-on: the written model does not have the loops on");
+  s = slurp(p, NULL);
+  CHECK(s && strstr(s, "enabled: true   # --balance-on") && !strstr(s, "# from the start file"),
+        "tune-gains --balance-on: the enabled line is not marked as its");
   free(s);
 }
 

@@ -129,13 +129,19 @@ int main(int argc, char **argv)
   }
   /* options the run would not use: refused, not ignored */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --settle 0 "
-           "--settle-phase 0.6 > /dev/null 2>&1", gait, root);
+           "--settle-phase 0.6 > %s/unused1.txt 2>&1", gait, root, dir);
   rc = system(cmd);
-  CHECK(WEXITSTATUS(rc) == 2, "--settle-phase without settling: exit %d", WEXITSTATUS(rc));
+  char *um = read_in(dir, "unused1.txt");
+  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "this run does not settle (--settle 0)"),
+        "--settle-phase without settling: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
+  free(um);
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --no-muscles "
-           "--muscle-solver ipopt > /dev/null 2>&1", gait, root);
+           "--muscle-solver ipopt > %s/unused2.txt 2>&1", gait, root, dir);
   rc = system(cmd);
-  CHECK(WEXITSTATUS(rc) == 2, "--muscle-solver with --no-muscles: exit %d", WEXITSTATUS(rc));
+  um = read_in(dir, "unused2.txt");
+  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "which --no-muscles skips"),
+        "--muscle-solver with --no-muscles: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
+  free(um);
   /* --rtol as the model file's simulation.rtol: 0 < rtol < 1 (2 used to run, and fall) */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --rtol 2 > /dev/null 2>&1",
            gait, root);

@@ -712,18 +712,33 @@ static int t_usage(const char *drv, const char *models, const char *dir)
      any directory) */
   CHECK(gu_mkdir(dir) == 0, "cannot make %s", dir);
   char cmd[8192];
-  static const char *const bad[] = {"--bogus", "--cycle sideways", "--time -1",
-                                    "--models nosuchmodel --models-dir /nonexistent",
-                                    "--restarts -1", "--restarts 1 --no-optimise",
-                                    "--quick --restarts 2", "--quick --screen",
-                                    "--quick --optimise --screen-delta 0.01",
-                                    "--no-optimise --time 20000" /* 2e6 samples */,
-                                    "--quick --opt-evals 500", "--no-optimise --opt-threads 2"};
+  /* each with the models and data it needs, so that the refusal is the one
+     named (the message), not a missing --data */
+  static const struct {
+    const char *args, *want;
+  } bad[] = {{"--bogus", "--bogus"},
+             {"--cycle sideways", "--cycle"},
+             {"--time -1", "--time"},
+             {"--models nosuchmodel --models-dir /nonexistent", "nosuchmodel"},
+             {"--restarts -1", "--restarts"},
+             {"--restarts 1 --no-optimise", "--restarts 1 restarts"},
+             {"--quick --restarts 2", "--restarts 2 restarts"},
+             {"--quick --screen", "--screen screens"},
+             {"--quick --optimise --screen-delta 0.01", "--screen-delta sets"},
+             {"--no-optimise --time 20000" /* 2e6 samples */, "samples"},
+             {"--quick --opt-evals 500", "--opt-evals sets the walkers' searches"},
+             {"--no-optimise --opt-threads 2", "--opt-threads sets the walkers' searches"}};
+  char errf[1100];
+  snprintf(errf, sizeof errf, "%s/usage.err", dir);
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-    snprintf(cmd, sizeof cmd, "%s %s --out %s >/dev/null 2>&1", drv, bad[i], dir);
+    snprintf(cmd, sizeof cmd, "%s --models-dir %s --data %s/../data %s --out %s >/dev/null 2>%s",
+             drv, models, models, bad[i].args, dir, errf);
     const int st = system(cmd);
-    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "'%s' exit %d (2 expected)", bad[i],
-          WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+    char *e = slurp(errf);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2 && e && strstr(e, bad[i].want),
+          "'%s' exit %d (2 expected), message '%s' ('%s' expected)", bad[i].args,
+          WIFEXITED(st) ? WEXITSTATUS(st) : -1, e ? e : "(none)", bad[i].want);
+    free(e);
   }
   /* a model name with an underscore: its own file when there is one (it
      was looked up with - for _ only); the shipped names still work */

@@ -291,7 +291,7 @@ static int run(int argc, char **argv)
     if (opt_evals > 0)
       ocfg.max_evals = opt_evals;
     gu_interrupt_arm(); /* Ctrl-C, SIGTERM: the search stops after its current poll */
-    char note[1400];
+    char note[2200];
     snprintf(note, sizeof note, "\ngait study: interrupted: stopping after the current poll (a "
              "second signal stops at once); to continue, the same command with --resume (the "
              "searches' checkpoints are in %s)\n", ckdir);
