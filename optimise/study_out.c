@@ -591,8 +591,10 @@ static void fig_history(outctx *c, const study_walker *w, const char *file)
   snprintf(title, sizeof title, "Fatigue reduction by pattern search: %s model", display_name(w));
   snprintf(subtitle, sizeof subtitle, "%d evaluations; f %.4g at the start, %.4g at the answer%s",
            op->nhist, op->obj0, op->obj1, op->converged ? " (converged)" : "");
-  snprintf(ptitle, sizeof ptitle, "objective per evaluation (%d of %d above twice the start's, "
-           "nearly all penalised falls and verdict failures, not drawn)", above, op->nhist);
+  /* short enough for the panel (those not drawn are nearly all penalised falls
+     and verdict failures: the report's caption says so) */
+  snprintf(ptitle, sizeof ptitle, "objective per evaluation (%d of %d not drawn: above twice "
+           "the start's f)", above, op->nhist);
   fig->title = title;
   fig->subtitle = subtitle;
   fig->nrow = fig->ncol = fig->npanel = 1;
@@ -1293,7 +1295,7 @@ int study_write_all(const char *dir, study_walker *const *w, int nw, const study
     return 1;
   }
   const char *figs[32], *cap[32];
-  char fb[32][96], cb[32][160];
+  char fb[32][96], cb[32][300];
   int nfig = 0;
 #define FIG_(file, caption)                                                               \
   do {                                                                                    \
@@ -1336,10 +1338,12 @@ int study_write_all(const char *dir, study_walker *const *w, int nw, const study
   }
   for (int i = 0; i < nw; i++) {
     if (w[i]->opt && w[i]->opt->ran && w[i]->opt->nhist > 0) {
-      char file[96], cp[160];
+      char file[96], cp[300];
       snprintf(file, sizeof file, "fig_opt_history_%s.png", w[i]->name);
       fig_history(&c, w[i], file);
-      snprintf(cp, sizeof cp, "Fatigue reduction by pattern search, %s model", display_name(w[i]));
+      snprintf(cp, sizeof cp, "Fatigue reduction by pattern search, %s model (the evaluations "
+               "above twice the start's f, not drawn, are nearly all penalised falls and "
+               "verdict failures)", display_name(w[i]));
       FIG_(file, cp);
     } else if (log) {
       fprintf(log, "  skipped fig_opt_history_%s.png: %s\n", w[i]->name,
