@@ -229,6 +229,13 @@ typedef struct gm_range { double lo, hi; char lo_open, hi_open; } gm_range;
 #define R_ANY {-INFINITY, INFINITY, 0, 0}
 #define R_POS {0.0, INFINITY, 1, 0}
 #define R_NONNEG {0.0, INFINITY, 0, 0}
+/* physical magnitudes no walker model can mean (a unit typo, not a model):
+   refused here with the line, not met as a stepper failure later */
+#define R_MASS {0.0, 1.0e4, 1, 0}    /* kg */
+#define R_IZZ {0.0, 1.0e4, 1, 0}     /* kg m^2 */
+#define R_LENGTH {0.0, 100.0, 1, 0}  /* m */
+#define R_GRAVITY {0.0, 100.0, 1, 0} /* m/s^2 */
+#define R_PERIOD {0.01, 1000.0, 0, 0} /* s, a trajectory's period */
 
 static int check_range(rd *r, int line, const char *f, double v, gm_range g) {
   int ok = (g.lo_open ? v > g.lo : v >= g.lo) && (g.hi_open ? v < g.hi : v <= g.hi);
@@ -329,7 +336,7 @@ static const gm_field SIM_FIELDS[] = {
   {"rtol", offsetof(gm_model, sim.rtol), 0, 1, 0, {0.0, 1.0, 1, 1}},
   {"atol", offsetof(gm_model, sim.atol), 0, 1, 0, R_POS},
   {"out_rate", offsetof(gm_model, sim.out_rate), 0, 1, 0, R_POS},
-  {"gravity", offsetof(gm_model, sim.gravity), 0, 1, 0, R_POS},
+  {"gravity", offsetof(gm_model, sim.gravity), 0, 1, 0, R_GRAVITY},
   {"settle", offsetof(gm_model, sim.settle), 0, 0, 0.0, R_NONNEG},
 };
 
@@ -344,7 +351,7 @@ static const gm_field LAW_FIELDS[] = {
 };
 
 static const gm_field TRAJ_FIELDS[] = {
-  {"period", offsetof(gm_model, sim.period), 0, 1, 0, R_POS},
+  {"period", offsetof(gm_model, sim.period), 0, 1, 0, R_PERIOD},
   {"left_phase", offsetof(gm_model, sim.left_phase), 0, 0, 0.5, {0.0, 1.0, 0, 1}},
 };
 
@@ -545,9 +552,9 @@ static int parse_body(rd *r, const yaml_node_t *n, const char *path, const char 
   b->line = line_of(n);
   b->side = side;
   pathf(s->path, "%s", path);
-  if (key_num(r, n, path, "mass", &b->mass, (gm_range)R_POS) ||
-      key_num(r, n, path, "izz", &b->izz, (gm_range)R_POS) ||
-      key_num(r, n, path, "length", &b->length, (gm_range)R_POS) ||
+  if (key_num(r, n, path, "mass", &b->mass, (gm_range)R_MASS) ||
+      key_num(r, n, path, "izz", &b->izz, (gm_range)R_IZZ) ||
+      key_num(r, n, path, "length", &b->length, (gm_range)R_LENGTH) ||
       key_vec2(r, n, path, "com", b->com))
     return -1;
   yaml_node_t *jn = need(r, n, path, "joint");

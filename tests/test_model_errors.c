@@ -227,6 +227,11 @@ static void in_memory_cases(void) {
   expect_sub("not a number", BASE, "mass: 1.0", "mass: abc", 5, "bodies[0].mass", "'abc' is not a number");
   expect_sub("hex is not a number", BASE, "mass: 1.0", "mass: 0x10", 5, "bodies[0].mass", "is not a number");
   expect_sub("infinite", BASE, "mass: 1.0", "mass: 1e999", 5, "bodies[0].mass", "not a finite number");
+  /* magnitudes no walker can mean (a unit typo): refused with the line, not
+     met later as a non-finite state */
+  expect_sub("mass of 1e308 kg", BASE, "mass: 1.0", "mass: 1e308", 5, "bodies[0].mass",
+             "must be in (0, 10000] (got 1e+308)");
+  expect_sub("izz of 1e6", BASE, "izz: 0.1", "izz: 1e6", 6, "bodies[0].izz", "must be in (0, 10000]");
   expect_sub("yaml .inf", BASE, "mass: 1.0", "mass: .inf", 5, "bodies[0].mass", "is not a number");
   expect_sub("yaml .nan", BASE, "izz: 0.1", "izz: .nan", 6, "bodies[0].izz", "is not a number");
   expect_sub("quoted number", BASE, "mass: 1.0", "mass: \"1.0\"", 5, "bodies[0].mass", "quoted string");
@@ -235,10 +240,11 @@ static void in_memory_cases(void) {
   expect_sub("com not numeric", BASE, "com: [0.0, -0.5]", "com: [0.0, x]", 8, "bodies[0].com[1]", "not a number");
 
   /* positive quantities */
-  expect_sub("negative mass", BASE, "mass: 1.0", "mass: -1.0", 5, "bodies[0].mass", "must be > 0 (got -1)");
-  expect_sub("zero mass", BASE, "mass: 1.0", "mass: 0", 5, "bodies[0].mass", "must be > 0 (got 0)");
-  expect_sub("zero inertia", BASE, "izz: 0.1", "izz: 0.0", 6, "bodies[0].izz", "must be > 0");
-  expect_sub("negative length", BASE, "length: 1.0", "length: -2", 7, "bodies[0].length", "must be > 0");
+  expect_sub("negative mass", BASE, "mass: 1.0", "mass: -1.0", 5, "bodies[0].mass",
+             "must be in (0, 10000] (got -1)");
+  expect_sub("zero mass", BASE, "mass: 1.0", "mass: 0", 5, "bodies[0].mass", "must be in (0, 10000] (got 0)");
+  expect_sub("zero inertia", BASE, "izz: 0.1", "izz: 0.0", 6, "bodies[0].izz", "must be in (0, 10000]");
+  expect_sub("negative length", BASE, "length: 1.0", "length: -2", 7, "bodies[0].length", "must be in (0, 100]");
   expect_sub("zero pcsa", LEGS, "pcsa_cm2: 200", "pcsa_cm2: 0", 31, "legs.muscles[0].pcsa_cm2", "must be > 0");
   expect_sub("negative fmax", LEGS, "pcsa_cm2: 200\n", "pcsa_cm2: 200\n      fmax: -5\n", 32, "legs.muscles[0].fmax",
              "must be > 0");
@@ -262,8 +268,11 @@ static void in_memory_cases(void) {
              "simulation.settle", "at the settling run's 10 Hz is 2e+06 samples");
   expect_sub("out_rate too high", BASE, "out_rate: 100", "out_rate: 2e6", 2, "simulation.t_end",
              "2e+06 samples");
-  expect_sub("zero gravity", BASE, "gravity: 9.81", "gravity: 0", 2, "simulation.gravity", "must be > 0");
-  expect_sub("zero period", DRIVEN, "period: 2.0", "period: 0", 11, "trajectories.period", "must be > 0");
+  expect_sub("zero gravity", BASE, "gravity: 9.81", "gravity: 0", 2, "simulation.gravity", "must be in (0, 100]");
+  expect_sub("zero period", DRIVEN, "period: 2.0", "period: 0", 11, "trajectories.period",
+             "must be in [0.01, 1000]");
+  expect_sub("period of 1e-300 s", DRIVEN, "period: 2.0", "period: 1e-300", 11,
+             "trajectories.period", "must be in [0.01, 1000] (got 1e-300)");
   expect_sub("left_phase 1", DRIVEN, "period: 2.0", "period: 2.0\n  left_phase: 1.0", 12, "trajectories.left_phase",
              "must be in [0, 1)");
   expect_sub("sign 2", DRIVEN, "sign: 1", "sign: 2", 14, "trajectories.joints.pin.sign", "must be 1 or -1");

@@ -1,4 +1,4 @@
-# expect: 6: bodies[0].mass: must be > 0 (got -1)
+# expect: 6: bodies[0].mass: must be in (0, 10000] (got -1)
 name: bad
 simulation: {t_end: 1.0, rtol: 1.0e-6, atol: 1.0e-8, out_rate: 100, gravity: 9.81}
 bodies:
