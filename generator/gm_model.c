@@ -365,7 +365,7 @@ static const gm_field BAL_FIELDS[] = {
   {"ki_vel", offsetof(gm_model, ctrl.ki_vel), 0, 1, 0, R_ANY},
   {"theta1_nom", offsetof(gm_model, ctrl.theta1_nom), 0, 1, 0, {-GM_PI, GM_PI, 0, 0}},
   /* runtime keys, optional (docs/model-format.md, docs/model-notes.md) */
-  {"pitch_sign", offsetof(gm_model, ctrl.pitch_sign), 0, 0, 1.0, {-1.0, 1.0, 0, 0}},
+  {"pitch_sign", offsetof(gm_model, ctrl.pitch_sign), 0, 0, 1.0, {-1.0, 1.0, 0, 0}}, /* +-1: below */
   {"tofs_tau", offsetof(gm_model, ctrl.tofs_tau), 0, 0, 0.05, R_POS},
   {"tofs_max", offsetof(gm_model, ctrl.tofs_max), 0, 0, 0.5, R_POS},
   {"hip_absolute", offsetof(gm_model, ctrl.hip_absolute), 1, 0, 0, R_ANY},
@@ -388,7 +388,7 @@ static const gm_field BAL_FIELDS[] = {
   {"phase_hs", offsetof(gm_model, ctrl.phase_hs), 0, 0, 0, {0.0, 0.5, 0, 0}},
   {"resync_rate", offsetof(gm_model, ctrl.resync_rate), 0, 0, 0.2, {0.0, 0.3, 1, 0}},
   {"handover", offsetof(gm_model, ctrl.handover), 0, 0, 0, {0.0, 0.3, 0, 0}},
-  {"min_swing", offsetof(gm_model, ctrl.min_swing), 0, 0, 0.25, {0.0, 0.5, 0, 0}},
+  {"min_swing", offsetof(gm_model, ctrl.min_swing), 0, 0, 0.25, {0.0, 0.5, 1, 0}},
   {"kp_stance_hip", offsetof(gm_model, ctrl.kp_stance[0]), 0, 0, 0, R_NONNEG},
   {"kp_stance_knee", offsetof(gm_model, ctrl.kp_stance[1]), 0, 0, 0, R_NONNEG},
   {"kp_stance_ankle", offsetof(gm_model, ctrl.kp_stance[2]), 0, 0, 0, R_NONNEG},
@@ -447,12 +447,21 @@ static int is_leg_joint(const rd *r, const char *name) {
 
 /* Name `s` as written inside the legs section (prefix != "") resolved to the
  * expanded name: a leg body/joint gets the side's prefix. */
+static size_t name_limit(const char *prefix) { return GM_NAME_MAX - 1 - strlen(prefix); }
+
 static void resolve(const char *prefix, int leg_name, const char *s, char out[GM_NAME_MAX]) {
-  if (prefix[0] && leg_name) snprintf(out, GM_NAME_MAX, "%s%.44s", prefix, s);
+  if (prefix[0] && leg_name) snprintf(out, GM_NAME_MAX, "%s%.*s", prefix, (int)name_limit(prefix), s);
   else snprintf(out, GM_NAME_MAX, "%s", s);
 }
 
-static size_t name_limit(const char *prefix) { return GM_NAME_MAX - 1 - strlen(prefix); }
+/* A name defined inside the legs section with a side prefix (r_foot): the
+ * reader adds each leg's own, so it would become r_r_foot and l_r_foot. */
+static int side_named(rd *r, const yaml_node_t *n, const char *f, const char *prefix, const char *nm) {
+  if (!prefix[0] || !((nm[0] == 'r' || nm[0] == 'l') && nm[1] == '_')) return 0;
+  return fail(r, line_of(n), f,
+              "'%s' inside legs: the reader gives each leg its side prefix (r_, l_); write '%s'",
+              nm, nm + 2);
+}
 
 /* Inside the legs section, name nm (not one of the leg's own names) that is
  * another leg's name written with its side prefix: r_thigh, l_hip.  The
@@ -495,7 +504,7 @@ static int parse_joint(rd *r, const yaml_node_t *jn, const char *path, const cha
 
   yaml_node_t *nn = need(r, jn, path, "name");
   pathf(f, "%s.name", path);
-  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm) || side_named(r, nn, f, prefix, nm)) return -1;
   resolve(prefix, 1, nm, b->joint_name);
   s->joint_line = line_of(nn);
 
@@ -546,7 +555,7 @@ static int parse_body(rd *r, const yaml_node_t *n, const char *path, const char 
   if (check_keys(r, n, path, KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
   yaml_node_t *nn = need(r, n, path, "name");
   pathf(f, "%s.name", path);
-  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm) || side_named(r, nn, f, prefix, nm)) return -1;
   resolve(prefix, 1, nm, b->name);
   s->name_line = line_of(nn);
   b->line = line_of(n);
@@ -725,7 +734,7 @@ static int parse_contact(rd *r, const yaml_node_t *n, const char *path, const ch
   if (check_keys(r, n, path, KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
   yaml_node_t *nn = need(r, n, path, "name");
   pathf(f, "%s.name", path);
-  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm) || side_named(r, nn, f, prefix, nm)) return -1;
   resolve(prefix, 1, nm, c->name);
   for (int i = 0; i < m->ncontact; i++) {
     if (strcmp(m->contacts[i].name, c->name) == 0)
@@ -768,7 +777,7 @@ static int parse_muscle(rd *r, const yaml_node_t *n, const char *path, const cha
   if (check_keys(r, n, path, KEYS, NF(KEYS), NULL, 0, NULL)) return -1;
   yaml_node_t *nn = need(r, n, path, "name");
   pathf(f, "%s.name", path);
-  if (!nn || as_name(r, nn, f, name_limit(prefix), nm)) return -1;
+  if (!nn || as_name(r, nn, f, name_limit(prefix), nm) || side_named(r, nn, f, prefix, nm)) return -1;
   resolve(prefix, 1, nm, mu->name);
   for (int i = 0; i < m->nmuscle; i++)
     if (strcmp(m->muscles[i].name, mu->name) == 0)
@@ -865,7 +874,9 @@ static int parse_coeffs(rd *r, const yaml_node_t *tn, const char *path, const ch
                 seq_len(v));
   for (int i = 0; i < seq_len(v); i++) {
     pathf(fi, "%s[%d]", f, i);
-    if (as_num(r, seq_at(r, v, i), fi, &out[i])) return -1;
+    if (as_num(r, seq_at(r, v, i), fi, &out[i]) ||
+        check_range(r, line_of(seq_at(r, v, i)), fi, out[i], (gm_range){-GM_PI, GM_PI, 0, 0}))
+      return -1; /* radians: a value in degrees is caught here */
   }
   *n = seq_len(v);
   return 0;
@@ -925,7 +936,8 @@ static int parse_traj(rd *r, const yaml_node_t *kn, const yaml_node_t *tn, const
   }
   int na = 0, nb = 0;
   if (key_num(r, tn, path, "offset", &t->offset, (gm_range){-GM_PI, GM_PI, 0, 0}) ||
-      key_num(r, tn, path, "c0", &t->c0, (gm_range)R_ANY) || parse_coeffs(r, tn, path, "a", t->a, &na) ||
+      key_num(r, tn, path, "c0", &t->c0, (gm_range){-GM_PI, GM_PI, 0, 0}) ||
+      parse_coeffs(r, tn, path, "a", t->a, &na) ||
       parse_coeffs(r, tn, path, "b", t->b, &nb))
     return -1;
   if (na != nb) {
@@ -994,7 +1006,12 @@ static int parse_controller(rd *r, const yaml_node_t *sec) {
   yaml_node_t *bal = get(r, sec, "balance");
   if (!bal || is_null(bal)) return 0;
   if (!is_map(bal)) return fail(r, line_of(bal), "controller.balance", "expected a mapping, got a %s", kind(bal));
-  return read_fields(r, bal, "controller.balance", BAL_FIELDS, NF(BAL_FIELDS), NULL, 0);
+  if (read_fields(r, bal, "controller.balance", BAL_FIELDS, NF(BAL_FIELDS), NULL, 0)) return -1;
+  /* a sign: the runtime would read anything else as 1 */
+  if (m->ctrl.pitch_sign != 1.0 && m->ctrl.pitch_sign != -1.0)
+    return fail(r, line_of(get(r, bal, "pitch_sign")), "controller.balance.pitch_sign",
+                "must be 1 or -1 (got %g)", m->ctrl.pitch_sign);
+  return 0;
 }
 
 /* ---- the whole file ----------------------------------------------------- */
@@ -1030,6 +1047,20 @@ static int parse_model(rd *r) {
     }
   }
 
+  {
+    /* the recorded run's last sample at t_end (rt_sim_grid_check), at least
+       two samples (rt_sim_samples_check) */
+    const double ns = m->sim.t_end * m->sim.out_rate;
+    yaml_node_t *v = get(r, sim, "out_rate");
+    if (ns < 1)
+      return fail(r, v ? line_of(v) : line_of(sim), "simulation.out_rate",
+                  "%g Hz over t_end %g s is fewer than the 2 samples a run needs", m->sim.out_rate,
+                  m->sim.t_end);
+    if (fabs(ns - nearbyint(ns)) > 1e-9 * fmax(1.0, ns))
+      return fail(r, v ? line_of(v) : line_of(sim), "simulation.out_rate",
+                  "%g Hz over t_end %g s is %.6g sample intervals: it must divide t_end, so that "
+                  "the last sample is at its end", m->sim.out_rate, m->sim.t_end, ns);
+  }
   yaml_node_t *legs = get(r, root, "legs");
   if (legs && !is_map(legs)) return fail(r, line_of(legs), "legs", "expected a mapping, got a %s", kind(legs));
   if (legs) {

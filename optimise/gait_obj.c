@@ -128,7 +128,8 @@ int gobj_problem_init(gobj_problem *P, const gm_model *m, const gobj_def *d, cha
     return -1;
   }
   char why[200];
-  if (rt_sim_samples_check(d->t_end, m->sim.out_rate, why, sizeof why)) { /* every run */
+  if (rt_sim_samples_check(d->t_end, m->sim.out_rate, why, sizeof why) ||
+      rt_sim_grid_check(d->t_end, m->sim.out_rate, why, sizeof why)) { /* every run */
     snprintf(err, errlen, "simulated time: %s", why);
     return -1;
   }

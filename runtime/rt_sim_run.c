@@ -268,6 +268,16 @@ rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_re
     snprintf(r->message, sizeof r->message, "out of memory");
     return r->status;
   }
+  char why[240];
+  if (isfinite(o->t_end) && isfinite(o->out_rate) && o->out_rate > 0 &&
+      rt_sim_samples_check(o->t_end, o->out_rate, why, sizeof why) == 0 && /* said below */
+      rt_sim_grid_check(o->t_end, o->out_rate, why, sizeof why)) {
+    free(d);
+    memset(r, 0, sizeof *r);
+    r->status = RT_SIM_BAD_INPUT;
+    snprintf(r->message, sizeof r->message, "bad run options: %.230s", why);
+    return r->status;
+  }
   if (!(o->settle >= 0.0) || !isfinite(o->settle) || !isfinite(o->settle_phase)) {
     free(d);
     memset(r, 0, sizeof *r);
@@ -338,6 +348,17 @@ int rt_sim_samples_check(double t_end, double out_rate, char *msg, size_t msglen
              "output rate or the time)", t_end, out_rate);
   else
     return 0;
+  return -1;
+}
+
+int rt_sim_grid_check(double t_end, double out_rate, char *msg, size_t msglen)
+{
+  const double ns = t_end * out_rate;
+  if (fabs(ns - nearbyint(ns)) <= 1e-9 * fmax(1.0, ns))
+    return 0;
+  snprintf(msg, msglen, "%.6g s at %g Hz is %.6g sample intervals: the output rate must divide "
+           "the time, so that the last sample is at its end (e.g. %.6g s)", t_end, out_rate, ns,
+           nearbyint(ns) / out_rate);
   return -1;
 }
 

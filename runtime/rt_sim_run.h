@@ -133,6 +133,12 @@ typedef struct rt_sim_result {
  * -1 with the reason in msg.  rt_sim_run checks it; a caller that sets up
  * many runs (the optimiser) checks it once up front. */
 int rt_sim_samples_check(double t_end, double out_rate, char *msg, size_t msglen);
+/* A recorded run's samples must end at its end: t_end x out_rate a whole
+ * number (within 1e-9 relative), else its distance and speeds would stop at
+ * the last sample before t_end and be divided by t_end.  0, or -1 with the
+ * reason.  rt_sim_run checks it (not the settling run, whose samples are not
+ * kept); the model reader checks the file's t_end and out_rate. */
+int rt_sim_grid_check(double t_end, double out_rate, char *msg, size_t msglen);
 
 /* Run.  Returns the status (also in r->status); never aborts. */
 rt_sim_status rt_sim_run(const rt_sim_model *sm, const rt_sim_opts *o, rt_sim_result *r);

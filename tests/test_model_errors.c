@@ -373,6 +373,37 @@ static void in_memory_cases(void) {
   }
 
   /* trajectories and controller */
+  expect_sub("out_rate not dividing t_end", BASE, "out_rate: 100", "out_rate: 2.5", 2,
+             "simulation.out_rate", "2.5 sample intervals: it must divide t_end");
+  expect_sub("one sample", BASE, "out_rate: 100", "out_rate: 0.5", 2, "simulation.out_rate",
+             "fewer than the 2 samples");
+  expect_sub("c0 in degrees", DRIVEN, "c0: 0.0", "c0: 21.35", 16, "trajectories.joints.pin.c0",
+             "must be in [-3.14159, 3.14159] (got 21.35)");
+  expect_sub("a harmonic in degrees", DRIVEN, "a: [0.0]", "a: [30.0]", 17,
+             "trajectories.joints.pin.a[0]", "must be in [-3.14159, 3.14159] (got 30)");
+  expect_sub("pitch_sign 0", DRIVEN, "enabled: true\n", "enabled: true\n    pitch_sign: 0\n", 24,
+             "controller.balance.pitch_sign", "must be 1 or -1 (got 0)");
+  expect_sub("min_swing 0", DRIVEN, "enabled: true\n", "enabled: true\n    min_swing: 0\n", 24,
+             "controller.balance.min_swing", "must be in (0, 0.5] (got 0)");
+  expect_sub("a legs body named with a side", LEGS, "    - name: shank\n", "    - name: r_shank\n",
+             19, "legs.bodies[1].name", "'r_shank' inside legs: the reader gives each leg its side");
+  {
+    /* a legs name of the longest length allowed keeps its last character */
+    char *a = subst(LEGS, "    - name: shank\n",
+                    "    - name: ssssssssssssssssssssssssssssssssssssssssssssA\n");
+    char *b = subst(a, "body: shank", "body: ssssssssssssssssssssssssssssssssssssssssssssA");
+    char *c = subst(b, "body: shank", "body: ssssssssssssssssssssssssssssssssssssssssssssA");
+    char e[512] = "";
+    const int rc = gm_model_load_mem("long.yaml", c, strlen(c), &M, e, sizeof e);
+    checks++;
+    if (rc != 0 || gm_model_body(&M, "r_ssssssssssssssssssssssssssssssssssssssssssssA") < 0) {
+      failures++;
+      fprintf(stderr, "FAIL a 45-character legs name: %s\n", rc ? e : "cut short");
+    }
+    free(a);
+    free(b);
+    free(c);
+  }
   {
     /* a driven leg's hip given a trajectory by one side's name */
     char *a = subst(LEGS, "{name: hip, type: passive, pos: [0.0, 0.0], k: 0, c: 0, rest: 0}",

@@ -127,11 +127,31 @@ int main(int argc, char **argv)
     CHECK(steps > 0 && steps <= 2.0e5 * (3.0 + 1.0), "a 6e12 hip gain: %g steps", steps);
     free(msg);
   }
+  char *um;
+  /* a walker without foot contacts: refused (it was run, and fell through the
+     floor at t = 0); a --time the output rate does not divide: refused (the
+     distance stopped at the last sample and was divided by the whole time) */
+  snprintf(cmd, sizeof cmd,
+           "awk '/^  contacts:/{skip=1;next} skip && /^(  )?[a-z_]+:/{skip=0} !skip' "
+           "%s/models/normal.yaml > %s/nocontacts.yaml && %s simulate --model %s/nocontacts.yaml "
+           "--time 1 > %s/nocontacts.txt 2>&1", root, dir, gait, dir, dir);
+  rc = system(cmd);
+  um = read_in(dir, "nocontacts.txt");
+  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "needs foot contact points"),
+        "a walker without contacts: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
+  free(um);
+  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --time 1.005 --quiet > "
+           "%s/offgrid.txt 2>&1", gait, root, dir);
+  rc = system(cmd);
+  um = read_in(dir, "offgrid.txt");
+  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "the output rate must divide the time"),
+        "--time 1.005 at 100 Hz: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
+  free(um);
   /* options the run would not use: refused, not ignored */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --settle 0 "
            "--settle-phase 0.6 > %s/unused1.txt 2>&1", gait, root, dir);
   rc = system(cmd);
-  char *um = read_in(dir, "unused1.txt");
+  um = read_in(dir, "unused1.txt");
   CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "this run does not settle (--settle 0)"),
         "--settle-phase without settling: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
   free(um);
