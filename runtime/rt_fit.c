@@ -485,6 +485,14 @@ int rt_fit_read_markers(const char *path, rt_fit_markers *m, char *err, size_t e
         status = RT_FIT_EINPUT;
         break;
       }
+      /* frames and their times go forwards, row by row (as in the angle table) */
+      if (c < 2 && m->n > 0 && !(v > (*mk_col(m, c))[m->n - 1])) {
+        snprintf(err, errlen, "%s:%d:%d: %s %.10g does not increase (the row before has %.10g)",
+                 path, lineno, (int)(q - line) + 1, c ? "time" : "frame", v,
+                 (*mk_col(m, c))[m->n - 1]);
+        status = RT_FIT_EINPUT;
+        break;
+      }
       (*mk_col(m, c))[m->n] = v;
       q = end;
       while (*q == ' ' || *q == '\t' || *q == '\r')

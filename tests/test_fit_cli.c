@@ -171,6 +171,35 @@ int main(int argc, char **argv)
     snprintf(pat, sizeof pat, "\n    %s:\n      sign: %.0f\n", jn[j], sign[j]);
     CHECK(strstr(text, pat) != NULL, "yaml %s sign", jn[j]);
   }
+  /* --joint-def winter (hip + = flexion): its file drives the same model
+     coordinate q = sign * theta as the thesis definition's (its hip written
+     with sign -1 drove the mirror image) */
+  {
+    char wp[128], wt[8192];
+    snprintf(wp, sizeof wp, "fit_cli_winter.%ld.yaml", pid);
+    rc = run(6, (const char *[]){"--data", data, "--joint-def", "winter", "--out", wp});
+    CHECK(rc == 0, "winter yaml rc %d: %s", rc, errbuf);
+    slurp(wp, wt, sizeof wt);
+    for (int j = 0; j < 3; j++) {
+      double at[8], aw[8], bt[8], bw[8], st = 0, sw = 0;
+      char pat[64];
+      snprintf(pat, sizeof pat, "\n    %s:\n      sign: ", jn[j]);
+      const char *pt = strstr(text, pat), *pw = strstr(wt, pat);
+      if (pt)
+        st = strtod(pt + strlen(pat), NULL);
+      if (pw)
+        sw = strtod(pw + strlen(pat), NULL);
+      const int n1 = yaml_list(text, jn[j], "a", at, 8), n2 = yaml_list(wt, jn[j], "a", aw, 8);
+      const int n3 = yaml_list(text, jn[j], "b", bt, 8), n4 = yaml_list(wt, jn[j], "b", bw, 8);
+      int same = n1 == 5 && n2 == 5 && n3 == 5 && n4 == 5 && st != 0 && sw != 0;
+      for (int k = 0; k < 5 && same; k++)
+        same = fabs(st * at[k] - sw * aw[k]) < 1e-9 && fabs(st * bt[k] - sw * bw[k]) < 1e-9;
+      CHECK(same, "--joint-def winter: the %s's model coordinate differs from the thesis "
+            "definition's (sign %g against %g)", jn[j], sw, st);
+    }
+    CHECK(strstr(wt, "hip + flexion") != NULL, "--joint-def winter: the header's convention");
+    remove(wp);
+  }
   rc = run(6, (const char *[]){"--data", data, "--out", cp, "--harmonics", "3"});
   CHECK(rc == 0, "csv rc %d: %s", rc, errbuf);
   slurp(cp, text, sizeof text);
@@ -205,6 +234,8 @@ int main(int argc, char **argv)
     {3, {"--data", data, "--consistent"}, "--consistent applies to --joint-def ik only"},
     {4, {"--data", data, "--ik", "direction"}, "--ik applies to --joint-def ik only"},
     {4, {"--data", data, "--markers", "m.txt"}, "--markers applies to --joint-def ik only"},
+    /* the angle table with the inverse kinematics, which reads the markers */
+    {4, {"--joint-def", "ik", "--data", data}, "--data is the angle table"},
     /* a frame rate the data's own time column makes unused */
     {4, {"--data", data, "--rate", "50"}, "--rate sets the frame rate of --time rate and grid"},
   };

@@ -16,8 +16,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "gm_model.h"
+#include "gu_util.h"
 #include "rt_fit.h"
 #include "test_check.h"
 
@@ -254,6 +256,49 @@ int main(int argc, char **argv)
   rt_fit_markers bad;
   CHECK(rt_fit_read_markers("/nonexistent/markers.txt", &bad, err, sizeof err) == RT_FIT_EINPUT,
         "missing file");
+  {
+    /* the marker table with two rows swapped, and with a time going back:
+       refused with the line (they were fitted, the knee's residual doubled) */
+    size_t len = 0;
+    char *t = gu_read_file(argv[1], &len);
+    CHECK(t != NULL, "%s: cannot read", argv[1]);
+    for (int k = 0; k < 2 && t; k++) {
+      char *copy = malloc(len + 1), path[] = "/tmp/gait-fit-ik-XXXXXX";
+      memcpy(copy, t, len + 1);
+      /* the 40th and 41st data lines (after comments) */
+      char *lines[200];
+      int nl = 0;
+      for (char *p = copy; *p && nl < 200; p = strchr(p, '\n') ? strchr(p, '\n') + 1 : p + strlen(p))
+        if (*p != '#' && *p != '\n')
+          lines[nl++] = p;
+      const int fd = mkstemp(path);
+      FILE *g = fd >= 0 ? fdopen(fd, "w") : NULL;
+      CHECK(g && nl > 42, "%s: %d data lines, cannot make the bad copies", argv[1], nl);
+      if (g && nl > 42) {
+        char *a = lines[40], *b = lines[41], *c = lines[42];
+        if (k == 0) { /* swap rows 40 and 41 */
+          fwrite(copy, 1, (size_t)(a - copy), g);
+          fwrite(b, 1, (size_t)(c - b), g);
+          fwrite(a, 1, (size_t)(b - a), g);
+          fputs(c, g);
+        } else { /* row 41 a copy of row 40 */
+          fwrite(copy, 1, (size_t)(b - copy), g);
+          fwrite(a, 1, (size_t)(b - a), g);
+          fputs(c, g);
+        }
+        fclose(g);
+        rt_fit_markers bm;
+        CHECK(rt_fit_read_markers(path, &bm, err, sizeof err) == RT_FIT_EINPUT &&
+                  strstr(err, "does not increase"),
+              "marker rows %s accepted: %s", k ? "repeated" : "swapped", err);
+      } else if (g) {
+        fclose(g);
+      }
+      unlink(path);
+      free(copy);
+    }
+    free(t);
+  }
   rt_fit_stride s2 = s;
   s2.frame_last = 500;
   rt_fit_ik ik2;

@@ -117,6 +117,10 @@ static int write_out(const char *path, int yaml, const rt_traj tr[3], const doub
                      const char *data, const rt_fit_stride *s, const char *def_name, int nh,
                      int nsamples)
 {
+  /* Winter's hip angle is + in flexion, the thesis's in extension: the model
+     coordinate (hip + = flexion in the model convention) is +theta then */
+  const int winter = !strcmp(def_name, "winter");
+  const double sign[3] = {winter ? 1.0 : model_sign[0], model_sign[1], model_sign[2]};
   gu_out o;
   if (gu_out_open(&o, path) != 0) {
     fprintf(stderr, "gait fit: %s: cannot write: %s\n", path, strerror(errno));
@@ -128,19 +132,20 @@ static int write_out(const char *path, int yaml, const rt_traj tr[3], const doub
     /* The trajectories: section of a model file (models/normal.yaml). */
     fprintf(f,
             "# gait fit: thesis Eq. A.1 fitted to %s\n"
-            "# frames %d..%d (%d samples), joint-def %s, %d harmonics; theta in the thesis\n"
-            "# convention (hip + extension, knee + flexion, ankle + dorsiflexion), rad;\n"
+            "# frames %d..%d (%d samples), joint-def %s, %d harmonics; theta in the %s\n"
+            "# convention (hip + %s, knee + flexion, ankle + dorsiflexion), rad;\n"
             "# model coordinate q = sign * theta + offset (docs/trajectories.md).\n"
             "# residual RMS (rad): hip %.5f, knee %.5f, ankle %.5f\n"
             "trajectories:\n"
             "  period: %.6g      # s\n"
             "  left_phase: 0.5    # thesis Eq. 3.6\n"
             "  joints:\n",
-            data, s->frame_first, s->frame_last, nsamples, def_name, nh, rms[0], rms[1], rms[2],
+            data, s->frame_first, s->frame_last, nsamples, def_name, nh,
+            winter ? "Winter" : "thesis", winter ? "flexion" : "extension", rms[0], rms[1], rms[2],
             s->period);
     for (int j = 0; j < 3; j++) {
       fprintf(f, "    %s:\n      sign: %.0f\n      offset: 0.0\n      c0: %.6f\n",
-              joint_name[j], model_sign[j], tr[j].c0);
+              joint_name[j], sign[j], tr[j].c0);
       fprintf(f, "      a: [");
       for (int k = 0; k < nh; k++)
         fprintf(f, "%s%.6f", k ? ", " : "", tr[j].a[k]);
@@ -333,6 +338,7 @@ static int run(int argc, char **argv)
   int use_ik = 0;
   const char *ik_only = NULL; /* an option of --joint-def ik's, given */
   int rate_given = 0;          /* --rate, which --time column does not use */
+  int data_given = 0;          /* --data, which --joint-def ik does not use */
   rt_fit_ikmode ikmode = RT_FIT_IK_DISTANCE;
   int consistent = 0;
   rt_fit_jointdef def = RT_FIT_THESIS;
@@ -369,6 +375,7 @@ static int run(int argc, char **argv)
       ik_only = a;
     if (!strcmp(a, "--data")) {
       data = v;
+      data_given = 1;
     } else if (!strcmp(a, "--markers")) {
       markers = v;
     } else if (!strcmp(a, "--model")) {
@@ -438,6 +445,11 @@ static int run(int argc, char **argv)
   if (rate_given && s.timebase == RT_FIT_TIME_COLUMN) {
     fprintf(stderr, "gait fit: --rate sets the frame rate of --time rate and grid; the times "
                     "here are the data's own time column (--time column, the default)\n");
+    return GAIT_EXIT_USAGE;
+  }
+  if (data_given && use_ik) {
+    fprintf(stderr, "gait fit: --data is the angle table of the other joint definitions; "
+                    "--joint-def ik reads Winter's markers (--markers FILE)\n");
     return GAIT_EXIT_USAGE;
   }
   if (ik_only && !use_ik) {
