@@ -286,6 +286,15 @@ int main(int argc, char **argv)
         fclose(f);
     }
   }
+  /* an exponent beyond the solvers' reach (from 9 on they fail on Winter's
+     ordinary torques): refused */
+  snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --p 12 2>'%s'", gait, path,
+           model, errpath);
+  CHECK(run(cmd) == 2, "--p 12: exit not 2");
+  {
+    const char *msg = slurp(errpath);
+    CHECK(msg && strstr(msg, "a number from 2 to 8"), "--p 12: %s", msg ? msg : "(none)");
+  }
   /* a header behind a UTF-8 byte-order mark (a spreadsheet's CSV) is read as
      without one: the same forces as the same rows without it */
   {

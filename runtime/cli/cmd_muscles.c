@@ -47,7 +47,7 @@ static void usage(FILE *f)
           "                     at all)\n"
           "  --muscle-solver S  exact (default: Newton on the dual, exact KKT answer)\n"
           "                     or ipopt (interior point; needed for --fmax)\n"
-          "  --p P              cost exponent, 2 to 16 (default 3, Crowninshield's)\n"
+          "  --p P              cost exponent, 2 to 8 (default 3, Crowninshield's)\n"
           "  --fmax             bound forces by the model's maximum isometric forces\n"
           "                     (ipopt only); rows beyond them are infeasible\n"
           "  --torque-sign S    model (default): the model's convention, counter-\n"
@@ -249,8 +249,9 @@ static int cmd_muscles_run(int argc, char **argv)
         return GAIT_EXIT_USAGE;
       }
     } else if (!strcmp(a, "--p")) {
-      if (gu_parse_double(v, &p) || !(p >= 2.0) || p > 16.0) {
-        fprintf(stderr, "gait muscles: --p '%s': a number from 2 to 16\n", v);
+      if (gu_parse_double(v, &p) || !(p >= 2.0) || p > 8.0) {
+        fprintf(stderr, "gait muscles: --p '%s': a number from 2 to 8 (beyond 8 the solvers "
+                        "fail on ordinary torques: docs/muscles.md)\n", v);
         return GAIT_EXIT_USAGE;
       }
     } else if (!strcmp(a, "--torque-sign")) {
