@@ -244,6 +244,24 @@ int main(int argc, char **argv)
     CHECK(rc == 2 && strstr(errbuf, bad[i].want), "case %zu: rc %d, stderr '%s'", i, rc, errbuf);
   }
   CHECK(!has_tmp_files("."), "temporary output files left behind");
+  {
+    /* the output written over the input (a scratch copy of it): refused, the
+       input kept */
+    char self[128], before[65536], after[65536];
+    snprintf(self, sizeof self, "fit_cli_self.%ld.csv", pid);
+    slurp(data, before, sizeof before);
+    FILE *g = fopen(self, "w");
+    if (g) {
+      fputs(before, g);
+      fclose(g);
+    }
+    rc = run(4, (const char *[]){"--data", self, "--out", self});
+    slurp(self, after, sizeof after);
+    CHECK(rc == 2 && strstr(errbuf, "is the same file as the --data it reads") &&
+              !strcmp(before, after),
+          "--out onto --data: rc %d, '%s'", rc, errbuf);
+    remove(self);
+  }
 
   /* Bad data files: the message names file:line:column. */
   char bp[128];

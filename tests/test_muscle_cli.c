@@ -263,6 +263,14 @@ int main(int argc, char **argv)
     {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle,r_knee\n0,1,2,3,4,5,6,7\n", 2,
      ":1: column 'r_knee' appears twice (columns 3 and 8)"},
     {longhdr, 2, ":1: line longer than"},
+    /* one torque or the time under two of its names (one was read, silently) */
+    {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle,tau_r_hip_Nm\n0,1,2,3,4,5,6,7\n", 2,
+     ":1: columns 2 ('r_hip') and 8 ('tau_r_hip_Nm') are both joint r_hip's torque"},
+    {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle,t\n0,1,2,3,4,5,6,0\n", 2,
+     ":1: columns 1 ('time') and 8 ('t') are both the time"},
+    /* one row: a trapezoid over one sample is no fatigue at all */
+    {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,10,5,-20,10,5,-20\n", 2,
+     "one row"},
     /* torques no leg has (1e160 N m): the fatigue overflows, said, exit 1 (it was 0) */
     {"time,r_hip,r_knee,r_ankle,l_hip,l_knee,l_ankle\n0,1e160,2,3,4,5,6\n0.01,1e160,2,3,4,5,6\n",
      1, "the fatigue is not finite"},
@@ -285,6 +293,15 @@ int main(int argc, char **argv)
       if (f)
         fclose(f);
     }
+  }
+  /* the output written over the input: refused, the input kept */
+  snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --out '%s' 2>'%s'", gait,
+           path, model, path, errpath);
+  CHECK(run(cmd) == 2, "--out onto --torques: exit not 2");
+  {
+    const char *msg = slurp(errpath);
+    CHECK(msg && strstr(msg, "is the same file as the --torques it reads"), "--out onto "
+          "--torques: %s", msg ? msg : "(none)");
   }
   /* an exponent beyond the solvers' reach (from 9 on they fail on Winter's
      ordinary torques): refused */

@@ -462,6 +462,14 @@ static int run(int argc, char **argv)
     s.frames_per_stride = 1;
   int yaml = 0;
   if (out) {
+    const char *in[3] = {data, markers, model};
+    static const char *const in_opt[3] = {"--data", "--markers", "--model"};
+    for (int k = 0; k < 3; k++)
+      if (in[k] && gu_same_path(out, in[k])) {
+        fprintf(stderr, "gait fit: --out %s is the same file as the %s it reads\n", out,
+                in_opt[k]);
+        return GAIT_EXIT_USAGE;
+      }
     const char *e = ext_of(out);
     if (!strcmp(e, "yaml") || !strcmp(e, "yml"))
       yaml = 1;

@@ -317,6 +317,11 @@ static int cmd_muscles_run(int argc, char **argv)
           return GAIT_EXIT_USAGE;
         }
 
+  if (opath && (gu_same_path(opath, tpath) || gu_same_path(opath, mpath))) {
+    fprintf(stderr, "gait muscles: --out %s is the same file as the %s it reads\n", opath,
+            gu_same_path(opath, tpath) ? "--torques" : "--model");
+    return GAIT_EXIT_USAGE;
+  }
   FILE *tf = fopen(tpath, "r");
   if (!tf) {
     fprintf(stderr, "%s: cannot open: %s\n", tpath, strerror(errno));
@@ -368,9 +373,15 @@ static int cmd_muscles_run(int argc, char **argv)
     goto done;
   }
   for (int c = 0; c < ncol; c++)
-    if (tcol < 0 && (!strcmp(colname[c], "time") || !strcmp(colname[c], "time_s") ||
-                     !strcmp(colname[c], "t") || !strcmp(colname[c], "t_s")))
+    if (!strcmp(colname[c], "time") || !strcmp(colname[c], "time_s") ||
+        !strcmp(colname[c], "t") || !strcmp(colname[c], "t_s")) {
+      if (tcol >= 0) { /* two time columns: one would be read */
+        fprintf(stderr, "%s:%ld: columns %d ('%s') and %d ('%s') are both the time\n", tpath,
+                lineno, tcol + 1, colname[tcol], c + 1, colname[c]);
+        goto done;
+      }
       tcol = c;
+    }
   if (tcol < 0) {
     fprintf(stderr, "%s:%ld: column 'time' missing from the header\n", tpath, lineno);
     goto done;
@@ -389,12 +400,20 @@ static int cmd_muscles_run(int argc, char **argv)
       for (int c = 0; c < ncol; c++)
         if (!strcmp(colname[c], legs[l].joint[r]))
           legs[l].col[r] = c;
-      /* else gait simulate's samples.csv name, tau_<joint>_Nm */
+      /* or gait simulate's samples.csv name, tau_<joint>_Nm; both is one
+         torque given twice, of which one would be read */
       char simname[96];
       snprintf(simname, sizeof simname, "tau_%s_Nm", legs[l].joint[r]);
-      for (int c = 0; c < ncol && legs[l].col[r] < 0; c++)
-        if (!strcmp(colname[c], simname))
+      for (int c = 0; c < ncol; c++)
+        if (!strcmp(colname[c], simname)) {
+          if (legs[l].col[r] >= 0) {
+            fprintf(stderr, "%s:%ld: columns %d ('%s') and %d ('%s') are both joint %s's "
+                    "torque\n", tpath, lineno, legs[l].col[r] + 1, colname[legs[l].col[r]],
+                    c + 1, colname[c], legs[l].joint[r]);
+            goto done;
+          }
           legs[l].col[r] = c;
+        }
       if (legs[l].col[r] < 0) {
         const gm_muscle *mu = NULL;
         for (int i = 0; i < legs[l].m && !mu; i++)
@@ -526,6 +545,11 @@ static int cmd_muscles_run(int argc, char **argv)
   }
   if (nrow == 0) {
     fprintf(stderr, "%s:%ld: no data rows\n", tpath, lineno);
+    goto done;
+  }
+  if (nrow == 1) { /* the fatigue integral needs an interval */
+    fprintf(stderr, "%s:%ld: one row: the fatigue (Eq. 5.10) integrates over time, so it needs "
+                    "at least 2\n", tpath, lineno);
     goto done;
   }
   /* solve: each leg's rows in time order (ms_solve_run: the Ipopt method as
