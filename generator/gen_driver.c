@@ -2,6 +2,7 @@
  * them, optional graph dump, command-line front end. */
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "gen_cfile.h"
 #include "gen_driver.h"
@@ -227,6 +228,8 @@ void gen_driver_usage(FILE *f, const char *prog)
 }
 
 /* "--opt=value" or "--opt value". */
+static const char opt_missing[] = ""; /* an option given last, without its value */
+
 static const char *opt_value(int argc, char **argv, int *i, const char *opt)
 {
   size_t n = strlen(opt);
@@ -237,7 +240,7 @@ static const char *opt_value(int argc, char **argv, int *i, const char *opt)
   if (argv[*i][n] != '\0')
     return NULL;
   if (*i + 1 >= argc)
-    return "";
+    return opt_missing;
   return argv[++*i];
 }
 
@@ -263,12 +266,25 @@ int gen_driver_main(int argc, char **argv, const char *prog)
       }
       o.out_dir = v;
     } else if ((v = opt_value(argc, argv, &i, "--name"))) {
+      if (v == opt_missing) {
+        fprintf(stderr, "%s: --name needs a value (see --help)\n", prog);
+        return 2;
+      }
       if (!gen_cfile_name_ok(v)) {
         fprintf(stderr, "%s: --name '%s': %s\n", prog, v, gen_cfile_name_why(v));
         return 2;
       }
       o.name = v;
     } else if ((v = opt_value(argc, argv, &i, "--dump-after"))) {
+      if (v == opt_missing) {
+        fprintf(stderr, "%s: --dump-after needs a pass (see --help)\n", prog);
+        return 2;
+      }
+      if (o.dump_after) { /* one dump: the last one named would win */
+        fprintf(stderr, "%s: --dump-after given twice ('%s' and '%s'): one pass\n", prog,
+                o.dump_after, v);
+        return 2;
+      }
       int ok = 0;
       for (int k = 0; gen_driver_passes[k]; k++)
         ok |= !strcmp(v, gen_driver_passes[k]);
@@ -296,6 +312,18 @@ int gen_driver_main(int argc, char **argv, const char *prog)
   }
   if (!o.out_dir && !o.dump_after) {
     fprintf(stderr, "%s: -o DIR is required (see --help)\n", prog);
+    return 2;
+  }
+  /* a pass that does not run in this generation has no graph after it */
+  if (o.dump_after && ((!strcmp(o.dump_after, "bake") && !o.bake) ||
+                       (!strcmp(o.dump_after, "hoist") && o.bake))) {
+    fprintf(stderr, "%s: --dump-after %s: that pass runs only %s\n", prog, o.dump_after,
+            o.bake ? "without --bake (baked code has no parameters to hoist)" : "with --bake");
+    return 2;
+  }
+  struct stat ost;
+  if (o.out_dir && stat(o.out_dir, &ost) == 0 && !S_ISDIR(ost.st_mode)) { /* bad usage */
+    fprintf(stderr, "%s: -o %s: Not a directory\n", prog, o.out_dir);
     return 2;
   }
   return gen_driver_run(&o);

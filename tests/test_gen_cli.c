@@ -110,6 +110,20 @@ int main(int argc, char **argv)
   expect(rc == 2 && err && strstr(err, "differentiate"), "unknown pass: exit 2, passes listed", err);
   rc = sh(&out, &err, "'%s' %s/models/normal.yaml", gaitgen, src);
   expect(rc == 2, "no -o: exit 2", err);
+  /* an option without its value, a dump given twice or after a pass that does
+     not run: refused with the reason (they were read as an empty value, the
+     last dump, and a graph of a pass that did not run) */
+  rc = sh(&out, &err, "'%s' %s/models/normal.yaml -o '%s' --name", gaitgen, src, tmp);
+  expect(rc == 2 && err && strstr(err, "--name needs a value"), "--name without a value", err);
+  rc = sh(&out, &err, "'%s' %s/models/normal.yaml --dump-after derive --dump-after factor",
+          gaitgen, src);
+  expect(rc == 2 && err && strstr(err, "--dump-after given twice"), "--dump-after twice", err);
+  rc = sh(&out, &err, "'%s' %s/models/normal.yaml --dump-after bake", gaitgen, src);
+  expect(rc == 2 && err && strstr(err, "runs only with --bake"), "--dump-after bake, unbaked",
+         err);
+  rc = sh(&out, &err, "'%s' %s/models/normal.yaml --bake --dump-after hoist", gaitgen, src);
+  expect(rc == 2 && err && strstr(err, "runs only without --bake"), "--dump-after hoist, baked",
+         err);
 
   /* determinism: twice, and gaitgen vs gait generate; --check passes */
   char d1[1024], d2[1024];
@@ -142,7 +156,8 @@ int main(int argc, char **argv)
   snprintf(b, sizeof b, "%s/new/nested/normal.c", tmp);
   expect(rc == 0 && stat(b, &sb) == 0, "gait generate -o a new nested directory", err);
   rc = sh(&out, &err, "'%s' generate '%s/models/normal.yaml' -o '%s'", drv, src, b);
-  expect(rc != 0 && err && strstr(err, "Not a directory"), "gait generate -o onto a file", err);
+  expect(rc == 2 && err && strstr(err, "Not a directory"), "gait generate -o onto a file: exit 2",
+         err);
 
   /* a write that fails (a file size limit, as a full disk would): the file is
      named, exit 1, and nothing is left in the directory */
@@ -219,11 +234,11 @@ int main(int argc, char **argv)
     expect(rc == 2 && err && strstr(err, "no coordinates"), "a model that cannot move", err);
   }
 
-  /* --dump-after, every pass */
+  /* --dump-after, every pass (bake with --bake, the pass that runs only then) */
   const char *const *passes = gen_driver_passes;
   for (int k = 0; passes[k]; k++) {
-    rc = sh(&out, &err, "'%s' '%s/tests/models/double_pendulum.yaml' --dump-after %s", gaitgen,
-            src, passes[k]);
+    rc = sh(&out, &err, "'%s' '%s/tests/models/double_pendulum.yaml' --dump-after %s%s", gaitgen,
+            src, passes[k], strcmp(passes[k], "bake") ? "" : " --bake");
     int ok = rc == 0 && out &&
              (k == 0 ? strstr(out, "q[0] shoulder") != NULL : strstr(out, "; graph:") != NULL);
     if (!ok)
