@@ -903,10 +903,11 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
            &st);
   }
   /* does it walk?  trunk height at the end */
-  double ymin = 1e9;
-  for (int k = 0; k < nout; k++)
-    if (qref[k * n + 1] < ymin)
-      ymin = qref[k * n + 1];
+  double ymin = 1e9, ymax = -1e9;
+  for (int k = 0; k < nout; k++) {
+    ymin = fmin(ymin, qref[k * n + 1]);
+    ymax = fmax(ymax, qref[k * n + 1]);
+  }
   double range[PEER_MAXQ];
   for (int i = 0; i < n; i++) {
     double lo = 1e300, hi = -1e300;
@@ -920,7 +921,7 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   printf("\n3. Whole simulation, same forces (our contact law and controller, walking\n"
          "   profile): %.2f s from the pattern at phase 0.25; reference = our BDF at\n"
          "   rtol 1e-10 (%ld steps, %.2f s wall); hip height ranges %.3f..%.3f m, x %.2f m.\n",
-         T, st.steps, st.wall, ymin, qref[(nout - 1) * n + 1], qref[(nout - 1) * n]);
+         T, st.steps, st.wall, ymin, ymax, qref[(nout - 1) * n]); /* min..max */
   printf("   error = max over 100 Hz samples and coordinates of |q - q_ref| / (range\n"
          "   of that coordinate over the reference run).\n");
   /* force evaluation cost (charged to the peers' wall time; subtracted in

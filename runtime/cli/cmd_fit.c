@@ -23,7 +23,8 @@ static void usage(FILE *f)
 {
   fprintf(f,
           "usage: gait fit [--data FILE] [--joint-def thesis|winter|thigh-absolute|ik]\n"
-          "                [--ik distance|direction] [--markers FILE] [--model FILE.yaml]\n"
+          "                [--ik distance|direction] [--consistent] [--markers FILE]\n"
+          "                [--model FILE.yaml]\n"
           "                [--harmonics N] [--frames FIRST:LAST] [--period T]\n"
           "                [--time column|rate|grid] [--rate HZ] [--out FILE.csv|FILE.yaml]\n"
           "\n"
