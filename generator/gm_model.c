@@ -13,6 +13,7 @@
 #include "gu_util.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -259,9 +260,13 @@ static int as_num(rd *r, const yaml_node_t *n, const char *f, double *out) {
   int ok = len > 0 && len < 64 && strlen(s) == len;
   for (size_t i = 0; ok && i < len; i++) ok = strchr("0123456789+-.eE", s[i]) != NULL;
   char *end = NULL;
+  errno = 0;
   double v = ok ? strtod(s, &end) : 0.0;
   if (!ok || end != s + len) return fail(r, line_of(n), f, "'%s' is not a number", clip(n, c));
   if (!isfinite(v)) return fail(r, line_of(n), f, "'%s' is not a finite number", clip(n, c));
+  if (errno == ERANGE && fabs(v) < DBL_MIN) /* it would be read as 0 (or a denormal) */
+    return fail(r, line_of(n), f, "'%s' is too small for a double: it would be read as %g",
+                clip(n, c), v);
   *out = v;
   return 0;
 }
@@ -409,7 +414,7 @@ static int read_fields(rd *r, const yaml_node_t *map, const char *path, const gm
     pathf(f, "%s.%s", path, fl[i].key);
     yaml_node_t *v = get(r, map, fl[i].key);
     char *dst = (char *)r->m + fl[i].off;
-    if (!v && !fl[i].required) {
+    if ((!v || is_null(v)) && !fl[i].required) { /* absent or written empty (~): the default */
       if (fl[i].is_bool) *(int *)(void *)dst = (int)fl[i].def;
       else *(double *)(void *)dst = fl[i].def;
       continue;
@@ -788,7 +793,8 @@ static int parse_muscle(rd *r, const yaml_node_t *n, const char *path, const cha
   double pcsa_cm2;
   if (key_num(r, n, path, "pcsa_cm2", &pcsa_cm2, (gm_range)R_POS)) return -1;
   mu->pcsa = pcsa_cm2 * 1e-4; /* cm^2 -> m^2 */
-  if (get(r, n, "fmax") && key_num(r, n, path, "fmax", &mu->fmax, (gm_range)R_POS)) return -1;
+  const yaml_node_t *fm = get(r, n, "fmax"); /* optional: absent or empty (~), none given */
+  if (fm && !is_null(fm) && key_num(r, n, path, "fmax", &mu->fmax, (gm_range)R_POS)) return -1;
   yaml_node_t *arms = need_map(r, n, path, "arms_cm");
   pathf(f, "%s.arms_cm", path);
   if (!arms) return -1;

@@ -229,6 +229,8 @@ static void in_memory_cases(void) {
   expect_sub("infinite", BASE, "mass: 1.0", "mass: 1e999", 5, "bodies[0].mass", "not a finite number");
   /* magnitudes no walker can mean (a unit typo): refused with the line, not
      met later as a non-finite state */
+  expect_sub("an underflowing number", BASE, "mass: 1.0", "mass: 1e-400", 5, "bodies[0].mass",
+             "'1e-400' is too small for a double: it would be read as 0");
   expect_sub("mass of 1e308 kg", BASE, "mass: 1.0", "mass: 1e308", 5, "bodies[0].mass",
              "must be in (0, 10000] (got 1e+308)");
   expect_sub("izz of 1e6", BASE, "izz: 0.1", "izz: 1e6", 6, "bodies[0].izz", "must be in (0, 10000]");
@@ -373,6 +375,17 @@ static void in_memory_cases(void) {
   }
 
   /* trajectories and controller */
+  {
+    /* an optional key written empty (~) takes its default, as when absent */
+    char *t = subst(DRIVEN, "  period: 2.0\n", "  period: 2.0\n  left_phase: ~\n");
+    expect_ok("left_phase: ~", t);
+    checks++;
+    if (M.sim.left_phase != 0.5) {
+      failures++;
+      fprintf(stderr, "FAIL left_phase: ~ read as %g, not the default 0.5\n", M.sim.left_phase);
+    }
+    free(t);
+  }
   expect_sub("out_rate not dividing t_end", BASE, "out_rate: 100", "out_rate: 2.5", 2,
              "simulation.out_rate", "2.5 sample intervals: it must divide t_end");
   expect_sub("one sample", BASE, "out_rate: 100", "out_rate: 0.5", 2, "simulation.out_rate",
