@@ -148,8 +148,12 @@ int gen_driver_run(const gen_driver_opts *o)
       else
         snprintf(st.name, sizeof st.name, "%s%s", st.m->name, o->bake ? "_baked" : "");
       if (!gen_cfile_name_ok(st.name)) {
-        fprintf(stderr, "%s: '%s' cannot name the generated code: %s (use --name)\n", prog,
-                st.name, gen_cfile_name_why(st.name));
+        if (o->name)
+          fprintf(stderr, "%s: --name '%s' cannot name the generated code: %s\n", prog,
+                  st.name, gen_cfile_name_why(st.name));
+        else /* the model file's name: */
+          fprintf(stderr, "%s: %s: name: '%s' cannot name the generated code: %s (use --name)\n",
+                  prog, o->model, st.name, gen_cfile_name_why(st.name));
         rc = 2;
         break;
       }

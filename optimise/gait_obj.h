@@ -185,8 +185,9 @@ opt_problem gobj_opt_problem(const gobj_problem *P);
 int gobj_write_model(const gobj_problem *P, const double *x, const char *path,
                      const char *header, char *err, size_t errlen);
 /* Before a search: can the model file take the searched values?  Builds the
- * file for the start point with every searched value moved by one ulp and
- * reads it back (nothing is written).  0, or -1 with the reason. */
+ * file for the start point with every searched value moved a little (one ulp
+ * toward 0; a 0 to 2^-20) and reads it back (nothing is written).  0, or -1
+ * with the reason. */
 int gobj_check_writable(const gobj_problem *P, char *err, size_t errlen);
 
 const char *gobj_mode_name(gobj_mode m);

@@ -305,7 +305,8 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
     long pos = 0;
     for (int k = 0; k < E->n; k++) {
       if (E->e[k].start < pos || E->e[k].end < E->e[k].start || (size_t)E->e[k].end > len) {
-        snprintf(err, errlen, "%s: the values to write overlap", P->model.path);
+        snprintf(err, errlen, "%s: two values to write are one text (a YAML alias, *name, "
+                 "shares them?): write each out in full to optimise this file", P->model.path);
         goto out;
       }
       sb_add(&body, src + pos, (size_t)(E->e[k].start - pos));
@@ -425,11 +426,12 @@ out:
 
 int gobj_check_writable(const gobj_problem *P, char *err, size_t errlen)
 {
-  /* every searched value moved by one ulp: each must be found in the text,
-     written and read back */
+  /* every searched value moved a little (by one ulp toward 0, inside its
+     range; a 0 to 2^-20, a normal number the reader takes): each must be found
+     in the text, written and read back */
   double x[GOBJ_MAXVAR];
   for (int i = 0; i < P->n; i++)
-    x[i] = nextafter(P->x0[i], INFINITY);
+    x[i] = P->x0[i] != 0.0 ? nextafter(P->x0[i], 0.0) : 0x1p-20;
   sbuf b = {0};
   const int rc = model_text(P, x, P->model.path, "check", &b, err, errlen);
   free(b.p);
