@@ -33,6 +33,18 @@ static char *read_in(const char *dir, const char *name)
   return gu_read_file(path, NULL);
 }
 
+/* CMD (output into DIR/NAME) exits 2 with a message holding WANT. */
+static void refused(const char *cmd, const char *dir, const char *name, const char *want)
+{
+  char full[4096];
+  snprintf(full, sizeof full, "%s > %s/%s 2>&1", cmd, dir, name);
+  const int rc = system(full);
+  char *msg = read_in(dir, name);
+  CHECK(rc != -1 && WEXITSTATUS(rc) == 2 && msg && strstr(msg, want),
+        "%s: exit %d, '%s' ('%s' expected)", cmd, WEXITSTATUS(rc), msg ? msg : "", want);
+  free(msg);
+}
+
 int main(int argc, char **argv)
 {
   if (argc < 3)
@@ -127,41 +139,24 @@ int main(int argc, char **argv)
     CHECK(steps > 0 && steps <= 2.0e5 * (3.0 + 1.0), "a 6e12 hip gain: %g steps", steps);
     free(msg);
   }
-  char *um;
   /* a walker without foot contacts: refused (it was run, and fell through the
      floor at t = 0); a --time the output rate does not divide: refused (the
      distance stopped at the last sample and was divided by the whole time) */
   snprintf(cmd, sizeof cmd,
            "awk '/^  contacts:/{skip=1;next} skip && /^(  )?[a-z_]+:/{skip=0} !skip' "
            "%s/models/normal.yaml > %s/nocontacts.yaml && %s simulate --model %s/nocontacts.yaml "
-           "--time 1 > %s/nocontacts.txt 2>&1", root, dir, gait, dir, dir);
-  rc = system(cmd);
-  um = read_in(dir, "nocontacts.txt");
-  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "needs foot contact points"),
-        "a walker without contacts: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
-  free(um);
-  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --time 1.005 --quiet > "
-           "%s/offgrid.txt 2>&1", gait, root, dir);
-  rc = system(cmd);
-  um = read_in(dir, "offgrid.txt");
-  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "the output rate must divide the time"),
-        "--time 1.005 at 100 Hz: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
-  free(um);
+           "--time 1", root, dir, gait, dir);
+  refused(cmd, dir, "nocontacts.txt", "needs foot contact points");
+  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --time 1.005 --quiet",
+           gait, root);
+  refused(cmd, dir, "offgrid.txt", "the output rate must divide the time");
   /* options the run would not use: refused, not ignored */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --settle 0 "
-           "--settle-phase 0.6 > %s/unused1.txt 2>&1", gait, root, dir);
-  rc = system(cmd);
-  um = read_in(dir, "unused1.txt");
-  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "this run does not settle (--settle 0)"),
-        "--settle-phase without settling: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
-  free(um);
+           "--settle-phase 0.6", gait, root);
+  refused(cmd, dir, "unused1.txt", "this run does not settle (--settle 0)");
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --no-muscles "
-           "--muscle-solver ipopt > %s/unused2.txt 2>&1", gait, root, dir);
-  rc = system(cmd);
-  um = read_in(dir, "unused2.txt");
-  CHECK(WEXITSTATUS(rc) == 2 && um && strstr(um, "which --no-muscles skips"),
-        "--muscle-solver with --no-muscles: exit %d, %s", WEXITSTATUS(rc), um ? um : "");
-  free(um);
+           "--muscle-solver ipopt", gait, root);
+  refused(cmd, dir, "unused2.txt", "which --no-muscles skips");
   /* --rtol as the model file's simulation.rtol: 0 < rtol < 1 (2 used to run, and fall) */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --rtol 2 > /dev/null 2>&1",
            gait, root);
