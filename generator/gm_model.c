@@ -370,7 +370,7 @@ static const gm_field BAL_FIELDS[] = {
   {"ki_vel", offsetof(gm_model, ctrl.ki_vel), 0, 1, 0, R_ANY},
   {"theta1_nom", offsetof(gm_model, ctrl.theta1_nom), 0, 1, 0, {-GM_PI, GM_PI, 0, 0}},
   /* runtime keys, optional (docs/model-format.md, docs/model-notes.md) */
-  {"pitch_sign", offsetof(gm_model, ctrl.pitch_sign), 0, 0, 1.0, {-1.0, 1.0, 0, 0}}, /* +-1: below */
+  {"pitch_sign", offsetof(gm_model, ctrl.pitch_sign), 0, 0, 1.0, R_ANY}, /* 1 or -1: below */
   {"tofs_tau", offsetof(gm_model, ctrl.tofs_tau), 0, 0, 0.05, R_POS},
   {"tofs_max", offsetof(gm_model, ctrl.tofs_max), 0, 0, 0.5, R_POS},
   {"hip_absolute", offsetof(gm_model, ctrl.hip_absolute), 1, 0, 0, R_ANY},
@@ -1062,7 +1062,7 @@ static int parse_model(rd *r) {
       return fail(r, v ? line_of(v) : line_of(sim), "simulation.out_rate",
                   "%g Hz over t_end %g s is fewer than the 2 samples a run needs", m->sim.out_rate,
                   m->sim.t_end);
-    if (fabs(ns - nearbyint(ns)) > 1e-9 * fmax(1.0, ns))
+    if (!gm_samples_whole(m->sim.t_end, m->sim.out_rate))
       return fail(r, v ? line_of(v) : line_of(sim), "simulation.out_rate",
                   "%g Hz over t_end %g s is %.6g sample intervals: it must divide t_end, so that "
                   "the last sample is at its end", m->sim.out_rate, m->sim.t_end, ns);
@@ -1185,6 +1185,11 @@ int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m
   return 0;
 }
 
+int gm_samples_whole(double t_end, double out_rate) {
+  const double ns = t_end * out_rate;
+  return fabs(ns - nearbyint(ns)) <= 1e-9 * fmax(1.0, ns);
+}
+
 /* ---- value spans (gm_model_spans) --------------------------------------- */
 
 static gm_span span_of(const yaml_node_t *n) {
@@ -1234,9 +1239,8 @@ static void to_bytes(const long *at, size_t nc, size_t len, gm_span *q, size_t n
 static int spans_to_bytes(const char *buf, size_t len, gm_spans *o) {
   long *at = malloc((len + 1) * sizeof *at); /* character index -> byte offset */
   if (!at) return -1;
-  size_t nc = 0, i0 = 0;
-  if (len >= 3 && !memcmp(buf, "\xEF\xBB\xBF", 3)) i0 = 3; /* libyaml drops a BOM uncounted */
-  for (size_t i = i0; i < len; i++)
+  size_t nc = 0;
+  for (size_t i = gu_bom_len(buf, len); i < len; i++) /* libyaml drops a BOM uncounted */
     if (((unsigned char)buf[i] & 0xC0) != 0x80) at[nc++] = (long)i;
   at[nc] = (long)len;
   to_bytes(at, nc, len, o->c0, GM_MAX_TRAJ);

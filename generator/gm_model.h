@@ -216,6 +216,11 @@ int gm_model_load(const char *path, gm_model *m, char *err, size_t errlen);
 int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m,
                       char *err, size_t errlen);
 
+/* A recorded run's samples end at its end: t_end x out_rate is a whole number
+ * (within 1e-9 relative).  The reader checks the file's values with it, the
+ * runtime a run's (rt_sim_grid_check). */
+int gm_samples_whole(double t_end, double out_rate);
+
 /* Where in a model file's text the values that `gait optimise` writes back
  * stand: byte offsets [start, end) of each scalar (start -1: not in the file)
  * and the sequence node of each coefficient list.  For a text that

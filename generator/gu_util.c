@@ -290,16 +290,20 @@ static void on_interrupt(int sig)
   }
 }
 
+size_t gu_bom_len(const char *s, size_t n)
+{
+  return n >= 3 && !memcmp(s, "\xEF\xBB\xBF", 3) ? 3 : 0;
+}
+
 void gu_interrupt_note(const char *text)
 {
   g_note_len = 0;
   if (!text)
     return;
-  size_t len = strlen(text);
-  if (len >= sizeof g_note)
-    len = sizeof g_note - 1;
+  const size_t full = strlen(text);
+  const size_t len = full < sizeof g_note ? full : sizeof g_note - 1;
   memcpy(g_note, text, len);
-  if (len < strlen(text) && len > 0)
+  if (len < full && len > 0)
     g_note[len - 1] = '\n'; /* cut: still a line of its own */
   g_note[len] = 0;
   g_note_len = len;

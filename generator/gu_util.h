@@ -51,6 +51,9 @@ int gu_mkdir(const char *path);
 
 /* Read a whole file into a NUL-terminated malloc'd buffer (caller frees). */
 char *gu_read_file(const char *path, size_t *len);
+/* The length of a UTF-8 byte-order mark at the start of s (n bytes): 3 or 0
+ * (spreadsheets save CSV with one; libyaml reads past it uncounted). */
+size_t gu_bom_len(const char *s, size_t n);
 
 /* Monotonic wall clock in seconds. */
 double gu_now(void);

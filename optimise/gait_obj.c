@@ -273,11 +273,6 @@ struct gobj_ctx {
   char err[256];
 };
 
-static int plant_column(void *user, const char *joint)
-{
-  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
-}
-
 /* The legs' muscle problems for one solver, built on first use (the muscle
  * geometry is the model's and does not change between candidates). */
 static rt_musc *leg_muscles(gobj_ctx *c, ms_method method, char *err, size_t errlen)
@@ -285,7 +280,7 @@ static rt_musc *leg_muscles(gobj_ctx *c, ms_method method, char *err, size_t err
   if (!c->mus_ok[method]) {
     rt_musc_def d = rt_musc_default_def();
     d.method = method;
-    if (rt_musc_init(&c->mus[method], &c->m, &d, plant_column, &c->sm, err, errlen))
+    if (rt_musc_init(&c->mus[method], &c->m, &d, rt_musc_sim_column, &c->sm, err, errlen))
       return NULL;
     c->mus_ok[method] = 1;
   }

@@ -1,7 +1,9 @@
 /* gait_obj_write.c — the optimised model file: the input file's text with the
- * searched values substituted line by line, read back and checked (gait_obj.h). */
+ * values the runs used substituted at the scalars the YAML parser locates
+ * (gm_model_spans), read back and checked (gait_obj.h). */
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -61,11 +63,17 @@ static void emit_list(sbuf *b, const double *v, int n)
   sb_str(b, "]");
 }
 
+/* What a substituted line says of its value, in the order a line holding
+ * several shows them (the highest). */
+enum { MARK_NONE, MARK_START, MARK_BALANCE_ON, MARK_OPTIMISED };
+static const char *const MARK[4] = {"", "   # from the start file", "   # --balance-on",
+                                    "   # optimised"};
+
 /* One substitution: the bytes [start, end) of the input become text. */
 typedef struct edit {
   long start, end;
   char text[GM_MAX_FOURIER * 28 + 4];
-  int mark; /* 2: a searched value ("# optimised"), 1: another value the runs used */
+  int mark; /* MARK_* */
 } edit;
 
 typedef struct edits {
@@ -108,20 +116,18 @@ static int cmp_edit(const void *a, const void *b)
 static void add_list(edits *E, const gm_span *items, int nfile, gm_span whole, const double *v,
                      const double *was, int n, const int *searched, int other, const char *what)
 {
-  int any = 0, mark = 0;
+  int m[GM_MAX_FOURIER], mark = MARK_NONE;
   for (int i = 0; i < n; i++) {
-    const int m = searched[i] ? 2 : (other || memcmp(&v[i], &was[i], sizeof *v)) ? 1 : 0;
-    any |= m != 0;
-    mark = m > mark ? m : mark;
+    m[i] = searched[i] ? MARK_OPTIMISED
+           : (other || memcmp(&v[i], &was[i], sizeof *v)) ? MARK_START : MARK_NONE;
+    mark = m[i] > mark ? m[i] : mark;
   }
-  if (!any)
+  if (mark == MARK_NONE)
     return;
   if (nfile == n) {
-    for (int i = 0; i < n; i++) {
-      const int m = searched[i] ? 2 : (other || memcmp(&v[i], &was[i], sizeof *v)) ? 1 : 0;
-      if (m)
-        add_num(E, items[i], v[i], m, what);
-    }
+    for (int i = 0; i < n; i++)
+      if (m[i] != MARK_NONE)
+        add_num(E, items[i], v[i], m[i], what);
     return;
   }
   sbuf l = {0};
@@ -129,9 +135,6 @@ static void add_list(edits *E, const gm_span *items, int nfile, gm_span whole, c
   add_edit(E, whole, l.p ? l.p : "[]", mark, what);
   free(l.p);
 }
-
-static const char *MARK[4] = {"", "   # from the start file", "   # optimised",
-                              "   # --balance-on"};
 
 /* The output's lines that hold a substituted value get the mark in place of
  * their own comment (a '#' after a blank, outside quotes). */
@@ -142,12 +145,9 @@ static void mark_lines(sbuf *out, const char *t, size_t n, const long *at, const
   while (ls < n) {
     const char *nl = memchr(t + ls, '\n', n - ls);
     const size_t le = nl ? (size_t)(nl - t) : n;
-    int mark = 0;
-    static const int rank[4] = {0, 1, 3, 2}; /* optimised before --balance-on before start */
-    while (k < ne && (size_t)at[k] <= le) {
-      mark = rank[mk[k]] > rank[mark] ? mk[k] : mark;
-      k++;
-    }
+    int mark = MARK_NONE;
+    for (; k < ne && (size_t)at[k] <= le; k++)
+      mark = mk[k] > mark ? mk[k] : mark;
     const int cr = le > ls && t[le - 1] == '\r'; /* a CRLF line keeps its CR last */
     size_t cut = cr ? le - 1 : le;
     if (mark) {
@@ -188,12 +188,20 @@ static int searched_kind(const gobj_problem *P, gobj_kind k, int traj, int harm)
   return 0;
 }
 
-/* Compare one written value with what the written file reads back. */
-static int same_back(double got, double want, const char *what, const gobj_problem *P,
-                     char *err, size_t errlen)
+/* Compare one written value with what the written file reads back; the
+ * value's name (a format) is built only for the message. */
+static int same_back(const gobj_problem *P, char *err, size_t errlen, double got, double want,
+                     const char *fmt, ...) __attribute__((format(printf, 6, 7)));
+static int same_back(const gobj_problem *P, char *err, size_t errlen, double got, double want,
+                     const char *fmt, ...)
 {
   if (!memcmp(&got, &want, sizeof got))
     return 1;
+  char what[96];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(what, sizeof what, fmt, ap);
+  va_end(ap);
   snprintf(err, errlen,
            "%s: the model file's layout was not understood: %s reads back as %.17g, not %.17g",
            P->model.path, what, got, want);
@@ -240,7 +248,7 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
     snprintf(what, sizeof what, "trajectories.joints.%s.c0", T->joint);
     const int s0 = searched_kind(P, GOBJ_V_C0, t, -1);
     if (s0 || memcmp(&T->c0, &W->c0, sizeof T->c0))
-      add_num(E, sp->c0[t], T->c0, s0 ? 2 : 1, what);
+      add_num(E, sp->c0[t], T->c0, s0 ? MARK_OPTIMISED : MARK_START, what);
     int sa[GM_MAX_FOURIER], sbv[GM_MAX_FOURIER];
     for (int i = 0; i < T->nharm; i++) {
       sa[i] = searched_kind(P, GOBJ_V_A, t, i);
@@ -257,7 +265,7 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
       const int sg = searched_kind(P, k ? GOBJ_V_KD : GOBJ_V_KP, t, -1);
       snprintf(what, sizeof what, "controller.joints.%s.%s", T->joint, k ? "kd" : "kp");
       if (sg || memcmp(&g[k], &gw[k], sizeof g[k]))
-        add_num(E, k ? sp->kd[t] : sp->kp[t], g[k], sg ? 2 : 1, what);
+        add_num(E, k ? sp->kd[t] : sp->kp[t], g[k], sg ? MARK_OPTIMISED : MARK_START, what);
     }
   }
   for (int b = 0; b < mo->nbody; b++) {
@@ -272,7 +280,7 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
       const int ss = b == P->ankle_body[0] && searched_kind(P, K[k], -1, -1);
       snprintf(what, sizeof what, "legs: the %s joint's %s", B->joint_name + 2, N[k]);
       if (ss || memcmp(&v[k], &w[k], sizeof v[k]))
-        add_num(E, sp->spring[b][k], v[k], ss ? 2 : 1, what);
+        add_num(E, sp->spring[b][k], v[k], ss ? MARK_OPTIMISED : MARK_START, what);
     }
   }
   {
@@ -286,10 +294,10 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
       const int sb2 = searched_kind(P, BK[k], -1, -1);
       snprintf(what, sizeof what, "controller.balance.%s", BN[k]);
       if (sb2 || memcmp(&v[k], &w[k], sizeof v[k]))
-        add_num(E, sp->balance[k], v[k], sb2 ? 2 : 1, what);
+        add_num(E, sp->balance[k], v[k], sb2 ? MARK_OPTIMISED : MARK_START, what);
     }
     if (mo->ctrl.enabled != was->ctrl.enabled)
-      add_edit(E, sp->balance[4], mo->ctrl.enabled ? "true" : "false", 3,
+      add_edit(E, sp->balance[4], mo->ctrl.enabled ? "true" : "false", MARK_BALANCE_ON,
                "controller.balance.enabled");
   }
   if (E->missing[0]) {
@@ -347,42 +355,29 @@ static int model_text(const gobj_problem *P, const double *x, const char *path,
     snprintf(err, errlen, "the written model does not load: %.400s", e2);
     goto out;
   }
-  for (int t = 0; t < mo->ntraj; t++) {
+  int same = 1;
+  for (int t = 0; t < mo->ntraj && same; t++) {
     const gm_trajectory *T = &mo->traj[t], *K = &back->traj[t];
-    snprintf(what, sizeof what, "%s.c0", T->joint);
-    if (!same_back(K->c0, T->c0, what, P, err, errlen))
-      goto out;
-    for (int i = 0; i < T->nharm; i++) {
-      snprintf(what, sizeof what, "%s.a%d", T->joint, i + 1);
-      if (!same_back(i < K->nharm ? K->a[i] : NAN, T->a[i], what, P, err, errlen))
-        goto out;
-      snprintf(what, sizeof what, "%s.b%d", T->joint, i + 1);
-      if (!same_back(i < K->nharm ? K->b[i] : NAN, T->b[i], what, P, err, errlen))
-        goto out;
-    }
-    snprintf(what, sizeof what, "%s.kp", T->joint);
-    if (!same_back(back->ctrl.kp[t], mo->ctrl.kp[t], what, P, err, errlen))
-      goto out;
-    snprintf(what, sizeof what, "%s.kd", T->joint);
-    if (!same_back(back->ctrl.kd[t], mo->ctrl.kd[t], what, P, err, errlen))
-      goto out;
+    same = same_back(P, err, errlen, K->c0, T->c0, "%s.c0", T->joint) &&
+           same_back(P, err, errlen, back->ctrl.kp[t], mo->ctrl.kp[t], "%s.kp", T->joint) &&
+           same_back(P, err, errlen, back->ctrl.kd[t], mo->ctrl.kd[t], "%s.kd", T->joint);
+    for (int i = 0; i < T->nharm && same; i++)
+      same = same_back(P, err, errlen, i < K->nharm ? K->a[i] : NAN, T->a[i], "%s.a%d",
+                       T->joint, i + 1) &&
+             same_back(P, err, errlen, i < K->nharm ? K->b[i] : NAN, T->b[i], "%s.b%d",
+                       T->joint, i + 1);
   }
-  for (int bb = 0; bb < mo->nbody; bb++) {
+  for (int bb = 0; bb < mo->nbody && same; bb++) {
     const gm_body *B = &mo->bodies[bb], *K = &back->bodies[bb];
-    snprintf(what, sizeof what, "%s.k", B->joint_name);
-    if (!same_back(K->spring_k, B->spring_k, what, P, err, errlen))
-      goto out;
-    snprintf(what, sizeof what, "%s.c", B->joint_name);
-    if (!same_back(K->spring_c, B->spring_c, what, P, err, errlen))
-      goto out;
-    snprintf(what, sizeof what, "%s.rest", B->joint_name);
-    if (!same_back(K->spring_rest, B->spring_rest, what, P, err, errlen))
-      goto out;
+    same = same_back(P, err, errlen, K->spring_k, B->spring_k, "%s.k", B->joint_name) &&
+           same_back(P, err, errlen, K->spring_c, B->spring_c, "%s.c", B->joint_name) &&
+           same_back(P, err, errlen, K->spring_rest, B->spring_rest, "%s.rest", B->joint_name);
   }
-  if (!same_back(back->ctrl.kp_pitch, mo->ctrl.kp_pitch, "kp_pitch", P, err, errlen) ||
-      !same_back(back->ctrl.ki_pitch, mo->ctrl.ki_pitch, "ki_pitch", P, err, errlen) ||
-      !same_back(back->ctrl.kp_vel, mo->ctrl.kp_vel, "kp_vel", P, err, errlen) ||
-      !same_back(back->ctrl.ki_vel, mo->ctrl.ki_vel, "ki_vel", P, err, errlen))
+  if (!same ||
+      !same_back(P, err, errlen, back->ctrl.kp_pitch, mo->ctrl.kp_pitch, "kp_pitch") ||
+      !same_back(P, err, errlen, back->ctrl.ki_pitch, mo->ctrl.ki_pitch, "ki_pitch") ||
+      !same_back(P, err, errlen, back->ctrl.kp_vel, mo->ctrl.kp_vel, "kp_vel") ||
+      !same_back(P, err, errlen, back->ctrl.ki_vel, mo->ctrl.ki_vel, "ki_vel"))
     goto out;
   if (back->ctrl.enabled != mo->ctrl.enabled) {
     snprintf(err, errlen, "%s: controller.balance.enabled could not be written",

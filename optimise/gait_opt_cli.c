@@ -261,11 +261,6 @@ static int start_from(const char *cmd, gm_model *m, const char *model, const cha
   return rc;
 }
 
-static int plant_column(void *user, const char *joint)
-{
-  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
-}
-
 /* A launched rank that echoes another (gopt_backend.echo_rank) sends what it
  * would print before the search starts to /dev/null: its messages about the
  * options and files are that rank's, word for word. */
@@ -505,7 +500,7 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     if (!bad) { /* the legs' muscles (every evaluation builds them) */
       rt_musc mu;
       rt_musc_def md = rt_musc_default_def();
-      bad = rt_musc_init(&mu, m, &md, plant_column, sm, err, sizeof err) != 0;
+      bad = rt_musc_init(&mu, m, &md, rt_musc_sim_column, sm, err, sizeof err) != 0;
       if (!bad)
         rt_musc_free(&mu);
     }

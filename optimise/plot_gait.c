@@ -64,21 +64,25 @@ static void quiet_end(quiet *q)
   }
 }
 
-/* 0, or -1 with errno (-2: PLplot's stream) */
-static int begin(const char *tmp, int width, int height)
+/* 0, or -1 with the reason in err (naming path, the file tmp is put in) */
+static int begin(const char *tmp, int width, int height, const char *path, char *err,
+                 size_t errlen)
 {
   /* PLplot exits the process when it cannot open its file (plOpenFile ->
      plexit): the file is made here first, so an unwritable directory is a
      message naming it, not a silent exit */
   const int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
-  if (fd < 0)
+  if (fd < 0) {
+    snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
     return -1;
+  }
   close(fd);
   PLINT strm;
   plmkstrm(&strm);
   if (strm < 0) {
     unlink(tmp);
-    return -2;
+    snprintf(err, errlen, "%s: PLplot could not open a stream", path);
+    return -1;
   }
   plsdev("pngcairo");
   plsfnam(tmp);
@@ -268,14 +272,9 @@ int plot_figure_png(const plot_figure *fig, const char *path, char *err, size_t 
   tmp_name(tmp, sizeof tmp, path);
   quiet q;
   quiet_begin(&q);
-  const int b = begin(tmp, fig->width > 0 ? fig->width : 1400, fig->height > 0 ? fig->height : 900);
-  if (b) {
-    const int e = errno;
+  if (begin(tmp, fig->width > 0 ? fig->width : 1400, fig->height > 0 ? fig->height : 900, path,
+            err, errlen)) {
     quiet_end(&q);
-    if (b == -1)
-      snprintf(err, errlen, "%s: cannot write: %s", path, strerror(e));
-    else
-      snprintf(err, errlen, "%s: PLplot could not open a stream", path);
     return -1;
   }
   pladv(0);
@@ -343,14 +342,8 @@ int plot_sticks_png(const char *path, const char *title, const char *subtitle, i
     if (height > 1400)
       height = 1400;
   }
-  const int b = begin(tmp, width, height);
-  if (b) {
-    const int e = errno;
+  if (begin(tmp, width, height, path, err, errlen)) {
     quiet_end(&q);
-    if (b == -1)
-      snprintf(err, errlen, "%s: cannot write: %s", path, strerror(e));
-    else
-      snprintf(err, errlen, "%s: PLplot could not open a stream", path);
     return -1;
   }
   pladv(0);

@@ -288,11 +288,6 @@ static joint_src find_joint(const gm_model *m, const rt_sim_model *sm, int side,
   return r;
 }
 
-static int plant_column(void *user, const char *joint)
-{
-  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
-}
-
 /* Study group of each model muscle (its name without the r_/l_ side prefix),
  * adding new groups to w. */
 static int muscle_groups(const gm_model *m, study_walker *w, int *group, char *err,
@@ -362,7 +357,7 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
     goto done;
   {
     rt_musc_def md = rt_musc_default_def();
-    if (rt_musc_init(mus, m, &md, plant_column, (void *)sm, err, errlen))
+    if (rt_musc_init(mus, m, &md, rt_musc_sim_column, (void *)sm, err, errlen))
       goto done;
     mus_ok = 1;
   }

@@ -221,8 +221,7 @@ int rt_fit_read_csv(const char *path, rt_fit_data *d, char *err, size_t errlen)
     idx[c] = -1;
   int nfield = 0, cap = 0, lineno = 0;
   char *p = buf;
-  if (!strncmp(p, "\xEF\xBB\xBF", 3))
-    p += 3; /* a UTF-8 byte-order mark, as spreadsheets save one */
+  p += gu_bom_len(p, strlen(p));
   while (*p && status == RT_FIT_OK) {
     char *line = next_line(&p);
     lineno++;

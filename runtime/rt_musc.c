@@ -7,6 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+int rt_musc_sim_column(void *user, const char *joint_name)
+{
+  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint_name);
+}
+
 rt_musc_def rt_musc_default_def(void)
 {
   rt_musc_def d;

@@ -57,6 +57,11 @@ typedef struct rt_musc_def {
 
 rt_musc_def rt_musc_default_def(void);
 
+/* The column function of a simulation's torques: user is the run's
+ * rt_sim_model (const struct rt_sim_model *); a joint's column is its plant
+ * coordinate (rt_plant_coord), -1 when it has none. */
+int rt_musc_sim_column(void *user, const char *joint_name);
+
 /* Build both legs.  A muscle crossing a joint that has no torque column is an
  * error (message names the muscle and joint).  Returns 0 or -1. */
 int rt_musc_init(rt_musc *mu, const gm_model *m, const rt_musc_def *def,

@@ -108,13 +108,13 @@ int rt_sim_model_init(rt_sim_model *sm, const gm_model *m, const char *plant_kin
       c->coord[s][j] = -1;
   static const char *const names[3] = {"hip", "knee", "ankle"};
   rt_ctrl_params *cp = &c->p;
-  /* the controller drives the leg joints it knows by name: a trajectory or a
-     driven joint it would not follow is refused, not left undriven */
   if (m->ncontact == 0) { /* nothing would hold the walker up */
     snprintf(err, errlen, "%s: the walking runtime needs foot contact points (legs.contacts); "
              "without them the walker falls through the floor", m->path);
     return -1;
   }
+  /* the controller drives the leg joints it knows by name: a trajectory or a
+     driven joint it would not follow is refused, not left undriven */
   for (int t = 0; t < m->ntraj; t++) {
     const gm_trajectory *T = &m->traj[t];
     if (strcmp(T->joint, names[0]) && strcmp(T->joint, names[1]) && strcmp(T->joint, names[2])) {

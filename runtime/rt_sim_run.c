@@ -353,9 +353,9 @@ int rt_sim_samples_check(double t_end, double out_rate, char *msg, size_t msglen
 
 int rt_sim_grid_check(double t_end, double out_rate, char *msg, size_t msglen)
 {
-  const double ns = t_end * out_rate;
-  if (fabs(ns - nearbyint(ns)) <= 1e-9 * fmax(1.0, ns))
+  if (gm_samples_whole(t_end, out_rate))
     return 0;
+  const double ns = t_end * out_rate;
   snprintf(msg, msglen, "%.6g s at %g Hz is %.6g sample intervals: the output rate must divide "
            "the time, so that the last sample is at its end (e.g. %.6g s)", t_end, out_rate, ns,
            nearbyint(ns) / out_rate);

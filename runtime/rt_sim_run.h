@@ -137,7 +137,8 @@ int rt_sim_samples_check(double t_end, double out_rate, char *msg, size_t msglen
  * number (within 1e-9 relative), else its distance and speeds would stop at
  * the last sample before t_end and be divided by t_end.  0, or -1 with the
  * reason.  rt_sim_run checks it (not the settling run, whose samples are not
- * kept); the model reader checks the file's t_end and out_rate. */
+ * kept); the rule is gm_samples_whole, which the model reader applies to the
+ * file's t_end and out_rate. */
 int rt_sim_grid_check(double t_end, double out_rate, char *msg, size_t msglen);
 
 /* Run.  Returns the status (also in r->status); never aborts. */

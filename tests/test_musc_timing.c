@@ -18,11 +18,6 @@
 
 #include "test_check.h"
 
-static int plant_column(void *user, const char *joint)
-{
-  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
-}
-
 int main(int argc, char **argv)
 {
   const char *root = argc > 1 ? argv[1] : ".";
@@ -45,7 +40,7 @@ int main(int argc, char **argv)
   CHECK(ksol >= 0 && kgas >= 0 && kta >= 0 && ktoe >= 0, "muscles or the right toe missing");
   rt_musc mu;
   rt_musc_def def = rt_musc_default_def();
-  CHECK(rt_musc_init(&mu, &m, &def, plant_column, &sm, err, sizeof err) == 0, "%s", err);
+  CHECK(rt_musc_init(&mu, &m, &def, rt_musc_sim_column, &sm, err, sizeof err) == 0, "%s", err);
   if (failures)
     return 1;
   int ncyc = 0;

@@ -7,6 +7,7 @@
  * --muscle-solver value, --rtol 2, --out onto a regular file (refused before the run)
  * and a run longer than the samples a run keeps are usage errors. */
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,15 +34,23 @@ static char *read_in(const char *dir, const char *name)
   return gu_read_file(path, NULL);
 }
 
-/* CMD (output into DIR/NAME) exits 2 with a message holding WANT. */
-static void refused(const char *cmd, const char *dir, const char *name, const char *want)
+/* CMD (output into DIR/NAME) is refused before its run: exit 2, no verdict
+ * printed, and a message holding every one of the texts after NAME (a
+ * NULL-terminated list). */
+static void refused(const char *cmd, const char *dir, const char *name, ...)
 {
   char full[4096];
   snprintf(full, sizeof full, "%s > %s/%s 2>&1", cmd, dir, name);
   const int rc = system(full);
   char *msg = read_in(dir, name);
-  CHECK(rc != -1 && WEXITSTATUS(rc) == 2 && msg && strstr(msg, want),
-        "%s: exit %d, '%s' ('%s' expected)", cmd, WEXITSTATUS(rc), msg ? msg : "", want);
+  CHECK(rc != -1 && WEXITSTATUS(rc) == 2 && msg && !strstr(msg, "verdict"),
+        "%s: exit %d, '%s' (a refusal before the run expected)", cmd, WEXITSTATUS(rc),
+        msg ? msg : "");
+  va_list ap;
+  va_start(ap, name);
+  for (const char *want; (want = va_arg(ap, const char *));)
+    CHECK(msg && strstr(msg, want), "%s: '%s' ('%s' expected)", cmd, msg ? msg : "", want);
+  va_end(ap);
   free(msg);
 }
 
@@ -146,17 +155,17 @@ int main(int argc, char **argv)
            "awk '/^  contacts:/{skip=1;next} skip && /^(  )?[a-z_]+:/{skip=0} !skip' "
            "%s/models/normal.yaml > %s/nocontacts.yaml && %s simulate --model %s/nocontacts.yaml "
            "--time 1", root, dir, gait, dir);
-  refused(cmd, dir, "nocontacts.txt", "needs foot contact points");
+  refused(cmd, dir, "nocontacts.txt", "needs foot contact points", (const char *)NULL);
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --time 1.005 --quiet",
            gait, root);
-  refused(cmd, dir, "offgrid.txt", "the output rate must divide the time");
+  refused(cmd, dir, "offgrid.txt", "the output rate must divide the time", (const char *)NULL);
   /* options the run would not use: refused, not ignored */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --settle 0 "
            "--settle-phase 0.6", gait, root);
-  refused(cmd, dir, "unused1.txt", "this run does not settle (--settle 0)");
+  refused(cmd, dir, "unused1.txt", "this run does not settle (--settle 0)", (const char *)NULL);
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --no-muscles "
            "--muscle-solver ipopt", gait, root);
-  refused(cmd, dir, "unused2.txt", "which --no-muscles skips");
+  refused(cmd, dir, "unused2.txt", "which --no-muscles skips", (const char *)NULL);
   /* --rtol as the model file's simulation.rtol: 0 < rtol < 1 (2 used to run, and fall) */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --rtol 2 > /dev/null 2>&1",
            gait, root);
@@ -179,34 +188,18 @@ int main(int argc, char **argv)
      not run with the knee undriven */
   snprintf(cmd, sizeof cmd,
            "sed -E 's/\\bknee\\b/knee_joint/g' %s/models/normal.yaml > %s/renamed.yaml && "
-           "%s simulate --model %s/renamed.yaml --time 1 --quiet > %s/renamed.txt 2>&1",
-           root, dir, gait, dir, dir);
-  rc = system(cmd);
-  CHECK(WEXITSTATUS(rc) == 2, "a renamed knee: exit %d", WEXITSTATUS(rc));
-  {
-    char *msg = read_in(dir, "renamed.txt");
-    CHECK(msg && strstr(msg, "renamed.yaml:") && strstr(msg, "trajectories.joints.knee_joint") &&
-              strstr(msg, "would be ignored"),
-          "a renamed knee: %s", msg ? msg : "(no message)");
-    free(msg);
-  }
+           "%s simulate --model %s/renamed.yaml --time 1 --quiet", root, dir, gait, dir);
+  refused(cmd, dir, "renamed.txt", "renamed.yaml:", "trajectories.joints.knee_joint",
+          "would be ignored", (const char *)NULL);
   /* a muscle outside legs.muscles: refused with its line (the runtime shares
      each leg's torques among that leg's muscles; it used to be ignored, its
      force NaN in every row); a model without muscles: said, not Phi = 0 */
   snprintf(cmd, sizeof cmd,
            "(cat %s/models/normal.yaml; printf 'muscles:\\n  - name: psoas_pair\\n"
            "    pcsa_cm2: 50.0\\n    arms_cm: {r_hip: 3.0, l_hip: 3.0}\\n') > %s/top.yaml && "
-           "%s simulate --model %s/top.yaml --time 1 --quiet > %s/top.txt 2>&1",
-           root, dir, gait, dir, dir);
-  rc = system(cmd);
-  CHECK(WEXITSTATUS(rc) == 2, "a top-level muscle: exit %d", WEXITSTATUS(rc));
-  {
-    char *msg = read_in(dir, "top.txt");
-    CHECK(msg && strstr(msg, "top.yaml:") && strstr(msg, "'psoas_pair' is not a leg muscle") &&
-              !strstr(msg, "verdict"),
-          "a top-level muscle: %s", msg ? msg : "(no message)");
-    free(msg);
-  }
+           "%s simulate --model %s/top.yaml --time 1 --quiet", root, dir, gait, dir);
+  refused(cmd, dir, "top.txt", "top.yaml:", "'psoas_pair' is not a leg muscle",
+          (const char *)NULL);
   snprintf(cmd, sizeof cmd,
            "awk '/^  muscles:/{skip=1;next} skip && /^(  )?[a-z_]+:/{skip=0} !skip' "
            "%s/models/normal.yaml > %s/none.yaml && %s simulate --model %s/none.yaml --time 1 "

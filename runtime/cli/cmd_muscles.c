@@ -317,9 +317,10 @@ static int cmd_muscles_run(int argc, char **argv)
           return GAIT_EXIT_USAGE;
         }
 
-  if (opath && (gu_same_path(opath, tpath) || gu_same_path(opath, mpath))) {
+  const int onto_torques = opath && gu_same_path(opath, tpath);
+  if (onto_torques || (opath && gu_same_path(opath, mpath))) {
     fprintf(stderr, "gait muscles: --out %s is the same file as the %s it reads\n", opath,
-            gu_same_path(opath, tpath) ? "--torques" : "--model");
+            onto_torques ? "--torques" : "--model");
     return GAIT_EXIT_USAGE;
   }
   FILE *tf = fopen(tpath, "r");
@@ -354,8 +355,8 @@ static int cmd_muscles_run(int argc, char **argv)
       goto done;
     }
     char *s = line;
-    if (lineno == 1 && !strncmp(s, "\xEF\xBB\xBF", 3))
-      s += 3; /* a UTF-8 byte-order mark, as spreadsheets save one */
+    if (lineno == 1)
+      s += gu_bom_len(s, hlen);
     s = trim(s);
     if (!*s || *s == '#')
       continue;

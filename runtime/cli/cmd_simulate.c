@@ -63,11 +63,6 @@ typedef struct sim_muscles {
   double stress_unit;   /* Pa per unit */
 } sim_muscles;
 
-static int plant_column(void *user, const char *joint)
-{
-  return rt_plant_coord(&((const rt_sim_model *)user)->plant, joint);
-}
-
 /* Distribute every sample's joint torques over the model's muscles. */
 static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_result *r,
                        double distance, ms_method method, int progress, sim_muscles *out)
@@ -76,7 +71,7 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
   rt_musc_def def = rt_musc_default_def();
   def.method = method;
   char err[512];
-  if (rt_musc_init(&mu, m, &def, plant_column, (void *)sm, err, sizeof err)) {
+  if (rt_musc_init(&mu, m, &def, rt_musc_sim_column, (void *)sm, err, sizeof err)) {
     fprintf(stderr, "gait simulate: %s\n", err);
     return -1;
   }
@@ -417,15 +412,13 @@ static int run(int argc, char **argv)
     fprintf(stderr, "gait simulate: %s\n", err);
     return GAIT_EXIT_USAGE;
   }
-  int no_muscles_in_model = 0;
-  if (muscles && m.nmuscle == 0) { /* nothing to distribute: said, not printed as 0 */
-    muscles = 0;
-    no_muscles_in_model = 1;
-  }
-  if (muscles) { /* the muscle model checked before the run, not after it */
+  /* muscles: the option (--no-muscles) and the model's (none: said, not
+     printed as Phi = 0) */
+  const int distribute = muscles && m.nmuscle > 0;
+  if (distribute) { /* the muscle model checked before the run, not after it */
     rt_musc mu;
     rt_musc_def def = rt_musc_default_def();
-    if (rt_musc_init(&mu, &m, &def, plant_column, (void *)&sm, err, sizeof err)) {
+    if (rt_musc_init(&mu, &m, &def, rt_musc_sim_column, (void *)&sm, err, sizeof err)) {
       fprintf(stderr, "gait simulate: %s\n", err);
       return GAIT_EXIT_USAGE;
     }
@@ -441,7 +434,7 @@ static int run(int argc, char **argv)
     return GAIT_EXIT_USAGE;
   }
   rt_sim_opts o = rt_sim_opts_default(&m);
-  if (solver_given && !muscles && !no_muscles_in_model) {
+  if (solver_given && !muscles) {
     fprintf(stderr, "gait simulate: --muscle-solver chooses the solver of the muscle force "
                     "distribution, which --no-muscles skips\n");
     return GAIT_EXIT_USAGE;
@@ -494,7 +487,7 @@ static int run(int argc, char **argv)
   }
   sim_muscles mus;
   memset(&mus, 0, sizeof mus);
-  if (muscles && run_muscles(&m, &sm, &r, v.distance, msolver, !quiet, &mus)) {
+  if (distribute && run_muscles(&m, &sm, &r, v.distance, msolver, !quiet, &mus)) {
     rt_sim_result_free(&r);
     return GAIT_EXIT_USAGE;
   }
@@ -503,7 +496,7 @@ static int run(int argc, char **argv)
            mus.solver, mus.fatigue, v.distance, mus.phi,
            mus.failures ? " (some samples not solved: see above; the fatigue integral bridges "
                           "them)" : "");
-  else if (no_muscles_in_model && !quiet)
+  else if (muscles && !distribute && !quiet)
     printf("muscles: the model has none (legs.muscles): no fatigue or Phi\n");
   if (mus.failures)
     printf("verdict: %s, but %ld of %ld leg-samples of the muscles not solved (exit 1)\n",
