@@ -31,7 +31,7 @@ typedef struct stage {  /* a body before parents are resolved and sorted */
   gm_body b;
   char parent[GM_NAME_MAX];
   int parent_line;
-  int name_line, joint_line;
+  int name_line, joint_line, pos_line; /* pos_line: the joint's pos */
   char path[PATHN];
   int pidx, done;
 } stage;
@@ -328,6 +328,21 @@ static int key_vec2(rd *r, const yaml_node_t *map, const char *path, const char 
   return 0;
 }
 
+/* A point of a body (its COM, a contact point, a child's joint) lies within
+ * GM_REACH x the body's length of the body's frame origin.  The ranges let a
+ * slip of a decimal place through (a 0.44 m thigh's COM at 1.9 m); this
+ * catches it.  Every shipped and test model keeps its points within 1 x. */
+#define GM_REACH 2.0
+static int check_reach(rd *r, int line, const char *field, const char *what, const double p[2],
+                       const gm_body *b) {
+  const double d = hypot(p[0], p[1]);
+  if (d <= GM_REACH * b->length) return 0;
+  return fail(r, line, field, "%s [%.6g, %.6g] lies %.4g m from the frame origin of body '%s', "
+              "more than %g x its length (%.6g m): a point of a body lies on it (a slip of a "
+              "decimal place, or centimetres for metres?)", what, p[0], p[1], d, b->name, GM_REACH,
+              b->length);
+}
+
 /* ---- table-driven scalar sections --------------------------------------- */
 
 typedef struct gm_field {
@@ -519,6 +534,8 @@ static int parse_joint(rd *r, const yaml_node_t *jn, const char *path, const cha
   s->joint_line = line_of(nn);
 
   if (b->joint != GM_JOINT_ROOT && key_vec2(r, jn, path, "pos", b->joint_pos)) return -1;
+  const yaml_node_t *posn = get(r, jn, "pos");
+  s->pos_line = posn ? line_of(posn) : s->joint_line;
   switch (b->joint) {
   case GM_JOINT_DRIVEN: b->actuated = 1; break;
   case GM_JOINT_PASSIVE:
@@ -576,6 +593,8 @@ static int parse_body(rd *r, const yaml_node_t *n, const char *path, const char 
       key_num(r, n, path, "length", &b->length, (gm_range)R_LENGTH) ||
       key_vec2(r, n, path, "com", b->com))
     return -1;
+  pathf(f, "%s.com", path);
+  if (check_reach(r, line_of(get(r, n, "com")), f, "the centre of mass", b->com, b)) return -1;
   yaml_node_t *jn = need(r, n, path, "joint");
   pathf(f, "%s.joint", path);
   if (!jn || parse_joint(r, jn, f, prefix, s)) return -1;
@@ -689,6 +708,8 @@ static int finish_bodies(rd *r, const yaml_node_t *bodies_node) {
       pathf(f, "%s.parent", s->path);
       return fail(r, s->parent_line, f, "unknown parent '%s'%s", s->parent, sug);
     }
+    pathf(f, "%s.joint.pos", s->path);
+    if (check_reach(r, s->pos_line, f, "the joint", s->b.joint_pos, &r->st[s->pidx].b)) return -1;
   }
   if (root < 0)
     return fail(r, line_of(bodies_node), "bodies",
@@ -770,6 +791,10 @@ static int parse_contact(rd *r, const yaml_node_t *n, const char *path, const ch
     return fail(r, line_of(bnode), f, "unknown body '%s'%s", bn, sug);
   }
   if (key_vec2(r, n, path, "pos", c->pos)) return -1;
+  pathf(f, "%s.pos", path);
+  if (check_reach(r, line_of(get(r, n, "pos")), f, "the contact point", c->pos,
+                  &m->bodies[c->body]))
+    return -1;
   c->line = line_of(n);
   m->ncontact++;
   return 0;

@@ -241,6 +241,22 @@ static void in_memory_cases(void) {
              "must be in [-100, 100] (got -500)");
   expect_sub("a joint 1e200 m away", BASE, "pos: [0.0, 0.0]", "pos: [1e200, 0.0]", 9,
              "bodies[0].joint.pos[0]", "must be in [-100, 100]");
+  /* ... and a body's points within twice its length of its frame origin (a
+     slip of a decimal place that the 100 m range lets through) */
+  expect_sub("a COM ten times too far", BASE, "com: [0.0, -0.5]", "com: [0.0, -5.0]", 8,
+             "bodies[0].com", "lies 5 m from the frame origin of body 'rod', more than 2 x its "
+             "length (1 m)");
+  {
+    char *t = subst(BASE, "com: [0.0, -0.5]", "com: [0.0, -2.0]"); /* on the limit */
+    expect_ok("a COM at twice the length", t);
+    free(t);
+  }
+  expect_sub("a knee ten times too far down the thigh", LEGS, "pos: [0.0, -0.4], k: 0",
+             "pos: [0.0, -4.0], k: 0", 25, "legs.bodies[1].joint.pos",
+             "lies 4 m from the frame origin of body 'r_thigh', more than 2 x its length (0.4");
+  expect_sub("a toe off its foot", LEGS, "{name: toe, body: shank, pos: [0.1, -0.4]}",
+             "{name: toe, body: shank, pos: [1.0, -0.4]}", 28, "legs.contacts[1].pos",
+             "lies 1.077 m from the frame origin of body 'r_shank'");
   expect_sub("a contact point in mm", LEGS, "{name: toe, body: shank, pos: [0.1, -0.4]}",
              "{name: toe, body: shank, pos: [100.5, -0.4]}", 28, "legs.contacts[1].pos[0]",
              "must be in [-100, 100]");
