@@ -337,6 +337,30 @@ rt_fit_stride rt_fit_stride_default(void)
   return s;
 }
 
+/* The samples' times t[0..n-1] (ascending) must cover the period, or whole
+ * periods: each sample stands for one spacing, so they cover
+ * (t[n-1] - t[0]) n / (n - 1).  A series fitted to part of a stride is free
+ * where no sample lies; 1.5 periods fold two phases of the stride onto one.
+ * Within 10 % of a whole number of periods is accepted (a sampled stride
+ * ends a frame before, or on, the next heel strike).  0, or RT_FIT_EINPUT
+ * with the message. */
+static int span_check(const char *path, const rt_fit_stride *s, const double *t, int n, int nh,
+                      char *err, size_t errlen)
+{
+  if (n < 2 || n < 2 * nh + 1)
+    return RT_FIT_OK; /* too few samples: rt_fit_fourier says so */
+  const double cover = (t[n - 1] - t[0]) * n / (n - 1), k = cover / s->period;
+  const double whole = floor(k + 0.5);
+  if (whole >= 1.0 && fabs(k - whole) <= 0.1)
+    return RT_FIT_OK;
+  snprintf(err, errlen, "%s: frames %d..%d cover %.4g s, %.3g of the period %.6g s: %s (give "
+           "--frames for one stride, or its --period)", path, s->frame_first, s->frame_last,
+           cover, k, s->period,
+           k < 1.0 ? "a Fourier series fitted to part of a stride is free where no sample lies"
+                   : "the samples do not end a whole number of periods after they start");
+  return RT_FIT_EINPUT;
+}
+
 int rt_fit_table(const rt_fit_data *d, const rt_fit_stride *s, rt_fit_jointdef def,
                  int nh, rt_traj out[3], double rms[3], int *nsamples, char *err,
                  size_t errlen)
@@ -385,7 +409,7 @@ int rt_fit_table(const rt_fit_data *d, const rt_fit_stride *s, rt_fit_jointdef d
     y[2][n] = d->ankle_deg[i] * deg;
     n++;
   }
-  int st = RT_FIT_OK;
+  int st = span_check(d->path, s, t, n, nh, err, errlen);
   for (int j = 0; j < 3 && st == RT_FIT_OK; j++) {
     st = rt_fit_fourier(n, t, y[j], s->period, nh, &out[j], &rms[j]);
     if (st == RT_FIT_EARG)
@@ -680,6 +704,7 @@ int rt_fit_ik_table(const rt_fit_markers *m, const rt_fit_stride *s, const rt_fi
     y[n + i] = -ik.knee[i];     /* thesis knee + = flexion */
     y[2 * n + i] = ik.ankle[i]; /* ankle + = dorsiflexion */
   }
+  st = span_check(m->path, s, ik.t, n, nh, err, errlen);
   for (int j = 0; j < 3 && st == RT_FIT_OK; j++) {
     st = rt_fit_fourier(n, ik.t, y + (size_t)j * n, s->period, nh, &out[j], &rms[j]);
     if (st == RT_FIT_EARG)

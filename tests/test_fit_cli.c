@@ -228,6 +228,10 @@ int main(int argc, char **argv)
     {4, {"--data", data, "--period", "-1"}, "--period: '-1'"},
     {4, {"--data", data, "--out", "no-such-dir/x.yaml"}, "no-such-dir/x.yaml: cannot write"},
     {6, {"--data", data, "--frames", "28:40", "--harmonics", "8"}, "a 8-harmonic fit needs 17"},
+    /* frames that cover half the stride's period (33 frames at 69.9 Hz), or one
+       and a half */
+    {4, {"--data", data, "--frames", "28:60"}, "frames 28..60 cover 0.47"},
+    {4, {"--data", data, "--frames", "1:106"}, "do not end a whole number of periods"},
     /* more harmonics than a model file holds, into a model file's section */
     {6, {"--data", data, "--harmonics", "9", "--out", "x.yaml"}, "at most 8 harmonics"},
     /* the inverse-kinematics options without --joint-def ik: refused, not ignored */

@@ -136,6 +136,18 @@ int main(int argc, char **argv)
    * frame-to-frame scatter of the near-straight stance knee. */
   CHECK(rms[0] < 0.03 && rms[1] < 0.06 && rms[2] < 0.05, "IK fit RMS %.4f %.4f %.4f", rms[0],
         rms[1], rms[2]);
+  {
+    /* half the stride's frames: refused, not fitted (the series would be free
+       over the other half) */
+    rt_fit_stride half = s;
+    half.frame_last = s.frame_first + 34;
+    rt_traj th[3];
+    double rh[3];
+    st = rt_fit_ik_table(&mk, &half, &leg, RT_FIT_IK_DISTANCE, 5, th, rh, &ns, NULL, err,
+                         sizeof err);
+    CHECK(st == RT_FIT_EINPUT && strstr(err, "free where no sample lies"), "half stride: %d %s",
+          st, err);
+  }
   /* the RMS is the series against the IK angles (thesis signs) */
   {
     double se[3] = {0, 0, 0};
