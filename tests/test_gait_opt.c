@@ -488,6 +488,36 @@ static void case_badinput(void)
     {"optimise", "--model", m, "--start", m, "--start-joints", ",,", "--max-evals", "1", "--time",
      "1", NULL}, /* names none (short, should it run) */
   };
+  /* what each refusal names (the option and its value, or the fault) */
+  static const char *const want[] = {
+    "/nonexistent/model.yaml:0: (file): cannot read",
+    "--model FILE is required",
+    "--threads: '0' is not an integer in [1, 1024]",
+    "--delta0: 'abc' is not a finite number",
+    "--delta-min: '-1' is not a finite number > 0",
+    "--vars: 'elbow'",
+    "--vars: 'hip,hip' is not a list of hip, knee, ankle, spring, each once",
+    "--muscle-solver: 'simplex'",
+    "--checkpoint needs a value", /* the --out after it is an option, not its value */
+    "unknown option '--bogus'",
+    "--time needs a value",
+    "20000 s at 100 Hz is 2e+06 samples",
+    "--block pitch|velocity|joints is required",
+    "--block: 'elbow'",
+    "balance.enabled is false",
+    "--screen needs complete polling",
+    "--screen-delta: 'abc'",
+    "--screen-delta: '-0.1'",
+    "it needs --screen",
+    "--restarts: '-1'",
+    "--restarts: 'two'",
+    "--start-joints needs --start FILE",
+    "/nonexistent/start.yaml:0: (file): cannot read",
+    "has no trajectory 'elbow'",
+    "',,' names no trajectory",
+  };
+  _Static_assert(sizeof want / sizeof want[0] == sizeof cases / sizeof cases[0],
+                 "one expected message per case");
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     args a;
     a_init(&a);
@@ -500,7 +530,8 @@ static void case_badinput(void)
     char *s = slurp(log, NULL);
     CHECK(rc == 2, "case %zu (%s %s ...): exit %d, expected 2", c, cases[c][0],
           cases[c][1] ? cases[c][1] : "", rc);
-    CHECK(s && strlen(s) > 10, "case %zu: no message", c);
+    CHECK(s && strstr(s, want[c]), "case %zu: message '%s', expected '%s'", c, s ? s : "",
+          want[c]);
     free(s);
   }
   /* a run refused after its output directory was made (a checkpoint in a

@@ -228,8 +228,10 @@ static void check_baked(const char *src, const char *sym, const char *baked)
 {
   static tg_model t;
   const gen_desc *db = gen_builtin_find_name(baked);
-  if (!db)
+  if (!db) { /* generated/CMakeLists.txt builds it whenever models/normal.yaml exists */
+    tg_fail("%s: not among the built-in models", baked);
     return;
+  }
   if (tg_load(&t, src, sym) != 0) {
     tg_fail("%s: cannot load", sym);
     return;

@@ -7,10 +7,13 @@
  *   - in zero gravity: energy, linear momentum and the angular momentum about
  *     the whole-body COM are conserved.
  * Integrator: classical RK4 on (q, qd) with the emitted forward dynamics, at
- * h = 1e-4 s.  Its energy error is O(h^4); the test also runs h = 2e-4 s and
- * requires the error to shrink by at least 8 (of the ideal 16), which shows
- * the step is in RK4's asymptotic range, so the measured drift is the
- * integrator's and must be <= 1e-8 relative.  Energy drift is measured
+ * h = 1e-4 s, where the drift must be <= 1e-8 relative.  That it is the
+ * dynamics' own conservation: the test also runs h = 4e-3 and 8e-3 s, where
+ * the integrator's truncation error is well above rounding (1e-12 to 5e-7
+ * measured), and requires the error to shrink by 12-20 (4th order: 16) from
+ * 8e-3 to 4e-3.  A non-conservative term in the emitted dynamics would leave
+ * a drift that does not shrink with h.  (At h = 1e-4 and 2e-4 the drift is at
+ * rounding level, 1e-15 to 3e-13, and their ratio means nothing.)  Energy drift is measured
  * relative to the largest kinetic energy of the run (the energy that changes
  * form), momenta relative to their own scale (m |v_com| + impulse m g t).
  * usage: test_gen_physics SOURCE_DIR [model ...] */
@@ -134,9 +137,13 @@ static void check_model(const char *src, const char *name)
       printf(", angular momentum about the COM %.2e\n", le);
     if (!(e <= TOL))
       tg_fail("%s, %s: energy drift %.3e > %g", name, lbl, e, TOL);
-    if (!(eb < 1e-12 || b.e_err >= 8 * a.e_err))
-      tg_fail("%s, %s: energy drift does not converge at 4th order (%.3e at 2h, %.3e at h)",
-              name, lbl, b.e_err, a.e_err);
+    run c = integrate(d, p0, y0, 4e-3, g, mass), c2 = integrate(d, p0, y0, 8e-3, g, mass);
+    const double ec = c.e_err / c.ke_max, ec2 = c2.e_err / c2.ke_max;
+    printf("%s, %s: energy drift %.2e (h = 4e-3), %.2e (h = 8e-3): ratio %.1f (4th order: 16)\n",
+           name, lbl, ec, ec2, ec2 / ec);
+    if (!(ec2 >= 1e-12 && ec2 >= 12 * ec && ec2 <= 20 * ec))
+      tg_fail("%s, %s: energy drift does not converge at 4th order (%.3e at 8e-3, %.3e at "
+              "4e-3)", name, lbl, ec2, ec);
     if (!(pe <= TOL))
       tg_fail("%s, %s: linear momentum drift %.3e > %g", name, lbl, pe, TOL);
     if (zero_g && d->nroot == 3 && !(le <= TOL))

@@ -4,6 +4,11 @@
  * closed forms for the test pendulums.  Also: the three walker models agree on
  * every number they share.
  *
+ * Not oracles: the values the walkers were tuned to (contact stiffness and
+ * damping, slip speed, joint gains, the SACH weld angle; docs/model-notes.md)
+ * are pinned with PIN, which counts them apart.  A pin fails only when the file
+ * is edited, and says so: the docs' measured numbers then need a new run.
+ *
  *   test_model_shipped SOURCE_DIR DATA_DIR      (exit 77 when DATA_DIR is missing)
  */
 #include "gm_model.h"
@@ -31,6 +36,13 @@ static int failures, checks;
     }                                                                          \
   } while (0)
 #define NEAR(a, b, tol) (fabs((a) - (b)) <= (tol))
+/* a regression pin of a tuned value (above) */
+static int pins;
+#define PIN(cond, ...)                                                         \
+  do {                                                                         \
+    pins++;                                                                    \
+    CHECK(cond, "tuned value edited (docs/model-notes.md): " __VA_ARGS__);     \
+  } while (0)
 
 /* ---- a small CSV reader (comment lines start with '#') ------------------- */
 
@@ -385,8 +397,10 @@ static void check_numbers(const gm_model *m) {
      mm reading 7.96e9 gives rigid 10-20 BW impacts), v_slip 0.01 (0.1 lets
      the stance foot creep): docs/model-notes.md; k 1.0e7 and cmax 350
      (printed 1500) tuned with the walking controller of the fifth attempt */
-  CHECK(m->contact.k == 1.0e7 && m->contact.e == 2.2 && m->contact.cmax == 350 && m->contact.dmax == 0.001 &&
-        m->contact.mu == 0.4 && m->contact.v_slip == 0.01, "%s: contact law", m->name);
+  CHECK(m->contact.e == 2.2 && m->contact.dmax == 0.001 && m->contact.mu == 0.4,
+        "%s: contact law, Table 4.1's e, dmax and mu", m->name);
+  PIN(m->contact.k == 1.0e7 && m->contact.cmax == 350 && m->contact.v_slip == 0.01,
+      "%s: contact k, cmax, v_slip", m->name);
   {
     int ta = gm_model_traj(m, "ankle");
     /* offsets 0: the IK pattern's ankle zero is the model foot's heel-toe
@@ -404,7 +418,7 @@ static void check_numbers(const gm_model *m) {
   for (int i = 0; i < 3; i++) {
     int t = gm_model_traj(m, G[i].j);
     if (t >= 0)
-      CHECK(m->ctrl.kp[t] == G[i].kp && m->ctrl.kd[t] == G[i].kd, "%s: %s gains", m->name, G[i].j);
+      PIN(m->ctrl.kp[t] == G[i].kp && m->ctrl.kd[t] == G[i].kd, "%s: %s gains", m->name, G[i].j);
   }
   /* Table 6.1, printed per degree, stored per radian */
   /* the loops of Eq. 6.2-6.3 are off (they destabilise at every gain tried,
@@ -590,13 +604,14 @@ int main(int argc, char **argv) {
   check_flexible_ankle(fa, data);
   for (int s = 0; s < 2; s++) {
     const gm_body *b = body(sa, s ? "l_foot" : "r_foot");
-    CHECK(b->joint == GM_JOINT_WELD && b->weld_reaction == 1 && b->weld_angle == 0.12,
-          "sach: ankle welded at 0.12 (foot flat in mid-stance), reaction kept");
+    CHECK(b->joint == GM_JOINT_WELD && b->weld_reaction == 1, "sach: ankle welded, reaction kept");
+    PIN(b->weld_angle == 0.12, "sach: weld angle 0.12 (foot flat in mid-stance)");
   }
   check_pendulums(src);
   free(n);
   free(fa);
   free(sa);
-  printf("test_model_shipped: %d checks, %d failures\n", checks, failures);
+  printf("test_model_shipped: %d checks (%d of them pins of tuned values), %d failures\n", checks,
+         pins, failures);
   return failures ? 1 : 0;
 }

@@ -137,6 +137,9 @@ int main(int argc, char **argv)
   snprintf(opath, sizeof opath, "%s/muscle_cli_out1.csv", work);
   snprintf(o2path, sizeof o2path, "%s/muscle_cli_out2.csv", work);
   snprintf(errpath, sizeof errpath, "%s/muscle_cli_err.txt", work);
+  /* an earlier run's outputs removed: what is read below is this run's */
+  remove(opath);
+  remove(o2path);
   snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --out '%s' >/dev/null",
            gait, mpath, model, opath);
   CHECK(run(cmd) == 0, "model-sign run");
@@ -361,6 +364,8 @@ int main(int argc, char **argv)
       fputs(rows, h);
       fclose(h);
     }
+    remove(obom);
+    remove(oplain);
     for (int k = 0; k < 2; k++) {
       snprintf(cmd, sizeof cmd, "'%s' muscles --torques '%s' --model '%s' --out '%s' 2>'%s'",
                gait, k ? plain : bom, model, k ? oplain : obom, errpath);

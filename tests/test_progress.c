@@ -67,9 +67,14 @@ int main(void)
     return 1;
   }
 
-  /* quick work shows nothing: the first draw waits half a second */
+  /* quick work shows nothing: the first draw waits half a second (start
+     sets it; the update then stands for one within it, whatever the
+     machine's load made the time between the two calls) */
   gu_progress p;
   gu_progress_start_on(&p, f, "quick", "items");
+  CHECK(p.next == p.t0 + 0.5 && p.interval == 0.1, "first draw at t0 + %g s, throttle %g s",
+        p.next - p.t0, p.interval);
+  p.next = p.t0 + 3600.0;
   gu_progress_update(&p, 1, 10, NULL);
   gu_progress_end(&p);
   CHECK(contents(f)[0] == 0, "a progress line within the first half second: '%s'", contents(f));
@@ -79,6 +84,7 @@ int main(void)
   const double before = gu_now();
   gu_progress_start_on(&p, f, "muscles (ipopt)", "samples");
   p.next = 0;
+  p.interval = 3600.0; /* the throttle below: longer than any stall of the test */
   sleep_s(0.2);
   gu_progress_update(&p, 5, 10, NULL);
   const double after = gu_now();
@@ -96,12 +102,16 @@ int main(void)
     CHECK(0, "rate and time left not found in '%s'", s);
   }
 
-  /* throttle: a second update at once draws nothing (and is not due);
-     interval 0 draws each */
+  /* throttle: a second update within the interval draws nothing (and is
+     not due); interval 0 draws each */
   int cr = count_char(contents(f), '\r');
-  CHECK(!gu_progress_due(&p), "due again within 0.1 s");
+  /* the next redraw: the interval after the update's own clock reading */
+  CHECK(p.next >= before + 0.2 + 3600.0 && p.next <= after + 3600.0,
+        "next redraw %g s after the update's window [%g, %g]", p.next - 3600.0, before + 0.2,
+        after);
+  CHECK(!gu_progress_due(&p), "due again within the interval");
   gu_progress_update(&p, 6, 10, NULL);
-  CHECK(count_char(contents(f), '\r') == cr, "redrawn within 0.1 s");
+  CHECK(count_char(contents(f), '\r') == cr, "redrawn within the interval");
   p.interval = 0;
   p.next = 0;
   CHECK(gu_progress_due(&p), "not due with the throttle off");

@@ -65,19 +65,29 @@ int main(int argc, char **argv)
   char cmd[2048];
   double fat_exact = NAN;
   for (int solver = 0; solver < 2; solver++) {
+    /* each solver's run into a directory of its own, so that a run that
+       wrote nothing cannot be read from the other's files */
+    const char *sname = solver ? "ipopt" : "exact";
+    char sdir[1200];
+    snprintf(sdir, sizeof sdir, "%s/%s", dir, sname);
     snprintf(cmd, sizeof cmd,
              "%s simulate --model %s/models/normal.yaml --time 1 --quiet --muscle-solver %s "
              "--out %s > %s/stdout.txt 2>&1",
-             gait, root, solver ? "ipopt" : "exact", dir, dir);
+             gait, root, sname, sdir, dir);
     int rc = system(cmd);
-    CHECK(rc != -1 && WEXITSTATUS(rc) <= 1, "simulate exit %d", WEXITSTATUS(rc));
-    char path[1200];
-    snprintf(path, sizeof path, "%s/summary.json", dir);
+    /* 1 s holds no complete stride: the run is done and its verdict fails
+       (exit 1) */
+    CHECK(rc != -1 && WEXITSTATUS(rc) == 1, "simulate exit %d", WEXITSTATUS(rc));
+    char path[1300];
+    snprintf(path, sizeof path, "%s/summary.json", sdir);
     char *sum = gu_read_file(path, NULL);
     CHECK(sum != NULL, "no summary.json");
     if (!sum)
       break;
     CHECK(tj_valid(sum), "summary.json is not JSON");
+    char want[64];
+    snprintf(want, sizeof want, "\"solver\": \"%s\"", sname);
+    CHECK(strstr(sum, want) != NULL, "summary.json does not say %s", want);
     const double fat = json_num(sum, "fatigue"), phi = json_num(sum, "phi");
     const double dist = json_num(sum, "distance_m");
     CHECK(isfinite(fat) && fat > 0, "fatigue %g", fat);
@@ -92,7 +102,7 @@ int main(int argc, char **argv)
     CHECK(json_num(sum, "failed_leg_samples") == 0, "muscle failures");
     CHECK(strstr(sum, "\"r_soleus\"") && strstr(sum, "\"l_gluteus\""), "per-muscle entries");
     free(sum);
-    snprintf(path, sizeof path, "%s/samples.csv", dir);
+    snprintf(path, sizeof path, "%s/samples.csv", sdir);
     char *csv = gu_read_file(path, NULL);
     CHECK(csv && strstr(csv, ",F_r_soleus_N,") && strstr(csv, ",sigma_l_vasti_MPa,") &&
               strstr(csv, ",fatigue_rate_r_MPa,fatigue_rate_l_MPa"),

@@ -764,10 +764,24 @@ static int t_usage(const char *drv, const char *models, const char *dir)
     snprintf(outw, sizeof outw, "%s/underscored_out", dir);
     snprintf(cmd, sizeof cmd,
              "%s --quick --no-optimise --time 1 --skip 0.2 --models my_walker --models-dir %s "
-             "--data %s/../data --out %s >/dev/null 2>&1", drv, mdir, models, outw);
+             "--data %s/../data --out %s >%s/underscored.log 2>&1", drv, mdir, models, outw,
+             dir);
     const int st = system(cmd);
-    CHECK(WIFEXITED(st) && WEXITSTATUS(st) <= 1, "--models my_walker: exit %d",
-          WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+    /* 1 s holds no complete stride: the outputs that average over strides
+       (the cycle file, the figures) are missing, each for that reason, and
+       the run exits 1 */
+    snprintf(mf, sizeof mf, "%s/underscored.log", dir);
+    char *lg = slurp(mf);
+    int other = 0; /* FAILED lines for another reason */
+    for (const char *q = lg ? strstr(lg, "FAILED") : NULL; q; q = strstr(q + 6, "FAILED")) {
+      const char *eol = strchr(q, '\n'), *why = strstr(q, "no complete stride");
+      other += !why || (eol && why > eol);
+    }
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 1 && lg &&
+              strstr(lg, "FAILED  my_walker_cycle.csv: no complete stride") && !other,
+          "--models my_walker: exit %d, log:\n%s", WIFEXITED(st) ? WEXITSTATUS(st) : -1,
+          lg ? lg : "(none)");
+    free(lg);
     snprintf(mf, sizeof mf, "%s/my_walker.mot", outw);
     CHECK(access(mf, F_OK) == 0, "--models my_walker: no %s", mf);
   }
