@@ -246,7 +246,7 @@ static const char *opt_value(int argc, char **argv, int *i, const char *opt)
     return argv[*i] + n + 1;
   if (argv[*i][n] != '\0')
     return NULL;
-  if (*i + 1 >= argc)
+  if (*i + 1 >= argc || gu_is_option(argv[*i + 1]))
     return opt_missing;
   return argv[++*i];
 }

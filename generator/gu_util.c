@@ -278,6 +278,12 @@ int gu_ncpu(void)
 
 int gu_stderr_is_tty(void) { return isatty(2); }
 
+int gu_is_option(const char *s)
+{
+  return s && s[0] == '-' && s[1] == '-' &&
+         ((s[2] >= 'a' && s[2] <= 'z') || (s[2] >= 'A' && s[2] <= 'Z'));
+}
+
 int gu_parse_double(const char *s, double *out)
 {
   if (!s || !*s)

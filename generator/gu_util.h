@@ -97,6 +97,11 @@ void gu_cleanup_arm(const char *note);
 
 /* Parse a finite double / positive integer option value; 0 on success. */
 int gu_parse_double(const char *s, double *out);
+
+/* 1 when a command-line word is an option ("--" and a letter), so that it is
+ * not taken as the value of the option before it ("--checkpoint --out DIR":
+ * --checkpoint has no value); a negative number ("-1") is a value. */
+int gu_is_option(const char *s);
 int gu_parse_int(const char *s, long lo, long hi, long *out);
 
 /* JSON output.  gu_json_str writes s as a JSON string literal: quote,

@@ -379,7 +379,7 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       balance_on = 1;
       continue;
     }
-    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+    const char *v = i + 1 < argc && !gu_is_option(argv[i + 1]) ? argv[i + 1] : NULL;
     const char **sp = NULL;
     double *dp = NULL;
     long *lp = NULL, llo = 0, lhi = 0;

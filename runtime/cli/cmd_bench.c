@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "gait_cli.h"
+#include "gu_util.h"
 
 #ifdef GAIT_HAVE_BENCH
 #include "peer_bench.h"
@@ -64,7 +65,7 @@ static int run(int argc, char **argv)
     } else if (!strcmp(a, "--no-pendulum")) {
       o.no_pendulum = 1;
     } else if (!strcmp(a, "--out") || !strcmp(a, "--model")) {
-      if (i + 1 >= argc) {
+      if (i + 1 >= argc || gu_is_option(argv[i + 1])) {
         fprintf(stderr, "gait bench: %s needs a value\n", a);
         return GAIT_EXIT_USAGE;
       }

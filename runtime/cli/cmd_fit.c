@@ -383,7 +383,7 @@ static int run(int argc, char **argv)
       ik_only = a;
       continue;
     }
-    const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
+    const char *v = i + 1 < argc && !gu_is_option(argv[i + 1]) ? argv[i + 1] : NULL;
     int takes = !strcmp(a, "--data") || !strcmp(a, "--joint-def") || !strcmp(a, "--harmonics") ||
                 !strcmp(a, "--out") || !strcmp(a, "--frames") || !strcmp(a, "--period") ||
                 !strcmp(a, "--time") || !strcmp(a, "--rate") ||

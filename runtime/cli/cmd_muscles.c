@@ -214,7 +214,7 @@ static int cmd_muscles_run(int argc, char **argv)
   int extensor = 0, use_fmax = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
-    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+    const char *v = i + 1 < argc && !gu_is_option(argv[i + 1]) ? argv[i + 1] : NULL;
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
       usage(stdout);
       return GAIT_EXIT_OK;

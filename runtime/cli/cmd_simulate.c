@@ -323,7 +323,7 @@ static int run(int argc, char **argv)
   int solver_given = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
-    const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+    const char *val = i + 1 < argc && !gu_is_option(argv[i + 1]) ? argv[i + 1] : NULL;
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
       usage(stdout);
       return GAIT_EXIT_OK;

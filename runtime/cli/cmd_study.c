@@ -116,7 +116,7 @@ static int run(int argc, char **argv)
       }
       continue;
     }
-    if (i + 1 >= argc) {
+    if (i + 1 >= argc || gu_is_option(argv[i + 1])) {
       fprintf(stderr, "gait study: %s needs a value (see --help)\n", a);
       return GAIT_EXIT_USAGE;
     }
