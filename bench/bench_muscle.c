@@ -149,11 +149,14 @@ int main(int argc, char **argv)
     it_b = bi.iters;
     tb[r] = (gu_now() - t0) / NS * 1e6;
   }
+  /* largest differences; a failed solve's NaN forces make the column NaN
+     (fmax alone would pass over them) */
   double dw = 0, dc = 0, db = 0, fmx = 0;
   for (int k = 0; k < NS * NM; k++) {
-    dw = fmax(dw, fabs(Fw[k] - Fe[k]));
-    dc = fmax(dc, fabs(Fc[k] - Fe[k]));
-    db = fmax(db, fabs(Fb[k] - Fe[k]));
+    const double ew = fabs(Fw[k] - Fe[k]), ec = fabs(Fc[k] - Fe[k]), eb = fabs(Fb[k] - Fe[k]);
+    dw = isnan(ew) || isnan(dw) ? NAN : fmax(dw, ew);
+    dc = isnan(ec) || isnan(dc) ? NAN : fmax(dc, ec);
+    db = isnan(eb) || isnan(db) ? NAN : fmax(db, eb);
     fmx = fmax(fmx, Fe[k]);
   }
   qsort(te, ereps, sizeof(double), cmp);

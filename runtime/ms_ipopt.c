@@ -274,10 +274,18 @@ static IpoptProblem make_problem(const ms_problem *pb, int nb, int with_ub)
   int ok = 1;
   ok &= AddIpoptIntOption(prob, "print_level", 0);
   ok &= AddIpoptStrOption(prob, "sb", "yes");
-  ok &= AddIpoptNumOption(prob, "tol", pb->ipopt_tol);
+  /* A batch (nb blocks in one NLP) stops at 1e-12 at the tightest: at 1e-13
+     the walkers' 1001-sample legs ended at status 3 (search direction too
+     small) or at the iteration limit in 5 of 12 runs (normal, flexible,
+     SACH at p = 3 and 8), and were then solved one by one (5 000-8 000
+     iterations instead of 30-110); at 1e-12 all 12 solve, their forces
+     within 4e-7 N of the exact solver's (bench_muscle; largest 1121 N), and
+     each sample's residual is still checked against tol below. */
+  const double tol = nb > 1 && pb->ipopt_tol < 1e-12 ? 1e-12 : pb->ipopt_tol;
+  ok &= AddIpoptNumOption(prob, "tol", tol);
   ok &= AddIpoptNumOption(prob, "constr_viol_tol", 1e-12);
-  ok &= AddIpoptNumOption(prob, "compl_inf_tol", pb->ipopt_tol);
-  ok &= AddIpoptNumOption(prob, "mu_min", 1e-3 * pb->ipopt_tol);
+  ok &= AddIpoptNumOption(prob, "compl_inf_tol", tol);
+  ok &= AddIpoptNumOption(prob, "mu_min", 1e-3 * tol);
   ok &= AddIpoptNumOption(prob, "acceptable_tol", 1e-9);
   /* the problem is normalised already (forces by the largest PCSA, torques by
      their norm); Ipopt's gradient-based scaling would shrink the objective by

@@ -230,6 +230,21 @@ double ms_residual_(const ms_problem *pb, const double *F, const double *tau,
   return r;
 }
 
+/* The forces of the normalised solution x (tau = ts x the unit torque), kept
+ * when they meet the torques: within tol, or at rounding level for torques so
+ * large that tol (N m) is below what double precision resolves.  MS_OK or
+ * MS_FAILED; info->residual set. */
+static int accept(const ms_problem *pb, const double *x, double ts, const double *tau,
+                  double *F, ms_info *info)
+{
+  const double s = ts / pb->arm_scale;
+  for (int i = 0; i < pb->m; i++)
+    F[i] = (x[i] > 0.0 ? x[i] : 0.0) * s;
+  double sc;
+  info->residual = ms_residual_(pb, F, tau, &sc);
+  return info->residual <= pb->tol + 64.0 * DBL_EPSILON * sc ? MS_OK : MS_FAILED;
+}
+
 int ms_solve(ms_problem *pb, const double *tau, double *F, ms_info *info)
 {
   ms_info local;
@@ -261,26 +276,21 @@ int ms_solve(ms_problem *pb, const double *tau, double *F, ms_info *info)
     st = ms_ipopt_solve_(pb, th, ts, x, info);
   else
     st = ms_exact_solve_(pb, th, pb->tol / ts, x, info);
+  if (st == MS_OK)
+    st = accept(pb, x, ts, tau, F, info);
   if (st == MS_FAILED && pb->fallback) {
     /* the dual Newton stalls on some degenerate samples (a muscle at the
-       edge of the active set with a near-zero multiplier): Ipopt solves the
-       same sample from scratch */
+       edge of the active set with a near-zero multiplier), or at high p
+       ends with forces that miss the torques by more than tol (the
+       flexible walker's prosthetic leg at p = 7-8: 1-4 of 2002 samples):
+       Ipopt solves the same sample from scratch */
     const int it = info->iters;
     memset(info, 0, sizeof *info);
     st = ms_ipopt_solve_(pb, th, ts, x, info);
     info->iters += it;
     info->fallback = 1;
-  }
-  if (st == MS_OK) {
-    double s = ts / pb->arm_scale;
-    for (int i = 0; i < m; i++)
-      F[i] = (x[i] > 0.0 ? x[i] : 0.0) * s;
-    /* Accepted: within tol, or at rounding level for torques so large that
-       tol (N m) is below what double precision resolves. */
-    double sc;
-    info->residual = ms_residual_(pb, F, tau, &sc);
-    if (!(info->residual <= pb->tol + 64.0 * DBL_EPSILON * sc))
-      st = MS_FAILED;
+    if (st == MS_OK)
+      st = accept(pb, x, ts, tau, F, info);
   }
   if (st != MS_OK) {
     for (int i = 0; i < m; i++)

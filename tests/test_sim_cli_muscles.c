@@ -260,6 +260,57 @@ int main(int argc, char **argv)
           "--time 1e9: %s", msg ? msg : "(no message)");
     free(msg);
   }
+  /* A whole walk's torques (10 s, 1001 samples per leg) through gait muscles:
+     at p = 3 the Ipopt method solves each leg as one NLP (fewer iterations
+     than samples; solved row by row, a normal walk's right leg took 5 381),
+     and at p = 8 on the flexible walker's prosthetic leg the exact method
+     leaves no sample unsolved (its forces once missed the torques there
+     without reaching the Ipopt fallback).  Both methods' fatigue agrees. */
+  {
+    const struct { const char *model; const char *p; } walk[] = {
+      {"normal", "3"}, {"flexible-ankle", "8"}};
+    for (int w = 0; w < 2; w++) {
+      snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/%s.yaml --quiet --no-muscles "
+               "--out %s/walk_%d > /dev/null 2>&1", gait, root, walk[w].model, dir, w);
+      rc = system(cmd);
+      CHECK(rc != -1 && WEXITSTATUS(rc) == 0, "%s: 10 s walk exit %d", walk[w].model,
+            WEXITSTATUS(rc));
+      char total[2][128] = {"", ""};
+      for (int solver = 0; solver < 2; solver++) {
+        const char *sname = solver ? "ipopt" : "exact";
+        char name[64];
+        snprintf(name, sizeof name, "walk_%d_%s.txt", w, sname);
+        snprintf(cmd, sizeof cmd, "%s muscles --torques %s/walk_%d/samples.csv --model "
+                 "%s/models/%s.yaml --p %s --muscle-solver %s > %s/%s 2>&1", gait, dir, w, root,
+                 walk[w].model, walk[w].p, sname, dir, name);
+        rc = system(cmd);
+        char *out = read_in(dir, name);
+        CHECK(rc != -1 && WEXITSTATUS(rc) == 0 && out, "%s p %s %s: exit %d", walk[w].model,
+              walk[w].p, sname, WEXITSTATUS(rc));
+        for (int leg = 0; out && leg < 2; leg++) {
+          const char *l = strstr(out, leg ? "\nleft leg: 1001 samples: " :
+                                            "\nright leg: 1001 samples: ");
+          const char *it = l ? strstr(l, " iterations") : NULL;
+          const char *num = it;
+          while (num && num > l && num[-1] >= '0' && num[-1] <= '9')
+            num--;
+          const long iters = it && num < it ? strtol(num, NULL, 10) : -1;
+          CHECK(l && strstr(l, "1001 solved") && iters > 0, "%s p %s %s, %s leg: %.300s",
+                walk[w].model, walk[w].p, sname, leg ? "left" : "right", l ? l : out);
+          if (solver == 1 && !strcmp(walk[w].p, "3"))
+            CHECK(iters > 0 && iters < 1001, "%s %s leg: %ld Ipopt iterations for 1001 samples "
+                  "(solved row by row, not as one NLP)", walk[w].model, leg ? "left" : "right",
+                  iters);
+        }
+        const char *t = out ? strstr(out, "total fatigue, all legs: ") : NULL;
+        if (t)
+          snprintf(total[solver], sizeof total[solver], "%.*s", (int)strcspn(t, "\n"), t);
+        free(out);
+      }
+      CHECK(total[0][0] && !strcmp(total[0], total[1]) && !strstr(total[0], "solved rows only"),
+            "%s p %s: exact '%s', ipopt '%s'", walk[w].model, walk[w].p, total[0], total[1]);
+    }
+  }
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd) != 0)
     fprintf(stderr, "could not remove %s\n", dir);
