@@ -177,6 +177,12 @@ int main(int argc, char **argv)
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --time 1.005 --quiet",
            gait, root);
   refused(cmd, dir, "offgrid.txt", "the output rate must divide the time", (const char *)NULL);
+  /* a mistyped switch is unknown (it was "needs a value"), and an option
+     after a value option is not its value */
+  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --no-muscle", gait, root);
+  refused(cmd, dir, "typo.txt", "unknown option '--no-muscle'", (const char *)NULL);
+  snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --out --quiet", gait, root);
+  refused(cmd, dir, "noval.txt", "--out needs a value", (const char *)NULL);
   /* options the run would not use: refused, not ignored */
   snprintf(cmd, sizeof cmd, "%s simulate --model %s/models/normal.yaml --settle 0 "
            "--settle-phase 0.6", gait, root);

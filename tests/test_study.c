@@ -716,7 +716,9 @@ static int t_usage(const char *drv, const char *models, const char *dir)
      named (the message), not a missing --data */
   static const struct {
     const char *args, *want;
-  } bad[] = {{"--bogus", "--bogus"},
+  } bad[] = {{"--bogus", "unknown option '--bogus'"},
+             {"--quiet", "unknown option '--quiet'"}, /* a switch study does not have */
+             {"--data --quick", "--data needs a value"}, /* an option is not a value */
              {"--cycle sideways", "--cycle"},
              {"--time -1", "--time"},
              {"--models nosuchmodel --models-dir /nonexistent", "nosuchmodel"},

@@ -314,6 +314,19 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
   return 0;
 }
 
+/* the options that take a value (a flag that is none of these nor a switch
+   is unknown, whatever follows it) */
+static int takes_value(const char *a)
+{
+  static const char *const V[] = {"--model", "--out", "--plant", "--newton", "--muscle-solver",
+                                  "--time", "--rtol", "--atol", "--phase", "--settle-phase",
+                                  "--settle"};
+  for (size_t k = 0; k < sizeof V / sizeof V[0]; k++)
+    if (!strcmp(a, V[k]))
+      return 1;
+  return 0;
+}
+
 static int run(int argc, char **argv)
 {
   const char *model = NULL, *out = NULL, *plant = NULL, *newton = NULL;
@@ -336,6 +349,10 @@ static int run(int argc, char **argv)
     } else if (!strcmp(a, "--no-muscles")) {
       muscles = 0;
       continue;
+    }
+    if (!takes_value(a)) {
+      fprintf(stderr, "gait simulate: unknown option '%s' (see --help)\n", a);
+      return GAIT_EXIT_USAGE;
     }
     if (!val) {
       fprintf(stderr, "gait simulate: %s needs a value (see --help)\n", a);

@@ -116,6 +116,16 @@ static int run(int argc, char **argv)
       }
       continue;
     }
+    static const char *const V[] = {"--out", "--models", "--models-dir", "--data", "--cycle",
+                                    "--screen-delta", "--time", "--skip", "--restarts",
+                                    "--opt-evals", "--opt-threads"};
+    int takes = 0;
+    for (size_t k = 0; k < sizeof V / sizeof V[0]; k++)
+      takes |= !strcmp(a, V[k]);
+    if (!takes) {
+      fprintf(stderr, "gait study: unknown option '%s' (see --help)\n", a);
+      return GAIT_EXIT_USAGE;
+    }
     if (i + 1 >= argc || gu_is_option(argv[i + 1])) {
       fprintf(stderr, "gait study: %s needs a value (see --help)\n", a);
       return GAIT_EXIT_USAGE;
