@@ -333,6 +333,22 @@ static void unsilence(void)
     }
 }
 
+/* Whether the parent process's stderr (mpirun's, for a rank it started on
+ * this machine) is a terminal, through Linux's /proc; 0 when it cannot be told
+ * (another system, a rank on another machine).  Opening a pipe or file end
+ * write-only and without blocking changes nothing of it. */
+static int parent_stderr_is_tty(void)
+{
+  char path[64];
+  snprintf(path, sizeof path, "/proc/%ld/fd/2", (long)getppid());
+  const int fd = open(path, O_WRONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+    return 0;
+  const int t = isatty(fd);
+  close(fd);
+  return t;
+}
+
 static int cli_main(int tune, int argc, char **argv, const gopt_backend *be);
 
 int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
@@ -711,9 +727,10 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
   if (rank != 0)
     s.progress = 0;
   else if (ranks > 1)
-    /* mpirun hands its ranks a terminal on stdout but a pipe on stderr, which
-       it copies to its own stderr: the progress line when either is one */
-    s.progress = isatty(STDERR_FILENO) || isatty(STDOUT_FILENO);
+    /* a rank's stderr is mpirun's pipe, whatever mpirun's own stderr is: the
+       progress line when that is a terminal (the stdout test used before let
+       the line into a file: `mpirun ... > out.txt 2> err.txt`) */
+    s.progress = isatty(STDERR_FILENO) || parent_stderr_is_tty();
   char note[2200];
   snprintf(note, sizeof note, "\n%s: interrupted: stopping after the current poll (a second "
            "signal stops at once); the checkpoint %s keeps every finished poll: to continue, "

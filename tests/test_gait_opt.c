@@ -277,6 +277,26 @@ static void case_mpi(int argc, char **argv)
   CHECK(o && strstr(o, ", 2 ranks x 1 thread)"), "mpirun: the summary does not say '2 ranks x 1 "
         "thread' (see %s)", log);
   free(o);
+  /* mpirun's output into a file, over a run longer than the progress line's
+     first-draw delay (0.5 s): no progress line in it (a rank's stdout is a
+     terminal mpirun made, and testing that had let the line in) */
+  {
+    char m[600], d3[600], log3[700];
+    snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+    snprintf(d3, sizeof d3, "%s/m3", scratch);
+    snprintf(log3, sizeof log3, "%s.out", d3);
+    a_init(&a);
+    for (int i = 5; i < argc; i++)
+      a_add(&a, argv[i]);
+    const char *v3[] = {drv, "optimise", "--model", m, "--quick", "--max-evals", "140",
+                        "--out", d3, NULL};
+    for (int i = 0; v3[i]; i++)
+      a_add(&a, v3[i]);
+    CHECK(run_argv(a.v, log3) == 0, "mpirun --quick: exit not 0 (see %s)", log3);
+    char *o3 = slurp(log3, NULL);
+    CHECK(o3 && !strchr(o3, '\r'), "mpirun into a file: a progress line in %s", log3);
+    free(o3);
+  }
   /* a missing model: both ranks refuse it, and the message is printed once
      (the second rank on this machine keeps quiet until the search starts) */
   a_init(&a);
