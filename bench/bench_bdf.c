@@ -19,6 +19,7 @@
  * timings are for choosing the walker's default solver. */
 #include "bdf.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -245,9 +246,12 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+static int g_failed; /* a run that failed: the exit status says so */
+
 static void report(const char *problem, int n, int nnz, const char *solver, double *times,
                    int repeats, const bdf_stats *st, int status)
 {
+    if (status < 0) g_failed = 1;
     qsort(times, repeats, sizeof(double), cmp_double);
     printf("%-12s %4d %6d  %-6s %10.3f %7ld %7ld %6ld %6ld %6ld  %s\n", problem, n, nnz, solver,
            1e3 * times[repeats / 2], st->steps, st->res_evals, st->jac_evals, st->factorizations,
@@ -297,8 +301,10 @@ static void run_walker(int m, int nc, int repeats, double rtol)
             bdf *s = bdf_new(&cfg, NULL, NULL, 0);
             double t0 = now(), t;
             bdf_init(s, 0.0, y0, yd0);
-            for (int k = 1; k <= 200 && status >= 0; k++)      /* 2 s at 100 Hz */
-                status = bdf_step_to(s, 0.01 * k, &t);
+            int rs = 0; /* this repeat's status: a failed repeat stops its own run only */
+            for (int k = 1; k <= 200 && rs >= 0; k++)          /* 2 s at 100 Hz */
+                rs = bdf_step_to(s, 0.01 * k, &t);
+            if (rs < 0) status = rs;
             times[r] = now() - t0;
             bdf_stats_get(s, &st);
             bdf_free(s);
@@ -375,7 +381,8 @@ static void run_bruss(int n, int repeats, double rtol)
             bdf *s = bdf_new(&cfg, NULL, NULL, 0);
             double t0 = now(), t;
             bdf_init(s, 0.0, y0, NULL);
-            status = bdf_step_to(s, 10.0, &t);
+            const int rs = bdf_step_to(s, 10.0, &t);
+            if (rs < 0) status = rs;
             times[r] = now() - t0;
             bdf_stats_get(s, &st);
             bdf_free(s);
@@ -386,9 +393,21 @@ static void run_bruss(int n, int repeats, double rtol)
 
 int main(int argc, char **argv)
 {
-    int repeats = argc > 1 ? atoi(argv[1]) : 21;
-    if (repeats < 1) repeats = 1;
-    if (repeats > 256) repeats = 256;
+    int repeats = 21;
+    if (argc > 2 || (argc == 2 && !strcmp(argv[1], "--help"))) {
+        fprintf(argc > 2 ? stderr : stdout, "usage: bench_bdf [REPEATS]  (1..256, default 21)\n");
+        return argc > 2 ? 2 : 0;
+    }
+    if (argc == 2) {
+        char *end;
+        errno = 0;
+        const long v = strtol(argv[1], &end, 10);
+        if (end == argv[1] || *end || errno || v < 1 || v > 256) {
+            fprintf(stderr, "bench_bdf: REPEATS '%s': not a whole number in 1..256\n", argv[1]);
+            return 2;
+        }
+        repeats = (int)v;
+    }
     double rtol = 1e-6;
     printf("bdf benchmark: rtol %g, median of %d runs (walker-like: 2 s with 100 Hz output; "
            "brusselator: t = 0..10)\n", rtol, repeats);
@@ -401,5 +420,6 @@ int main(int argc, char **argv)
     run_linsol_only(9, 0, repeats);
     run_linsol_only(9, 4, repeats);
     run_linsol_only(30, 0, repeats);
-    return 0;
+    if (g_failed) fprintf(stderr, "bench_bdf: a run failed (FAILED above)\n");
+    return g_failed;
 }

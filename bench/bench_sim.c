@@ -20,15 +20,17 @@ static int cmp(const void *a, const void *b)
   return x < y ? -1 : x > y;
 }
 
-static void one(const gm_model *m, const char *plant, int newton, int klu, int reuse,
-                const char *label)
+/* 0, or 1 when the configuration could not be built or did not walk its 10 s
+ * (the line says FELL or why) */
+static int one(const gm_model *m, const char *plant, int newton, int klu, int reuse,
+               const char *label)
 {
   static rt_sim_model sm;
   static rt_sim_result r;
   char err[512];
   if (rt_sim_model_init(&sm, m, plant, err, sizeof err)) {
     printf("%-40s %s\n", label, err);
-    return;
+    return 1;
   }
   rt_sim_opts o = rt_sim_opts_default(m);
   o.t_end = 10.0;
@@ -47,7 +49,9 @@ static void one(const gm_model *m, const char *plant, int newton, int klu, int r
   printf("%-40s %-10s t %5.2f s  wall %7.1f ms  steps %6ld  res %7ld  jac %5ld  fact %5ld\n",
          label, r.status == RT_SIM_DONE ? "completed" : "FELL", r.t_final, 1e3 * w[2], r.steps,
          r.res_evals, r.jac_evals, r.factorizations);
+  const int bad = r.status != RT_SIM_DONE;
   rt_sim_result_free(&r);
+  return bad;
 }
 
 int main(int argc, char **argv)
@@ -71,10 +75,13 @@ int main(int argc, char **argv)
     return 2;
   }
   printf("%s, 10 s, rtol 1e-6 (median of 5)\n", path);
-  one(&m, "generated", 2, 0, 1, "generated, analytic Newton, dense");
-  one(&m, "generated", 2, 1, 1, "generated, analytic Newton, KLU");
-  one(&m, "generated", 2, 0, 0, "generated, analytic, no J reuse, dense");
-  one(&m, "generated", 1, 0, 0, "generated, difference quotients, dense");
-  one(&m, "numeric", 1, 0, 0, "numeric, difference quotients, dense");
-  return 0;
+  int bad = 0;
+  bad += one(&m, "generated", 2, 0, 1, "generated, analytic Newton, dense");
+  bad += one(&m, "generated", 2, 1, 1, "generated, analytic Newton, KLU");
+  bad += one(&m, "generated", 2, 0, 0, "generated, analytic, no J reuse, dense");
+  bad += one(&m, "generated", 1, 0, 0, "generated, difference quotients, dense");
+  bad += one(&m, "numeric", 1, 0, 0, "numeric, difference quotients, dense");
+  if (bad)
+    fprintf(stderr, "bench_sim: %d of 5 configurations did not walk the 10 s\n", bad);
+  return bad ? 1 : 0;
 }

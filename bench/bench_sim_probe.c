@@ -33,7 +33,10 @@ static int set(rt_sim_model *sm, rt_sim_opts *o, const char *kv)
     return -1;
   memcpy(key, kv, (size_t)(eq - kv));
   key[eq - kv] = 0;
-  double v = atof(eq + 1);
+  char *end;
+  const double v = strtod(eq + 1, &end);
+  if (end == eq + 1 || *end || !isfinite(v))
+    return -1; /* not a number: refused by the caller, with the argument */
   rt_ctrl_params *p = &sm->ctrl.p;
 #define F(name)                                                                              \
   if (!strcmp(key, #name)) {                                                                 \
@@ -209,7 +212,9 @@ int main(int argc, char **argv)
     else if (!strncmp(argv[i], "trace=", 6)) /* trace=T0,T1: samples in [T0, T1] */
       sscanf(argv[i] + 6, "%lf,%lf", &trace0, &trace1);
     else if (set(&sm, &o, argv[i])) {
-      fprintf(stderr, "unknown override '%s'\n", argv[i]);
+      fprintf(stderr,
+              "bench_sim_probe: override '%s': unknown key, or a value that is not a number\n",
+              argv[i]);
       return 2;
     }
   }

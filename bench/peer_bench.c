@@ -115,11 +115,41 @@ typedef struct bench {
   double max_zdot;         /* controller states the peers hold fixed */
 } bench;
 
+/* One CSV field, quoted as RFC 4180 asks when it holds a comma, a quote or a
+ * line break (engine and setting names such as "ours BDF (analytic, dense)"). */
+static void csv_field(FILE *f, const char *s, char sep)
+{
+  if (strpbrk(s, ",\"\r\n")) {
+    fputc('"', f);
+    for (const char *c = s; *c; c++) {
+      if (*c == '"')
+        fputc('"', f);
+      fputc(*c, f);
+    }
+    fputc('"', f);
+  } else {
+    fputs(s, f);
+  }
+  fputc(sep, f);
+}
+
+/* the convergence check's limits (run_sim) */
+#define CONV_FINE 1e-5
+#define CONV_ORDER1 0.7
+/* like accuracy for the head to head at the best peer's error (run_sim) */
+#define MATCH_FACTOR 2.0
+
 static void csv_row(bench *b, const char *section, const char *engine, const char *setting,
                     const char *quantity, double value, const char *unit)
 {
-  if (b->csv)
-    fprintf(b->csv, "%s,%s,%s,%s,%.9g,%s\n", section, engine, setting, quantity, value, unit);
+  if (!b->csv)
+    return;
+  csv_field(b->csv, section, ',');
+  csv_field(b->csv, engine, ',');
+  csv_field(b->csv, setting, ',');
+  csv_field(b->csv, quantity, ',');
+  fprintf(b->csv, "%.9g,", value);
+  csv_field(b->csv, unit, '\n');
 }
 
 /* ours: numeric M and qdd */
@@ -919,7 +949,14 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   /* reference: ours at rtol 1e-10 */
   run_ours(b, b->sm.plant.gen.desc ? JAC_DENSE : JAC_DQ, 1e-10, 1e-11, T, nout, dt_out, y0, qref,
            &st);
-  if (st.failed && !quick) {
+  if (st.failed && quick) {
+    /* the quick check's 0.2 s must be walked whole: a reference cut short
+       leaves samples unfilled that every error would be measured against */
+    printf("   reference run failed at t = %.3f s: %s\n", st.t_reached, st.message);
+    free(qref), free(qrun), free(yrun);
+    return 0;
+  }
+  if (st.failed) {
     /* fall back to the horizon the reference reaches */
     T = floor(st.t_reached * 10) / 10 - 0.1;
     nout = (int)lround(T / dt_out);
@@ -1044,6 +1081,7 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   static const double acc_full[] = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7};
   static const double acc_quick[] = {1e-3, 1e-6};
   static const double dts_full[] = {1e-3, 2e-4, 5e-5};
+  static const double dts_quick[] = {1e-3, 2e-4};
   const double *tol = quick ? tol_quick : tol_full;
   const int ntol = quick ? 2 : 8;
   const double *dte = quick ? dte_quick : dte_full;
@@ -1052,6 +1090,8 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   const int ndtr = quick ? 2 : 8;
   const double *acc = quick ? acc_quick : acc_full;
   const int nacc = quick ? 2 : 5;
+  const double *dts = quick ? dts_quick : dts_full;
+  const int ndts = quick ? 2 : 3;
   const int sun = peer_sun_available(), mj = b->mj != NULL, sb = b->sb != NULL;
   const int ana = b->sm.plant.gen.desc != NULL; /* rt_sim_jac needs the generated plant */
   const engine_def E[] = {
@@ -1065,8 +1105,8 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
     {EN_MJ_EULER, "MuJoCo Euler", mj, 0, dte, ndte, "dt"},
     {EN_MJ_RK4, "MuJoCo RK4", mj, 1, dtr, ndtr, "dt"},
     {EN_SB_RKM, "Simbody RK-Merson", sb, 0, acc, nacc, "accuracy"},
-    {EN_SB_RK3, "Simbody RK3", sb && !quick, 1, acc, nacc, "accuracy"},
-    {EN_SB_SEE, "Simbody semi-expl. Euler", sb && !quick, 2, dts_full, 3, "dt"},
+    {EN_SB_RK3, "Simbody RK3", sb, 1, acc, nacc, "accuracy"},
+    {EN_SB_SEE, "Simbody semi-expl. Euler", sb, 2, dts, ndts, "dt"},
   };
   const int ne = (int)(sizeof E / sizeof E[0]);
   if (sb)
@@ -1101,8 +1141,10 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
       w->nforce = w->ext_force ? fc.n : st.force_evals;
       w->wall_engine = w->ext_force ? st.wall - (double)fc.n * tf : st.wall;
       snprintf(w->message, sizeof w->message, "%s", st.failed ? st.message : "");
-      /* a fixed-step setting must take exactly T / dt steps */
-      const int fixed = E[e].id == EN_MJ_EULER || E[e].id == EN_MJ_RK4 || E[e].id == EN_SB_SEE;
+      /* a fixed-step setting must take exactly T / dt steps (Simbody counts
+         its own steps; MuJoCo's are our loop's, its clock checked in
+         peer_mujoco.c) */
+      const int fixed = E[e].id == EN_SB_SEE;
       if (fixed && !st.failed && st.steps != lround(T / par)) {
         printf("   %s at %s took %ld steps, not the %ld of a fixed step: FAILED\n", w->engine,
                w->setting, st.steps, lround(T / par));
@@ -1128,19 +1170,39 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
     csv_row(b, "work_precision", w->engine, w->setting, "cpu", w->cpu, "s");
     csv_row(b, "work_precision", w->engine, w->setting, "wall_engine", w->wall_engine, "s");
     csv_row(b, "work_precision", w->engine, w->setting, "steps", (double)w->steps, "1");
+    csv_row(b, "work_precision", w->engine, w->setting, "force_evals", (double)w->nforce, "1");
     csv_row(b, "work_precision", w->engine, w->setting, "jacobians", (double)w->njac, "1");
   }
-  /* convergence check per engine: finest setting closer than coarsest, and
-     the finest of the tolerance-driven ones close to the reference */
-  printf("\n   Convergence toward the reference as the tolerance / step shrinks:\n");
+  /* convergence check per engine.  A peer fed other forces than ours would
+     converge to another trajectory, so closer than coarse is not enough:
+     the higher-order and error-controlled engines' finest setting must be
+     within CONV_FINE of the reference, and the first-order fixed steps
+     (Euler) must show first order between their coarsest and finest finite
+     settings (an observed order >= CONV_ORDER1; a plateau has order 0) */
+  printf("\n   Convergence toward the reference as the tolerance / step shrinks (finest within\n"
+         "   %.0e of the reference; the first-order fixed steps: observed order >= %.1f):\n",
+         CONV_FINE, CONV_ORDER1);
   for (int i = 0; i < np;) {
     int j = i;
     while (j < np && wp[j].id == wp[i].id)
       j++;
+    const int first_order = wp[i].id == EN_MJ_EULER || wp[i].id == EN_SB_SEE;
+    int a = i; /* the coarsest finite setting */
+    while (a < j && !(isfinite(wp[a].err) && !wp[a].failed))
+      a++;
     double e0 = wp[i].err, e1 = wp[j - 1].err;
-    int conv = isfinite(e1) && (e1 < e0 || !isfinite(e0)) && e1 < 1e-2;
-    printf("   %-28s %s -> %s: %.2e -> %.2e  %s\n", wp[i].engine, wp[i].setting,
-           wp[j - 1].setting, e0, e1, conv ? "converges" : "DOES NOT CONVERGE");
+    int conv = isfinite(e1) && !wp[j - 1].failed && (e1 < e0 || !isfinite(e0));
+    char how[64] = "";
+    if (conv && first_order) {
+      const double order = a < j - 1 ? log(wp[a].err / e1) / log(wp[a].param / wp[j - 1].param)
+                                     : NAN;
+      conv = order >= CONV_ORDER1 && e1 < 1e-2;
+      snprintf(how, sizeof how, ", order %.2f from %s", order, wp[a].setting);
+    } else if (conv) {
+      conv = e1 <= CONV_FINE;
+    }
+    printf("   %-28s %s -> %s: %.2e -> %.2e%s  %s\n", wp[i].engine, wp[i].setting,
+           wp[j - 1].setting, e0, e1, how, conv ? "converges" : "DOES NOT CONVERGE");
     ok &= conv;
     for (int k = i; k < j; k++)
       if (wp[k].failed || !isfinite(wp[k].err))
@@ -1148,12 +1210,12 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
     i = j;
   }
   /* time to reach 1e-6 */
-  printf("\n   Wall time to reach error <= 1e-6 (cheapest setting that does):\n");
+  printf("\n   Time to reach error <= 1e-6 (the setting that does at the least thread CPU):\n");
   int best[EN_COUNT];
   for (int e = 0; e < EN_COUNT; e++)
     best[e] = -1;
   for (int i = 0; i < np; i++)
-    if (wp[i].err <= 1e-6 && (best[wp[i].id] < 0 || wp[i].wall < wp[best[wp[i].id]].wall))
+    if (wp[i].err <= 1e-6 && (best[wp[i].id] < 0 || wp[i].cpu < wp[best[wp[i].id]].cpu))
       best[wp[i].id] = i;
   for (int e = 0; e < ne; e++) {
     if (!E[e].avail)
@@ -1169,17 +1231,31 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
   }
   /* head to head at the settings that reach 1e-6: ours, CVODE with the same
      analytic Jacobian, IDA with the same Newton matrix, and the cheapest
-     MuJoCo / Simbody setting (by the sweep's run); each run HH_REPEAT more
+     MuJoCo / Simbody setting (by the sweep's run, thread CPU); each run HH_REPEAT more
      times, rounds interleaved, and compared by the median of its runs (the
      sweep's run included) in wall and in thread CPU time */
-  enum { H_OURS, H_CVODE, H_IDA, H_PEER, H_N };
+  enum { H_OURS, H_CVODE, H_IDA, H_PEER, H_MATCH, H_N };
   int hi[H_N] = {best[EN_OURS_ANA] >= 0 ? best[EN_OURS_ANA] : best[EN_OURS_DQ],
-                 best[EN_CVODE_ANA], best[EN_IDA_ANA], -1};
+                 best[EN_CVODE_ANA], best[EN_IDA_ANA], -1, -1};
   for (int e = EN_MJ_EULER; e <= EN_SB_SEE; e++)
-    if (best[e] >= 0 && (hi[H_PEER] < 0 || wp[best[e]].wall < wp[hi[H_PEER]].wall))
+    if (best[e] >= 0 && (hi[H_PEER] < 0 || wp[best[e]].cpu < wp[hi[H_PEER]].cpu))
       hi[H_PEER] = best[e];
+  /* the best peer lands where its fixed step puts it, often far below 1e-6:
+     ours is timed also at its cheapest setting with an error within
+     MATCH_FACTOR of that run's (H_MATCH; ours' error is not monotone in rtol
+     to better than that), so a ratio at like accuracy is printed beside the
+     one at the 1e-6 threshold */
+  if (hi[H_PEER] >= 0 && hi[H_OURS] >= 0) {
+    for (int i = 0; i < np; i++)
+      if (wp[i].id == wp[hi[H_OURS]].id && !wp[i].failed &&
+          wp[i].err <= MATCH_FACTOR * wp[hi[H_PEER]].err &&
+          (hi[H_MATCH] < 0 || wp[i].cpu < wp[hi[H_MATCH]].cpu))
+        hi[H_MATCH] = i;
+    if (hi[H_MATCH] == hi[H_OURS])
+      hi[H_MATCH] = -1; /* the same run: its ratio is the one above */
+  }
   double hw[H_N][HH_REPEAT + 1], hc[H_N][HH_REPEAT + 1];
-  int hfail[H_N] = {0, 0, 0, 0}; /* a repeat that failed: no ratio from that engine */
+  int hfail[H_N] = {0}; /* a repeat that failed: no ratio from that engine */
   const int hn = quick ? 0 : HH_REPEAT;
   for (int r = 0; r < hn; r++)
     for (int h = 0; h < H_N; h++) {
@@ -1201,7 +1277,7 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
           }
         }
     }
-  double hwm[H_N] = {-1, -1, -1, -1}, hcm[H_N] = {-1, -1, -1, -1};
+  double hwm[H_N] = {-1, -1, -1, -1, -1}, hcm[H_N] = {-1, -1, -1, -1, -1};
   for (int h = 0; h < H_N; h++) {
     const int i = hi[h];
     if (i < 0 || hfail[h])
@@ -1256,6 +1332,22 @@ static int run_sim(bench *b, int quick, wp_point *wp, int *nwp, double *horizon_
               "x");
       csv_row(b, "ratio", wp[hi[H_PEER]].engine, "at 1e-6: peer/ours", "cpu_median_ratio", rc,
               "x");
+      printf("   (errors: the peer %.1e, ours %.1e at %s)\n", wp[hi[H_PEER]].err,
+             wp[hi[H_OURS]].err, wp[hi[H_OURS]].setting);
+      if (hi[H_MATCH] >= 0 && hwm[H_MATCH] > 0) {
+        const double rm = hwm[H_PEER] / hwm[H_MATCH], rmc = hcm[H_PEER] / hcm[H_MATCH];
+        printf("   the same peer run / ours at like accuracy (%s, error %.1e, within %gx of the "
+               "peer's): %.1fx wall (%.1fx CPU)\n",
+               wp[hi[H_MATCH]].setting, wp[hi[H_MATCH]].err, MATCH_FACTOR, rm, rmc);
+        csv_row(b, "ratio", wp[hi[H_PEER]].engine, "at the peer's error: peer/ours",
+                "wall_median_ratio", rm, "x");
+        csv_row(b, "ratio", wp[hi[H_PEER]].engine, "at the peer's error: peer/ours",
+                "cpu_median_ratio", rmc, "x");
+      } else if (wp[hi[H_OURS]].err > wp[hi[H_PEER]].err) {
+        printf("   ours at like accuracy (error <= %g x %.1e): %s\n", MATCH_FACTOR,
+               wp[hi[H_PEER]].err,
+               hi[H_MATCH] < 0 ? "no setting of the sweep reaches it" : "a repeat failed");
+      }
     } else if (hwm[H_OURS] > 0) {
       printf("   no MuJoCo or Simbody setting reached 1e-6\n");
     }

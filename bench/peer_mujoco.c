@@ -271,6 +271,13 @@ int peer_mj_simulate(peer_mj *p, int integrator, double dt, double t_end, const 
     }
   }
   st->wall = gu_now() - t0;
+  /* a fixed step: MuJoCo's own clock must have advanced dt per mj_step */
+  if (!st->failed && fabs(d->time - (double)nstep * dt) > 1e-9 * t_end + 1e-12) {
+    st->failed = 1;
+    snprintf(st->message, sizeof st->message,
+             "MuJoCo's clock reached %.9g s after %ld steps of %.3g s, not %.9g s", d->time,
+             nstep, dt, (double)nstep * dt);
+  }
   mjcb_passive = old;
   g_run = NULL;
   st->force_evals = p->nforce;

@@ -26,4 +26,11 @@ if(TARGET gait_rt AND TARGET gait_model AND TARGET gait
 && grep -q 'cs.yaml: controller contact_switch: true is not benchmarked' err.txt"
     WORKING_DIRECTORY ${GAIT_BENCH_QUICK_WD})
   set_tests_properties(bench_refuses_contact_switch PROPERTIES TIMEOUT 60 LABELS bench)
+  # --out: bench.csv is RFC 4180, every record six fields (tests/bench_quick_csv.sh)
+  add_executable(test_csv_fields ${CMAKE_CURRENT_LIST_DIR}/test_csv_fields.c)
+  add_test(NAME bench_quick_csv COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/bench_quick_csv.sh
+    $<TARGET_FILE:bench_peer_run> $<TARGET_FILE:test_csv_fields>
+    WORKING_DIRECTORY ${GAIT_BENCH_QUICK_WD})
+  set_tests_properties(bench_quick_csv PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+    LABELS bench)
 endif()
