@@ -128,6 +128,7 @@ typedef struct study_walker {
   int seg_side[STUDY_MAXSEG];          /* 0 trunk, 1 right, -1 left */
   double *seg;                         /* [n][nseg][4] x0 y0 x1 y1, m */
   int nj;                              /* joints in Eq. 2.16 */
+  int jpassive[STUDY_MAXJ];            /* 1: a passive (spring-damper) coordinate */
   double *jtau, *jqd;                  /* [n][nj] N m, rad/s (model convention) */
   /* optimisation */
   study_opt_out *opt;                  /* NULL or the hook's answer */

@@ -44,8 +44,15 @@ static const double T71_TOTAL[3] = {100.0, 173.76, 240.59};
 static const double T72[3][3] = {
   {2.02, 3.51, 4.86},  /* total muscle fatigue */
   {15.4, 15.2, 9.74},  /* distance travelled, m */
-  {0.13, 0.23, 0.50},  /* fatigue / distance */
+  {0.13, 0.23, 0.50},  /* fatigue / distance, as printed (rounded) */
 };
+/* The thesis's fatigue / distance from its own fatigue and distance (Table
+ * 7.2), unrounded: ratios taken of the printed 0.13 : 0.23 : 0.50 would carry
+ * their rounding (1 : 1.77 : 3.85 against 1 : 1.76 : 3.80). */
+static double thesis_phi(int k)
+{
+  return T72[0][k] / T72[1][k];
+}
 /* Stance fraction of the thesis's walkers (Section 7.3.2: "approximately 70 %"
    for the flexible ankle "rather than the 60 % expected in normal walking";
    the SACH walker's is not stated). */
@@ -762,9 +769,11 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
                ps = ws->fatigue_total / ws->distance;
   char line[2048];
   snprintf(line, sizeof line,
-           "Fatigue / distance relative to the normal walker: ours 1 : %.2f : %.2f (%.3f : %.3f : "
-           "%.3f); thesis 1 : %.2f : %.2f (0.13 : 0.23 : 0.50).",
-           pf / pn, ps / pn, pn, pf, ps, T72[2][1] / T72[2][0], T72[2][2] / T72[2][0]);
+           "Fatigue / distance relative to the normal walker: ours 1 : %.2f : %.2f (%.4f : %.4f : "
+           "%.4f); thesis 1 : %.2f : %.2f (its fatigue over its distance; printed rounded as "
+           "0.13 : 0.23 : 0.50).",
+           pf / pn, ps / pn, pn, pf, ps, thesis_phi(1) / thesis_phi(0),
+           thesis_phi(2) / thesis_phi(0));
   stab_note(t, line);
   {
     const double sn = 0.5 * (wn->stance_frac[0] + wn->stance_frac[1]),
@@ -831,7 +840,8 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
       stab_note(t, line);
     }
   }
-  const double rf = (pf / pn) / (T72[2][1] / T72[2][0]), rs = (ps / pn) / (T72[2][2] / T72[2][0]);
+  const double rf = (pf / pn) / (thesis_phi(1) / thesis_phi(0)),
+               rs = (ps / pn) / (thesis_phi(2) / thesis_phi(0));
   const int marked = fabs(rf - 1.0) > 0.25 || fabs(rs - 1.0) > 0.25;
   if (same && !marked) {
     snprintf(line, sizeof line,
@@ -927,7 +937,9 @@ static void table72(outctx *c, study_walker *const *w, int nw)
         th = r == 5 ? T72_HEEL[tc] : NAN;
       }
       char a[32], b[32];
-      fmt_num(a, sizeof a, v, r >= 5 ? 1 : r == 1 || r == 4 ? 2 : 3);
+      /* fatigue / distance to 4 decimals: the optimised normal walker's 0.0745
+         has 2 significant figures at 3 */
+      fmt_num(a, sizeof a, v, r >= 5 ? 1 : r == 1 || r == 4 ? 2 : r == 2 ? 4 : 3);
       /* the thesis's own digits for its distances (15.4, 9.74 m) */
       fmt_num(b, sizeof b, th, r >= 5 ? 0 : 2);
       if (r == 1 && isfinite(th))
@@ -963,26 +975,35 @@ static void table72(outctx *c, study_walker *const *w, int nw)
 }
 
 /* Chapter 2 measures of one walker over the steady window, per metre. */
+enum { EN_COM, EN_NOTR, EN_WITHIN, EN_BETWEEN, EN_JP, EN_JP_ACTIVE, EN_FAT, EN_N };
 typedef struct energy_row {
-  double skip;        /* s, window start */
+  double skip;        /* s, the transient left out */
+  double t0, t1;      /* s, the window: whole strides (the figures' cycles) */
+  int nstride;        /* strides in the window; 0: none complete, t0 = skip to the end */
   double dist;        /* m, whole-body COM over the window */
-  double v[6];        /* J/m: COM (2.5), no transfer (2.9), within (2.10), between (2.11),
-                         joint power (2.16); fatigue per m (MPa s / m) */
+  double v[EN_N];     /* J/m: COM (2.5), no transfer (2.9), within (2.10), between (2.11),
+                         joint power (2.16), the same without passive coordinates; fatigue
+                         per m (MPa s / m) */
 } energy_row;
 
-static const char *const ENERGY_NAME[6] = {
+static const char *const ENERGY_NAME[EN_N] = {
   "COM work (Eq. 2.5)", "Segmental: no transfer (Eq. 2.9)",
   "Segmental: within-segment transfer (Eq. 2.10)",
   "Segmental: whole-body transfer (Eq. 2.11)",
-  "Joint-power work (Eq. 2.16)", "Muscle fatigue (Eq. 5.10), this window"};
-static const char *const ENERGY_UNIT[6] = {"J/m", "J/m", "J/m", "J/m", "J/m", "MPa s/m"};
+  "Joint-power work (Eq. 2.16)",
+  "Joint-power work (Eq. 2.16), driven joints only",
+  "Muscle fatigue (Eq. 5.10), this window"};
+static const char *const ENERGY_UNIT[EN_N] = {"J/m", "J/m", "J/m", "J/m", "J/m", "J/m",
+                                               "MPa s/m"};
 
 static void energy_of(const study_walker *w, energy_row *e)
 {
-  int k0 = 0;
-  while (k0 < w->n - 1 && w->t[k0] < e->skip)
+  int k0 = 0, k1 = w->n - 1;
+  while (k0 < w->n - 1 && w->t[k0] < e->t0 - 1e-9)
     k0++;
-  const int ns = w->n - k0;
+  while (k1 > k0 && w->t[k1] > e->t1 + 1e-9)
+    k1--;
+  const int ns = k1 - k0 + 1;
   me_segments s = {ns, w->nbody, w->bcom + (size_t)k0 * w->nbody * 2,
                    w->bvcom + (size_t)k0 * w->nbody * 2, w->bomega + (size_t)k0 * w->nbody,
                    w->bmass, w->bizz, G_};
@@ -994,18 +1015,33 @@ static void energy_of(const study_walker *w, energy_row *e)
   }
   e->dist = (x1 - x0) / M;
   const double d = e->dist > 0 ? e->dist : NAN;
-  e->v[0] = me_com_work(&s) / d;
-  e->v[1] = me_seg_no_transfer(&s) / d;
-  e->v[2] = me_seg_within(&s) / d;
-  e->v[3] = me_seg_between(&s) / d;
-  e->v[4] = me_joint_power_work(ns, w->nj, w->t + k0, w->jtau + (size_t)k0 * w->nj,
-                                w->jqd + (size_t)k0 * w->nj) / d;
+  e->v[EN_COM] = me_com_work(&s) / d;
+  e->v[EN_NOTR] = me_seg_no_transfer(&s) / d;
+  e->v[EN_WITHIN] = me_seg_within(&s) / d;
+  e->v[EN_BETWEEN] = me_seg_between(&s) / d;
+  const double *tau = w->jtau + (size_t)k0 * w->nj, *qd = w->jqd + (size_t)k0 * w->nj;
+  e->v[EN_JP] = me_joint_power_work(ns, w->nj, w->t + k0, tau, qd) / d;
+  /* the same sum with the passive coordinates' power left out (a prosthetic
+     ankle's spring-damper stores and returns energy no muscle supplies) */
+  int npass = 0;
+  for (int j = 0; j < w->nj; j++)
+    npass += w->jpassive[j];
+  double *act = npass ? malloc(sizeof(double) * (size_t)ns * (size_t)w->nj) : NULL;
+  if (act) {
+    for (int k = 0; k < ns; k++)
+      for (int j = 0; j < w->nj; j++)
+        act[(size_t)k * w->nj + j] = w->jpassive[j] ? 0.0 : tau[(size_t)k * w->nj + j];
+    e->v[EN_JP_ACTIVE] = me_joint_power_work(ns, w->nj, w->t + k0, act, qd) / d;
+    free(act);
+  } else {
+    e->v[EN_JP_ACTIVE] = npass ? NAN : e->v[EN_JP];
+  }
   /* each leg's trapezoid over its solved samples: an unsolved one (rate NaN)
      is bridged from the solved sample before it to the one after, as the
      fatigue totals of Tables 7.1 and 7.2 do (ms_fatigue_add) */
   const double fat = ms_trapz(ns, w->t + k0, w->frate[0] + k0) +
                      ms_trapz(ns, w->t + k0, w->frate[1] + k0);
-  e->v[5] = fat / d;
+  e->v[EN_FAT] = fat / d;
 }
 
 static void table_energy(outctx *c, study_walker *const *w, int nw)
@@ -1017,7 +1053,14 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
     return;
   }
   for (int i = 0; i < nw; i++) {
+    /* whole strides of the right leg, the cycles the figures average over:
+       the energy sums assume a cyclic interval */
+    double b[CYCLE_MAXSTRIDE];
+    const int nb = bounds_of(w[i], c->o, 0, b);
     e[i].skip = skip_of(w[i], c->o);
+    e[i].nstride = nb >= 2 ? nb - 1 : 0;
+    e[i].t0 = nb >= 2 ? b[0] : e[i].skip;
+    e[i].t1 = nb >= 2 ? b[nb - 1] : w[i]->t[w[i]->n - 1];
     energy_of(w[i], &e[i]);
   }
   stab_init(t, "Chapter 2 measures: mechanical energy estimates and fatigue per metre walked",
@@ -1037,10 +1080,18 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
       iref = i;
   {
     const int row = stab_row(t, NULL);
-    stab_set(t, row, 0, "window start (end: end of run)");
+    stab_set(t, row, 0, "window (whole strides of the right leg)");
     stab_set(t, row, 1, "s");
     for (int i = 0; i < nw; i++)
-      stab_set(t, row, 2 + i, "%.2f", e[i].skip);
+      stab_set(t, row, 2 + i, "%.2f-%.2f", e[i].t0, e[i].t1);
+    stab_set(t, row, 2 + nw, "-");
+  }
+  {
+    const int row = stab_row(t, NULL);
+    stab_set(t, row, 0, "strides in window");
+    stab_set(t, row, 1, "-");
+    for (int i = 0; i < nw; i++)
+      stab_set(t, row, 2 + i, "%d", e[i].nstride);
     stab_set(t, row, 2 + nw, "-");
   }
   {
@@ -1051,14 +1102,14 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
       stab_set(t, row, 2 + i, "%.3f", e[i].dist);
     stab_set(t, row, 2 + nw, "-");
   }
-  for (int m = 0; m < 6; m++) {
+  for (int m = 0; m < EN_N; m++) {
     const int row = stab_row(t, NULL);
     stab_set(t, row, 0, "%s", ENERGY_NAME[m]);
     stab_set(t, row, 1, "%s", ENERGY_UNIT[m]);
     int nprost = 0, ncostlier = 0;
     for (int i = 0; i < nw; i++) {
       char a[32];
-      fmt_num(a, sizeof a, e[i].v[m], m == 5 ? 4 : 2);
+      fmt_num(a, sizeof a, e[i].v[m], m == EN_FAT ? 4 : 2);
       stab_set(t, row, 2 + i, "%s", a);
       if (iref >= 0 && i != iref) {
         nprost++;
@@ -1073,9 +1124,10 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
   }
   char line[512];
   snprintf(line, sizeof line,
-           "Window: t >= %.1f s (steady state) to the end of each run; every estimate divided "
-           "by the whole-body COM travel in the window (so the fatigue row differs from "
-           "Table 7.2's, which is the whole run over the trunk COM's travel).",
+           "Window: the right leg's whole strides after t = %.1f s (steady state), the cycles "
+           "the figures average over; every estimate divided by the whole-body COM travel in "
+           "the window (so the fatigue row differs from Table 7.2's, which is the whole run "
+           "over the trunk COM's travel).",
            c->o->t_skip);
   stab_note(t, line);
   for (int i = 0; i < nw; i++)
@@ -1086,9 +1138,19 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
                display_name(w[i]), w[i]->t[w[i]->n - 1], w[i]->t_skip);
       stab_note(t, line);
     }
+  for (int i = 0; i < nw; i++)
+    if (e[i].nstride == 0) {
+      snprintf(line, sizeof line,
+               "%s has no complete stride in its run: its window is t = %.2f s to the end, "
+               "not a whole number of strides.",
+               display_name(w[i]), e[i].t0);
+      stab_note(t, line);
+    }
   stab_note(t, "Sums of absolute changes between 100 Hz samples (positive and negative work "
                "weighted alike); Eq. 2.16 uses the net torque of every joint coordinate "
-               "(controller and passive spring-damper), trapezoid rule.");
+               "(controller and passive spring-damper), trapezoid rule; its driven-joints row "
+               "leaves out the passive coordinates (the flexible prosthetic ankle's "
+               "spring-damper, whose energy no muscle supplies).");
   stab_note(t, "Thesis reference (Table 7.2, optimised): fatigue / distance ranks normal 0.13 < "
                "flexible 0.23 < SACH 0.50, i.e. both prosthetic walkers costlier.");
   char base[1100];
@@ -1197,6 +1259,12 @@ static void export_walker(outctx *c, const study_walker *w)
     free(st);
     return;
   }
+  /* nstride: the fewest strides any column averages (a muscle whose samples
+     were not all solved drops the strides that hold them) */
+  int nstr = st[0].nstride;
+  for (int i = 1; i < ch; i++)
+    if (st[i].nstride < nstr)
+      nstr = st[i].nstride;
   fprintf(o.f, "pct_cycle");
   for (int i = 0; i < ch; i++)
     fprintf(o.f, ",%s_mean,%s_sd", hdr[i], hdr[i]);
@@ -1205,7 +1273,7 @@ static void export_walker(outctx *c, const study_walker *w)
     fprintf(o.f, "%.0f", st[0].pct[j]);
     for (int i = 0; i < ch; i++)
       fprintf(o.f, ",%.6g,%.6g", st[i].mean[j], st[i].sd[j]);
-    fprintf(o.f, ",%d\n", st[0].nstride);
+    fprintf(o.f, ",%d\n", nstr);
   }
   logf_(c, "cycle csv", file, gu_out_commit(&o) == 0);
   free(st);

@@ -368,6 +368,8 @@ int study_walker_run_sm(const gm_model *m, const rt_sim_model *sm, const study_o
   }
   memcpy(w->mus, tmpw.mus, sizeof w->mus);
   memcpy(w->seg_side, side_tmp, sizeof w->seg_side);
+  for (int i = 3; i < sm->nq; i++)
+    w->jpassive[i - 3] = p->ckind[i] == RT_COORD_PASSIVE;
   snprintf(w->name, sizeof w->name, "%s", m->name);
   w->optimised = optimised;
   snprintf(w->gait, sizeof w->gait, "%s", optimised ? "optimised gait" : "initial gait");

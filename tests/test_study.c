@@ -228,6 +228,11 @@ static char *slurp(const char *path)
   return gu_read_file(path, &n);
 }
 
+typedef struct csvinfo {
+  int rows, cols, bad_rows, nonfinite;
+} csvinfo;
+static int csv_check(const char *path, int first_num, csvinfo *ci);
+
 static int t_table(const char *dir)
 {
   mkdir(dir, 0777);
@@ -247,6 +252,27 @@ static int t_table(const char *dir)
   snprintf(path, sizeof path, "%s.txt", base);
   char *txt = slurp(path);
   CHECK(txt && strstr(txt, "first  1.00  22.5") && strstr(txt, "a note"), "txt: %s",
+        txt ? txt : "");
+  free(csv);
+  free(txt);
+
+  /* a cell with a comma and one with quotes: quoted in the CSV (RFC 4180),
+     the text unchanged in both files */
+  stab_init(t, "quoted", 3);
+  stab_row(t, h);
+  const char *r2[3] = {"fatigue, this window", "say \"x\"", "3"};
+  stab_row(t, r2);
+  CHECK(stab_write(t, base, err, sizeof err) == 0, "write: %s", err);
+  snprintf(path, sizeof path, "%s.csv", base);
+  csv = slurp(path);
+  CHECK(csv && !strcmp(csv, "name,a,b\n\"fatigue, this window\",\"say \"\"x\"\"\",3\n"),
+        "csv content: %s", csv ? csv : "");
+  csvinfo ci;
+  CHECK(csv_check(path, 2, &ci) == 0 && ci.rows == 1 && ci.cols == 3 && !ci.bad_rows,
+        "csv fields: rows %d cols %d bad %d", ci.rows, ci.cols, ci.bad_rows);
+  snprintf(path, sizeof path, "%s.txt", base);
+  txt = slurp(path);
+  CHECK(txt && strstr(txt, "fatigue, this window") && strstr(txt, "say \"x\""), "txt: %s",
         txt ? txt : "");
   free(csv);
   free(txt);
@@ -471,12 +497,11 @@ static int t_plot(const char *dir)
 }
 
 /* ---- outputs of `gait study --quick` -------------------------------------- */
-typedef struct csvinfo {
-  int rows, cols, bad_rows, nonfinite;
-} csvinfo;
 
 /* Parse a CSV: header + rows with the header's column count; numeric cells
  * (from column first_num on) must be finite numbers or "N/A". */
+/* RFC 4180 fields: quoted ones may hold commas and doubled quotes (the study's
+ * cells are single-line text). */
 static int csv_check(const char *path, int first_num, csvinfo *ci)
 {
   memset(ci, 0, sizeof *ci);
@@ -489,19 +514,37 @@ static int csv_check(const char *path, int first_num, csvinfo *ci)
     int nc = 0;
     char *c = l;
     for (;;) {
-      char *e = strchr(c, ',');
-      if (e)
-        *e = '\0';
-      if (line > 0 && nc >= first_num && strcmp(c, "N/A")) {
+      char field[512];
+      size_t n = 0;
+      if (*c == '"') { /* quoted: to the closing quote, "" is one quote */
+        for (c++; *c && !(c[0] == '"' && c[1] != '"'); c++) {
+          if (c[0] == '"')
+            c++;
+          if (n + 1 < sizeof field)
+            field[n++] = *c;
+        }
+        if (*c == '"')
+          c++;
+        else
+          ci->bad_rows++; /* never closed */
+        if (*c && *c != ',')
+          ci->bad_rows++; /* text after the closing quote */
+      } else {
+        for (; *c && *c != ','; c++)
+          if (n + 1 < sizeof field)
+            field[n++] = *c;
+      }
+      field[n] = '\0';
+      if (line > 0 && nc >= first_num && strcmp(field, "N/A")) {
         char *end;
-        const double v = strtod(c, &end);
-        if (end == c || *end || !isfinite(v))
+        const double v = strtod(field, &end);
+        if (end == field || *end || !isfinite(v))
           ci->nonfinite++;
       }
       nc++;
-      if (!e)
+      if (*c != ',')
         break;
-      c = e + 1;
+      c++;
     }
     if (line == 0)
       ci->cols = nc;
@@ -595,10 +638,31 @@ static int t_outputs(const char *dir)
     free(s);
   }
   snprintf(path, sizeof path, "%s/table_energy.csv", dir);
-  CHECK(csv_check(path, 2, &ci) == 0 && ci.rows == 8 && ci.cols == 6 && !ci.bad_rows,
+  /* window, strides, distance and 7 measures */
+  CHECK(csv_check(path, 2, &ci) == 0 && ci.rows == 10 && ci.cols == 6 && !ci.bad_rows,
         "table_energy.csv: rows %d cols %d bad %d", ci.rows, ci.cols, ci.bad_rows);
-  /* the last column is the ranking text: nonfinite counts those 8 cells only */
-  CHECK(ci.nonfinite == 8, "table_energy.csv: %d non-numeric cells (8 expected)", ci.nonfinite);
+  /* non-numeric: the ranking text of the 10 rows and the 3 walkers' windows
+     ("t0-t1") only */
+  CHECK(ci.nonfinite == 13, "table_energy.csv: %d non-numeric cells (13 expected)",
+        ci.nonfinite);
+  {
+    /* the window is whole strides inside the run: at least one stride per
+       walker, t0 >= the skipped transient, t1 <= the run's end */
+    char *s = slurp(path);
+    const char *l = s ? strstr(s, "\nwindow (whole strides") : NULL;
+    const char *ls = s ? strstr(s, "\nstrides in window,-,") : NULL;
+    double w0[3] = {NAN, NAN, NAN}, w1[3] = {NAN, NAN, NAN};
+    int ns[3] = {0, 0, 0};
+    const int got = l && ls ? sscanf(strchr(l + 1, ',') + 3, "%lf-%lf,%lf-%lf,%lf-%lf", &w0[0],
+                                     &w1[0], &w0[1], &w1[1], &w0[2], &w1[2]) +
+                              sscanf(ls + 21, "%d,%d,%d", &ns[0], &ns[1], &ns[2])
+                            : 0;
+    CHECK(got == 9, "table_energy.csv: window or strides row unreadable (%d fields)", got);
+    for (int k = 0; k < 3 && got == 9; k++)
+      CHECK(ns[k] >= 1 && w0[k] >= 0.7 - 1e-9 && w1[k] <= 4.0 + 1e-9 && w1[k] > w0[k] + 0.5 * ns[k],
+            "table_energy.csv: walker %d window %.2f-%.2f s, %d strides", k, w0[k], w1[k], ns[k]);
+    free(s);
+  }
   static const char *const txts[3] = {"table7_1.txt", "table7_2.txt", "table_energy.txt"};
   for (int i = 0; i < 3; i++) {
     snprintf(path, sizeof path, "%s/%s", dir, txts[i]);
