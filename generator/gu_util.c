@@ -278,6 +278,19 @@ int gu_ncpu(void)
 
 int gu_stderr_is_tty(void) { return isatty(2); }
 
+const char *gu_default_dir(const char *rel, const char *builtin, int *used_builtin)
+{
+  struct stat st;
+  *used_builtin = 0;
+  if (stat(rel, &st) == 0 && S_ISDIR(st.st_mode))
+    return rel;
+  if (builtin && *builtin && stat(builtin, &st) == 0 && S_ISDIR(st.st_mode)) {
+    *used_builtin = 1;
+    return builtin;
+  }
+  return rel;
+}
+
 int gu_is_option(const char *s)
 {
   return s && s[0] == '-' && s[1] == '-' &&

@@ -104,6 +104,12 @@ int gu_parse_double(const char *s, double *out);
 int gu_is_option(const char *s);
 int gu_parse_int(const char *s, long lo, long hi, long *out);
 
+/* A default directory given relative to the current one (`models`, `data`):
+ * rel when it is a directory here, else builtin (the source tree's, compiled
+ * in) when that is one, else rel (whose absence the caller reports).  *used_builtin
+ * says which, so the caller can say where the files came from. */
+const char *gu_default_dir(const char *rel, const char *builtin, int *used_builtin);
+
 /* JSON output.  gu_json_str writes s as a JSON string literal: quote,
  * backslash and control characters (< 0x20, 0x7f) escaped, every other byte
  * as it is (a UTF-8 path stays readable).  gu_json_num writes x with the

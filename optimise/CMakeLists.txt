@@ -41,6 +41,8 @@ endif()
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/runtime/cli/*.c)
 add_executable(gait ${CLI_SOURCES})
 target_include_directories(gait PRIVATE ${PROJECT_SOURCE_DIR}/runtime/cli)
+# the built-in models and data, for a run outside the source tree
+target_compile_definitions(gait PRIVATE GAIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET gait_opt_mpi)
   # libmpi first on the link line (see above).
   target_link_libraries(gait PRIVATE MPI::MPI_C)

@@ -17,6 +17,7 @@ if(TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_study.c)
   add_executable(test_study_drv ${CMAKE_CURRENT_LIST_DIR}/test_study_drv.c
                  ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_study.c)
   target_include_directories(test_study_drv PRIVATE ${PROJECT_SOURCE_DIR}/runtime/cli)
+  target_compile_definitions(test_study_drv PRIVATE GAIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_study_drv PRIVATE gait_opt)
   set(_study_out ${CMAKE_CURRENT_BINARY_DIR}/study_quick)
   add_test(NAME study_quick_run

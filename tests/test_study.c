@@ -851,6 +851,26 @@ static int t_usage(const char *drv, const char *models, const char *dir)
     snprintf(mf, sizeof mf, "%s/my_walker.mot", outw);
     CHECK(access(mf, F_OK) == 0, "--models my_walker: no %s", mf);
   }
+  /* run from a directory with no ./models or ./data and neither option: the
+     source tree's, said on stderr, and the study runs (not exit 2) */
+  {
+    char here[1100];
+    snprintf(here, sizeof here, "%s/no_models_here", dir);
+    mkdir(here, 0777);
+    snprintf(cmd, sizeof cmd,
+             "cd %s && %s --quick --models normal --time 3 --skip 0.5 --out o >o.log 2>o.err",
+             here, drv);
+    const int st = system(cmd);
+    char ef[1200];
+    snprintf(ef, sizeof ef, "%s/o.err", here);
+    char *e = slurp(ef);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0 && e &&
+              strstr(e, "no ./models here: the built-in models in /") &&
+              strstr(e, "no ./data here: the built-in data in /"),
+          "study from %s: exit %d, stderr '%s'", here, WIFEXITED(st) ? WEXITSTATUS(st) : -1,
+          e ? e : "(none)");
+    free(e);
+  }
   /* --out onto a regular file, and through one: exit 2 before any work */
   char file[1100];
   snprintf(file, sizeof file, "%s/plain_file", dir);

@@ -28,8 +28,10 @@ static void usage(FILE *f)
           "  --models LIST      comma-separated model names or files: NAME is\n"
           "                     <models-dir>/NAME.yaml, or with _ as - (default\n"
           "                     normal,flexible-ankle,sach)\n"
-          "  --models-dir DIR   where model names are looked up (default models)\n"
-          "  --data DIR         reference data (Winter's tables; default data)\n"
+          "  --models-dir DIR   where model names are looked up (default models, or the\n"
+          "                     source tree's when there is no ./models)\n"
+          "  --data DIR         reference data (Winter's tables; default data, or the\n"
+          "                     source tree's when there is no ./data)\n"
           "  --time T           simulated time, s (default 10, quick 4)\n"
           "  --skip T           transient left out of averages, s (default 2, quick 0.7)\n"
           "  --cycle C          pattern (default: t = 0 at the expected heel contact of\n"
@@ -68,6 +70,7 @@ static int run(int argc, char **argv)
              *data = "data", *cyc = "pattern";
   int quick = 0, no_opt = -1, resume = 0, screen = 0; /* no_opt -1: optimise unless --quick */
   int optimise_given = 0; /* --optimise or --no-optimise */
+  int mdir_given = 0, data_given = 0;
   double screen_delta = GOBJ_SCREEN_DELTA;
   int screen_delta_given = 0;
   long opt_evals = 0, opt_threads = gu_ncpu(), restarts = 0;
@@ -136,9 +139,9 @@ static int run(int argc, char **argv)
     else if (!strcmp(a, "--models"))
       models = v;
     else if (!strcmp(a, "--models-dir"))
-      mdir = v;
+      mdir = v, mdir_given = 1;
     else if (!strcmp(a, "--data"))
-      data = v;
+      data = v, data_given = 1;
     else if (!strcmp(a, "--cycle"))
       cyc = v;
     else if (!strcmp(a, "--screen-delta")) {
@@ -204,6 +207,23 @@ static int run(int argc, char **argv)
                     "--optimise (the default without --quick)\n", restarts);
     return GAIT_EXIT_USAGE;
   }
+#ifdef GAIT_SOURCE_DIR
+  /* run from outside the source tree without --models-dir / --data: the
+     built-in models and data of the tree this tool was built from, said so */
+  {
+    int bi = 0;
+    if (!mdir_given) {
+      mdir = gu_default_dir(mdir, GAIT_SOURCE_DIR "/models", &bi);
+      if (bi)
+        fprintf(stderr, "gait study: no ./models here: the built-in models in %s\n", mdir);
+    }
+    if (!data_given) {
+      data = gu_default_dir(data, GAIT_SOURCE_DIR "/data", &bi);
+      if (bi)
+        fprintf(stderr, "gait study: no ./data here: the built-in data in %s\n", data);
+    }
+  }
+#endif
   /* the reference data the figures draw, before any work (else they would be
      drawn without it, at the end) */
   {
