@@ -39,7 +39,7 @@ int peer_plot_loglog(const char *png, const char *title, const char *xlabel,
     {0, 0, 128}, {128, 0, 0}};
   static const int marker[] = {4, 6, 7, 12, 13, 5, 2, 3, 11, 14, 16, 17};
   char tmp[1100]; /* written whole or not at all (gu_png_install) */
-  snprintf(tmp, sizeof tmp, "%s.tmp.%ld.png", png, (long)getpid());
+  snprintf(tmp, sizeof tmp, "%s.plot.tmp.%ld", png, (long)getpid());
   plsdev("pngcairo");
   plsfnam(tmp);
   plspage(0, 0, 1200, 750, 0, 0);

@@ -508,12 +508,24 @@ int gen_cfile_write(const gen_mech *s, const gen_cfile_opts *o, char *err, size_
     gu_out_abort(&oc);
     return -1;
   }
-  if (gu_out_commit(&oh) != 0) {
+  /* both written and flushed before either replaces its namesake: a write
+     error leaves the old pair, never a new header beside an old source */
+  if (gu_out_finish(&oh) != 0) {
     int e = errno;
     gu_out_abort(&oc);
     return fail(err, errlen, "%s: %s", hp, strerror(e));
   }
-  if (gu_out_commit(&oc) != 0)
-    return fail(err, errlen, "%s: %s", cp, strerror(errno));
+  if (gu_out_finish(&oc) != 0) {
+    int e = errno;
+    gu_out_abort(&oh);
+    return fail(err, errlen, "%s: %s", cp, strerror(e));
+  }
+  if (gu_out_install(&oc) != 0) {
+    int e = errno;
+    gu_out_abort(&oh);
+    return fail(err, errlen, "%s: %s", cp, strerror(e));
+  }
+  if (gu_out_install(&oh) != 0)
+    return fail(err, errlen, "%s: %s", hp, strerror(errno));
   return 0;
 }

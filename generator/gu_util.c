@@ -6,7 +6,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -183,7 +185,7 @@ int gu_out_check(const char *path)
   return access(dir, W_OK | X_OK) == 0 ? 0 : -1;
 }
 
-int gu_out_commit(gu_out *o)
+int gu_out_finish(gu_out *o)
 {
   if (!o->f)
     return -1;
@@ -201,8 +203,23 @@ int gu_out_commit(gu_out *o)
   if (fclose(o->f) != 0)
     bad = 1;
   o->f = NULL;
-  if (!bad && rename(o->tmp, o->path) != 0)
-    bad = 1;
+  if (bad) {
+    int e = errno;
+    remove(o->tmp);
+    gu_tmp_unregister(o->tmp);
+    errno = e;
+    return -1;
+  }
+  o->finished = 1;
+  return 0;
+}
+
+int gu_out_install(gu_out *o)
+{
+  if (!o->finished) /* a stream is in place already; a failed finish is a failure */
+    return o->tmp[0] ? -1 : 0;
+  o->finished = 0;
+  int bad = rename(o->tmp, o->path) != 0;
   if (bad) {
     int e = errno;
     remove(o->tmp);
@@ -212,12 +229,20 @@ int gu_out_commit(gu_out *o)
   return bad ? -1 : 0;
 }
 
+int gu_out_commit(gu_out *o)
+{
+  if (gu_out_finish(o))
+    return -1;
+  return o->tmp[0] ? gu_out_install(o) : 0;
+}
+
 void gu_out_abort(gu_out *o)
 {
   if (o->f) {
     fclose(o->f);
     o->f = NULL;
   }
+  o->finished = 0;
   if (o->tmp[0]) {
     remove(o->tmp);
     gu_tmp_unregister(o->tmp);
@@ -501,6 +526,58 @@ int gu_dir_lock(const char *dir)
     return -1;
   }
   return fd;
+}
+
+/* The pid of a temporary name "<x>.tmp.<pid>" or "<x>.tmp.<pid>.png", or 0. */
+static long tmp_pid(const char *name)
+{
+  const char *t = NULL;
+  for (const char *p = strstr(name, ".tmp."); p; p = strstr(p + 1, ".tmp."))
+    t = p; /* the last one */
+  if (!t || t == name)
+    return 0;
+  const char *d = t + 5, *e = d;
+  long pid = 0;
+  while (*e >= '0' && *e <= '9' && pid < 100000000L)
+    pid = pid * 10 + (*e++ - '0');
+  if (e == d || (*e && strcmp(e, ".png")))
+    return 0;
+  return pid;
+}
+
+static int clean_stale(const char *dir, int depth)
+{
+  DIR *dp = opendir(dir);
+  if (!dp)
+    return 0;
+  int n = 0;
+  const long self = (long)getpid();
+  for (struct dirent *de; (de = readdir(dp));) {
+    if (de->d_name[0] == '.' && (!de->d_name[1] || (de->d_name[1] == '.' && !de->d_name[2])))
+      continue;
+    char path[2048];
+    if (snprintf(path, sizeof path, "%s/%s", dir, de->d_name) >= (int)sizeof path)
+      continue;
+    struct stat st;
+    if (lstat(path, &st) != 0)
+      continue;
+    if (S_ISDIR(st.st_mode)) {
+      if (depth > 0)
+        n += clean_stale(path, depth - 1);
+      continue;
+    }
+    const long pid = S_ISREG(st.st_mode) ? tmp_pid(de->d_name) : 0;
+    if (pid > 0 && pid != self && kill((pid_t)pid, 0) != 0 && errno == ESRCH &&
+        unlink(path) == 0)
+      n++;
+  }
+  closedir(dp);
+  return n;
+}
+
+int gu_clean_stale_tmp(const char *dir)
+{
+  return clean_stale(dir, 1);
 }
 
 static char g_cleanup_note[512];

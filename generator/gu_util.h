@@ -22,10 +22,17 @@ typedef struct gu_out {
   FILE *f;
   char path[1024];
   char tmp[1100];
+  int finished; /* gu_out_finish done, gu_out_install not yet */
 } gu_out;
 int gu_out_open(gu_out *o, const char *path);   /* 0 or -1 (errno set) */
 int gu_out_commit(gu_out *o);                   /* 0 or -1; temp removed on error */
 void gu_out_abort(gu_out *o);
+/* gu_out_commit in two steps, for files that must appear together (a header
+ * and its source): finish = flush, fsync and close the temporary (removed on
+ * error); install = rename it into place.  Finish every file of the set
+ * first, then install them, so that a write error leaves none replaced. */
+int gu_out_finish(gu_out *o);                   /* 0 or -1 (errno set) */
+int gu_out_install(gu_out *o);                  /* 0 or -1 (errno set) */
 
 /* A PNG file a library wrote at tmp, checked whole (the signature, and the
  * IEND chunk last: a full disk cuts a file short) and put at path as gu_out
@@ -83,6 +90,13 @@ void gu_interrupt_disarm(void);
  * none; disarm clears it): what happens next, said at once, before a launcher
  * such as mpirun follows its SIGTERM with SIGKILL. */
 void gu_interrupt_note(const char *text);
+
+/* Remove the temporary files a run killed outright (SIGKILL, a crash) left in
+ * dir and in its subdirectories one level down: names ending ".tmp.<pid>" (gu_out's,
+ * and the plots' ".plot.tmp.<pid>") or ".tmp.<pid>.png" (the plots' names
+ * before) whose process no longer exists.  For a
+ * directory the caller holds the lock of (gu_dir_lock).  Returns how many. */
+int gu_clean_stale_tmp(const char *dir);
 
 /* Temporary files being written, which a SIGINT or SIGTERM caught by
  * gu_cleanup_arm's handler removes (gu_out registers its own; the plots

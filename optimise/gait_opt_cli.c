@@ -19,6 +19,15 @@
 #define EXIT_FAIL 1
 #define EXIT_USAGE 2
 
+/* A regular file at path, an earlier run's output this run failed to
+ * replace: removed (a link or anything else is left alone). */
+static void remove_stale(const char *path)
+{
+  struct stat st;
+  if (lstat(path, &st) == 0 && S_ISREG(st.st_mode))
+    unlink(path);
+}
+
 static void usage(int tune, FILE *f)
 {
   const char *cmd = tune ? "gait tune-gains" : "gait optimise";
@@ -712,6 +721,11 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
       rc = EXIT_USAGE;
       goto out;
     }
+    /* a search killed outright (SIGKILL) left its temporary files */
+    const int nst = gu_clean_stale_tmp(outdir);
+    if (nst > 0)
+      fprintf(stderr, "%s: removed %d temporary file(s) an interrupted run left in %s\n", cmd,
+              nst, outdir);
   }
   if (resume && access(ckpt, F_OK) != 0 && !(be->echo_rank && be->echo_rank()))
     fprintf(stderr, "%s: --resume: no checkpoint %s: starting afresh\n", cmd, ckpt);
@@ -833,17 +847,22 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
            opt_status_name(st), r.evals, r.polls, e0.f, r.f,
            r.f_status == OPT_EVAL_PENALISED ? " (penalised: see summary.json)" : "",
            started[0] ? ", '# from the start file' the others taken from --start" : "");
+  /* an output this run could not write: its namesake from an earlier run is
+     removed, so that the directory never shows that one beside this run's */
   if (gobj_write_model(P, x, mout, header, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
+    remove_stale(mout);
     werr++;
   }
   if (write_history(logpath, hout, P, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
+    remove_stale(hout);
     werr++;
   }
   gu_out o;
   if (gu_out_open(&o, sout)) {
     fprintf(stderr, "%s: %s: %s\n", cmd, sout, strerror(errno));
+    remove_stale(sout);
     werr++;
   } else {
     FILE *f = o.f;
@@ -892,6 +911,7 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     fprintf(f, "}\n");
     if (gu_out_commit(&o)) {
       fprintf(stderr, "%s: %s: %s\n", cmd, sout, strerror(errno));
+      remove_stale(sout);
       werr++;
     }
   }

@@ -109,7 +109,9 @@ static int finish(const char *tmp, const char *path, char *err, size_t errlen)
 
 static void tmp_name(char *tmp, size_t n, const char *path)
 {
-  snprintf(tmp, n, "%s.tmp.%ld.png", path, (long)getpid());
+  /* not ending in .png: a run killed outright leaves nothing a *.png glob
+     takes for a figure (gu_clean_stale_tmp removes it) */
+  snprintf(tmp, n, "%s.plot.tmp.%ld", path, (long)getpid());
 }
 
 static void range(const plot_panel *p, double *x0, double *x1, double *y0, double *y1)

@@ -10,4 +10,8 @@ if(TARGET gait AND TARGET gait_util)
   endforeach()
   set_tests_properties(sim_cli_muscles PROPERTIES LABELS "muscle;sim")
   set_tests_properties(sim_out_files PROPERTIES LABELS "muscle;sim")
+  # a file size limit and Ctrl-C: reported, no temporary left (tests/cli_signals.sh)
+  add_test(NAME cli_signals COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_signals.sh
+           $<TARGET_FILE:gait> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_signals)
+  set_tests_properties(cli_signals PROPERTIES LABELS sim TIMEOUT 120)
 endif()

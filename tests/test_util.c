@@ -204,6 +204,69 @@ int main(void)
     snprintf(cmd2, sizeof cmd2, "ls %s | grep -q '\\.tmp\\.'", root);
     CHECK(system(cmd2) != 0, "a temporary file is left in %s", root);
   }
+  /* a run killed outright left temporaries: gu_clean_stale_tmp removes those of
+     a process that no longer exists (here and one directory down), nothing
+     else: not a live process's (ours, pid 1's), not a name that only looks
+     like one, not a directory */
+  {
+    const pid_t dead = fork();
+    if (dead == 0)
+      _exit(0);
+    CHECK(dead > 0 && waitpid(dead, NULL, 0) == dead, "fork/wait");
+    char sd[600], nm[900];
+    snprintf(sd, sizeof sd, "%s/stale", root);
+    CHECK(gu_mkdir(sd) == 0, "%s: %s", sd, strerror(errno));
+    snprintf(nm, sizeof nm, "%s/sub", sd);
+    CHECK(gu_mkdir(nm) == 0, "%s: %s", nm, strerror(errno));
+    const long me = (long)getpid(), gone = (long)dead;
+    char gone_[5][200], keep[7][200];
+    snprintf(gone_[0], 200, "table.csv.tmp.%ld", gone);
+    snprintf(gone_[1], 200, "fig.png.tmp.%ld.png", gone);       /* a plot's, before */
+    snprintf(gone_[2], 200, "fig.png.plot.tmp.%ld", gone);      /* a plot's */
+    snprintf(gone_[3], 200, "sub/search.ckpt.tmp.%ld", gone);   /* one level down */
+    snprintf(gone_[4], 200, "report.html.tmp.%ld", gone);
+    snprintf(keep[0], 200, "mine.csv.tmp.%ld", me);
+    snprintf(keep[1], 200, "init.csv.tmp.1");
+    snprintf(keep[2], 200, "x.tmp.%lda", gone);
+    snprintf(keep[3], 200, "x.tmp.%ld.txt", gone);
+    snprintf(keep[4], 200, "results.csv");
+    snprintf(keep[5], 200, ".tmp.%ld", gone);                  /* no file name before it */
+    snprintf(keep[6], 200, "x.tmp.");
+    for (int k = 0; k < 12; k++) {
+      snprintf(nm, sizeof nm, "%s/%.199s", sd, k < 5 ? gone_[k] : keep[k - 5]);
+      FILE *h = fopen(nm, "w");
+      CHECK(h != NULL, "cannot write %s", nm);
+      if (h)
+        fclose(h);
+    }
+    snprintf(nm, sizeof nm, "%s/dir.tmp.%ld", sd, gone);
+    CHECK(gu_mkdir(nm) == 0, "%s: %s", nm, strerror(errno));
+    const int n = gu_clean_stale_tmp(sd);
+    CHECK(n == 5, "%d stale temporaries removed, 5 expected", n);
+    for (int k = 0; k < 12; k++) {
+      snprintf(nm, sizeof nm, "%s/%.199s", sd, k < 5 ? gone_[k] : keep[k - 5]);
+      CHECK(exists(nm) == (k >= 5), "%s %s", nm, k < 5 ? "left" : "removed");
+    }
+    snprintf(nm, sizeof nm, "%s/dir.tmp.%ld", sd, gone);
+    CHECK(is_dir(nm), "the directory %s removed", nm);
+  }
+  /* gu_out_finish / gu_out_install: nothing replaced until installed, and an
+     abort after finishing leaves the old file and no temporary */
+  {
+    char a[600], b[600];
+    snprintf(a, sizeof a, "%s/pair.h", root);
+    snprintf(b, sizeof b, "%s/pair.c", root);
+    CHECK(write_out(a, "old h\n") == 0 && write_out(b, "old c\n") == 0, "old pair");
+    gu_out oa, ob;
+    CHECK(gu_out_open(&oa, a) == 0 && gu_out_open(&ob, b) == 0, "open the pair");
+    fputs("new h\n", oa.f);
+    fputs("new c\n", ob.f);
+    CHECK(gu_out_finish(&oa) == 0 && gu_out_finish(&ob) == 0, "finish: %s", strerror(errno));
+    CHECK(has(a, "old h\n") && has(b, "old c\n"), "a finished file replaced before install");
+    CHECK(gu_out_install(&ob) == 0 && has(b, "new c\n"), "install");
+    gu_out_abort(&oa);
+    CHECK(has(a, "old h\n") && !exists(oa.tmp), "abort after finish: %s", oa.tmp);
+  }
   char cmd[600];
   snprintf(cmd, sizeof cmd, "rm -rf %s", root);
   if (system(cmd) != 0)

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "gait_cli.h"
 #include "gu_progress.h"
@@ -180,6 +181,15 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
   char path[1024]; /* dir: made by run() before the simulation */
   gu_out o;
   const int n = sm->nq;
+  /* an earlier run's set goes first: a write that fails below leaves part of
+     this run's set, never this run's files beside an earlier run's */
+  static const char *const set[3] = {"samples.csv", "events.csv", "summary.json"};
+  for (int k = 0; k < 3; k++) {
+    struct stat st;
+    snprintf(path, sizeof path, "%s/%s", dir, set[k]);
+    if (lstat(path, &st) == 0 && S_ISREG(st.st_mode))
+      unlink(path);
+  }
   snprintf(path, sizeof path, "%s/samples.csv", dir);
   if (gu_out_open(&o, path)) {
     fprintf(stderr, "gait simulate: %s: %s\n", path, strerror(errno));
@@ -528,8 +538,12 @@ static int run(int argc, char **argv)
   int rc = v.walks ? GAIT_EXIT_OK : GAIT_EXIT_FAIL;
   if (mus.failures)
     rc = GAIT_EXIT_FAIL;
-  if (out && write_outputs(out, &m, &sm, &r, &v, &mus))
-    rc = GAIT_EXIT_USAGE;
+  if (out && write_outputs(out, &m, &sm, &r, &v, &mus)) {
+    /* the run worked, its files did not get written (a full disk, a size
+       limit): a failure, not bad usage */
+    fprintf(stderr, "gait simulate: the outputs in %s are incomplete (exit 1)\n", out);
+    rc = GAIT_EXIT_FAIL;
+  }
   free(mus.F);
   free(mus.rate);
   rt_sim_result_free(&r);

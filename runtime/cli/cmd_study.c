@@ -311,14 +311,22 @@ static int run(int argc, char **argv)
                                  : strerror(errno));
     rc = GAIT_EXIT_USAGE;
   }
+  if (rc == GAIT_EXIT_OK) {
+    /* a study or search killed outright (SIGKILL) left its temporary files */
+    const int nst = gu_clean_stale_tmp(out);
+    if (nst > 0)
+      fprintf(stderr, "gait study: removed %d temporary file(s) an interrupted run left in %s\n",
+              nst, out);
+  }
   if (rc == GAIT_EXIT_OK && !no_opt && gu_mkdir(ckdir)) {
     fprintf(stderr, "gait study: %s: %s\n", ckdir, strerror(errno));
     rc = GAIT_EXIT_USAGE;
   }
   /* an interrupt outside the searches (a walker's simulation, the outputs)
      removes the file being written and says so */
-  gu_cleanup_arm("\ngait study: interrupted: the outputs written so far are whole, the rest "
-                 "not written; the searches' checkpoints are kept (--resume)\n");
+  gu_cleanup_arm("\ngait study: interrupted: the outputs written so far (the 'wrote' lines) "
+                 "are whole, the rest not written (an earlier run's files of their names are "
+                 "that run's); the searches' checkpoints are kept (--resume)\n");
   study_walker *w[8];
   int nw = 0;
   gobj_study_cfg ocfg = gobj_study_default_cfg(quick); /* every walker's search */
@@ -367,7 +375,7 @@ static int run(int argc, char **argv)
     if (failed) {
       fprintf(stderr, "gait study: %s\n", err);
       free(w[nw]);
-      rc = GAIT_EXIT_USAGE;
+      rc = failed == -3 ? GAIT_EXIT_FAIL : GAIT_EXIT_USAGE; /* -3: a write failed */
       break;
     }
     if (*ocfg.interrupt) { /* came after the search, while the walker was simulated */

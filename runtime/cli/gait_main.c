@@ -1,6 +1,9 @@
 /* gait — predictive gait simulation toolchain: one tool, many subcommands. */
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
+
+#include "gu_util.h"
 
 #include "gait_cli.h"
 
@@ -56,8 +59,21 @@ int main(int argc, char **argv)
     return GAIT_EXIT_OK;
   }
   for (int i = 0; commands[i]; i++)
-    if (!strcmp(argv[1], commands[i]->name))
+    if (!strcmp(argv[1], commands[i]->name)) {
+      /* a file size limit (ulimit -f) is a write error (EFBIG) that the
+         writer reports and cleans up after, not a kill that leaves its
+         temporary file */
+      signal(SIGXFSZ, SIG_IGN);
+      /* Ctrl-C / SIGTERM: the temporary files being written are removed and
+         the process ends by the signal (a command with more to say, such as
+         optimise or study, arms its own note) */
+      static char note[160];
+      snprintf(note, sizeof note,
+               "\ngait %s: interrupted: no output file was left half-written\n",
+               commands[i]->name);
+      gu_cleanup_arm(note);
       return commands[i]->run(argc - 1, argv + 1);
+    }
   fprintf(stderr, "gait: unknown command '%s' (see 'gait --help')\n", argv[1]);
   return GAIT_EXIT_USAGE;
 }
