@@ -142,7 +142,7 @@ int gobj_study_optimise(const gm_model *m, const rt_sim_model *sm, const study_o
   if (st == OPT_ERR_IO || st == OPT_ERR_INPUT || st == OPT_INTERRUPTED) {
     snprintf(out->message, sizeof out->message, "%.240s", r.message);
     free(P);
-    return st == OPT_INTERRUPTED ? -2 : -1;
+    return st == OPT_INTERRUPTED ? -2 : st == OPT_ERR_IO ? -3 : -1;
   }
   if (r.resumed && s.checkpoint) {
     /* the earlier sessions' evaluations, from the checkpoint's evaluated

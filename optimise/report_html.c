@@ -78,6 +78,13 @@ int report_png(FILE *f, const char *png_path, const char *alt)
   return 0;
 }
 
+void report_missing(FILE *f, const char *caption)
+{
+  fputs("<p class=\"missing\">not available (this run did not write it): ", f);
+  report_escape(f, caption);
+  fputs("</p>\n", f);
+}
+
 int report_csv_table(FILE *f, const char *csv_path, const char *caption)
 {
   size_t n = 0;

@@ -23,6 +23,9 @@ int report_png(FILE *f, const char *png_path, const char *alt);
 
 /* A table from a CSV file (first row the header), escaped.  Returns 0/-1. */
 int report_csv_table(FILE *f, const char *csv_path, const char *caption);
+/* A figure or table this run did not write: said in its place (an older file
+ * of its name in the directory is not shown as this run's). */
+void report_missing(FILE *f, const char *caption);
 
 /* The animation of one walker: nframe frames of nseg segments (x0 y0 x1 y1, m),
  * side[s] colours (1 right, -1 left, 0 trunk), dt s per frame. */

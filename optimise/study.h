@@ -67,7 +67,8 @@ typedef struct study_opt_out {
  * (the model file's values), run the pattern search over the trajectory
  * coefficients and fill out.  Returns 0 when it ran, 1 when no optimisation
  * is available (out->ran = 0, out->message says why), -1 on failure, -2 when
- * the search was interrupted (a signal; out->message says where it stopped). */
+ * the search was interrupted (a signal; out->message says where it stopped),
+ * -3 when it could not write a file (its checkpoint). */
 typedef int (*study_optimise_fn)(const gm_model *m, const rt_sim_model *sm,
                                  const study_opts *o, void *user, study_opt_out *out);
 
@@ -163,8 +164,9 @@ int study_write_all(const char *dir, study_walker *const *w, int nw, const study
 /* Run one model file for the study: load it, build the simulation, call the
  * optimisation hook (NULL: study_optimise_unavailable, no optimisation)
  * and simulate the optimised coefficients when it ran, else the initial gait.
- * w->opt receives the hook's answer.  Returns 0, -1 (message in err), or -2
- * when the hook was interrupted (err says where). */
+ * w->opt receives the hook's answer.  Returns 0, -1 (message in err), -2
+ * when the hook was interrupted (err says where), or -3 when the hook could
+ * not write a file (its checkpoint: a full disk, say). */
 int study_run_model(const char *path, const study_opts *o, study_optimise_fn hook, void *user,
                     study_walker *w, char *err, size_t errlen);
 

@@ -42,6 +42,8 @@ int study_run_loaded(const gm_model *m, const study_opts *o, study_optimise_fn h
   }
   if (hr < 0) {
     snprintf(err, errlen, "%s: optimisation failed: %s", path, op->message);
+    if (hr == -3)
+      rc = -3; /* a file it could not write (its checkpoint): not bad input */
     goto out;
   }
   int optimised = 0;

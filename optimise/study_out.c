@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "cycle_avg.h"
 #include "gu_util.h"
@@ -234,6 +235,8 @@ int study_data_check(const char *data_dir, char *err, size_t errlen)
   return rc;
 }
 
+#define STUDY_MAXOUT 256 /* output files of one study (about 5 per walker and 15 more) */
+
 /* ---- Cycle bounds of a walker --------------------------------------------- */
 static int bounds_skip(const study_walker *w, const study_opts *o, int side, double skip,
                        double *b)
@@ -313,8 +316,18 @@ typedef struct outctx {
   int nfail;
   char err[1024];
   char notes[3][sizeof ((study_table *)0)->notes]; /* Tables 7.1, 7.2, energy: for the report */
+  char written[STUDY_MAXOUT][96]; /* the files this run wrote (the report shows only these) */
+  int nwritten;
 } outctx;
 
+static void path_of(char *buf, size_t n, const outctx *c, const char *name)
+{
+  snprintf(buf, n, "%s/%s", c->dir, name);
+}
+
+/* One output's result ("a.csv" or "a.csv, a.txt").  A written file joins the
+ * run's set; a failed one's namesake from an earlier run is removed, so that
+ * no older file stands in the directory as this run's. */
 static void logf_(outctx *c, const char *what, const char *file, int ok)
 {
   if (!ok)
@@ -322,12 +335,40 @@ static void logf_(outctx *c, const char *what, const char *file, int ok)
   if (c->log)
     fprintf(c->log, "  %-7s %s%s%s\n", ok ? "wrote" : "FAILED", file, ok ? "" : ": ",
             ok ? "" : c->err);
+  for (const char *f = file; *f;) {
+    const char *e = strchr(f, ',');
+    const size_t n = e ? (size_t)(e - f) : strlen(f);
+    char name[96], path[1200];
+    snprintf(name, sizeof name, "%.*s", (int)(n < sizeof name ? n : sizeof name - 1), f);
+    if (ok && c->nwritten < STUDY_MAXOUT)
+      snprintf(c->written[c->nwritten++], sizeof c->written[0], "%s", name);
+    if (!ok) {
+      path_of(path, sizeof path, c, name);
+      struct stat st;
+      if (lstat(path, &st) == 0 && S_ISREG(st.st_mode))
+        unlink(path);
+    }
+    f += n;
+    while (*f == ',' || *f == ' ')
+      f++;
+  }
   (void)what;
 }
 
-static void path_of(char *buf, size_t n, const outctx *c, const char *name)
+/* An output that could not even be started for want of memory: FAILED, as
+ * any other (never left out of the count). */
+static void log_oom(outctx *c, const char *file)
 {
-  snprintf(buf, n, "%s/%s", c->dir, name);
+  snprintf(c->err, sizeof c->err, "out of memory");
+  logf_(c, "output", file, 0);
+}
+
+static int was_written(const outctx *c, const char *name)
+{
+  for (int i = 0; i < c->nwritten; i++)
+    if (!strcmp(c->written[i], name))
+      return 1;
+  return 0;
 }
 
 /* The walkers shown in a figure set: normal (0) or prosthetic (1). */
@@ -381,6 +422,7 @@ static void fig_joint(outctx *c, study_walker **ws, int k, int kind, const char 
   if (!fig || !b) {
     free(fig);
     free(b);
+    log_oom(c, file);
     return;
   }
   double bd[CYCLE_MAXSTRIDE];
@@ -469,6 +511,7 @@ static void fig_muscles(outctx *c, study_walker **ws, int k, const char *file, c
   if (!fig || !b) {
     free(fig);
     free(b);
+    log_oom(c, file);
     return;
   }
   /* union of groups, in the first walker's order */
@@ -549,6 +592,7 @@ static void fig_sticks(outctx *c, const study_walker *w, const char *file)
   double *xref = calloc((size_t)nf, sizeof *xref), *tl = calloc((size_t)nf, sizeof *tl);
   if (!seg || !xref || !tl) {
     free(seg), free(xref), free(tl);
+    log_oom(c, file);
     return;
   }
   double t0 = w->t_skip;
@@ -583,6 +627,7 @@ static void fig_history(outctx *c, const study_walker *w, const char *file)
          *best = calloc(2 * (size_t)op->nhist + 2, sizeof *best);
   if (!fig || !x || !y || !bx || !best) {
     free(fig), free(x), free(y), free(bx), free(best);
+    log_oom(c, file);
     return;
   }
   /* The values a pattern search compares are penalised by 10000 per second
@@ -671,8 +716,10 @@ static void walker_header(study_table *t, const char *first, study_walker *const
 static void table71(outctx *c, study_walker *const *w, int nw)
 {
   study_table *t = calloc(1, sizeof *t);
-  if (!t)
+  if (!t) {
+    log_oom(c, "table7_1.csv, table7_1.txt");
     return;
+  }
   const study_walker *ref = normal_of(w, nw);
   const double norm = ref && ref->fatigue_total > 0 ? 100.0 / ref->fatigue_total : NAN;
   stab_init(t, "Table 7.1: muscle fatigue distribution (normalised: normal model's total = 100)",
@@ -900,8 +947,10 @@ static void ratio_notes(study_table *t, study_walker *const *w, int nw, const do
 static void table72(outctx *c, study_walker *const *w, int nw)
 {
   study_table *t = calloc(1, sizeof *t);
-  if (!t)
+  if (!t) {
+    log_oom(c, "table7_2.csv, table7_2.txt");
     return;
+  }
   stab_init(t, "Table 7.2: muscle fatigue per unit distance travelled", 1 + 2 * nw);
   walker_header(t, "quantity", w, nw);
   static const char *const q[7] = {"Total muscle fatigue (MPa s)", "Distance travelled (m)",
@@ -1050,6 +1099,7 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
   energy_row *e = calloc((size_t)nw + 1, sizeof *e);
   if (!t || !e) {
     free(t), free(e);
+    log_oom(c, "table_energy.csv, table_energy.txt");
     return;
   }
   for (int i = 0; i < nw; i++) {
@@ -1181,16 +1231,16 @@ static void export_walker(outctx *c, const study_walker *w)
   path_of(path, sizeof path, c, file);
   logf_(c, "mot", file, mot_write(path, &md, c->err, sizeof c->err) == 0);
 
+  static const char *const jn[3] = {"hip_flexion", "knee_flexion", "ankle_dorsiflexion"};
+  static const char *const tn[3] = {"hip_extensor", "knee_extensor", "ankle_plantarflexor"};
   snprintf(file, sizeof file, "%s_timeseries.csv", w->name);
   path_of(path, sizeof path, c, file);
   gu_out o;
   if (gu_out_open(&o, path)) {
     snprintf(c->err, sizeof c->err, "%s", strerror(errno));
     logf_(c, "csv", file, 0);
-    return;
+    goto cycle; /* the cycle file is tried whatever became of this one */
   }
-  static const char *const jn[3] = {"hip_flexion", "knee_flexion", "ankle_dorsiflexion"};
-  static const char *const tn[3] = {"hip_extensor", "knee_extensor", "ankle_plantarflexor"};
   fprintf(o.f, "time_s,t_ofs_s,pelvis_tx_m,pelvis_ty_m,pelvis_tilt_deg");
   for (int s = 0; s < 2; s++)
     for (int j = 0; j < 3; j++)
@@ -1222,10 +1272,11 @@ static void export_walker(outctx *c, const study_walker *w)
   if (gu_out_commit(&o)) {
     snprintf(c->err, sizeof c->err, "%s", strerror(errno));
     logf_(c, "csv", file, 0);
-    return;
+  } else {
+    logf_(c, "csv", file, 1);
   }
-  logf_(c, "csv", file, 1);
 
+cycle:
   /* cycle averages of the right leg */
   snprintf(file, sizeof file, "%s_cycle.csv", w->name);
   path_of(path, sizeof path, c, file);
@@ -1233,8 +1284,11 @@ static void export_walker(outctx *c, const study_walker *w)
   const int nb = bounds_of(w, c->o, 0, bd);
   const int nch = 3 + 3 + 2 + w->nmus;
   cycle_stat *st = calloc((size_t)nch, sizeof *st);
-  if (!st)
+  if (!st) {
+    snprintf(c->err, sizeof c->err, "out of memory");
+    logf_(c, "cycle csv", file, 0);
     return;
+  }
   char hdr[STUDY_MAXMUS + 8][64];
   int ch = 0;
   for (int j = 0; j < 3; j++) {
@@ -1332,7 +1386,10 @@ static void report(outctx *c, study_walker *const *w, int nw, const char *const 
     {"table_energy.csv", "Chapter 2: mechanical energy estimates and fatigue per metre"}};
   for (int i = 0; i < 3; i++) {
     path_of(path, sizeof path, c, tabs[i][0]);
-    report_csv_table(f, path, tabs[i][1]);
+    if (was_written(c, tabs[i][0]))
+      report_csv_table(f, path, tabs[i][1]);
+    else
+      report_missing(f, tabs[i][1]);
     /* the table's notes (what ours is, the thesis's values, ratios, ordering
        and why ours differs), one paragraph per line, as in its .txt file */
     fprintf(f, "<div class=\"notes\" id=\"notes%d\">\n", i + 1);
@@ -1352,7 +1409,10 @@ static void report(outctx *c, study_walker *const *w, int nw, const char *const 
   fputs("<h2>Figures</h2>\n", f);
   for (int i = 0; i < nfig; i++) {
     path_of(path, sizeof path, c, figs[i]);
-    report_png(f, path, figcap[i]);
+    if (was_written(c, figs[i]))
+      report_png(f, path, figcap[i]);
+    else /* not drawn by this run: an older file of its name is not shown */
+      report_missing(f, figcap[i]);
   }
   fputs("<h2>Animation</h2>\n", f);
   if (nw > 0) {
@@ -1381,7 +1441,9 @@ static void report(outctx *c, study_walker *const *w, int nw, const char *const 
 int study_write_all(const char *dir, study_walker *const *w, int nw, const study_opts *o,
                     const char *data_dir, FILE *log)
 {
-  outctx c = {dir, o, data_dir ? data_dir : "data", log, 0, "", {""}};
+  outctx c;
+  memset(&c, 0, sizeof c);
+  c.dir = dir, c.o = o, c.data_dir = data_dir ? data_dir : "data", c.log = log;
   if (gu_mkdir(dir)) {
     if (log)
       fprintf(log, "%s: %s\n", dir, strerror(errno));

@@ -38,6 +38,15 @@ if(TARGET gait_opt AND EXISTS ${PROJECT_SOURCE_DIR}/runtime/cli/cmd_study.c)
            ${PROJECT_SOURCE_DIR}/models ${PROJECT_SOURCE_DIR}/data
            ${CMAKE_CURRENT_BINARY_DIR}/study_resume)
   set_tests_properties(study_resume PROPERTIES LABELS study TIMEOUT 300 ENVIRONMENT "${_study_env}")
+  # a figure this run could not write: "not available" in the report, never
+  # an earlier run's file of its name (tests/study_stale_figure.sh)
+  add_test(NAME study_stale_figure
+           COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY
+                   sh ${CMAKE_CURRENT_LIST_DIR}/study_stale_figure.sh
+                   $<TARGET_FILE:test_study_drv> ${_study_out} ${PROJECT_SOURCE_DIR}/models
+                   ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(study_stale_figure PROPERTIES LABELS study SKIP_RETURN_CODE 77
+                       FIXTURES_REQUIRED study_quick TIMEOUT 120 ENVIRONMENT "${_study_env}")
   # The report in a real browser: the animation script must have drawn its
   # first frame (data-anim-ready="1" in the DOM Chromium dumps).
   add_test(NAME study_report_chromium
