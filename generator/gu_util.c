@@ -11,6 +11,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -131,7 +132,14 @@ int gu_png_install(const char *tmp, const char *path, char *err, size_t errlen)
   if (!png || n < 8 + 12 || memcmp(png, "\x89PNG\r\n\x1a\n", 8) ||
       memcmp(png + n - 12, iend, 12)) {
     free(png);
-    snprintf(err, errlen, "%s: the plotting library wrote no complete PNG (%zu bytes)", path, n);
+    /* the library does not report its write errors: a full file system is
+       the likely one, said when it is so */
+    char dir[1024];
+    struct statvfs vs;
+    const int full = split_dir(path, dir, sizeof dir) && statvfs(dir, &vs) == 0 &&
+                     vs.f_bavail == 0;
+    snprintf(err, errlen, "%s: the plotting library wrote no complete PNG (%zu bytes)%s", path,
+             n, full ? ": no space left on the file system" : "");
     return -1;
   }
   gu_out o;

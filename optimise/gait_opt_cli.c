@@ -776,6 +776,12 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     rc = 128 + (int)*s.interrupt;
     goto out;
   }
+  if (*s.interrupt && rank == 0 && (st == OPT_CONVERGED || st == OPT_MAX_EVALS))
+    /* the signal came during the last poll: its note said "stopping after
+       the current poll", and that poll ended the search */
+    fprintf(stderr, "%s: that poll was the search's last (%s): nothing to resume; the answer "
+                    "and its outputs are written as usual\n",
+            cmd, st == OPT_CONVERGED ? "converged" : "evaluation budget reached");
   if (rank != 0) {
     rc = st == OPT_CONVERGED || st == OPT_MAX_EVALS ? EXIT_OK
          : st == OPT_ERR_INPUT                      ? EXIT_USAGE

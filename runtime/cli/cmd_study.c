@@ -298,7 +298,9 @@ static int run(int argc, char **argv)
     char probe[1200];
     snprintf(probe, sizeof probe, "%s/report.html", out);
     if (gu_out_check(probe) && errno != EINVAL) {
-      fprintf(stderr, "gait study: --out %s: %s\n", out, strerror(errno));
+      /* the report's own name (a directory there, say), or the directory */
+      fprintf(stderr, "gait study: --out %s: %s: %s\n", out,
+              errno == EISDIR ? probe : "cannot write into it", strerror(errno));
       rc = GAIT_EXIT_USAGE;
     }
   }
