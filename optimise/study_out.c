@@ -1128,28 +1128,22 @@ static void table_energy(outctx *c, study_walker *const *w, int nw)
   for (int i = 0; i < nw; i++)
     if (w[i] == ref && thesis_col(w[i]) == 0)
       iref = i;
-  {
+  /* the window's rows: its times, strides and distance per walker */
+  static const char *const info[3][2] = {
+    {"window (whole strides of the right leg)", "s"}, {"strides in window", "-"},
+    {"distance in window", "m"}};
+  for (int k = 0; k < 3; k++) {
     const int row = stab_row(t, NULL);
-    stab_set(t, row, 0, "window (whole strides of the right leg)");
-    stab_set(t, row, 1, "s");
-    for (int i = 0; i < nw; i++)
-      stab_set(t, row, 2 + i, "%.2f-%.2f", e[i].t0, e[i].t1);
-    stab_set(t, row, 2 + nw, "-");
-  }
-  {
-    const int row = stab_row(t, NULL);
-    stab_set(t, row, 0, "strides in window");
-    stab_set(t, row, 1, "-");
-    for (int i = 0; i < nw; i++)
-      stab_set(t, row, 2 + i, "%d", e[i].nstride);
-    stab_set(t, row, 2 + nw, "-");
-  }
-  {
-    const int row = stab_row(t, NULL);
-    stab_set(t, row, 0, "distance in window");
-    stab_set(t, row, 1, "m");
-    for (int i = 0; i < nw; i++)
-      stab_set(t, row, 2 + i, "%.3f", e[i].dist);
+    stab_set(t, row, 0, "%s", info[k][0]);
+    stab_set(t, row, 1, "%s", info[k][1]);
+    for (int i = 0; i < nw; i++) {
+      if (k == 0)
+        stab_set(t, row, 2 + i, "%.2f-%.2f", e[i].t0, e[i].t1);
+      else if (k == 1)
+        stab_set(t, row, 2 + i, "%d", e[i].nstride);
+      else
+        stab_set(t, row, 2 + i, "%.3f", e[i].dist);
+    }
     stab_set(t, row, 2 + nw, "-");
   }
   for (int m = 0; m < EN_N; m++) {
