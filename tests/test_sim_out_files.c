@@ -19,6 +19,7 @@
 #include <sys/wait.h>
 
 #include "gu_util.h"
+#include "test_json.h"
 
 #include "test_check.h"
 
@@ -317,6 +318,25 @@ int main(int argc, char **argv)
   check_walker(gait, root, tmp, "normal.yaml", normal, 9, NULL);
   check_walker(gait, root, tmp, "flexible-ankle.yaml", normal, 9, NULL);
   check_walker(gait, root, tmp, "sach.yaml", sach, 7, "r_ankle");
+  /* --no-muscles: summary.json says so ("muscles": null, still valid JSON),
+     and settle_t is the settling's full length when the walker did not fall */
+  {
+    char dir[600], c2[2048], path[700];
+    snprintf(dir, sizeof dir, "%s/nomus", tmp);
+    snprintf(c2, sizeof c2,
+             "%s simulate --model %s/models/normal.yaml --time 1 --no-muscles --quiet --out %s "
+             "> %s.txt 2>&1", gait, root, dir, dir);
+    const int rc = system(c2);
+    CHECK(rc != -1 && WIFEXITED(rc), "--no-muscles: simulate did not run");
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *sum = gu_read_file(path, NULL);
+    CHECK(sum && tj_valid(sum), "--no-muscles: %s missing or not JSON", path);
+    CHECK(sum && strstr(sum, "\n  \"muscles\": null,\n"), "--no-muscles: no \"muscles\": null");
+    CHECK(sum && strstr(sum, "\"settled_s\": 10.000000") &&
+              strstr(sum, "\"settle_t\": 10.000000") && strstr(sum, "\"settle_fell\": false"),
+          "--no-muscles: settled_s / settle_t / settle_fell not 10, 10, false");
+    free(sum);
+  }
   char cmd[600];
   snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
   if (system(cmd) != 0)

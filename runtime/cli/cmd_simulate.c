@@ -272,7 +272,9 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
   gu_json_kstr(f, "status", rt_sim_status_str(r->status), ",\n  ");
   gu_json_kstr(f, "message", r->message, ",\n  ");
   gu_json_knum(f, "t_final", "%.6f", r->t_final, ",\n  ");
-  gu_json_knum(f, "settled_s", "%.6f", r->settled, ",\n");
+  gu_json_knum(f, "settled_s", "%.6f", r->settled, ",\n  ");
+  /* how far the settling got: settled_s, or where the walker fell in it */
+  gu_json_knum(f, "settle_t", "%.6f", r->settle_fell ? r->settle_t : r->settled, ",\n");
   fprintf(f, "  \"settle_fell\": %s,\n  \"walks\": %s,\n  ", r->settle_fell ? "true" : "false",
           v->walks ? "true" : "false");
   gu_json_knum(f, "distance_m", "%.6f", v->distance, ",\n  ");
@@ -303,6 +305,8 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
       gu_json_knum(f, "share", "%.9g", mus->share[i], "}");
     }
     fprintf(f, "]},\n");
+  } else {
+    fputs("  \"muscles\": null,\n", f); /* --no-muscles, or a model without muscles */
   }
   fprintf(f, "  \"checks\": [\n");
   for (int i = 0; i < v->ncheck; i++) {
