@@ -105,7 +105,15 @@ const char *gen_cfile_name_why(const char *s)
     "assert", "complex", "ctype", "errno", "fenv", "float", "inttypes", "iso646", "limits",
     "locale", "math", "setjmp", "signal", "stdalign", "stdarg", "stdatomic", "stdbool",
     "stddef", "stdint", "stdio", "stdlib", "stdnoreturn", "string", "tgmath", "threads",
-    "time", "uchar", "wchar", "wctype"};
+    "time", "uchar", "wchar", "wctype",
+    /* glibc's and POSIX's, which the standard ones include (features.h) or a
+       user's file may */
+    "features", "alloca", "endian", "byteswap", "unistd", "fcntl", "pthread", "sched",
+    "strings", "dirent", "dlfcn", "getopt", "libgen", "malloc", "memory", "poll", "pwd",
+    "grp", "regex", "semaphore", "spawn", "syslog", "termios", "utime", "glob", "fnmatch",
+    "iconv", "langinfo", "monetary", "netdb", "search", "wordexp", "error", "execinfo",
+    "values", "link", "elf", "sysexits", "ucontext", "mqueue", "nl_types", "aio", "cpio",
+    "tar", "utmp", "utmpx", "ulimit", "stdc"};
   const size_t n = strlen(s);
   if (n == 0)
     return "an empty name";
@@ -121,7 +129,7 @@ const char *gen_cfile_name_why(const char *s)
       return "a C keyword (or main)";
   for (size_t i = 0; i < sizeof headers / sizeof *headers; i++)
     if (!strcmp(s, headers[i]))
-      return "the name of a standard C header, which DIR/<name>.h would hide";
+      return "the name of a standard C or system header, which DIR/<name>.h would hide";
   if (!strcmp(s, "gen") || !strncmp(s, "gen_", 4))
     return "the generator's own prefix (gen_desc.h, gen_math.h, the gen_desc type)";
   return NULL;

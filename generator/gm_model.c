@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h> /* strcasecmp: names that differ only in case */
+#include <sys/stat.h>
 #include <yaml.h>
 
 #define GM_PI 3.14159265358979323846
@@ -38,6 +39,10 @@ typedef struct stage {  /* a body before parents are resolved and sorted */
 
 typedef struct rd {
   yaml_document_t doc;
+  const char *buf;                       /* the file's text (explicit tags are read off it) */
+  size_t len;
+  size_t *line_off;                      /* byte offset of each line's start */
+  size_t nline;
   const char *file;
   char *err;
   size_t errlen;
@@ -240,15 +245,46 @@ typedef struct gm_range { double lo, hi; char lo_open, hi_open; } gm_range;
 #define R_POSITION {-100.0, 100.0, 0, 0} /* m, a point in a body's frame or the floor */
 #define R_ARM {-100.0, 100.0, 0, 0}  /* cm, a muscle's moment arm */
 
+/* v in the fewest digits that read back as v (9.88, not 9.8800000000000008;
+ * 10000.000000000002 where 15 digits would say 10000). */
+static const char *exact(char *b, size_t n, double v) {
+  for (int p = 15; p <= 17; p++) {
+    snprintf(b, n, "%.*g", p, v);
+    if (strtod(b, NULL) == v) break;
+  }
+  return b;
+}
+
 static int check_range(rd *r, int line, const char *f, double v, gm_range g) {
   int ok = (g.lo_open ? v > g.lo : v >= g.lo) && (g.hi_open ? v < g.hi : v <= g.hi);
   if (ok) return 0;
+  char vb[32];
   if (isinf(g.hi))
-    return fail(r, line, f, "must be %s %g (got %.15g)", g.lo_open ? ">" : ">=", g.lo, v);
+    return fail(r, line, f, "must be %s %g (got %s)", g.lo_open ? ">" : ">=", g.lo,
+                exact(vb, sizeof vb, v));
   if (isinf(g.lo))
-    return fail(r, line, f, "must be %s %g (got %.15g)", g.hi_open ? "<" : "<=", g.hi, v);
-  return fail(r, line, f, "must be in %c%g, %g%c (got %.15g)", g.lo_open ? '(' : '[', g.lo, g.hi,
-              g.hi_open ? ')' : ']', v);
+    return fail(r, line, f, "must be %s %g (got %s)", g.hi_open ? "<" : "<=", g.hi,
+                exact(vb, sizeof vb, v));
+  return fail(r, line, f, "must be in %c%g, %g%c (got %s)", g.lo_open ? '(' : '[', g.lo, g.hi,
+              g.hi_open ? ')' : ']', exact(vb, sizeof vb, v));
+}
+
+/* 1 when the node's text starts with an explicit tag (`!!str 1`, `!x 1`, after
+ * an anchor `&a`): libyaml gives `!!str 1` the tag of a plain scalar, so the
+ * tag is read off the file's text at the node's start. */
+static int has_tag(const rd *r, const yaml_node_t *n) {
+  /* the mark counts characters, not bytes: its line's start, then `column`
+     UTF-8 characters along it */
+  if (!r->buf || !r->line_off || n->start_mark.line >= r->nline) return 0;
+  size_t i = r->line_off[n->start_mark.line];
+  for (size_t c = 0; c < n->start_mark.column && i < r->len; c++)
+    do i++; while (i < r->len && ((unsigned char)r->buf[i] & 0xC0) == 0x80);
+  if (i >= r->len) return 0;
+  if (r->buf[i] == '&') { /* an anchor first: its name, then blanks */
+    while (i < r->len && r->buf[i] != ' ' && r->buf[i] != '\t' && r->buf[i] != '\n') i++;
+    while (i < r->len && (r->buf[i] == ' ' || r->buf[i] == '\t')) i++;
+  }
+  return i < r->len && r->buf[i] == '!';
 }
 
 static int as_num(rd *r, const yaml_node_t *n, const char *f, double *out) {
@@ -257,6 +293,9 @@ static int as_num(rd *r, const yaml_node_t *n, const char *f, double *out) {
   if (!is_scalar(n)) return fail(r, line_of(n), f, "expected a number, got a %s", kind(n));
   if (n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
     return fail(r, line_of(n), f, "expected a number, got a quoted string");
+  if (has_tag(r, n))
+    return fail(r, line_of(n), f, "expected a number, got a tagged value ('!...'): write the "
+                "number alone");
   const char *s = sval(n);
   size_t len = n->data.scalar.length;
   int ok = len > 0 && len < 64 && strlen(s) == len;
@@ -276,6 +315,8 @@ static int as_num(rd *r, const yaml_node_t *n, const char *f, double *out) {
 static int as_bool(rd *r, const yaml_node_t *n, const char *f, int *out) {
   char c[48];
   if (is_null(n)) return 0; /* an optional flag written empty (~): its default, *out as it is */
+  if (is_scalar(n) && has_tag(r, n))
+    return fail(r, line_of(n), f, "expected true or false, got a tagged value ('!...')");
   if (is_scalar(n) && n->data.scalar.style == YAML_PLAIN_SCALAR_STYLE) {
     if (strcmp(sval(n), "true") == 0) { *out = 1; return 0; }
     if (strcmp(sval(n), "false") == 0) { *out = 0; return 0; }
@@ -1190,10 +1231,56 @@ int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m
   r->err = err;
   r->errlen = errlen;
   r->m = m;
+  r->buf = buf;
+  r->len = len;
+  r->nline = 1;
+  for (size_t i = 0; i < len; i++)
+    r->nline += buf[i] == '\n';
+  r->line_off = malloc(sizeof *r->line_off * r->nline);
+  if (r->line_off) {
+    size_t l = 0;
+    r->line_off[l++] = 0;
+    for (size_t i = 0; i < len; i++)
+      if (buf[i] == '\n') r->line_off[l++] = i + 1;
+  }
+  {
+    /* libyaml's time grows with the square of the flow nesting ([[[...]]]: 17 s
+       for 100 000 levels): refused at its line before the parse.  A model is
+       a few levels deep. */
+    int depth = 0, line = 1, quote = 0;
+    for (size_t i = 0; i < len; i++) {
+      const char ch = buf[i];
+      if (ch == '\n') {
+        line++;
+        if (quote == '\'') quote = 0; /* (a quoted scalar over lines: the parser says so) */
+        continue;
+      }
+      if (quote) {
+        if (ch == '\\' && quote == '"' && i + 1 < len) i++;
+        else if (ch == quote) quote = 0;
+        continue;
+      }
+      if (ch == '#' && (i == 0 || buf[i - 1] == ' ' || buf[i - 1] == '\t' || buf[i - 1] == '\n')) {
+        while (i + 1 < len && buf[i + 1] != '\n') i++; /* a comment */
+      } else if (ch == '"' || ch == '\'') {
+        quote = ch;
+      } else if (ch == '[' || ch == '{') {
+        if (++depth > GM_MAX_NESTING) {
+          fail(r, line, "yaml", "[ and { nested more than %d deep", GM_MAX_NESTING);
+          free(r->line_off);
+          free(r);
+          return -1;
+        }
+      } else if ((ch == ']' || ch == '}') && depth > 0) {
+        depth--;
+      }
+    }
+  }
   yaml_parser_t p;
   int rc = -1;
   if (!yaml_parser_initialize(&p)) {
     fail(r, 0, "yaml", "out of memory");
+    free(r->line_off);
     free(r);
     return -1;
   }
@@ -1214,6 +1301,7 @@ int gm_model_load_mem(const char *path, const char *buf, size_t len, gm_model *m
     yaml_document_delete(&r->doc);
   }
   yaml_parser_delete(&p);
+  free(r->line_off);
   free(r);
   if (rc != 0) {
     memset(m, 0, sizeof *m);
@@ -1371,6 +1459,16 @@ int gm_model_spans(const char *buf, size_t len, const gm_model *m, gm_spans *out
 
 int gm_model_load(const char *path, gm_model *m, char *err, size_t errlen) {
   size_t len = 0;
+  struct stat st;
+  if (stat(path, &st) == 0 && (!S_ISREG(st.st_mode) || st.st_size > GM_MAX_FILE)) {
+    /* a device (/dev/zero) would be read without end, a FIFO would block */
+    if (err && errlen)
+      snprintf(err, errlen, "%s:0: (file): %s", path,
+               !S_ISREG(st.st_mode) ? "not a regular file (a model is read from a file)"
+                                    : "larger than the 4 MB a model file may be");
+    if (m) memset(m, 0, sizeof *m);
+    return -1;
+  }
   char *buf = gu_read_file(path, &len);
   if (!buf) {
     if (err && errlen) snprintf(err, errlen, "%s:0: (file): cannot read: %s", path, strerror(errno));

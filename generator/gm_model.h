@@ -34,6 +34,8 @@
 #define GM_MAX_JOINTS 32  /* joints that muscles may cross */
 #define GM_MAX_FOURIER 8  /* harmonics per trajectory */
 #define GM_MAX_TRAJ 16
+#define GM_MAX_NESTING 64          /* [ and { levels in a model file */
+#define GM_MAX_FILE (4L << 20)     /* bytes of a model file */
 
 typedef enum gm_joint_type {
   GM_JOINT_ROOT = 0,  /* free planar root: coordinates x, y, pitch */

@@ -181,7 +181,8 @@ int main(int argc, char **argv)
   /* names that cannot name generated code: refused, with the reason */
   {
     static const char *const bad[][2] = {
-      {"int", "a C keyword"}, {"math", "standard C header"}, {"gen", "generator's own"},
+      {"int", "a C keyword"}, {"math", "standard C or system header"},
+      {"features", "standard C or system header"}, {"gen", "generator's own"},
       {"gen_x", "generator's own"}, {"_x", "starting with a letter"},
       {"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa", "longer than the 40"}};
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {

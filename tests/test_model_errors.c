@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static int failures, checks;
 static gm_model M; /* large: keep it off the stack */
@@ -279,6 +280,21 @@ static void in_memory_cases(void) {
   expect_sub("yaml .inf", BASE, "mass: 1.0", "mass: .inf", 5, "bodies[0].mass", "is not a number");
   expect_sub("yaml .nan", BASE, "izz: 0.1", "izz: .nan", 6, "bodies[0].izz", "is not a number");
   expect_sub("quoted number", BASE, "mass: 1.0", "mass: \"1.0\"", 5, "bodies[0].mass", "quoted string");
+  /* an explicit tag: !!str is a string (libyaml gives it a plain scalar's tag),
+     a custom tag is not a number either; after an anchor too */
+  expect_sub("!!str number", BASE, "mass: 1.0", "mass: !!str 1.0", 5, "bodies[0].mass",
+             "tagged value");
+  expect_sub("custom-tag number", BASE, "mass: 1.0", "mass: !custom 1.0", 5, "bodies[0].mass",
+             "tagged value");
+  expect_sub("anchored tagged number", BASE, "mass: 1.0", "mass: &m !!float 1.0", 5,
+             "bodies[0].mass", "tagged value");
+  /* after a line with multi-byte characters (libyaml's marks count characters) */
+  expect_sub("tagged number after UTF-8", BASE, "mass: 1.0\n    izz: 0.1",
+             "mass: 1.0  # \xc3\xa9\xe2\x80\x94\xe2\x80\x94\n    izz: !!str 0.1", 6, "bodies[0].izz",
+             "tagged value");
+  /* just above a limit: the digits that make it so */
+  expect_sub("mass a hair over 10000", BASE, "mass: 1.0", "mass: 10000.000000000002", 5,
+             "bodies[0].mass", "must be in (0, 10000] (got 10000.000000000002)");
   expect_sub("list as number", BASE, "mass: 1.0", "mass: [1.0]", 5, "bodies[0].mass", "got a list");
   expect_sub("com of one number", BASE, "com: [0.0, -0.5]", "com: [0.0]", 8, "bodies[0].com", "two numbers");
   expect_sub("com not numeric", BASE, "com: [0.0, -0.5]", "com: [0.0, x]", 8, "bodies[0].com[1]", "not a number");
@@ -526,6 +542,56 @@ static void small_buffers(void) {
   if (rc == 0 || strncmp(e2, "/nonexistent/none.yaml:0: (file): cannot read", 45) != 0) {
     failures++;
     fprintf(stderr, "FAIL missing file: %s\n", e2);
+  }
+  /* not a regular file (a device is read without end, a FIFO blocks) */
+  rc = gm_model_load("/dev/null", &M, e2, sizeof e2);
+  check_msg("a device as the model", rc, e2, "/dev/null", 0, "(file)", "not a regular file");
+  /* larger than 4 MB: refused before it is read */
+  {
+    char big[] = "/tmp/gait-model-big-XXXXXX";
+    const int fd = mkstemp(big);
+    const int made = fd >= 0 && ftruncate(fd, (off_t)GM_MAX_FILE + 1) == 0;
+    if (fd >= 0)
+      close(fd);
+    checks++;
+    if (!made) {
+      failures++;
+      fprintf(stderr, "FAIL cannot make %s\n", big);
+    } else {
+      rc = gm_model_load(big, &M, e2, sizeof e2);
+      check_msg("a 4 MB + 1 model file", rc, e2, big, 0, "(file)", "larger than the 4 MB");
+    }
+    unlink(big);
+  }
+  /* [ and { nested deeper than GM_MAX_NESTING: refused at the line before
+     libyaml's parse (whose time grows with the square of the depth) */
+  {
+    const int n = 100000;
+    char *t = malloc((size_t)2 * n + 64);
+    if (t) {
+      int k = sprintf(t, "name: x\njunk: ");
+      for (int i = 0; i < n; i++)
+        t[k++] = '[';
+      for (int i = 0; i < n; i++)
+        t[k++] = ']';
+      strcpy(t + k, "\n");
+      expect_text("[ nested 100 000 deep", t, 2, "yaml", "nested more than 64 deep");
+      /* 64 levels are read (and refused only for the unknown key) */
+      k = sprintf(t, "name: x\njunk: ");
+      for (int i = 0; i < 64; i++)
+        t[k++] = '[';
+      for (int i = 0; i < 64; i++)
+        t[k++] = ']';
+      strcpy(t + k, "\n");
+      char e3[512] = "";
+      rc = gm_model_load_mem("case.yaml", t, strlen(t), &M, e3, sizeof e3);
+      checks++;
+      if (rc == 0 || strstr(e3, "nested")) {
+        failures++;
+        fprintf(stderr, "FAIL 64 levels: %s\n", e3);
+      }
+      free(t);
+    }
   }
 }
 
