@@ -22,6 +22,12 @@ const gobj_range gobj_joint_range[3] = {
   {-0.8727, 0.5236}, /* ankle  -50 .. +30 deg */
 };
 
+/* rt_musc's per-leg hook: a progress line counts legs */
+static void leg_done(void *user, int done, int legs)
+{
+  gu_progress_update(user, done, legs, NULL);
+}
+
 static const char *const JN[3] = {"hip", "knee", "ankle"};
 
 gobj_def gobj_default_def(void)
@@ -507,7 +513,12 @@ double gobj_evaluate_from(const gobj_problem *P, gobj_ctx *c, const double *x,
       return e->f;
     }
     rt_musc_reset(mu); /* no warm start carried from another evaluation */
-    /* the whole run per leg (rt_musc_run: Ipopt as batched NLPs) */
+    /* the whole run per leg (rt_musc_run: Ipopt as batched NLPs); a progress
+       line (the certificate's) counts the legs as they are solved */
+    mu->on_leg = c->progress ? leg_done : NULL;
+    mu->on_leg_user = c->progress;
+    if (c->progress)
+      gu_progress_update(c->progress, 0, RT_MUSC_NLEG, NULL);
     if (rt_musc_run_sim(mu, r, NULL, NULL) < 0) {
       e->status = OPT_EVAL_FATAL;
       e->f = NAN;
@@ -517,8 +528,6 @@ double gobj_evaluate_from(const gobj_problem *P, gobj_ctx *c, const double *x,
     long ns = 0;
     for (int s = 0; s < RT_MUSC_NLEG; s++)
       ns += (long)r->nsamp * (mu->leg[s].pb != NULL);
-    if (c->progress)
-      gu_progress_update(c->progress, r->nsamp, r->nsamp, NULL);
     const double fat = rt_musc_fatigue(mu);
     const long bad = rt_musc_failures(mu);
     e->fatigue = fat;

@@ -90,7 +90,7 @@ static void usage(int tune, FILE *f)
           "                      answer is never worse than without)\n"
           "  --plant KIND        generated | numeric (default: generated when the tool\n"
           "                      has the model's generated code, else numeric)\n"
-          "  --quiet             no summary on stdout\n"
+          "  --quiet             no summary on stdout, no progress line\n"
           "MPI: mpirun -np N %s ... (rank 0 writes every file).\n"
           "writes DIR/<model file name> (the optimised model), DIR/history.csv,\n"
           "DIR/summary.json, and DIR/search.log and DIR/search.ckpt as it goes.\n"
@@ -738,8 +738,8 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     goto out;
   }
   s.log = logpath;
-  if (rank != 0)
-    s.progress = 0;
+  if (rank != 0 || quiet)
+    s.progress = 0; /* --quiet: no progress line either, as gait simulate --quiet */
   else if (ranks > 1)
     /* a rank's stderr is mpirun's pipe, whatever mpirun's own stderr is: the
        progress line when that is a terminal (the stdout test used before let
@@ -815,12 +815,12 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     /* the slow one (Ipopt: a few ms per sample): a progress line on a terminal */
     gu_progress pr;
     char label[64];
-    snprintf(label, sizeof label, "%s: certificate (%s muscle solver)", cmd,
+    snprintf(label, sizeof label, "%s: certificate (%s)", cmd,
              other == MS_IPOPT ? "ipopt" : "exact");
     if (quiet)
-      gu_progress_start_on(&pr, NULL, label, "samples");
+      gu_progress_start_on(&pr, NULL, label, "legs");
     else
-      gu_progress_start(&pr, label, "samples");
+      gu_progress_start(&pr, label, "legs");
     gobj_ctx_set_progress(c, &pr);
     gobj_evaluate(P, c, x, other, &ec);
     gobj_ctx_set_progress(c, NULL);

@@ -188,6 +188,7 @@ typedef struct search {
   int *order;               /* [2n] candidates by screening value */
   /* progress */
   int progress;
+  int progress_width;       /* characters of the progress line drawn last (0: none) */
   double t0;
   double tc;                /* when this session's part of the current cycle began */
   int level0;               /* the level then */
@@ -212,9 +213,14 @@ static int feasible(const search *S, const int64_t *k, const double *x)
   return 1;
 }
 
+/* The widest progress line: an 80-column terminal wraps a longer one, and
+ * each redraw then leaves a fragment behind. */
+#define PROGRESS_COLS 79
+
 static void show_progress(search *S)
 {
-  if (!S->progress)
+  /* after an interrupt its note is on the terminal: not drawn over */
+  if (!S->progress || (S->s->interrupt && *S->s->interrupt))
     return;
   const opt_state *st = &S->st;
   double el = gu_now() - S->t0;
@@ -238,12 +244,34 @@ static void show_progress(search *S)
   const int level = st->level > st->last_level ? st->last_level : st->level;
   char cyc[48] = "";
   if (S->s->restarts > 0) /* the time left is that of the current cycle */
-    snprintf(cyc, sizeof cyc, "  restart %d/%d", st->restarts, S->s->restarts);
-  fprintf(stderr,
-          "\r%s: poll %ld%s  delta %.4g  best %.6g  %.1f eval/s  %d halvings left  ~%s left   ",
-          S->s->progress_label ? S->s->progress_label : "optimise", st->poll, cyc,
-          ldexp(S->s->delta0, -level), st->fx, rate, left > 0 ? left : 0, eta);
+    snprintf(cyc, sizeof cyc, " restart %d/%d", st->restarts, S->s->restarts);
+  char line[256];
+  snprintf(line, sizeof line, "%s: poll %ld%s delta %.3g best %.6g %.1f/s %d halvings ~%s left",
+           S->s->progress_label ? S->s->progress_label : "optimise", st->poll, cyc,
+           ldexp(S->s->delta0, -level), st->fx, rate, left > 0 ? left : 0, eta);
+  int w = (int)strlen(line);
+  if (w > PROGRESS_COLS) { /* a long label: its end goes, not the figures */
+    const char *lab = S->s->progress_label ? S->s->progress_label : "optimise";
+    const int cut = w - PROGRESS_COLS, ll = (int)strlen(lab);
+    char tmp[256];
+    snprintf(tmp, sizeof tmp, "%.*s~%s", ll - cut - 1 > 0 ? ll - cut - 1 : 0, lab, line + ll);
+    snprintf(line, sizeof line, "%.*s", PROGRESS_COLS, tmp);
+    w = (int)strlen(line);
+  }
+  /* spaces over what a longer line before left */
+  fprintf(stderr, "\r%s%*s", line, S->progress_width > w ? S->progress_width - w : 0, "");
+  S->progress_width = w;
   fflush(stderr);
+}
+
+/* The progress line removed, as gu_progress_end does: the summary follows. */
+static void end_progress(search *S)
+{
+  if (S->progress_width > 0) {
+    fprintf(stderr, "\r%*s\r", S->progress_width, "");
+    fflush(stderr);
+  }
+  S->progress_width = 0;
 }
 
 /* Commit a completed poll: log (when a point was accepted), then checkpoint. */
@@ -820,9 +848,8 @@ opt_status opt_search_with(const opt_problem *p, const opt_settings *s,
     if (rc == OPT_CONVERGED) /* a poll done (a budget stop does none: no line again) */
       show_progress(&S);
   }
-  if (S.progress && S.st.poll > S.poll0)
-    fputc('\n', stderr); /* end the progress line */
 out:
+  end_progress(&S);
   if (S.log && fclose(S.log) != 0 && rc == OPT_CONVERGED) {
     snprintf(r->message, sizeof r->message, "%s: cannot write log", s->log);
     rc = OPT_ERR_IO;

@@ -196,6 +196,9 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
   double *tl = mu->wk_tau, *Fl = mu->wk_F;
   ms_info *info = mu->wk_info;
   long bad = 0;
+  int nlegs = 0, legs_done = 0;
+  for (int s = 0; s < RT_MUSC_NLEG; s++)
+    nlegs += mu->leg[s].pb != NULL;
   for (int s = 0; s < RT_MUSC_NLEG && bad >= 0; s++) {
     rt_musc_leg *L = &mu->leg[s];
     if (!L->pb) {
@@ -215,6 +218,8 @@ long rt_musc_run(rt_musc *mu, int ns, const double *t, const double *const *tau,
     for (int k = 0; k < ns; k++)
       bad += record(mu, L, t[k], tl + (size_t)k * n, Fl + (size_t)k * m, &info[k],
                     F ? F + (size_t)k * nm : NULL, rate ? rate + (size_t)k * RT_MUSC_NLEG + s : NULL);
+    if (mu->on_leg)
+      mu->on_leg(mu->on_leg_user, ++legs_done, nlegs);
   }
   return bad;
 }

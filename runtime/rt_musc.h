@@ -46,6 +46,10 @@ typedef struct rt_musc {
   int wk_cap;
   double *wk_tau, *wk_F;
   ms_info *wk_info;
+  /* NULL, or called by rt_musc_run after each leg's solve (a leg's samples
+     are one NLP under Ipopt: its progress line counts legs) */
+  void (*on_leg)(void *user, int legs_done, int legs);
+  void *on_leg_user;
 } rt_musc;
 
 typedef struct rt_musc_def {

@@ -1,8 +1,10 @@
 #!/bin/sh
 # cli_signals: a file size limit (ulimit -f) is a write error the command
-# reports (exit 1, the file named), not a kill; SIGTERM (as Ctrl-C) ends a run by
-# the signal with a note; neither leaves a temporary file (*.tmp.*) behind,
-# and `gait generate` never leaves a new header beside an old source.
+# reports (exit 1, the file named: simulate, generate, fit, muscles), not a
+# kill; SIGTERM (as Ctrl-C) ends a run by the signal with a note; neither
+# leaves a temporary file (*.tmp.*) behind, and `gait generate` never leaves a
+# new header beside an old source.  gait fit from a directory without ./data
+# takes the source tree's.
 # usage: cli_signals.sh GAIT SOURCE_DIR WORK_DIR
 gait=$1 src=$2 work=$3
 model=$src/models/normal.yaml
@@ -29,6 +31,28 @@ grep -q 'File too large' gen.err || { echo "generate: no 'File too large'"; cat 
 grep -q '^old header$' gen/normal.h && grep -q '^old source$' gen/normal.c ||
   { echo "generate, ulimit -f 20: the old pair was replaced in part"; fail=1; }
 no_tmp gen "generate, ulimit -f 20"
+# 2b. fit and muscles under a limit: exit 1 (a write failure, not bad usage), the file named
+(ulimit -f 1; "$gait" fit --data "$src/data/winter2009_appendixA_joint_angles_grf.csv" \
+  --harmonics 8 --out fit.csv > fit.out 2> fit.err)
+rc=$?
+[ $rc -eq 1 ] || { echo "fit, ulimit -f 1: exit $rc, 1 expected"; cat fit.err; fail=1; }
+grep -q 'fit.csv: write failed: File too large' fit.err || { echo "fit: no message"; fail=1; }
+no_tmp . "fit, ulimit -f 1"
+"$gait" simulate --model "$model" --time 2 --no-muscles --quiet --out tq > /dev/null 2>&1
+(ulimit -f 20; "$gait" muscles --torques tq/samples.csv --model "$model" --out m.csv \
+  > mus.out 2> mus.err)
+rc=$?
+[ $rc -eq 1 ] || { echo "muscles, ulimit -f 20: exit $rc, 1 expected"; cat mus.err; fail=1; }
+grep -q 'gait muscles: m.csv: cannot write: File too large' mus.err ||
+  { echo "muscles: no message"; cat mus.err; fail=1; }
+no_tmp . "muscles, ulimit -f 20"
+# 2c. fit from a directory without ./data and without GAIT_DATA_DIR: the
+#     source tree's data, said on stderr
+mkdir fresh && (cd fresh && env -u GAIT_DATA_DIR "$gait" fit --out f.csv > out.txt 2> err.txt)
+rc=$?
+[ $rc -eq 0 ] && [ -s fresh/f.csv ] &&
+  grep -q 'no ./data here: the built-in data in /' fresh/err.txt ||
+  { echo "fit from a fresh directory: exit $rc"; cat fresh/err.txt; fail=1; }
 # 3. SIGTERM 1.5 s into a 1000 s simulation (about 4 s in all here; SIGINT is
 #    what Ctrl-C sends, but a shell starts a background job with it ignored)
 "$gait" simulate --model "$model" --time 1000 --out int --quiet > int.out 2> int.err &

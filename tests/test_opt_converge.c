@@ -3,6 +3,8 @@
  * evaluations, the evaluation budget, the cache, and input errors. */
 #include "test_opt_util.h"
 
+#include <unistd.h>
+
 /* Search o from x0 with the thesis's Δ0 and a given Δ_min. */
 static opt_status run(tobj *o, const double *x0, double dmin, int threads, double *x,
                       opt_result *r, const double *lo, const double *hi, const double *scale)
@@ -302,8 +304,70 @@ static void test_input_errors(void)
   }
 }
 
+/* The progress line (progress = 1, stderr into a file): every redraw is one
+ * \r-started line of at most 79 characters, also with a label too long for
+ * that (its end is cut, marked ~), and the search ends by clearing it
+ * (\r, spaces, \r), not with a newline that would leave it on the terminal. */
+static void test_progress_line(void)
+{
+  char path[] = "/tmp/gait-progress-XXXXXX";
+  const int fd = mkstemp(path);
+  CHECK(fd >= 0, "mkstemp");
+  if (fd < 0)
+    return;
+  fflush(stderr);
+  const int saved = dup(2);
+  dup2(fd, 2);
+  tobj o = tobj_make(TOBJ_SEPARABLE, 3);
+  opt_problem p = opt_default_problem();
+  double z[3] = {0.3, -0.2, 0.1}, x[3];
+  p.n = 3;
+  p.x0 = z;
+  p.f = tobj_f;
+  p.user = &o;
+  p.ctx_create = tctx_create;
+  p.ctx_destroy = tctx_destroy;
+  opt_settings s = opt_default_settings();
+  s.delta_min = 0.01;
+  s.progress = 1;
+  s.progress_label = "study: a walker with a long name that does not fit the line at all";
+  opt_result r;
+  const opt_status st = opt_search(&p, &s, x, &r);
+  fflush(stderr);
+  dup2(saved, 2);
+  close(saved);
+  close(fd);
+  char *t = gu_read_file(path, NULL);
+  unlink(path);
+  CHECK(st == OPT_CONVERGED && t && t[0] == '\r', "status %s, output '%s'", opt_status_name(st),
+        t ? t : "(none)");
+  if (!t)
+    return;
+  int nline = 0, longest = 0, cut = 1;
+  for (char *a = t; *a == '\r';) {
+    char *b = strchr(a + 1, '\r');
+    const int w = (int)((b ? b : a + strlen(a)) - a - 1);
+    const int blank = (int)strspn(a + 1, " ") == w;
+    if (!blank) {
+      nline++;
+      longest = w > longest ? w : longest;
+      cut &= strncmp(a + 1, "study: a", 8) == 0 && strstr(a + 1, "~: poll ") != NULL;
+    }
+    if (!b)
+      break;
+    a = b;
+  }
+  const size_t n = strlen(t);
+  CHECK(nline >= 3 && longest <= 79, "%d progress lines, the longest %d characters", nline,
+        longest);
+  CHECK(cut, "a long label not cut with ~ before ': poll'");
+  CHECK(n >= 2 && t[n - 1] == '\r' && !strchr(t, '\n'), "the line is not cleared at the end");
+  free(t);
+}
+
 int main(void)
 {
+  test_progress_line();
   test_separable();
   test_rotated();
   test_rosenbrock();

@@ -17,6 +17,24 @@
 #define MARKER_FILE "raw/WinterTableA1_BMClab.txt"
 #define FLAG_TOL 5e-4 /* rad: differences from Table A.2 above this are flagged */
 
+/* The directory of the default data files: $GAIT_DATA_DIR, else ./data, else
+ * (run from outside the source tree) the tree's own data, said on stderr. */
+static const char *data_dir(void)
+{
+  const char *dir = getenv("GAIT_DATA_DIR");
+  if (dir && *dir)
+    return dir;
+#ifdef GAIT_SOURCE_DIR
+  int bi = 0;
+  dir = gu_default_dir("data", GAIT_SOURCE_DIR "/data", &bi);
+  if (bi)
+    fprintf(stderr, "gait fit: no ./data here: the built-in data in %s\n", dir);
+  return dir;
+#else
+  return "data";
+#endif
+}
+
 static const char *const joint_name[3] = {"hip", "knee", "ankle"};
 /* thesis angle -> model coordinate (docs/trajectories.md) */
 static const double model_sign[3] = {-1.0, -1.0, 1.0};
@@ -42,7 +60,8 @@ static void usage(FILE *f)
           "  --data FILE        Winter table CSV (columns frame, time_s, hip_deg, knee_deg,\n"
           "                     ankle_deg; thigh_seg_deg for thigh-absolute).  Default:\n"
           "                     $GAIT_DATA_DIR/" DATA_FILE ",\n"
-          "                     GAIT_DATA_DIR defaulting to ./data\n"
+          "                     GAIT_DATA_DIR defaulting to ./data (or the source\n"
+          "                     tree's data when there is no ./data)\n"
           "  --joint-def D      which angles are fitted (default thesis):\n"
           "                       thesis          Table A.2: hip negated (hip + = extension),\n"
           "                                       knee + = flexion, ankle + = dorsiflexion\n"
@@ -188,9 +207,9 @@ static int write_out(const char *path, int yaml, const rt_traj tr[3], const doub
       fprintf(f, "%s,%.9g,%.9g,%.9g\n", nm, coef(&tr[0], c), coef(&tr[1], c), coef(&tr[2], c));
     }
   }
-  if (gu_out_commit(&o) != 0) {
+  if (gu_out_commit(&o) != 0) { /* a full disk, a size limit: a failure, not bad usage */
     fprintf(stderr, "gait fit: %s: write failed: %s\n", path, strerror(errno));
-    return GAIT_EXIT_USAGE;
+    return GAIT_EXIT_FAIL;
   }
   return GAIT_EXIT_OK;
 }
@@ -253,8 +272,7 @@ static int run_ik(const char *markers, const char *model, rt_fit_ikmode mode, in
 {
   char defpath[1024];
   if (!markers) {
-    const char *dir = getenv("GAIT_DATA_DIR");
-    snprintf(defpath, sizeof defpath, "%s/%s", dir && *dir ? dir : "data", MARKER_FILE);
+    snprintf(defpath, sizeof defpath, "%s/%s", data_dir(), MARKER_FILE);
     markers = defpath;
   }
   rt_fit_leg leg = rt_fit_leg_default();
@@ -512,8 +530,7 @@ static int run(int argc, char **argv)
   if (use_ik)
     return run_ik(markers, model, ikmode, consistent, out, yaml, &s, (int)nh);
   if (!data) {
-    const char *dir = getenv("GAIT_DATA_DIR");
-    snprintf(defpath, sizeof defpath, "%s/%s", dir && *dir ? dir : "data", DATA_FILE);
+    snprintf(defpath, sizeof defpath, "%s/%s", data_dir(), DATA_FILE);
     data = defpath;
   }
 

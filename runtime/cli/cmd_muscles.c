@@ -447,7 +447,7 @@ static int cmd_muscles_run(int argc, char **argv)
   }
   if (opath) {
     if (gu_out_open(&out, opath) != 0) {
-      fprintf(stderr, "%s: cannot write: %s\n", opath, strerror(errno));
+      fprintf(stderr, "gait muscles: %s: cannot write: %s\n", opath, strerror(errno));
       goto done;
     }
     have_out = 1;
@@ -648,7 +648,10 @@ static int cmd_muscles_run(int argc, char **argv)
   if (have_out) {
     have_out = 0;
     if (gu_out_commit(&out) != 0) {
-      fprintf(stderr, "%s: cannot write: %s\n", opath, strerror(errno));
+      /* the run worked, its file did not get written (a full disk, a size
+         limit): a failure, not bad usage */
+      fprintf(stderr, "gait muscles: %s: cannot write: %s\n", opath, strerror(errno));
+      rc = GAIT_EXIT_FAIL;
       goto done;
     }
   }

@@ -15,6 +15,12 @@
 #include "rt_sim_run.h"
 #include "rt_verdict.h"
 
+/* rt_musc's per-leg hook: the progress line counts legs */
+static void leg_done(void *user, int done, int legs)
+{
+  gu_progress_update(user, done, legs, NULL);
+}
+
 static void usage(FILE *f)
 {
   fprintf(f,
@@ -92,10 +98,13 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
   }
   gu_progress pr;
   if (progress)
-    gu_progress_start(&pr, method == MS_IPOPT ? "muscles (ipopt)" : "muscles", "samples");
+    gu_progress_start(&pr, method == MS_IPOPT ? "muscles (ipopt)" : "muscles", "legs");
   else
     gu_progress_start_on(&pr, NULL, "", "");
-  /* the run per leg (rt_musc_run: Ipopt as batched NLPs) */
+  /* the run per leg (rt_musc_run: Ipopt as batched NLPs), counted by legs */
+  gu_progress_update(&pr, 0, 2, NULL);
+  mu.on_leg = leg_done;
+  mu.on_leg_user = &pr;
   const long rc = rt_musc_run_sim(&mu, r, out->F, out->rate);
   gu_progress_end(&pr);
   if (rc < 0) {
