@@ -72,8 +72,10 @@ static void usage(int tune, FILE *f)
           "                      run loses at most one poll; without --resume a run\n"
           "                      starts afresh)\n"
           "  --log FILE          accepted points (default DIR/search.log)\n"
-          "  --delta0 D          initial step, rad (default 0.25)\n"
-          "  --delta-min D       final step, rad (default 0.0025)\n"
+          "  --delta0 D          initial step (default 0.25), in each variable's scale:\n"
+          "                      rad for angles, x 100 N m/rad for an ankle's k, and for\n"
+          "                      tune-gains a fraction of each gain's start value\n"
+          "  --delta-min D       final step, in the same scale (default 0.0025)\n"
           "  --max-evals N       evaluation budget (default none)\n"
           "  --poll-batch K      opportunistic polling in chunks of K (default 0: complete)\n"
           "  --screen            screened polling for a model that settles (default: off,\n"
@@ -510,8 +512,14 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     }
   }
   d.t_end = t_end > 0 ? t_end : quick ? 3.0 : 10.0;
+  const int delta_min_given = delta_min >= 0;
   if (delta_min < 0)
     delta_min = quick ? 0.0625 : 0.0025;
+  if (!(delta_min > 0) || delta_min > delta0) { /* said with the options' names */
+    fprintf(stderr, "%s: --delta-min %g%s must be > 0 and at most --delta0 %g\n", cmd, delta_min,
+            delta_min_given ? "" : quick ? " (the --quick default)" : " (the default)", delta0);
+    return EXIT_USAGE;
+  }
 
   gm_model *m = malloc(sizeof *m);
   gobj_problem *P = malloc(sizeof *P);

@@ -138,13 +138,15 @@ void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verd
       snprintf(a, sizeof a, "%.3f", sr);
     if (isfinite(sl))
       snprintf(b, sizeof b, "%.3f", sl);
-    snprintf(c->detail, sizeof c->detail, "right %s, left %s%s", a, b,
+    snprintf(c->detail, sizeof c->detail, "right %s, left %s (limits %.2f-%.2f)%s", a, b,
+             L->stance_lo, L->stance_hi,
              both ? "" : " (a foot without a complete stride in the window)");
   }
 
   c = add(v, "mean speed", v->mean_speed, L->v_lo, L->v_hi);
   if (isfinite(v->mean_speed))
-    snprintf(c->detail, sizeof c->detail, "%.3f m/s over %.1f-%.1f s", v->mean_speed, t0, T);
+    snprintf(c->detail, sizeof c->detail, "%.3f m/s over %.1f-%.1f s (limits %.2f-%.2f m/s)",
+             v->mean_speed, t0, T, L->v_lo, L->v_hi);
   else
     snprintf(c->detail, sizeof c->detail, "none: no time walked (run ended at %.2f s)", T);
 
@@ -167,7 +169,8 @@ void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verd
   if (!(v->rate_max <= L->rate_hi))
     c->pass = 0;
   if (ns)
-    snprintf(c->detail, sizeof c->detail, "per stride %.3f .. %.3f", v->rate_min, v->rate_max);
+    snprintf(c->detail, sizeof c->detail, "per stride %.3f .. %.3f (limits %.2f-%.2f)",
+             v->rate_min, v->rate_max, L->rate_lo, L->rate_hi);
   else
     snprintf(c->detail, sizeof c->detail, "none: fewer than two right heel strikes");
 
@@ -175,8 +178,8 @@ void rt_verdict_eval(const rt_sim_result *r, const rt_verdict_limits *L, rt_verd
     v->grf_peak_bw[f] = r->peak_fy[f] / r->body_weight;
   double g = v->grf_peak_bw[0] > v->grf_peak_bw[1] ? v->grf_peak_bw[0] : v->grf_peak_bw[1];
   c = add(v, "peak vertical force", g, 0, L->grf_max_bw);
-  snprintf(c->detail, sizeof c->detail, "right %.2f BW, left %.2f BW", v->grf_peak_bw[0],
-           v->grf_peak_bw[1]);
+  snprintf(c->detail, sizeof c->detail, "right %.2f BW, left %.2f BW (at most %.2f BW)",
+           v->grf_peak_bw[0], v->grf_peak_bw[1], L->grf_max_bw);
 
   /* torques */
   static const char *const jn[3] = {"hip", "knee", "ankle"};

@@ -507,6 +507,8 @@ static void case_badinput(void)
     {"optimise", "--model", m, "--start", m, "--start-joints", "elbow", NULL},
     {"optimise", "--model", m, "--start", m, "--start-joints", ",,", "--max-evals", "1", "--time",
      "1", NULL}, /* names none (short, should it run) */
+    {"optimise", "--model", m, "--delta0", "0.01", "--delta-min", "0.1", NULL},
+    {"optimise", "--model", m, "--delta0", "0.01", "--quick", NULL}, /* the quick delta-min */
   };
   /* what each refusal names (the option and its value, or the fault) */
   static const char *const want[] = {
@@ -535,6 +537,8 @@ static void case_badinput(void)
     "/nonexistent/start.yaml:0: (file): cannot read",
     "has no trajectory 'elbow'",
     "',,' names no trajectory",
+    "--delta-min 0.1 must be > 0 and at most --delta0 0.01",
+    "--delta-min 0.0625 (the --quick default) must be > 0 and at most --delta0 0.01",
   };
   _Static_assert(sizeof want / sizeof want[0] == sizeof cases / sizeof cases[0],
                  "one expected message per case");

@@ -785,6 +785,7 @@ static int t_usage(const char *drv, const char *models, const char *dir)
              {"--data --quick", "--data needs a value"}, /* an option is not a value */
              {"--cycle sideways", "--cycle"},
              {"--time -1", "--time"},
+             {"--quick --time 0.5", "--skip 0.7 (the --quick default) must be less than the run"},
              {"--models nosuchmodel --models-dir /nonexistent", "nosuchmodel"},
              {"--restarts -1", "--restarts"},
              {"--restarts 1 --no-optimise", "--restarts 1 restarts"},

@@ -168,8 +168,9 @@ static int run(int argc, char **argv)
   if (skip >= 0)
     o.t_skip = skip;
   if (!(o.t_skip < o.t_end)) {
-    fprintf(stderr, "gait study: --skip %.3g must be less than the run time %.3g s\n", o.t_skip,
-            o.t_end);
+    fprintf(stderr, "gait study: --skip %.3g%s must be less than the run time %.3g s%s\n",
+            o.t_skip, skip >= 0 ? "" : quick ? " (the --quick default)" : " (the default)",
+            o.t_end, t_end > 0 ? "" : " (the default)");
     return GAIT_EXIT_USAGE;
   }
   if (!strcmp(cyc, "pattern"))
