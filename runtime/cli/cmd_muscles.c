@@ -627,9 +627,18 @@ static int cmd_muscles_run(int argc, char **argv)
       psum += g->fat.sigp_int[i];
     printf("%s leg: fatigue (Eq. 5.10) %.6g (%s s)\n", side_name(g->side), g->fat.total,
            unit_name);
-    printf("  %-28s %14s %8s %16s %8s\n", "muscle", "share", "%", "int sigma^p dt", "%");
+    /* the name column as wide as the longest name (up to GM_NAME_MAX) */
+    int nw = 6;
+    for (int i = 0; i < g->m; i++) {
+      const int w = (int)strlen(md.muscles[g->muscle[i]].name);
+      nw = w > nw ? w : nw;
+    }
+    char us[32], up[32];
+    snprintf(us, sizeof us, "share (%s s)", unit_name);
+    snprintf(up, sizeof up, "int sigma^%g dt", p);
+    printf("  %-*s %16s %8s %18s %8s\n", nw, "muscle", us, "%", up, "%");
     for (int i = 0; i < g->m; i++)
-      printf("  %-28s %14.6g %8.2f %16.6g %8.2f\n", md.muscles[g->muscle[i]].name,
+      printf("  %-*s %16.6g %8.2f %18.6g %8.2f\n", nw, md.muscles[g->muscle[i]].name,
              g->fat.share_int[i],
              g->fat.total > 0 ? 100.0 * g->fat.share_int[i] / g->fat.total : 0.0,
              g->fat.sigp_int[i], psum > 0 ? 100.0 * g->fat.sigp_int[i] / psum : 0.0);
