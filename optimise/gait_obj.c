@@ -335,6 +335,16 @@ uint64_t gobj_identity(const gobj_problem *P)
   h = gu_fnv1a(h, dv, sizeof dv);
   const char *plant = d->plant ? d->plant : "";
   h = gu_fnv1a(h, plant, strlen(plant) + 1);
+  /* every trajectory's coefficients as the search starts from them: the ones
+     not searched are not in x0, and `--start FILE` replaces them (a resume
+     with another --start would mix two objectives in one search) */
+  for (int j = 0; j < P->model.ntraj; j++) {
+    const gm_trajectory *t = &P->model.traj[j];
+    h = gu_fnv1a(h, &t->nharm, sizeof t->nharm);
+    h = gu_fnv1a(h, &t->c0, sizeof t->c0);
+    h = gu_fnv1a(h, t->a, sizeof(double) * (size_t)t->nharm);
+    h = gu_fnv1a(h, t->b, sizeof(double) * (size_t)t->nharm);
+  }
   return h ? h : 1;
 }
 

@@ -364,8 +364,12 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be);
 
 int gopt_cli_main(int tune, int argc, char **argv, const gopt_backend *be)
 {
-  if (be->echo_rank && be->echo_rank())
+  if (be->echo_rank && be->echo_rank()) {
     silence();
+    /* a silenced rank's interrupt says nothing either (gait's own note went
+       to the stderr it kept when armed) */
+    gu_cleanup_arm(NULL);
+  }
   const int rc = cli_main(tune, argc, argv, be);
   unsilence();
   return rc;

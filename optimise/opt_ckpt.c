@@ -190,7 +190,7 @@ int opt_ckpt_read(const char *path, uint64_t hash, opt_state *st, char *msg, int
       snprintf(msg, (size_t)msglen,
                "%s: checkpoint is of a different search (problem %016" PRIx64
                ", this one %016" PRIx64 "): x0, bounds, scale, delta0, delta_min, "
-               "poll batch, screening or the objective (model file, run settings, the "
+               "poll batch, screening or the objective (model file, --start, run settings, the "
                "objective's version in this program) differ",
                path, h, hash);
       free(text);

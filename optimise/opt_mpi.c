@@ -220,6 +220,23 @@ opt_status opt_mpi_search(const opt_problem *p, const opt_settings *s, MPI_Comm 
              E.rank, upto - 1);
     return r->status = OPT_ERR_WORKER;
   }
+  /* Every rank must run the same search: another --vars, run length, model
+   * file (edited, or another node's) or thread count on one rank would mix
+   * objectives or mismatch the buffers exchanged below. */
+  {
+    const unsigned long long mine[2] = {(unsigned long long)opt_problem_hash(p, s),
+                                        (unsigned long long)s->threads};
+    unsigned long long lo[2], hi[2];
+    MPI_Allreduce(mine, lo, 2, MPI_UNSIGNED_LONG_LONG, MPI_MIN, comm);
+    MPI_Allreduce(mine, hi, 2, MPI_UNSIGNED_LONG_LONG, MPI_MAX, comm);
+    if (lo[0] != hi[0] || lo[1] != hi[1]) {
+      snprintf(r->message, sizeof r->message,
+               "the ranks do not run the same search (%s differs between ranks: the "
+               "command line, the model file or --threads); every rank needs the same",
+               lo[0] != hi[0] ? "the problem hash" : "the thread count");
+      return r->status = OPT_ERR_INPUT;
+    }
+  }
   E.n = p->n;
   E.cap = 2 * p->n;
   E.threads = s->threads;

@@ -286,6 +286,13 @@ static int commit(search *S, int accepted_now)
       return -1;
     }
     st->log_bytes = ftell(S->log);
+    /* on the disk before the checkpoint that counts its bytes: after a power
+       loss a log shorter than log_bytes would refuse the resume */
+    if (S->s->checkpoint && fsync(fileno(S->log)) != 0 && errno != EINVAL) {
+      snprintf(S->r->message, sizeof S->r->message, "%s: cannot write log: %s", S->s->log,
+               strerror(errno));
+      return -1;
+    }
   }
   if (S->s->checkpoint && opt_ckpt_write(S->s->checkpoint, S->hash, st) != 0) {
     snprintf(S->r->message, sizeof S->r->message, "%s: cannot write checkpoint: %s",

@@ -316,6 +316,31 @@ static void case_mpi(int argc, char **argv)
   CHECK(said == 1, "mpirun with a missing model: the model named %d times, expected once (see "
         "%s)", said, log);
   free(o);
+  /* ranks that do not run the same search (another --vars on one: mpirun's
+     A : B form): refused with exit 2 on every rank, not a mixed result */
+  if (argc >= 8) {
+    char m[600], d4[600];
+    snprintf(m, sizeof m, "%s/normal.yaml", mdir);
+    snprintf(d4, sizeof d4, "%s/m4", scratch);
+    a_init(&a);
+    for (int i = 5; i < argc - 2; i++) /* mpiexec and its flags, not "-np 2" */
+      a_add(&a, argv[i]);
+    const char *var[2] = {"hip", "knee"};
+    for (int k = 0; k < 2; k++) {
+      if (k)
+        a_add(&a, ":");
+      const char *v4[] = {argv[argc - 2], "1", drv, "optimise", "--model", m, "--time", "1",
+                          "--vars", var[k], "--max-evals", "40", "--out", d4, NULL};
+      for (int i = 0; v4[i]; i++)
+        a_add(&a, v4[i]);
+    }
+    snprintf(log, sizeof log, "%s_mixed.out", d4);
+    const int rc4 = run_argv(a.v, log);
+    o = slurp(log, NULL);
+    CHECK(rc4 != 0 && o && strstr(o, "the ranks do not run the same search"),
+          "mpirun with --vars hip : --vars knee: exit %d (see %s)", rc4, log);
+    free(o);
+  }
 }
 
 static void case_resume(void)
@@ -391,6 +416,41 @@ static void case_resume(void)
   CHECK(rc2 == 2 && e && strstr(e, "different search"),
         "a checkpoint resumed against 2 s runs: exit %d, %s", rc2, e ? e : "(no output)");
   free(e);
+  /* ... and against another --start for the joints not searched (the same x0,
+     another objective: the two would be mixed in one search) */
+  {
+    char knee[700];
+    snprintf(knee, sizeof knee, "%s.knee.yaml", dir);
+    char mp[600];
+    snprintf(mp, sizeof mp, "%s/normal.yaml", mdir);
+    char *t = slurp(mp, NULL);
+    char *c0 = t ? strstr(t, "c0: 0.372681") : NULL;
+    FILE *h = c0 ? fopen(knee, "w") : NULL;
+    CHECK(h != NULL, "cannot write %s (no knee c0 0.372681 in %s?)", knee, mp);
+    if (h) {
+      fwrite(t, 1, (size_t)(c0 - t), h);
+      fputs("c0: 0.382681", h);
+      fputs(c0 + strlen("c0: 0.372681"), h);
+      fclose(h);
+    }
+    free(t);
+    a_init(&b);
+    a_add(&b, drv);
+    base_args(&b, dir, 1);
+    a_add(&b, "--start");
+    a_add(&b, knee);
+    a_add(&b, "--start-joints");
+    a_add(&b, "knee");
+    a_add(&b, "--checkpoint");
+    a_add(&b, ck);
+    a_add(&b, "--resume");
+    snprintf(log, sizeof log, "%s.refused_start", dir);
+    const int rc4 = run_argv(b.v, log);
+    e = slurp(log, NULL);
+    CHECK(rc4 == 2 && e && strstr(e, "different search"),
+          "a checkpoint resumed with another --start: exit %d, %s", rc4, e ? e : "(no output)");
+    free(e);
+  }
   /* a directory another process writes into (it holds the lock, as a running
      search does): refused before anything is touched */
   const int lk = gu_dir_lock(dir);
