@@ -544,6 +544,18 @@ static long tmp_pid(const char *name)
     t = p; /* the last one */
   if (!t || t == name)
     return 0;
+  /* only the temporaries of the files this tool writes: a name before
+     ".tmp." with one of their extensions (another program's foo.tmp.123 in
+     the same directory is left alone) */
+  static const char *const ext[] = {".csv", ".json", ".png", ".png.plot", ".html", ".txt",
+                                    ".mot", ".yaml", ".ckpt", ".log", ".c", ".h"};
+  int known = 0;
+  for (size_t k = 0; k < sizeof ext / sizeof ext[0] && !known; k++) {
+    const size_t n = strlen(ext[k]);
+    known = (size_t)(t - name) > n && !strncmp(t - n, ext[k], n);
+  }
+  if (!known)
+    return 0;
   const char *d = t + 5, *e = d;
   long pid = 0;
   while (*e >= '0' && *e <= '9' && pid < 100000000L)

@@ -94,7 +94,9 @@ void gu_interrupt_note(const char *text);
 /* Remove the temporary files a run killed outright (SIGKILL, a crash) left in
  * dir and in its subdirectories one level down: names ending ".tmp.<pid>" (gu_out's,
  * and the plots' ".plot.tmp.<pid>") or ".tmp.<pid>.png" (the plots' names
- * before) whose process no longer exists.  For a
+ * before) whose process no longer exists, and whose name before ".tmp." has
+ * the extension of a file this tool writes (.csv .json .png .html .txt .mot
+ * .yaml .ckpt .log .c .h): another program's temporaries are left alone.  For a
  * directory the caller holds the lock of (gu_dir_lock).  Returns how many. */
 int gu_clean_stale_tmp(const char *dir);
 

@@ -227,11 +227,11 @@ int main(void)
     snprintf(gone_[4], 200, "report.html.tmp.%ld", gone);
     snprintf(keep[0], 200, "mine.csv.tmp.%ld", me);
     snprintf(keep[1], 200, "init.csv.tmp.1");
-    snprintf(keep[2], 200, "x.tmp.%lda", gone);
-    snprintf(keep[3], 200, "x.tmp.%ld.txt", gone);
+    snprintf(keep[2], 200, "x.csv.tmp.%lda", gone);
+    snprintf(keep[3], 200, "x.csv.tmp.%ld.txt", gone);
     snprintf(keep[4], 200, "results.csv");
     snprintf(keep[5], 200, ".tmp.%ld", gone);                  /* no file name before it */
-    snprintf(keep[6], 200, "x.tmp.");
+    snprintf(keep[6], 200, "notes.odt.tmp.%ld", gone); /* not an extension of ours */
     for (int k = 0; k < 12; k++) {
       snprintf(nm, sizeof nm, "%s/%.199s", sd, k < 5 ? gone_[k] : keep[k - 5]);
       FILE *h = fopen(nm, "w");
