@@ -378,8 +378,14 @@ int rt_fit_table(const rt_fit_data *d, const rt_fit_stride *s, rt_fit_jointdef d
       i1 = i;
   }
   if (i0 < 0 || i1 < 0) {
-    snprintf(err, errlen, "%s:%d:1: frame %d (stride %s) not in the table", d->path,
-             d->header_line, i0 < 0 ? s->frame_first : s->frame_last, i0 < 0 ? "start" : "end");
+    /* the stride's frames are an option's (gait fit --frames): the table's
+       own range said with it */
+    snprintf(err, errlen,
+             "%s:%d:1: frame %d (stride %s) not in the table (its frames run %d..%d; "
+             "--frames FIRST:LAST chooses the stride)",
+             d->path, d->header_line, i0 < 0 ? s->frame_first : s->frame_last,
+             i0 < 0 ? "start" : "end", d->n > 0 ? (int)d->frame[0] : 0,
+             d->n > 0 ? (int)d->frame[d->n - 1] : 0);
     return RT_FIT_EINPUT;
   }
   double *t = malloc(sizeof(double) * (size_t)d->n * 4);
