@@ -115,24 +115,6 @@ typedef struct bench {
   double max_zdot;         /* controller states the peers hold fixed */
 } bench;
 
-/* One CSV field, quoted as RFC 4180 asks when it holds a comma, a quote or a
- * line break (engine and setting names such as "ours BDF (analytic, dense)"). */
-static void csv_field(FILE *f, const char *s, char sep)
-{
-  if (strpbrk(s, ",\"\r\n")) {
-    fputc('"', f);
-    for (const char *c = s; *c; c++) {
-      if (*c == '"')
-        fputc('"', f);
-      fputc(*c, f);
-    }
-    fputc('"', f);
-  } else {
-    fputs(s, f);
-  }
-  fputc(sep, f);
-}
-
 /* the convergence check's limits (run_sim) */
 #define CONV_FINE 1e-5
 #define CONV_ORDER1 0.7
@@ -144,12 +126,13 @@ static void csv_row(bench *b, const char *section, const char *engine, const cha
 {
   if (!b->csv)
     return;
-  csv_field(b->csv, section, ',');
-  csv_field(b->csv, engine, ',');
-  csv_field(b->csv, setting, ',');
-  csv_field(b->csv, quantity, ',');
+  /* RFC 4180: names such as "ours BDF (analytic, dense)" hold commas */
+  gu_csv_field(b->csv, section, ',');
+  gu_csv_field(b->csv, engine, ',');
+  gu_csv_field(b->csv, setting, ',');
+  gu_csv_field(b->csv, quantity, ',');
   fprintf(b->csv, "%.9g,", value);
-  csv_field(b->csv, unit, '\n');
+  gu_csv_field(b->csv, unit, '\n');
 }
 
 /* ours: numeric M and qdd */

@@ -80,3 +80,8 @@ void gu_progress_end(gu_progress *p)
   p->width = 0;
   p->f = NULL;
 }
+
+void gu_progress_count(void *p, int done, int total)
+{
+  gu_progress_update(p, done, total, NULL);
+}

@@ -29,6 +29,8 @@ void gu_progress_start(gu_progress *p, const char *label, const char *unit);
 void gu_progress_start_on(gu_progress *p, FILE *f, const char *label, const char *unit);
 /* done of total units so far; extra (may be NULL) is appended to the line. */
 void gu_progress_update(gu_progress *p, double done, double total, const char *extra);
+/* The same as a callback taking the line as void * (rt_musc's per-leg hook). */
+void gu_progress_count(void *p, int done, int total);
 /* 1 when an update now would redraw (on, and the throttle allows): for a
  * caller whose extra text costs something to format. */
 int gu_progress_due(const gu_progress *p);

@@ -311,6 +311,28 @@ int gu_ncpu(void)
 
 int gu_stderr_is_tty(void) { return isatty(2); }
 
+void gu_csv_field(FILE *f, const char *s, char sep)
+{
+  if (strpbrk(s, ",\"\r\n")) {
+    fputc('"', f);
+    for (const char *c = s; *c; c++) {
+      if (*c == '"')
+        fputc('"', f);
+      fputc(*c, f);
+    }
+    fputc('"', f);
+  } else {
+    fputs(s, f);
+  }
+  fputc(sep, f);
+}
+
+int gu_remove_regular(const char *path)
+{
+  struct stat st;
+  return lstat(path, &st) == 0 && S_ISREG(st.st_mode) ? unlink(path) : -1;
+}
+
 const char *gu_default_dir(const char *rel, const char *builtin, int *used_builtin)
 {
   struct stat st;

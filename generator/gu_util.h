@@ -120,6 +120,15 @@ int gu_parse_double(const char *s, double *out);
 int gu_is_option(const char *s);
 int gu_parse_int(const char *s, long lo, long hi, long *out);
 
+/* One CSV field as RFC 4180 asks: quoted, its quotes doubled, when it holds a
+ * comma, a quote or a line break; then sep (',' or '\n'). */
+void gu_csv_field(FILE *f, const char *s, char sep);
+
+/* Remove path when it is a regular file (an earlier run's output this run
+ * replaces or failed to write); a link, directory or device is left alone.
+ * 0 when removed. */
+int gu_remove_regular(const char *path);
+
 /* A default directory given relative to the current one (`models`, `data`):
  * rel when it is a directory here, else builtin (the source tree's, compiled
  * in) when that is one, else rel (whose absence the caller reports).  *used_builtin

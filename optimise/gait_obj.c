@@ -22,12 +22,6 @@ const gobj_range gobj_joint_range[3] = {
   {-0.8727, 0.5236}, /* ankle  -50 .. +30 deg */
 };
 
-/* rt_musc's per-leg hook: a progress line counts legs */
-static void leg_done(void *user, int done, int legs)
-{
-  gu_progress_update(user, done, legs, NULL);
-}
-
 static const char *const JN[3] = {"hip", "knee", "ankle"};
 
 gobj_def gobj_default_def(void)
@@ -525,7 +519,7 @@ double gobj_evaluate_from(const gobj_problem *P, gobj_ctx *c, const double *x,
     rt_musc_reset(mu); /* no warm start carried from another evaluation */
     /* the whole run per leg (rt_musc_run: Ipopt as batched NLPs); a progress
        line (the certificate's) counts the legs as they are solved */
-    mu->on_leg = c->progress ? leg_done : NULL;
+    mu->on_leg = c->progress ? gu_progress_count : NULL;
     mu->on_leg_user = c->progress;
     if (c->progress)
       gu_progress_update(c->progress, 0, RT_MUSC_NLEG, NULL);

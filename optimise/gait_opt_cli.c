@@ -19,15 +19,6 @@
 #define EXIT_FAIL 1
 #define EXIT_USAGE 2
 
-/* A regular file at path, an earlier run's output this run failed to
- * replace: removed (a link or anything else is left alone). */
-static void remove_stale(const char *path)
-{
-  struct stat st;
-  if (lstat(path, &st) == 0 && S_ISREG(st.st_mode))
-    unlink(path);
-}
-
 static void usage(int tune, FILE *f)
 {
   const char *cmd = tune ? "gait tune-gains" : "gait optimise";
@@ -869,18 +860,18 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
      removed, so that the directory never shows that one beside this run's */
   if (gobj_write_model(P, x, mout, header, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
-    remove_stale(mout);
+    gu_remove_regular(mout);
     werr++;
   }
   if (write_history(logpath, hout, P, err, sizeof err)) {
     fprintf(stderr, "%s: %s\n", cmd, err);
-    remove_stale(hout);
+    gu_remove_regular(hout);
     werr++;
   }
   gu_out o;
   if (gu_out_open(&o, sout)) {
     fprintf(stderr, "%s: %s: %s\n", cmd, sout, strerror(errno));
-    remove_stale(sout);
+    gu_remove_regular(sout);
     werr++;
   } else {
     FILE *f = o.f;
@@ -929,7 +920,7 @@ static int cli_main(int tune, int argc, char **argv, const gopt_backend *be)
     fprintf(f, "}\n");
     if (gu_out_commit(&o)) {
       fprintf(stderr, "%s: %s: %s\n", cmd, sout, strerror(errno));
-      remove_stale(sout);
+      gu_remove_regular(sout);
       werr++;
     }
   }

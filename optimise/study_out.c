@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "cycle_avg.h"
 #include "gu_util.h"
@@ -344,9 +343,7 @@ static void logf_(outctx *c, const char *what, const char *file, int ok)
       snprintf(c->written[c->nwritten++], sizeof c->written[0], "%s", name);
     if (!ok) {
       path_of(path, sizeof path, c, name);
-      struct stat st;
-      if (lstat(path, &st) == 0 && S_ISREG(st.st_mode))
-        unlink(path);
+      gu_remove_regular(path);
     }
     f += n;
     while (*f == ',' || *f == ' ')

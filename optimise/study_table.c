@@ -79,20 +79,8 @@ int stab_write(const study_table *t, const char *base, char *err, size_t errlen)
         snprintf(full, sizeof full, "%s (%s)", t->group[c], t->cell[r][c]);
       else
         snprintf(full, sizeof full, "%s", t->cell[r][c]);
-      /* RFC 4180: a cell with a comma, quote or line break is quoted, its
-         quotes doubled (the text is the .txt table's, unchanged) */
-      if (strpbrk(full, ",\"\r\n")) {
-        fputc('"', o.f);
-        for (const char *s = full; *s; s++) {
-          if (*s == '"')
-            fputc('"', o.f);
-          fputc(*s, o.f);
-        }
-        fputc('"', o.f);
-      } else {
-        fputs(full, o.f);
-      }
-      fputc(c + 1 < t->ncol ? ',' : '\n', o.f);
+      /* RFC 4180 (the text is the .txt table's, unchanged) */
+      gu_csv_field(o.f, full, c + 1 < t->ncol ? ',' : '\n');
     }
   if (gu_out_commit(&o))
     goto fail;

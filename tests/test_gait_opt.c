@@ -343,6 +343,29 @@ static void case_mpi(int argc, char **argv)
   }
 }
 
+/* The search in dir resumed from ck with the options extra (NULL-ended):
+ * refused as another search, exit 2 (its log in dir.<tag>). */
+static void refused_resume(const char *dir, const char *ck, const char *const *extra,
+                           const char *tag, const char *what)
+{
+  args b;
+  a_init(&b);
+  a_add(&b, drv);
+  base_args(&b, dir, 1);
+  for (int i = 0; extra[i]; i++)
+    a_add(&b, extra[i]);
+  a_add(&b, "--checkpoint");
+  a_add(&b, ck);
+  a_add(&b, "--resume");
+  char log[700];
+  snprintf(log, sizeof log, "%s.%s", dir, tag);
+  const int rc = run_argv(b.v, log);
+  char *e = slurp(log, NULL);
+  CHECK(rc == 2 && e && strstr(e, "different search"), "%s: exit %d, %s", what, rc,
+        e ? e : "(no output)");
+  free(e);
+}
+
 static void case_resume(void)
 {
   char ref[600];
@@ -401,21 +424,8 @@ static void case_resume(void)
   CHECK(same_file(ref, dir, "normal.yaml"), "resumed model differs");
   /* the same checkpoint against other run settings (2 s runs, another
      objective with the same start point and steps) is refused */
-  args b;
-  a_init(&b);
-  a_add(&b, drv);
-  base_args(&b, dir, 1);
-  a_add(&b, "--time");
-  a_add(&b, "2");
-  a_add(&b, "--checkpoint");
-  a_add(&b, ck);
-  a_add(&b, "--resume");
-  snprintf(log, sizeof log, "%s.refused", dir);
-  const int rc2 = run_argv(b.v, log);
-  char *e = slurp(log, NULL);
-  CHECK(rc2 == 2 && e && strstr(e, "different search"),
-        "a checkpoint resumed against 2 s runs: exit %d, %s", rc2, e ? e : "(no output)");
-  free(e);
+  const char *two_s[] = {"--time", "2", NULL};
+  refused_resume(dir, ck, two_s, "refused", "a checkpoint resumed against 2 s runs");
   /* ... and against another --start for the joints not searched (the same x0,
      another objective: the two would be mixed in one search) */
   {
@@ -434,35 +444,22 @@ static void case_resume(void)
       fclose(h);
     }
     free(t);
-    a_init(&b);
-    a_add(&b, drv);
-    base_args(&b, dir, 1);
-    a_add(&b, "--start");
-    a_add(&b, knee);
-    a_add(&b, "--start-joints");
-    a_add(&b, "knee");
-    a_add(&b, "--checkpoint");
-    a_add(&b, ck);
-    a_add(&b, "--resume");
-    snprintf(log, sizeof log, "%s.refused_start", dir);
-    const int rc4 = run_argv(b.v, log);
-    e = slurp(log, NULL);
-    CHECK(rc4 == 2 && e && strstr(e, "different search"),
-          "a checkpoint resumed with another --start: exit %d, %s", rc4, e ? e : "(no output)");
-    free(e);
+    const char *start[] = {"--start", knee, "--start-joints", "knee", NULL};
+    refused_resume(dir, ck, start, "refused_start", "a checkpoint resumed with another --start");
   }
   /* a directory another process writes into (it holds the lock, as a running
      search does): refused before anything is touched */
   const int lk = gu_dir_lock(dir);
   CHECK(lk >= 0, "cannot lock %s", dir);
   char *log0 = slurp(p, NULL);
+  args b;
   a_init(&b);
   a_add(&b, drv);
   base_args(&b, dir, 1);
   a_add(&b, "--resume");
   snprintf(log, sizeof log, "%s.locked", dir);
   const int rc3 = run_argv(b.v, log);
-  e = slurp(log, NULL);
+  char *e = slurp(log, NULL);
   char *log1 = slurp(p, NULL);
   CHECK(rc3 == 2 && e && strstr(e, "another search or study is writing into this directory"),
         "a locked directory: exit %d, %s", rc3, e ? e : "(no output)");

@@ -5,7 +5,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "gait_cli.h"
 #include "gu_progress.h"
@@ -14,12 +13,6 @@
 #include "gu_util.h"
 #include "rt_sim_run.h"
 #include "rt_verdict.h"
-
-/* rt_musc's per-leg hook: the progress line counts legs */
-static void leg_done(void *user, int done, int legs)
-{
-  gu_progress_update(user, done, legs, NULL);
-}
 
 static void usage(FILE *f)
 {
@@ -103,7 +96,7 @@ static int run_muscles(const gm_model *m, const rt_sim_model *sm, const rt_sim_r
     gu_progress_start_on(&pr, NULL, "", "");
   /* the run per leg (rt_musc_run: Ipopt as batched NLPs), counted by legs */
   gu_progress_update(&pr, 0, 2, NULL);
-  mu.on_leg = leg_done;
+  mu.on_leg = gu_progress_count;
   mu.on_leg_user = &pr;
   const long rc = rt_musc_run_sim(&mu, r, out->F, out->rate);
   gu_progress_end(&pr);
@@ -194,10 +187,8 @@ static int write_outputs(const char *dir, const gm_model *m, const rt_sim_model 
      this run's set, never this run's files beside an earlier run's */
   static const char *const set[3] = {"samples.csv", "events.csv", "summary.json"};
   for (int k = 0; k < 3; k++) {
-    struct stat st;
     snprintf(path, sizeof path, "%s/%s", dir, set[k]);
-    if (lstat(path, &st) == 0 && S_ISREG(st.st_mode))
-      unlink(path);
+    gu_remove_regular(path);
   }
   snprintf(path, sizeof path, "%s/samples.csv", dir);
   if (gu_out_open(&o, path)) {
